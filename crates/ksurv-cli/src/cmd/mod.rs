@@ -1,0 +1,4 @@
+//! One file per subcommand, plus the shared problem loading of [`common`].
+
+pub mod common;
+pub mod eval;

@@ -1,0 +1,42 @@
+//! The `ksurv` command-line tool: a thin layer over the `ksurv` library.
+//!
+//! `main` maps errors to exit codes: 2 with one `error:` line for invalid input (any
+//! `ksurv::Error`), 1 for internal failures.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Plan paths for expendable robots that maximise k-survivability.
+#[derive(Parser)]
+#[command(name = "ksurv", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Compute the survivor distribution and Survive_k of given paths.
+    Eval(cmd::eval::EvalArgs),
+}
+
+fn run() -> anyhow::Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Eval(a) => cmd::eval::run(a),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            let input = e.chain().any(|c| c.downcast_ref::<ksurv::Error>().is_some());
+            let msg = e.chain().map(|c| c.to_string()).collect::<Vec<_>>();
+            eprintln!("error: {}", msg.join(": ").replace('\n', " "));
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}

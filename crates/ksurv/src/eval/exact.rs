@@ -1,0 +1,418 @@
+//! Exact survivor distribution, incrementally updatable (paper section III, made fast).
+//!
+//! # Method
+//! Every trap is summarised by its *signature*: the set of paths it blocks (a bitmask). Traps
+//! with equal signatures are interchangeable.
+//!
+//! * **Fixed traps.** With `w(σ) = −Σ_{sig(t)=σ} ln(1 − p_t)`, the probability that every path of
+//!   `T` survives is `f(T) = exp(−Σ_{σ ∩ T ≠ ∅} w(σ)) = exp(−(W − ζw(¬T)))`, where `ζ` is the
+//!   subset-sum (zeta) transform and `W` the total. Möbius inversion over supersets turns `f`
+//!   into `Pr(survivors = T)`, and summing by popcount gives the distribution.
+//!   `O(n·2^n + S)` for `S` traps met. Traps with `p = 1` are counted apart (exactly, as integers).
+//! * **Variable traps** (explicit and variable-disc): a dynamic program over blocked masks,
+//!   applying each trap's outcome distribution, `O(S · 2^n · shapes)`; it is exact and uses only
+//!   additions of non-negative numbers.
+//!
+//! Paths with equal forbidden sets are collapsed into one class with a multiplicity first, so
+//! `n` robots on one route cost as much as one.
+//!
+//! # Incrementality
+//! [`ExactEvaluator::set_path`] replaces one path's forbidden set and updates the signature of
+//! only the traps that set touches; for uniform fixed models the per-signature weights are
+//! integer counts, so the result never depends on the order of updates.
+
+use super::MAX_EXACT_PATHS;
+use crate::traps::{Forbid, TrapModel};
+use crate::{Error, Result};
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+use std::sync::Arc;
+
+/// An exact evaluator over `n` path slots, each holding one path's forbidden set.
+///
+/// ```
+/// use ksurv::eval::exact::ExactEvaluator;
+/// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
+/// use std::sync::Arc;
+/// // Two traps, p = 0.5 each; path 0 meets trap 0, path 1 meets both.
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2));
+/// let mut ev = ExactEvaluator::new(&model, 2).unwrap();
+/// ev.set_path(0, Arc::new(Forbid::Fixed(vec![0])));
+/// ev.set_path(1, Arc::new(Forbid::Fixed(vec![0, 1])));
+/// let d = ev.distribution();
+/// assert!((d[2] - 0.25).abs() < 1e-15 && (d[1] - 0.25).abs() < 1e-15 && (d[0] - 0.5).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone)]
+pub struct ExactEvaluator<'m> {
+    model: &'m TrapModel,
+    n: usize,
+    forbids: Vec<Arc<Forbid>>,
+    hashes: Vec<u64>,
+    fixed: Option<FixedState>,
+}
+
+#[derive(Debug, Clone)]
+struct FixedState {
+    /// Signature (mask of path slots) of every trap.
+    sig: Vec<u32>,
+    /// For uniform finite p: number of traps with each signature.
+    counts: Option<Vec<i64>>,
+    /// `−ln(1 − p)` for uniform models.
+    unit: f64,
+}
+
+impl<'m> ExactEvaluator<'m> {
+    /// An evaluator for `n` paths, all initially empty (meeting no trap).
+    ///
+    /// Errors when `n` exceeds [`MAX_EXACT_PATHS`].
+    pub fn new(model: &'m TrapModel, n: usize) -> Result<Self> {
+        if n > MAX_EXACT_PATHS {
+            return Err(Error::Limit(format!(
+                "exact evaluation supports at most {MAX_EXACT_PATHS} paths, got n = {n}; use --method monte-carlo"
+            )));
+        }
+        let empty = Arc::new(match model {
+            TrapModel::Fixed(_) => Forbid::Fixed(Vec::new()),
+            TrapModel::Variable(_) => Forbid::Variable(Vec::new()),
+            TrapModel::VariableDisc(_) => Forbid::VariableDisc(Vec::new()),
+        });
+        let fixed = match model {
+            TrapModel::Fixed(f) => {
+                let uniform = f.uniform_p().filter(|&p| p < 1.0);
+                Some(FixedState {
+                    sig: vec![0; f.p.len()],
+                    counts: uniform.map(|_| vec![0; 1usize << n]),
+                    unit: uniform.map_or(0.0, |p| -(-p).ln_1p()),
+                })
+            }
+            _ => None,
+        };
+        let h = hash_forbid(&empty);
+        Ok(ExactEvaluator { model, n, forbids: vec![empty; n], hashes: vec![h; n], fixed })
+    }
+
+    /// Number of path slots.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The forbidden set in slot `i`.
+    pub fn forbid(&self, i: usize) -> &Arc<Forbid> {
+        &self.forbids[i]
+    }
+
+    /// Puts a path (its forbidden set) in slot `i`, replacing the previous one.
+    ///
+    /// Complexity: `O(|old| + |new|)` for fixed models, `O(1)` otherwise.
+    pub fn set_path(&mut self, i: usize, forbid: Arc<Forbid>) {
+        let bit = 1u32 << i;
+        if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) = (&mut self.fixed, &*self.forbids[i], &*forbid) {
+            for (ids, set) in [(old, false), (new, true)] {
+                for &t in ids {
+                    let s = &mut st.sig[t as usize];
+                    if let Some(c) = &mut st.counts {
+                        c[*s as usize] -= 1;
+                    }
+                    if set { *s |= bit } else { *s &= !bit }
+                    if let Some(c) = &mut st.counts {
+                        c[*s as usize] += 1;
+                    }
+                }
+            }
+        }
+        self.hashes[i] = hash_forbid(&forbid);
+        self.forbids[i] = forbid;
+    }
+
+    /// `Pr(P_i)`, the survival of the path in slot `i` alone.
+    pub fn survival(&self, i: usize) -> f64 {
+        self.model.survival(&self.forbids[i])
+    }
+
+    /// The survivor distribution `d[j] = Pr(exactly j paths are not blocked)`, `j = 0..=n`.
+    pub fn distribution(&self) -> Vec<f64> {
+        let classes = self.classes();
+        let mut d = match self.model {
+            TrapModel::Fixed(_) => self.fixed_distribution(&classes),
+            _ => self.variable_distribution(&classes),
+        };
+        for x in &mut d {
+            *x = x.clamp(0.0, 1.0);
+        }
+        d
+    }
+
+    /// `Survive_k` of the current paths.
+    pub fn survive_k(&self, k: usize) -> f64 {
+        super::survive_k(&self.distribution(), k)
+    }
+
+    /// Groups slots with equal forbidden sets: `class[i]` and the multiplicity of each class.
+    fn classes(&self) -> Classes {
+        let mut class = vec![usize::MAX; self.n];
+        let mut mult = Vec::new();
+        for i in 0..self.n {
+            if class[i] != usize::MAX {
+                continue;
+            }
+            class[i] = mult.len();
+            let mut m = 1;
+            for j in i + 1..self.n {
+                if class[j] == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
+                    class[j] = mult.len();
+                    m += 1;
+                }
+            }
+            mult.push(m);
+        }
+        let collapsed = mult.len() < self.n;
+        Classes { class, mult, collapsed }
+    }
+
+    fn fixed_distribution(&self, cl: &Classes) -> Vec<f64> {
+        let TrapModel::Fixed(model) = self.model else { unreachable!() };
+        let st = self.fixed.as_ref().expect("fixed state");
+        let m = cl.mult.len();
+        let size = 1usize << m;
+        let mut w = vec![0.0f64; size];
+        let mut certain = vec![0i64; size];
+        match &st.counts {
+            Some(counts) => {
+                for (s, &c) in counts.iter().enumerate().skip(1) {
+                    if c != 0 {
+                        w[cl.compress(s as u32)] += c as f64 * st.unit;
+                    }
+                }
+            }
+            None => {
+                // Visit each met trap once: from the slot of its lowest signature bit.
+                for i in 0..self.n {
+                    let Forbid::Fixed(ids) = &*self.forbids[i] else { unreachable!() };
+                    for &t in ids {
+                        let s = st.sig[t as usize];
+                        if s.trailing_zeros() as usize == i {
+                            let p = model.p[t as usize];
+                            if p >= 1.0 {
+                                certain[cl.compress(s)] += 1;
+                            } else {
+                                w[cl.compress(s)] -= model.log_q[t as usize];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let total: f64 = w.iter().sum();
+        let total_c: i64 = certain.iter().sum();
+        zeta_subsets(&mut w, m);
+        zeta_subsets(&mut certain, m);
+        let full = size - 1;
+        // f(T) = Pr(all of T survive).
+        let mut f: Vec<f64> = (0..size)
+            .map(|t| {
+                let comp = full & !t;
+                if total_c - certain[comp] > 0 {
+                    0.0
+                } else {
+                    (-(total - w[comp]).max(0.0)).exp()
+                }
+            })
+            .collect();
+        mobius_supersets(&mut f, m);
+        cl.by_popcount(&f, self.n)
+    }
+
+    fn variable_distribution(&self, cl: &Classes) -> Vec<f64> {
+        let m = cl.mult.len();
+        let size = 1usize << m;
+        let mut state = vec![0.0f64; size];
+        state[0] = 1.0;
+        let mut next = vec![0.0f64; size];
+        let mut outcomes: Vec<(u32, f64)> = Vec::new();
+        let reps = cl.representatives();
+        let apply = |outcomes: &[(u32, f64)], times: usize, state: &mut Vec<f64>, next: &mut Vec<f64>| {
+            let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
+            for _ in 0..times {
+                next.iter_mut().for_each(|x| *x = 0.0);
+                for b in 0..size {
+                    let v = state[b];
+                    if v == 0.0 {
+                        continue;
+                    }
+                    next[b] += v * none;
+                    for &(mask, p) in outcomes {
+                        next[b | mask as usize] += v * p;
+                    }
+                }
+                std::mem::swap(state, next);
+            }
+        };
+        match self.model {
+            TrapModel::Variable(v) => {
+                // Mask of classes meeting each shape that any path meets.
+                let mut entries: Vec<(u32, u32)> = Vec::new();
+                for (c, &i) in reps.iter().enumerate() {
+                    let Forbid::Variable(shapes) = &*self.forbids[i] else { unreachable!() };
+                    entries.extend(shapes.iter().map(|&s| (s, 1u32 << c)));
+                }
+                entries.sort_unstable();
+                let mut shape_masks: Vec<(u32, u32)> = Vec::new();
+                for (s, b) in entries {
+                    match shape_masks.last_mut() {
+                        Some(last) if last.0 == s => last.1 |= b,
+                        _ => shape_masks.push((s, b)),
+                    }
+                }
+                // Group by trap; identical traps are applied together, in a deterministic order.
+                let mut groups: HashMap<Vec<(u32, u64)>, usize> = HashMap::new();
+                let mut order: Vec<Vec<(u32, u64)>> = Vec::new();
+                let mut i = 0;
+                while i < shape_masks.len() {
+                    let t = v.shape_trap[shape_masks[i].0 as usize];
+                    outcomes.clear();
+                    while i < shape_masks.len() && v.shape_trap[shape_masks[i].0 as usize] == t {
+                        let (s, mask) = shape_masks[i];
+                        add_outcome(&mut outcomes, mask, v.shape_p[s as usize]);
+                        i += 1;
+                    }
+                    outcomes.sort_by_key(|o| o.0);
+                    let key: Vec<(u32, u64)> = outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
+                    let e = groups.entry(key.clone()).or_insert(0);
+                    if *e == 0 {
+                        order.push(key);
+                    }
+                    *e += 1;
+                }
+                for key in &order {
+                    let outs: Vec<(u32, f64)> = key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
+                    apply(&outs, groups[key], &mut state, &mut next);
+                }
+            }
+            TrapModel::VariableDisc(vd) => {
+                let jmins: Vec<&Vec<u32>> = reps
+                    .iter()
+                    .map(|&i| match &*self.forbids[i] {
+                        Forbid::VariableDisc(j) => j,
+                        _ => unreachable!(),
+                    })
+                    .collect();
+                let centres = jmins.iter().map(|j| j.len()).max().unwrap_or(0);
+                let mut order: Vec<(u32, u32)> = Vec::with_capacity(m);
+                for c in 0..centres {
+                    order.clear();
+                    order.extend(jmins.iter().enumerate().filter(|(_, j)| !j.is_empty()).map(|(k, j)| (j[c], 1u32 << k)));
+                    if order.is_empty() {
+                        continue;
+                    }
+                    order.sort_unstable();
+                    outcomes.clear();
+                    let mut mask = 0u32;
+                    let mut idx = 0;
+                    while idx < order.len() {
+                        let j = order[idx].0;
+                        while idx < order.len() && order[idx].0 == j {
+                            mask |= order[idx].1;
+                            idx += 1;
+                        }
+                        let upper = if idx < order.len() { vd.tail(order[idx].0) } else { 0.0 };
+                        outcomes.push((mask, vd.p * (vd.tail(j) - upper)));
+                    }
+                    apply(&outcomes, 1, &mut state, &mut next);
+                }
+            }
+            TrapModel::Fixed(_) => unreachable!(),
+        }
+        // state[b] = Pr(blocked classes = b); survivors = complement.
+        let full = size - 1;
+        let mut surv = vec![0.0; size];
+        for (b, &x) in state.iter().enumerate() {
+            surv[full & !b] += x;
+        }
+        cl.by_popcount(&surv, self.n)
+    }
+}
+
+fn add_outcome(outcomes: &mut Vec<(u32, f64)>, mask: u32, p: f64) {
+    match outcomes.iter_mut().find(|o| o.0 == mask) {
+        Some(o) => o.1 += p,
+        None => outcomes.push((mask, p)),
+    }
+}
+
+struct Classes {
+    class: Vec<usize>,
+    mult: Vec<usize>,
+    collapsed: bool,
+}
+
+impl Classes {
+    /// Maps a slot mask to a class mask.
+    fn compress(&self, s: u32) -> usize {
+        if !self.collapsed {
+            return s as usize;
+        }
+        let mut out = 0usize;
+        let mut s = s;
+        while s != 0 {
+            let i = s.trailing_zeros() as usize;
+            out |= 1 << self.class[i];
+            s &= s - 1;
+        }
+        out
+    }
+
+    fn representatives(&self) -> Vec<usize> {
+        let mut reps = vec![usize::MAX; self.mult.len()];
+        for (i, &c) in self.class.iter().enumerate() {
+            if reps[c] == usize::MAX {
+                reps[c] = i;
+            }
+        }
+        reps
+    }
+
+    /// `d[j] = Σ_{T : Σ_{c∈T} mult(c) = j} h[T]`.
+    fn by_popcount(&self, h: &[f64], n: usize) -> Vec<f64> {
+        let mut d = vec![0.0; n + 1];
+        for (t, &x) in h.iter().enumerate() {
+            let j = if self.collapsed {
+                (0..self.mult.len()).filter(|&c| t >> c & 1 == 1).map(|c| self.mult[c]).sum()
+            } else {
+                t.count_ones() as usize
+            };
+            d[j] += x;
+        }
+        d
+    }
+}
+
+fn hash_forbid(f: &Forbid) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    f.hash(&mut h);
+    h.finish()
+}
+
+/// In place: `a[U] ← Σ_{S ⊆ U} a[S]` over `m` bits. `O(m · 2^m)`.
+pub fn zeta_subsets<T: Copy + std::ops::AddAssign>(a: &mut [T], m: usize) {
+    for i in 0..m {
+        let bit = 1 << i;
+        for u in 0..a.len() {
+            if u & bit != 0 {
+                let x = a[u ^ bit];
+                a[u] += x;
+            }
+        }
+    }
+}
+
+/// In place: `a[T] ← Σ_{S ⊇ T} (−1)^{|S∖T|} a[S]` over `m` bits. `O(m · 2^m)`.
+pub fn mobius_supersets(a: &mut [f64], m: usize) {
+    for i in 0..m {
+        let bit = 1 << i;
+        for t in 0..a.len() {
+            if t & bit == 0 {
+                a[t] -= a[t | bit];
+            }
+        }
+    }
+}

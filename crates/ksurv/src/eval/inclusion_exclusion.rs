@@ -1,0 +1,120 @@
+//! The paper's inclusion–exclusion formula (section III), implemented literally.
+//!
+//! `Survive_k(P) = Σ_{∅ ≠ R ⊆ comb(P, k)} (−1)^{|R|+1} Pr(⋃R)`, with `Pr(𝒮)` the probability
+//! that every path of `𝒮` survives, computed from the union of their forbidden sets. The
+//! distribution follows as `d[j] = Survive_j − Survive_{j+1}`. It needs `Σ_j (2^C(n,j) − 1)`
+//! terms; past [`MAX_TERMS`] it refuses and points to the exact method.
+
+use crate::traps::{Forbid, TrapModel};
+use crate::{Error, Result};
+use std::sync::Arc;
+
+/// Most terms this method will sum (`2^24`).
+pub const MAX_TERMS: u128 = 1 << 24;
+
+fn binomial(n: usize, k: usize) -> u128 {
+    (0..k).fold(1u128, |acc, i| acc * (n - i) as u128 / (i as u128 + 1))
+}
+
+/// Number of terms needed for the whole distribution of `n` paths.
+pub fn terms(n: usize) -> u128 {
+    (1..=n).map(|k| {
+        let c = binomial(n, k);
+        if c >= 127 { u128::MAX / 2 } else { (1u128 << c) - 1 }
+    }).fold(0u128, |a, b| a.saturating_add(b))
+}
+
+/// `Pr(every path in mask survives)`, from the union of the forbidden sets.
+fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
+    let chosen = (0..fs.len()).filter(|&i| mask >> i & 1 == 1).map(|i| &*fs[i]);
+    let union = match model {
+        TrapModel::Fixed(_) | TrapModel::Variable(_) => {
+            let mut ids: Vec<u32> = chosen
+                .flat_map(|f| match f {
+                    Forbid::Fixed(v) | Forbid::Variable(v) => v.iter().copied(),
+                    Forbid::VariableDisc(_) => unreachable!(),
+                })
+                .collect();
+            ids.sort_unstable();
+            ids.dedup();
+            if matches!(model, TrapModel::Fixed(_)) { Forbid::Fixed(ids) } else { Forbid::Variable(ids) }
+        }
+        TrapModel::VariableDisc(_) => {
+            let mut min: Vec<u32> = Vec::new();
+            for f in chosen {
+                let Forbid::VariableDisc(j) = f else { unreachable!() };
+                if min.is_empty() {
+                    min = j.clone();
+                } else {
+                    min.iter_mut().zip(j).for_each(|(a, &b)| *a = (*a).min(b));
+                }
+            }
+            Forbid::VariableDisc(min)
+        }
+    };
+    model.survival(&union)
+}
+
+/// `Survive_k` by inclusion–exclusion over `comb(P, k)`.
+///
+/// ```
+/// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
+/// use std::sync::Arc;
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2));
+/// let fs = vec![Arc::new(Forbid::Fixed(vec![0])), Arc::new(Forbid::Fixed(vec![1]))];
+/// let s1 = ksurv::eval::inclusion_exclusion::survive_k(&model, &fs, 1).unwrap();
+/// assert!((s1 - 0.75).abs() < 1e-15);
+/// ```
+pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64> {
+    let n = fs.len();
+    if k == 0 {
+        return Ok(1.0);
+    }
+    if k > n {
+        return Ok(0.0);
+    }
+    let c = binomial(n, k);
+    if c > 24 {
+        return Err(Error::Limit(format!(
+            "inclusion-exclusion for n = {n}, k = {k} needs 2^{c} terms (more than 2^24); use --method exact"
+        )));
+    }
+    let combs: Vec<u64> = (0u64..1 << n).filter(|m| m.count_ones() as usize == k).collect();
+    let mut cache = vec![f64::NAN; 1 << n];
+    let mut sum = 0.0;
+    let mut comp = 0.0; // Kahan compensation
+    for r in 1u64..1 << combs.len() {
+        let mut union = 0u64;
+        let mut bits = r;
+        while bits != 0 {
+            union |= combs[bits.trailing_zeros() as usize];
+            bits &= bits - 1;
+        }
+        let pr = {
+            let slot = &mut cache[union as usize];
+            if slot.is_nan() {
+                *slot = all_survive(model, fs, union);
+            }
+            *slot
+        };
+        let term = if r.count_ones() % 2 == 1 { pr } else { -pr } - comp;
+        let t = sum + term;
+        comp = (t - sum) - term;
+        sum = t;
+    }
+    Ok(sum)
+}
+
+/// The whole distribution by inclusion–exclusion; refuses past [`MAX_TERMS`] terms.
+pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
+    let n = fs.len();
+    let t = terms(n);
+    if t > MAX_TERMS {
+        return Err(Error::Limit(format!(
+            "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use --method exact",
+            if t >= u128::MAX / 4 { "astronomically many".to_string() } else { t.to_string() }
+        )));
+    }
+    let s: Vec<f64> = (0..=n + 1).map(|k| survive_k(model, fs, k)).collect::<Result<_>>()?;
+    Ok((0..=n).map(|j| (s[j] - s[j + 1]).clamp(0.0, 1.0)).collect())
+}

@@ -1,0 +1,147 @@
+//! The free space `G = (V, E)` as a compact adjacency structure (CSR).
+//!
+//! Vertex ids are dense (`0..|V|`) and stable for a given map. Each vertex has planar coordinates
+//! in the map's own units; each undirected edge has a positive length. Neighbour lists are sorted
+//! by id, so adjacency queries are a binary search and iteration order is deterministic.
+
+/// A vertex id, dense in `0..|V|`.
+pub type VertexId = u32;
+
+/// An undirected weighted graph with vertex coordinates, stored as CSR.
+#[derive(Debug, Clone, Default)]
+pub struct Graph {
+    coords: Vec<[f64; 2]>,
+    offsets: Vec<u32>,
+    targets: Vec<VertexId>,
+    lengths: Vec<f64>,
+}
+
+impl Graph {
+    /// Builds a graph from coordinates and undirected edges `(u, v, length)`.
+    ///
+    /// Self-loops are dropped; parallel edges keep the shortest length. Every endpoint must be a
+    /// valid vertex id (callers validate input first).
+    ///
+    /// Complexity: `O(|V| + |E| log |E|)`.
+    ///
+    /// ```
+    /// use ksurv::graph::Graph;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], &[(0, 1, 1.0), (1, 2, 1.0)]);
+    /// assert_eq!(g.num_vertices(), 3);
+    /// assert_eq!(g.num_edges(), 2);
+    /// assert_eq!(g.edge_length(2, 1), Some(1.0));
+    /// assert_eq!(g.edge_length(0, 2), None);
+    /// ```
+    pub fn from_edges(coords: Vec<[f64; 2]>, edges: &[(VertexId, VertexId, f64)]) -> Graph {
+        let n = coords.len();
+        let mut arcs: Vec<(VertexId, VertexId, f64)> = Vec::with_capacity(edges.len() * 2);
+        for &(u, v, w) in edges {
+            if u != v {
+                arcs.push((u, v, w));
+                arcs.push((v, u, w));
+            }
+        }
+        arcs.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+        arcs.dedup_by(|later, earlier| later.0 == earlier.0 && later.1 == earlier.1);
+        let mut offsets = vec![0u32; n + 1];
+        for &(u, _, _) in &arcs {
+            offsets[u as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let targets = arcs.iter().map(|a| a.1).collect();
+        let lengths = arcs.iter().map(|a| a.2).collect();
+        Graph { coords, offsets, targets, lengths }
+    }
+
+    /// Number of vertices `|V|`.
+    pub fn num_vertices(&self) -> usize {
+        self.coords.len()
+    }
+
+    /// Number of undirected edges `|E|`.
+    pub fn num_edges(&self) -> usize {
+        self.targets.len() / 2
+    }
+
+    /// Coordinates of `v` in map units.
+    pub fn coord(&self, v: VertexId) -> [f64; 2] {
+        self.coords[v as usize]
+    }
+
+    /// All coordinates, indexed by vertex id.
+    pub fn coords(&self) -> &[[f64; 2]] {
+        &self.coords
+    }
+
+    /// Neighbours of `v`, sorted by id.
+    pub fn neighbors(&self, v: VertexId) -> &[VertexId] {
+        let (a, b) = self.range(v);
+        &self.targets[a..b]
+    }
+
+    /// Lengths of the edges to [`Graph::neighbors`], in the same order.
+    pub fn neighbor_lengths(&self, v: VertexId) -> &[f64] {
+        let (a, b) = self.range(v);
+        &self.lengths[a..b]
+    }
+
+    /// Iterates `(neighbour, length)` pairs of `v`.
+    pub fn edges_of(&self, v: VertexId) -> impl Iterator<Item = (VertexId, f64)> + '_ {
+        let (a, b) = self.range(v);
+        self.targets[a..b].iter().copied().zip(self.lengths[a..b].iter().copied())
+    }
+
+    /// The length of edge `{u, v}`, or `None` when they are not adjacent.
+    pub fn edge_length(&self, u: VertexId, v: VertexId) -> Option<f64> {
+        if u as usize >= self.num_vertices() || v as usize >= self.num_vertices() {
+            return None;
+        }
+        let (a, _) = self.range(u);
+        self.neighbors(u).binary_search(&v).ok().map(|i| self.lengths[a + i])
+    }
+
+    /// Every undirected edge once, as `(u, v, length)` with `u < v`.
+    pub fn edges(&self) -> impl Iterator<Item = (VertexId, VertexId, f64)> + '_ {
+        (0..self.num_vertices() as VertexId)
+            .flat_map(move |u| self.edges_of(u).filter(move |&(v, _)| u < v).map(move |(v, w)| (u, v, w)))
+    }
+
+    /// Length of a walk given as a vertex sequence (sum of its edge lengths); `None` when two
+    /// consecutive vertices are not adjacent.
+    pub fn walk_length(&self, walk: &[VertexId]) -> Option<f64> {
+        walk.windows(2).try_fold(0.0, |acc, w| if w[0] == w[1] { Some(acc) } else { self.edge_length(w[0], w[1]).map(|l| acc + l) })
+    }
+
+    /// Connected-component label of every vertex (labels are dense, in order of first vertex).
+    ///
+    /// Complexity: `O(|V| + |E|)`.
+    pub fn components(&self) -> Vec<u32> {
+        let n = self.num_vertices();
+        let mut label = vec![u32::MAX; n];
+        let mut next = 0;
+        let mut stack = Vec::new();
+        for s in 0..n {
+            if label[s] != u32::MAX {
+                continue;
+            }
+            label[s] = next;
+            stack.push(s as VertexId);
+            while let Some(u) = stack.pop() {
+                for &v in self.neighbors(u) {
+                    if label[v as usize] == u32::MAX {
+                        label[v as usize] = next;
+                        stack.push(v);
+                    }
+                }
+            }
+            next += 1;
+        }
+        label
+    }
+
+    fn range(&self, v: VertexId) -> (usize, usize) {
+        (self.offsets[v as usize] as usize, self.offsets[v as usize + 1] as usize)
+    }
+}

@@ -1,0 +1,1 @@
+//! The complete algorithm (paper section V.A). Being written for issue C.

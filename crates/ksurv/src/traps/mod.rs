@@ -1,0 +1,371 @@
+//! Trap models `M` (paper section I.A, SPEC section 1) and forbidden sets (paper section III).
+//!
+//! A model is turned, once per map, into an index from vertices to the traps (or trap shapes)
+//! that contain them. The forbidden set of a path is then the union of its vertices' lists:
+//! `Forbid(P) = {i | P ∩ F_i ≠ ∅}`. Evaluation and planning only ever see forbidden sets.
+//!
+//! * [`FixedTraps`]: independent traps `(F_i, p_i)`; the `disc` model is one trap per vertex.
+//! * [`VariableTraps`]: independent variable traps, each a list of exclusive shapes `(F_ij, p_ij)`.
+//! * [`VariableDisc`]: the `variable-disc` model, kept implicit: a path meets centre `c` first at
+//!   integer radius `jmin(P, c) = ⌈dist(P, c) − 1e-9⌉`, and since the shapes are nested discs,
+//!   `Pr(c blocks P) = Σ_{j ≥ jmin} p·q(1−q)^j = p(1−q)^jmin`, with the tail of radii past the
+//!   farthest vertex merged exactly (no truncation).
+
+pub mod disc;
+
+use crate::graph::{Graph, VertexId};
+use rand::Rng;
+
+/// Distance tolerance of disc membership, in map units (SPEC section 1).
+pub const DISC_TOLERANCE: f64 = 1e-9;
+
+/// A compressed list of lists (`rows[i]` = `items[offsets[i]..offsets[i+1]]`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Csr {
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Csr {
+    /// Builds from rows.
+    ///
+    /// ```
+    /// let c = ksurv::traps::Csr::from_rows([vec![1, 2], vec![], vec![0]]);
+    /// assert_eq!(c.row(0), &[1, 2]);
+    /// assert_eq!(c.len(), 3);
+    /// ```
+    pub fn from_rows<I: IntoIterator<Item = Vec<u32>>>(rows: I) -> Csr {
+        let mut c = Csr { offsets: vec![0], items: Vec::new() };
+        for r in rows {
+            c.push_row(&r);
+        }
+        c
+    }
+
+    /// Appends one row.
+    pub fn push_row(&mut self, row: &[u32]) {
+        if self.offsets.is_empty() {
+            self.offsets.push(0);
+        }
+        self.items.extend_from_slice(row);
+        self.offsets.push(self.items.len() as u32);
+    }
+
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.items[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// `true` when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The transpose: row `j` lists the rows `i` that contain `j`, for `j < width`.
+    pub fn transpose(&self, width: usize) -> Csr {
+        let mut counts = vec![0u32; width + 1];
+        for &j in &self.items {
+            counts[j as usize + 1] += 1;
+        }
+        for j in 0..width {
+            counts[j + 1] += counts[j];
+        }
+        let mut fill = counts.clone();
+        let mut items = vec![0u32; self.items.len()];
+        for i in 0..self.len() {
+            for &j in self.row(i) {
+                items[fill[j as usize] as usize] = i as u32;
+                fill[j as usize] += 1;
+            }
+        }
+        Csr { offsets: counts, items }
+    }
+}
+
+/// Independent fixed traps `(F_i, p_i)`.
+#[derive(Debug, Clone)]
+pub struct FixedTraps {
+    /// `p_i` of each trap.
+    pub p: Vec<f64>,
+    /// `ln(1 − p_i)` of each trap (computed with `ln_1p` for accuracy near 0).
+    pub log_q: Vec<f64>,
+    /// Vertices of each trap (`F_i ∩ V`), sorted.
+    pub members: Csr,
+    /// Traps containing each vertex, sorted.
+    pub incidence: Csr,
+    /// For disc models: the centre of each trap and the radius, for drawing.
+    pub disc: Option<(Vec<VertexId>, f64)>,
+}
+
+impl FixedTraps {
+    /// Builds a fixed model from `(vertices, p)` pairs over a graph of `num_vertices` vertices.
+    ///
+    /// ```
+    /// let m = ksurv::traps::FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.1)], 3);
+    /// assert_eq!(m.incidence.row(1), &[0]);
+    /// ```
+    pub fn new(traps: Vec<(Vec<VertexId>, f64)>, num_vertices: usize) -> FixedTraps {
+        let p: Vec<f64> = traps.iter().map(|t| t.1).collect();
+        let members = Csr::from_rows(traps.into_iter().map(|(mut v, _)| {
+            v.sort_unstable();
+            v.dedup();
+            v
+        }));
+        let incidence = members.transpose(num_vertices);
+        FixedTraps { log_q: p.iter().map(|&p| (-p).ln_1p()).collect(), p, members, incidence, disc: None }
+    }
+
+    /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
+    pub fn uniform_p(&self) -> Option<f64> {
+        let first = *self.p.first()?;
+        self.p.iter().all(|&x| x == first).then_some(first)
+    }
+}
+
+/// Independent variable traps, each a distribution over exclusive shapes.
+#[derive(Debug, Clone)]
+pub struct VariableTraps {
+    /// Shapes of trap `t` are `shape_range[t]..shape_range[t+1]`.
+    pub shape_range: Vec<u32>,
+    /// Probability of each shape.
+    pub shape_p: Vec<f64>,
+    /// Trap of each shape.
+    pub shape_trap: Vec<u32>,
+    /// Vertices of each shape, sorted.
+    pub members: Csr,
+    /// Shapes containing each vertex, sorted.
+    pub incidence: Csr,
+}
+
+impl VariableTraps {
+    /// Builds from a list of traps, each a list of `(vertices, p)` shapes.
+    ///
+    /// ```
+    /// let m = ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.2), (vec![0, 1], 0.3)]], 2);
+    /// assert_eq!(m.incidence.row(0), &[0, 1]);
+    /// ```
+    pub fn new(traps: Vec<Vec<(Vec<VertexId>, f64)>>, num_vertices: usize) -> VariableTraps {
+        let mut shape_range = vec![0u32];
+        let (mut shape_p, mut shape_trap, mut rows) = (Vec::new(), Vec::new(), Vec::new());
+        for (t, shapes) in traps.into_iter().enumerate() {
+            for (mut v, p) in shapes {
+                v.sort_unstable();
+                v.dedup();
+                rows.push(v);
+                shape_p.push(p);
+                shape_trap.push(t as u32);
+            }
+            shape_range.push(shape_p.len() as u32);
+        }
+        let members = Csr::from_rows(rows);
+        let incidence = members.transpose(num_vertices);
+        VariableTraps { shape_range, shape_p, shape_trap, members, incidence }
+    }
+
+    /// Number of variable traps.
+    pub fn num_traps(&self) -> usize {
+        self.shape_range.len() - 1
+    }
+}
+
+/// The implicit `variable-disc` model: every vertex is a centre with probability `p`, radius
+/// geometric with mean `mean_radius`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VariableDisc {
+    /// Probability that a vertex is a centre.
+    pub p: f64,
+    /// Mean radius `r`.
+    pub mean_radius: f64,
+}
+
+impl VariableDisc {
+    /// `q = 1 / (1 + r)`, so that `Pr(ρ = j) = q(1 − q)^j`.
+    pub fn q(&self) -> f64 {
+        1.0 / (1.0 + self.mean_radius)
+    }
+
+    /// `Pr(radius ≥ j)` = `(1 − q)^j`.
+    pub fn tail(&self, j: u32) -> f64 {
+        (1.0 - self.q()).powi(j as i32)
+    }
+}
+
+/// A trap model bound to a map.
+#[derive(Debug, Clone)]
+pub enum TrapModel {
+    /// Fixed traps (including the `disc` model).
+    Fixed(FixedTraps),
+    /// Explicit variable traps.
+    Variable(VariableTraps),
+    /// The implicit variable-disc model.
+    VariableDisc(VariableDisc),
+}
+
+/// The forbidden set of one path.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Forbid {
+    /// Sorted ids of the fixed traps the path meets.
+    Fixed(Vec<u32>),
+    /// Sorted ids of the variable-trap shapes the path meets.
+    Variable(Vec<u32>),
+    /// For every centre `c`, the smallest integer radius at which a disc at `c` meets the path.
+    VariableDisc(Vec<u32>),
+}
+
+impl Forbid {
+    /// Number of entries (traps, shapes or centres).
+    pub fn len(&self) -> usize {
+        match self {
+            Forbid::Fixed(v) | Forbid::Variable(v) | Forbid::VariableDisc(v) => v.len(),
+        }
+    }
+
+    /// `true` when the path meets no trap.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// One trap in effect in a sampled realisation, for drawing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActiveTrap {
+    /// The disc's centre and radius, for disc models.
+    pub disc: Option<([f64; 2], f64)>,
+    /// The vertices it covers.
+    pub vertices: Vec<VertexId>,
+}
+
+/// Reusable scratch space for computing forbidden sets without reallocating.
+#[derive(Debug, Default, Clone)]
+pub struct ForbidScratch {
+    stamp: Vec<u32>,
+    epoch: u32,
+    dist2: Vec<f64>,
+}
+
+impl ForbidScratch {
+    fn next_epoch(&mut self, len: usize) -> u32 {
+        if self.stamp.len() < len {
+            self.stamp.resize(len, 0);
+        }
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 1;
+        }
+        self.epoch
+    }
+}
+
+fn union_of_rows(index: &Csr, path: &[VertexId], width: usize, scratch: &mut ForbidScratch) -> Vec<u32> {
+    let epoch = scratch.next_epoch(width);
+    let mut out = Vec::new();
+    for &v in path {
+        for &t in index.row(v as usize) {
+            if scratch.stamp[t as usize] != epoch {
+                scratch.stamp[t as usize] = epoch;
+                out.push(t);
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+impl TrapModel {
+    /// Computes `Forbid(P)` of a path given as vertices (order and repeats do not matter).
+    ///
+    /// Complexity: fixed and variable models `O(Σ_v |incidence(v)| + f log f)`; variable-disc
+    /// `O(|V| · |P|)`.
+    ///
+    /// ```
+    /// use ksurv::traps::{Forbid, FixedTraps, TrapModel};
+    /// let g = ksurv::graph::Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
+    /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![2], 0.5), (vec![0, 1], 0.1)], 3));
+    /// assert_eq!(m.forbid(&g, &[0, 1], &mut Default::default()), Forbid::Fixed(vec![1]));
+    /// ```
+    pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
+        match self {
+            TrapModel::Fixed(f) => Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch)),
+            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch)),
+            TrapModel::VariableDisc(_) => Forbid::VariableDisc(disc::min_radii(graph, path, scratch)),
+        }
+    }
+
+    /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
+    pub fn survival(&self, forbid: &Forbid) -> f64 {
+        match (self, forbid) {
+            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp(),
+            (TrapModel::Variable(v), Forbid::Variable(shapes)) => {
+                let mut log = 0.0;
+                let mut i = 0;
+                while i < shapes.len() {
+                    let t = v.shape_trap[shapes[i] as usize];
+                    let mut hit = 0.0;
+                    while i < shapes.len() && v.shape_trap[shapes[i] as usize] == t {
+                        hit += v.shape_p[shapes[i] as usize];
+                        i += 1;
+                    }
+                    log += (-hit.min(1.0)).ln_1p();
+                }
+                log.exp()
+            }
+            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => {
+                jmin.iter().map(|&j| (-(m.p * m.tail(j))).ln_1p()).sum::<f64>().exp()
+            }
+            _ => panic!("forbidden set of another model"),
+        }
+    }
+
+    /// Samples one realisation of the model and lists the traps in effect (for drawing).
+    pub fn sample_realisation<R: Rng>(&self, graph: &Graph, rng: &mut R) -> Vec<ActiveTrap> {
+        let mut out = Vec::new();
+        match self {
+            TrapModel::Fixed(f) => {
+                for (i, &p) in f.p.iter().enumerate() {
+                    if rng.random::<f64>() < p {
+                        let disc = f.disc.as_ref().map(|(c, r)| (graph.coord(c[i]), *r));
+                        out.push(ActiveTrap { disc, vertices: f.members.row(i).to_vec() });
+                    }
+                }
+            }
+            TrapModel::Variable(v) => {
+                for t in 0..v.num_traps() {
+                    let u: f64 = rng.random();
+                    let mut acc = 0.0;
+                    for s in v.shape_range[t]..v.shape_range[t + 1] {
+                        acc += v.shape_p[s as usize];
+                        if u < acc {
+                            out.push(ActiveTrap { disc: None, vertices: v.members.row(s as usize).to_vec() });
+                            break;
+                        }
+                    }
+                }
+            }
+            TrapModel::VariableDisc(m) => {
+                for c in 0..graph.num_vertices() as VertexId {
+                    if rng.random::<f64>() < m.p {
+                        let radius = disc::sample_radius(m, rng);
+                        let vertices = disc::disc_members_scan(graph, graph.coord(c), radius);
+                        out.push(ActiveTrap { disc: Some((graph.coord(c), radius)), vertices });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Number of independent traps in the model on this graph.
+    pub fn num_traps(&self, graph: &Graph) -> usize {
+        match self {
+            TrapModel::Fixed(f) => f.p.len(),
+            TrapModel::Variable(v) => v.num_traps(),
+            TrapModel::VariableDisc(_) => graph.num_vertices(),
+        }
+    }
+}
