@@ -15,6 +15,7 @@ pub mod error;
 pub mod eval;
 pub mod graph;
 pub mod maps;
+pub mod paper;
 pub mod plan;
 pub mod problem;
 pub mod report;
