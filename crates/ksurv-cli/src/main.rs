@@ -20,12 +20,15 @@ struct Cli {
 enum Command {
     /// Compute the survivor distribution and Survive_k of given paths.
     Eval(cmd::eval::EvalArgs),
+    /// Plan paths maximising Survive_k (heuristic, or --method exact).
+    Plan(Box<cmd::plan::PlanArgs>),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
         Command::Eval(a) => cmd::eval::run(a),
+        Command::Plan(a) => cmd::plan::run(*a),
     }
 }
 

@@ -141,6 +141,33 @@ impl Graph {
         label
     }
 
+    /// The arc indices of `v`'s edges: `targets`/`lengths` positions, for per-arc weights.
+    pub fn arc_range(&self, v: VertexId) -> std::ops::Range<usize> {
+        let (a, b) = self.range(v);
+        a..b
+    }
+
+    /// Target vertex of arc `a`.
+    pub fn arc_target(&self, a: usize) -> VertexId {
+        self.targets[a]
+    }
+
+    /// Number of arcs (twice the number of edges).
+    pub fn num_arcs(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// The arc index of `u → v`, if they are adjacent.
+    pub fn arc(&self, u: VertexId, v: VertexId) -> Option<usize> {
+        let (a, _) = self.range(u);
+        self.neighbors(u).binary_search(&v).ok().map(|i| a + i)
+    }
+
+    /// Arc lengths, indexed by arc.
+    pub fn arc_lengths(&self) -> &[f64] {
+        &self.lengths
+    }
+
     fn range(&self, v: VertexId) -> (usize, usize) {
         (self.offsets[v as usize] as usize, self.offsets[v as usize + 1] as usize)
     }

@@ -49,6 +49,9 @@ pub struct ExactEvaluator<'m> {
     forbids: Vec<Arc<Forbid>>,
     hashes: Vec<u64>,
     fixed: Option<FixedState>,
+    /// Slots whose signatures were changed by [`ExactEvaluator::apply_delta`] without a matching
+    /// forbidden set: never merged with other slots.
+    dirty: u32,
 }
 
 #[derive(Debug, Clone)]
@@ -88,7 +91,7 @@ impl<'m> ExactEvaluator<'m> {
             _ => None,
         };
         let h = hash_forbid(&empty);
-        Ok(ExactEvaluator { model, n, forbids: vec![empty; n], hashes: vec![h; n], fixed })
+        Ok(ExactEvaluator { model, n, forbids: vec![empty; n], hashes: vec![h; n], fixed, dirty: 0 })
     }
 
     /// Number of path slots.
@@ -122,6 +125,51 @@ impl<'m> ExactEvaluator<'m> {
         }
         self.hashes[i] = hash_forbid(&forbid);
         self.forbids[i] = forbid;
+        self.dirty &= !bit;
+    }
+
+    /// Fixed models only: adds and removes traps from slot `i`'s signatures without building a
+    /// forbidden set, for scoring a local move. Undo with the arguments swapped, then
+    /// [`ExactEvaluator::clear_dirty`]; or make it permanent with
+    /// [`ExactEvaluator::commit_forbid`]. `added` must be disjoint from the slot's traps and
+    /// `removed` contained in them.
+    ///
+    /// Complexity: `O(|added| + |removed|)`.
+    pub fn apply_delta(&mut self, i: usize, added: &[u32], removed: &[u32]) {
+        let bit = 1u32 << i;
+        assert!(self.supports_delta(), "apply_delta needs a uniform fixed trap model");
+        let st = self.fixed.as_mut().expect("fixed state");
+        for (ids, set) in [(removed, false), (added, true)] {
+            for &t in ids {
+                let s = &mut st.sig[t as usize];
+                if let Some(c) = &mut st.counts {
+                    c[*s as usize] -= 1;
+                }
+                if set { *s |= bit } else { *s &= !bit }
+                if let Some(c) = &mut st.counts {
+                    c[*s as usize] += 1;
+                }
+            }
+        }
+        self.dirty |= bit;
+    }
+
+    /// Marks slot `i` clean again after a delta was undone.
+    pub fn clear_dirty(&mut self, i: usize) {
+        self.dirty &= !(1u32 << i);
+    }
+
+    /// Records slot `i`'s forbidden set after deltas made its signatures match `forbid`.
+    pub fn commit_forbid(&mut self, i: usize, forbid: Arc<Forbid>) {
+        self.hashes[i] = hash_forbid(&forbid);
+        self.forbids[i] = forbid;
+        self.dirty &= !(1u32 << i);
+    }
+
+    /// Does this evaluator support [`ExactEvaluator::apply_delta`]? (Uniform fixed models
+    /// with `p < 1`, whose per-signature weights are integer counts.)
+    pub fn supports_delta(&self) -> bool {
+        self.fixed.as_ref().is_some_and(|f| f.counts.is_some())
     }
 
     /// `Pr(P_i)`, the survival of the path in slot `i` alone.
@@ -157,8 +205,9 @@ impl<'m> ExactEvaluator<'m> {
             }
             class[i] = mult.len();
             let mut m = 1;
+            let clean = |j: usize| self.dirty >> j & 1 == 0;
             for j in i + 1..self.n {
-                if class[j] == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
+                if clean(i) && clean(j) && class[j] == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
                     class[j] = mult.len();
                     m += 1;
                 }

@@ -1,5 +1,13 @@
 //! Planning (paper section V): the heuristic pipeline of Algorithm 1 and the complete search.
 //!
+//! * [`generate`], [`select`], [`improve`]: the three phases of the heuristic (V.B);
+//!   [`heuristic`] runs them in order.
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
+//! * [`paths`]: shortest-path utilities shared by all of them.
 
 pub mod exact;
+pub mod generate;
+pub mod heuristic;
+pub mod improve;
+pub mod paths;
+pub mod select;

@@ -1,0 +1,181 @@
+//! Path generation (paper section V.B.1): `w` candidate s–g paths, duplicates removed.
+//!
+//! * [`Generator::RandomTree`]: the s–g path of a uniform random spanning tree. By Wilson's
+//!   algorithm rooted at `g`, the tree path from `s` is exactly the loop-erased random walk from
+//!   `s` to `g`, so only that walk is run.
+//! * [`Generator::Penalty`]: the iterative penalty method: after each shortest path, its edges'
+//!   lengths are multiplied by the penalty factor.
+//! * [`Generator::KShortest`]: Yen's `k` shortest loopless paths, the familiar baseline.
+
+use super::paths::{dijkstra, shortest_path};
+use crate::graph::{Graph, VertexId};
+use rand::Rng;
+use std::collections::HashSet;
+
+/// A candidate generator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Generator {
+    /// Uniform random spanning trees (Wilson).
+    RandomTree,
+    /// Iterative penalty with the given factor.
+    Penalty {
+        /// Edge-length multiplier after each path (> 1).
+        factor: f64,
+    },
+    /// Yen's k shortest loopless paths.
+    KShortest,
+}
+
+impl Generator {
+    /// The SPEC name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Generator::RandomTree => "random-tree",
+            Generator::Penalty { .. } => "penalty",
+            Generator::KShortest => "k-shortest",
+        }
+    }
+}
+
+/// Generates up to `w` distinct s–g paths (fewer when the graph has fewer, or when the method
+/// stops finding new ones). The result is never empty when `g` is reachable from `s`.
+///
+/// ```
+/// use ksurv::plan::generate::{generate, Generator};
+/// use rand::SeedableRng;
+/// let map = ksurv::maps::grid::from_rows(&["....".into(), "....".into()], 4, "x", "grid").unwrap();
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+/// let ps = generate(&map.graph, 0, 7, 5, Generator::Penalty { factor: 2.0 }, &mut rng);
+/// assert!(ps.len() >= 2 && ps.iter().all(|p| p[0] == 0 && *p.last().unwrap() == 7));
+/// ```
+pub fn generate<R: Rng>(g: &Graph, s: VertexId, t: VertexId, w: usize, gen: Generator, rng: &mut R) -> Vec<Vec<VertexId>> {
+    let w = w.max(1);
+    if s == t {
+        return vec![vec![s]];
+    }
+    match gen {
+        Generator::Penalty { factor } => penalty(g, s, t, w, factor),
+        Generator::RandomTree => {
+            let mut seen = HashSet::new();
+            let mut out = Vec::new();
+            // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
+            let mut misses = 0;
+            while out.len() < w && misses < 20 * w {
+                let p = loop_erased_walk(g, s, t, rng);
+                if seen.insert(p.clone()) {
+                    out.push(p);
+                    misses = 0;
+                } else {
+                    misses += 1;
+                }
+            }
+            out
+        }
+        Generator::KShortest => yen(g, s, t, w),
+    }
+}
+
+fn penalty(g: &Graph, s: VertexId, t: VertexId, w: usize, factor: f64) -> Vec<Vec<VertexId>> {
+    let mut weights = g.arc_lengths().to_vec();
+    let mut seen = HashSet::new();
+    let mut out = Vec::new();
+    let mut misses = 0;
+    while out.len() < w && misses < 3 * w + 10 {
+        let Some(p) = shortest_path(g, &weights, s, t) else { break };
+        for e in p.windows(2) {
+            for (a, b) in [(e[0], e[1]), (e[1], e[0])] {
+                if let Some(arc) = g.arc(a, b) {
+                    weights[arc] *= factor;
+                }
+            }
+        }
+        if seen.insert(p.clone()) {
+            out.push(p);
+            misses = 0;
+        } else {
+            misses += 1;
+        }
+    }
+    out
+}
+
+/// A loop-erased random walk from `s` until it hits `t` (uniform over neighbours).
+///
+/// Complexity: the walk's hitting time; the graph must connect `s` and `t`.
+pub fn loop_erased_walk<R: Rng>(g: &Graph, s: VertexId, t: VertexId, rng: &mut R) -> Vec<VertexId> {
+    // Wilson's "next" pointers: the last exit from each visited vertex.
+    let mut next: std::collections::HashMap<VertexId, VertexId> = std::collections::HashMap::new();
+    let mut u = s;
+    while u != t {
+        let nb = g.neighbors(u);
+        let v = nb[rng.random_range(0..nb.len())];
+        next.insert(u, v);
+        u = v;
+    }
+    let mut path = vec![s];
+    let mut u = s;
+    while u != t {
+        u = next[&u];
+        path.push(u);
+    }
+    path
+}
+
+/// Yen's algorithm: the `w` shortest loopless s–t paths, in order of length.
+///
+/// Complexity: `O(w · L · Dijkstra)` for paths of `L` vertices.
+pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> {
+    let base = g.arc_lengths();
+    let Some(first) = shortest_path(g, base, s, t) else { return Vec::new() };
+    let mut out: Vec<Vec<VertexId>> = vec![first];
+    let mut pool: Vec<(f64, Vec<VertexId>)> = Vec::new();
+    let mut in_pool: HashSet<Vec<VertexId>> = HashSet::new();
+    let mut weights = base.to_vec();
+    while out.len() < w {
+        let last = out.last().expect("non-empty").clone();
+        for i in 0..last.len() - 1 {
+            let spur = last[i];
+            let root = &last[..=i];
+            weights.copy_from_slice(base);
+            for p in &out {
+                if p.len() > i && &p[..=i] == root {
+                    for (a, b) in [(p[i], p[i + 1]), (p[i + 1], p[i])] {
+                        if let Some(arc) = g.arc(a, b) {
+                            weights[arc] = f64::INFINITY;
+                        }
+                    }
+                }
+            }
+            for &r in &root[..i] {
+                for arc in g.arc_range(r) {
+                    weights[arc] = f64::INFINITY;
+                    if let Some(back) = g.arc(g.arc_target(arc), r) {
+                        weights[back] = f64::INFINITY;
+                    }
+                }
+            }
+            let tree = dijkstra(g, &weights, spur, Some(t));
+            if !tree.dist[t as usize].is_finite() {
+                continue;
+            }
+            let Some(tail) = tree.path_to(t) else { continue };
+            let mut cand = root[..i].to_vec();
+            cand.extend(tail);
+            if !in_pool.contains(&cand) && !out.contains(&cand) {
+                let len = g.walk_length(&cand).unwrap_or(f64::INFINITY);
+                in_pool.insert(cand.clone());
+                pool.push((len, cand));
+            }
+        }
+        if pool.is_empty() {
+            break;
+        }
+        // Shortest first; ties by vertex sequence, for determinism.
+        let best = (0..pool.len())
+            .min_by(|&a, &b| pool[a].0.total_cmp(&pool[b].0).then_with(|| pool[a].1.cmp(&pool[b].1)))
+            .expect("non-empty");
+        let (_, p) = pool.swap_remove(best);
+        out.push(p);
+    }
+    out
+}

@@ -1,0 +1,574 @@
+//! Path improvement (paper section V.B.3): local search on `Survive_k`.
+//!
+//! * **Path replacement**: swap one path for the candidate that gives the highest `Survive_k`;
+//!   repeat until nothing improves.
+//! * **Path shortening**: the best improvement from replacing a subpath `P[a..=b]` by a shortest
+//!   path of `G` between its ends (only strictly shorter ones); repeat. Moves that leave every
+//!   forbidden set unchanged but shorten a path are taken when nothing raises `Survive_k`.
+//! * **Escape**: at a local maximum, reroute a random subpath of a random path through a random
+//!   nearby vertex, then shorten again; stop after `T` local maxima and return the best.
+//!
+//! [`Mode::Joint`] (ksurv's default) also moves every robot on a shared route *as one unit*: the
+//! same shortening or replacement applied to the whole group, which the paper's Fig. 5c needs and
+//! one-path moves cannot reach. It alternates shortening and replacement (with the current
+//! routes as extra candidates, so robots can merge onto one route) until neither improves.
+//!
+//! # Incrementality
+//! Each path keeps a per-trap hit count, so a subpath move's change of forbidden set (traps
+//! gained and lost) costs `O(|changed vertices| · |disc|)` and is cached until that path changes.
+//! Scoring a move applies that delta to the evaluator's signatures and reverts it: the other
+//! paths are never recomputed. Shortest paths are one bounded Dijkstra tree per source vertex,
+//! cached for the whole run and shared by every subpath starting there.
+
+use super::paths::shortest_path;
+use crate::eval::exact::ExactEvaluator;
+use crate::graph::{Graph, VertexId};
+use crate::traps::{Forbid, ForbidScratch, TrapModel};
+use crate::Result;
+use rand::Rng;
+use std::collections::{BinaryHeap, HashMap};
+use std::sync::Arc;
+
+/// Which local search to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// The paper's procedure: one path at a time.
+    Paper,
+    /// ksurv's default: joint moves of coinciding paths, alternating shortening and replacement.
+    Joint,
+}
+
+/// Default window of subpath lengths (in path vertices) considered by shortening.
+pub const DEFAULT_WINDOW: usize = 24;
+
+/// A candidate path with its forbidden set.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    /// Vertices.
+    pub path: Vec<VertexId>,
+    /// `Forbid(path)`.
+    pub forbid: Arc<Forbid>,
+}
+
+#[derive(Debug, Clone)]
+struct Slot {
+    pair: usize,
+    path: Vec<VertexId>,
+    /// Fixed models: number of path vertices inside each trap.
+    hits: Vec<u32>,
+}
+
+#[derive(Debug, Clone)]
+struct SubMove {
+    a: usize,
+    b: usize,
+    /// New subpath from `P[a]` to `P[b]`, both included.
+    sub: Vec<VertexId>,
+    gain: f64,
+    change: Change,
+}
+
+#[derive(Debug, Clone)]
+enum Change {
+    Delta { added: Vec<u32>, removed: Vec<u32> },
+    Full(Arc<Forbid>),
+}
+
+/// A bounded shortest-path tree: sorted `(vertex, dist, parent)`.
+#[derive(Debug)]
+struct LocalTree {
+    limit: f64,
+    nodes: Vec<(VertexId, f64, VertexId)>,
+}
+
+impl LocalTree {
+    fn get(&self, v: VertexId) -> Option<(f64, VertexId)> {
+        self.nodes.binary_search_by_key(&v, |n| n.0).ok().map(|i| (self.nodes[i].1, self.nodes[i].2))
+    }
+    fn path(&self, source: VertexId, t: VertexId) -> Vec<VertexId> {
+        let mut p = vec![t];
+        let mut v = t;
+        while v != source {
+            v = self.get(v).expect("in tree").1;
+            p.push(v);
+        }
+        p.reverse();
+        p
+    }
+}
+
+/// The local-search state: the n current paths and everything cached about them.
+pub struct Improver<'a> {
+    g: &'a Graph,
+    model: &'a TrapModel,
+    k: usize,
+    ev: ExactEvaluator<'a>,
+    slots: Vec<Slot>,
+    candidates: Vec<Vec<Candidate>>,
+    trees: HashMap<VertexId, Arc<LocalTree>>,
+    moves: HashMap<Vec<VertexId>, Arc<Vec<SubMove>>>,
+    window: usize,
+    scratch: ForbidScratch,
+    dist_buf: Vec<f64>,
+    touched: Vec<(u32, u32)>,
+    stamp: Vec<u32>,
+    epoch: u32,
+    value: f64,
+    /// Number of `Survive_k` evaluations so far.
+    pub evaluations: u64,
+}
+
+fn improves(new: f64, cur: f64) -> bool {
+    new > cur && new - cur > 1e-12 * cur
+}
+
+impl<'a> Improver<'a> {
+    /// Starts from `paths` (slot `i` belongs to pair `pair_of[i]`), with each pair's candidates.
+    pub fn new(
+        g: &'a Graph,
+        model: &'a TrapModel,
+        k: usize,
+        paths: Vec<Vec<VertexId>>,
+        pair_of: &[usize],
+        candidates: Vec<Vec<Candidate>>,
+        window: usize,
+    ) -> Result<Self> {
+        let n = paths.len();
+        let mut ev = ExactEvaluator::new(model, n)?;
+        let num_traps = match model {
+            TrapModel::Fixed(f) if ev.supports_delta() => f.p.len(),
+            _ => 0,
+        };
+        let mut scratch = ForbidScratch::default();
+        let mut slots = Vec::with_capacity(n);
+        for (i, p) in paths.into_iter().enumerate() {
+            let f = Arc::new(model.forbid(g, &p, &mut scratch));
+            ev.set_path(i, f);
+            let mut slot = Slot { pair: pair_of[i], path: p, hits: vec![0; num_traps] };
+            add_hits(model, &mut slot, 1);
+            slots.push(slot);
+        }
+        let value = ev.survive_k(k);
+        Ok(Improver {
+            g,
+            model,
+            k,
+            ev,
+            slots,
+            candidates,
+            trees: HashMap::new(),
+            moves: HashMap::new(),
+            window: window.max(2),
+            scratch,
+            dist_buf: Vec::new(),
+            touched: Vec::new(),
+            stamp: vec![0; num_traps],
+            epoch: 0,
+            value,
+            evaluations: 1,
+        })
+    }
+
+    /// Current `Survive_k`.
+    pub fn value(&self) -> f64 {
+        self.value
+    }
+
+    /// Current paths.
+    pub fn paths(&self) -> Vec<Vec<VertexId>> {
+        self.slots.iter().map(|s| s.path.clone()).collect()
+    }
+
+    fn delta_mode(&self) -> bool {
+        self.ev.supports_delta()
+    }
+
+    /// Units of moves: one representative slot per distinct path, and in joint mode also each
+    /// group of slots sharing a path.
+    fn units(&self, mode: Mode) -> Vec<Vec<usize>> {
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for i in 0..self.slots.len() {
+            match groups.iter_mut().find(|g| self.slots[g[0]].path == self.slots[i].path) {
+                Some(g) => g.push(i),
+                None => groups.push(vec![i]),
+            }
+        }
+        let mut units: Vec<Vec<usize>> = groups.iter().map(|g| vec![g[0]]).collect();
+        if mode == Mode::Joint {
+            units.extend(groups.into_iter().filter(|g| g.len() > 1));
+        }
+        units
+    }
+
+    fn eval(&mut self) -> f64 {
+        self.evaluations += 1;
+        self.ev.survive_k(self.k)
+    }
+
+    /// Scores putting `forbid` in every slot of `unit`; restores the slots.
+    fn score_replace(&mut self, unit: &[usize], forbid: &Arc<Forbid>) -> f64 {
+        let old: Vec<Arc<Forbid>> = unit.iter().map(|&s| self.ev.forbid(s).clone()).collect();
+        for &s in unit {
+            self.ev.set_path(s, forbid.clone());
+        }
+        let v = self.eval();
+        for (&s, f) in unit.iter().zip(old) {
+            self.ev.set_path(s, f);
+        }
+        v
+    }
+
+    fn score_sub(&mut self, unit: &[usize], m: &SubMove) -> f64 {
+        match &m.change {
+            Change::Delta { added, removed } => {
+                if added.is_empty() && removed.is_empty() {
+                    return self.value;
+                }
+                for &s in unit {
+                    self.ev.apply_delta(s, added, removed);
+                }
+                let v = self.eval();
+                for &s in unit {
+                    self.ev.apply_delta(s, removed, added);
+                    self.ev.clear_dirty(s);
+                }
+                v
+            }
+            Change::Full(f) => {
+                let f = f.clone();
+                self.score_replace(unit, &f)
+            }
+        }
+    }
+
+    fn set_slot_path(&mut self, s: usize, path: Vec<VertexId>, forbid: Arc<Forbid>) {
+        add_hits(self.model, &mut self.slots[s], -1);
+        self.slots[s].path = path;
+        add_hits(self.model, &mut self.slots[s], 1);
+        self.ev.set_path(s, forbid);
+    }
+
+    fn commit_sub(&mut self, unit: &[usize], m: &SubMove) {
+        let old = self.slots[unit[0]].path.clone();
+        let mut path = old[..m.a].to_vec();
+        path.extend_from_slice(&m.sub);
+        path.extend_from_slice(&old[m.b + 1..]);
+        let forbid = match &m.change {
+            Change::Full(f) => f.clone(),
+            Change::Delta { added, removed } => {
+                let Forbid::Fixed(cur) = &**self.ev.forbid(unit[0]) else { unreachable!() };
+                let mut ids: Vec<u32> = cur.iter().copied().filter(|t| removed.binary_search(t).is_err()).collect();
+                ids.extend_from_slice(added);
+                ids.sort_unstable();
+                Arc::new(Forbid::Fixed(ids))
+            }
+        };
+        for &s in unit {
+            self.set_slot_path(s, path.clone(), forbid.clone());
+        }
+    }
+
+    /// Bounded Dijkstra tree from `v` covering distances up to `limit` (cached; regrown when a
+    /// larger limit is asked for).
+    fn tree(&mut self, v: VertexId, limit: f64) -> Arc<LocalTree> {
+        if let Some(t) = self.trees.get(&v) {
+            if t.limit >= limit {
+                return t.clone();
+            }
+        }
+        let limit = self.trees.get(&v).map_or(limit, |t| limit.max(t.limit * 2.0));
+        let g = self.g;
+        self.dist_buf.resize(g.num_vertices(), f64::INFINITY);
+        let mut parent: HashMap<VertexId, VertexId> = HashMap::new();
+        let mut heap = BinaryHeap::new();
+        let mut settled = Vec::new();
+        let key = |d: f64| std::cmp::Reverse(d.to_bits());
+        self.dist_buf[v as usize] = 0.0;
+        heap.push((key(0.0), std::cmp::Reverse(v)));
+        parent.insert(v, u32::MAX);
+        let mut visited = vec![v];
+        while let Some((std::cmp::Reverse(db), std::cmp::Reverse(u))) = heap.pop() {
+            let d = f64::from_bits(db);
+            if d > self.dist_buf[u as usize] {
+                continue;
+            }
+            settled.push((u, d, parent[&u]));
+            for (w, len) in g.edges_of(u) {
+                let nd = d + len;
+                if nd <= limit + 1e-9 && nd < self.dist_buf[w as usize] {
+                    if self.dist_buf[w as usize].is_infinite() {
+                        visited.push(w);
+                    }
+                    self.dist_buf[w as usize] = nd;
+                    parent.insert(w, u);
+                    heap.push((key(nd), std::cmp::Reverse(w)));
+                }
+            }
+        }
+        for &u in &visited {
+            self.dist_buf[u as usize] = f64::INFINITY;
+        }
+        settled.sort_unstable_by_key(|n| n.0);
+        let t = Arc::new(LocalTree { limit, nodes: settled });
+        self.trees.insert(v, t.clone());
+        t
+    }
+
+    /// All strictly shortening subpath moves of the path in slot `s` (cached per path).
+    fn sub_moves(&mut self, s: usize) -> Arc<Vec<SubMove>> {
+        if let Some(m) = self.moves.get(&self.slots[s].path) {
+            return m.clone();
+        }
+        let path = self.slots[s].path.clone();
+        let l = path.len();
+        let mut prefix = vec![0.0; l];
+        for i in 1..l {
+            prefix[i] = prefix[i - 1] + self.g.edge_length(path[i - 1], path[i]).unwrap_or(0.0);
+        }
+        let mut out = Vec::new();
+        for a in 0..l.saturating_sub(2) {
+            let hi = (a + self.window).min(l - 1);
+            let limit = prefix[hi] - prefix[a];
+            let tree = self.tree(path[a], limit);
+            for b in a + 2..=hi {
+                let sublen = prefix[b] - prefix[a];
+                let Some((d, _)) = tree.get(path[b]) else { continue };
+                if d < sublen - 1e-9 {
+                    let sub = tree.path(path[a], path[b]);
+                    let change = self.change_of(s, &path, a, b, &sub);
+                    out.push(SubMove { a, b, sub, gain: sublen - d, change });
+                }
+            }
+        }
+        let out = Arc::new(out);
+        if self.moves.len() > 4096 {
+            self.moves.clear();
+        }
+        self.moves.insert(path, out.clone());
+        out
+    }
+
+    fn change_of(&mut self, s: usize, path: &[VertexId], a: usize, b: usize, sub: &[VertexId]) -> Change {
+        if !self.delta_mode() {
+            let mut p = path[..a].to_vec();
+            p.extend_from_slice(sub);
+            p.extend_from_slice(&path[b + 1..]);
+            return Change::Full(Arc::new(self.model.forbid(self.g, &p, &mut self.scratch)));
+        }
+        let TrapModel::Fixed(f) = self.model else { unreachable!() };
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.stamp.iter_mut().for_each(|x| *x = 0);
+            self.epoch = 1;
+        }
+        self.touched.clear();
+        let hits = &mut self.slots[s].hits;
+        for (verts, up) in [(&path[a + 1..b], false), (&sub[1..(sub.len() - 1).max(1)], true)] {
+            for &v in verts {
+                for &t in f.incidence.row(v as usize) {
+                    if self.stamp[t as usize] != self.epoch {
+                        self.stamp[t as usize] = self.epoch;
+                        self.touched.push((t, hits[t as usize]));
+                    }
+                    if up { hits[t as usize] += 1 } else { hits[t as usize] -= 1 }
+                }
+            }
+        }
+        let (mut added, mut removed) = (Vec::new(), Vec::new());
+        for &(t, orig) in &self.touched {
+            let now = hits[t as usize];
+            if orig > 0 && now == 0 {
+                removed.push(t);
+            } else if orig == 0 && now > 0 {
+                added.push(t);
+            }
+            hits[t as usize] = orig;
+        }
+        added.sort_unstable();
+        removed.sort_unstable();
+        Change::Delta { added, removed }
+    }
+
+    /// One best-improvement shortening step over `units`. Returns `true` if a move was made.
+    fn shorten_step(&mut self, mode: Mode) -> bool {
+        let units = self.units(mode);
+        // Best by value; among moves that do not raise it, by length gained. Never worse.
+        let mut best: Option<(f64, f64, usize, usize)> = None; // (value, gain, unit, move)
+        let mut unit_moves = Vec::with_capacity(units.len());
+        for (ui, unit) in units.iter().enumerate() {
+            let moves = self.sub_moves(unit[0]);
+            for (mi, m) in moves.iter().enumerate() {
+                let v = self.score_sub(unit, m);
+                if v < self.value {
+                    continue;
+                }
+                let gain = m.gain * unit.len() as f64;
+                let better = match best {
+                    None => true,
+                    Some((bv, bg, _, _)) => improves(v, bv) || (!improves(bv, v) && gain > bg + 1e-9),
+                };
+                if better {
+                    best = Some((v, gain, ui, mi));
+                }
+            }
+            unit_moves.push(moves);
+        }
+        let Some((_, _, ui, mi)) = best else { return false };
+        let m = unit_moves[ui][mi].clone();
+        self.commit_sub(&units[ui], &m);
+        self.value = self.eval();
+        true
+    }
+
+    /// One best-improvement replacement step. In joint mode the current routes are candidates
+    /// too. Returns `true` if a move was made.
+    fn replace_step(&mut self, mode: Mode) -> bool {
+        let units = self.units(mode);
+        let mut best: Option<(f64, usize, usize, Option<usize>)> = None; // value, unit, cand, from-slot
+        for (ui, unit) in units.iter().enumerate() {
+            let pair = self.slots[unit[0]].pair;
+            for ci in 0..self.candidates[pair].len() {
+                if self.candidates[pair][ci].path == self.slots[unit[0]].path {
+                    continue;
+                }
+                let f = self.candidates[pair][ci].forbid.clone();
+                let v = self.score_replace(unit, &f);
+                if improves(v, best.map_or(self.value, |b| b.0)) {
+                    best = Some((v, ui, ci, None));
+                }
+            }
+            if mode == Mode::Joint {
+                for other in 0..self.slots.len() {
+                    if self.slots[other].pair != pair || self.slots[other].path == self.slots[unit[0]].path {
+                        continue;
+                    }
+                    let f = self.ev.forbid(other).clone();
+                    let v = self.score_replace(unit, &f);
+                    if improves(v, best.map_or(self.value, |b| b.0)) {
+                        best = Some((v, ui, 0, Some(other)));
+                    }
+                }
+            }
+        }
+        let Some((_, ui, ci, from)) = best else { return false };
+        let unit = &units[ui];
+        let (path, forbid) = match from {
+            Some(o) => (self.slots[o].path.clone(), self.ev.forbid(o).clone()),
+            None => {
+                let c = &self.candidates[self.slots[unit[0]].pair][ci];
+                (c.path.clone(), c.forbid.clone())
+            }
+        };
+        for &s in unit {
+            self.set_slot_path(s, path.clone(), forbid.clone());
+        }
+        self.value = self.eval();
+        true
+    }
+
+    /// Path replacement until no replacement improves.
+    pub fn replacement(&mut self, mode: Mode) {
+        while self.replace_step(mode) {}
+    }
+
+    /// Local search to a local maximum: shortening (paper), or shortening and replacement
+    /// alternated (joint).
+    pub fn local_search(&mut self, mode: Mode) {
+        loop {
+            while self.shorten_step(mode) {}
+            if mode == Mode::Paper || !self.replace_step(mode) {
+                break;
+            }
+        }
+    }
+
+    /// The escape move: reroute a random subpath of a random path (joint: of a random group)
+    /// through a random vertex near its middle.
+    pub fn escape<R: Rng>(&mut self, mode: Mode, rng: &mut R) {
+        let units = self.units(mode);
+        let pick: Vec<&Vec<usize>> = match mode {
+            Mode::Paper => units.iter().collect(),
+            Mode::Joint => {
+                let groups: Vec<&Vec<usize>> = units.iter().filter(|u| u.len() > 1).collect();
+                let singles: Vec<&Vec<usize>> = units.iter().filter(|u| {
+                    u.len() == 1 && !units.iter().any(|g| g.len() > 1 && g.contains(&u[0]))
+                }).collect();
+                groups.into_iter().chain(singles).collect()
+            }
+        };
+        let unit = pick[rng.random_range(0..pick.len())].clone();
+        let path = self.slots[unit[0]].path.clone();
+        let l = path.len();
+        if l < 2 {
+            return;
+        }
+        let a = rng.random_range(0..l - 1);
+        let b = rng.random_range(a + 1..l);
+        let mid = path[(a + b) / 2];
+        let hops = ((b - a) / 2).max(2);
+        let near = nearby(self.g, mid, hops);
+        let x = near[rng.random_range(0..near.len())];
+        let w = self.g.arc_lengths();
+        let (Some(p1), Some(p2)) = (shortest_path(self.g, w, path[a], x), shortest_path(self.g, w, x, path[b])) else { return };
+        let mut new_path = path[..a].to_vec();
+        new_path.extend_from_slice(&p1);
+        new_path.extend_from_slice(&p2[1..]);
+        new_path.extend_from_slice(&path[b + 1..]);
+        let forbid = Arc::new(self.model.forbid(self.g, &new_path, &mut self.scratch));
+        for &s in &unit {
+            self.set_slot_path(s, new_path.clone(), forbid.clone());
+        }
+        self.value = self.eval();
+    }
+
+    /// Algorithm 1's loop: shorten to a local maximum, record it, escape; after `t` local maxima
+    /// return the best recorded paths and their value.
+    pub fn improve<R: Rng>(&mut self, mode: Mode, t: usize, rng: &mut R) -> (Vec<Vec<VertexId>>, f64) {
+        let mut best: Option<(f64, Vec<Vec<VertexId>>)> = None;
+        for i in 0..t.max(1) {
+            self.local_search(mode);
+            if best.as_ref().is_none_or(|b| improves(self.value, b.0)) {
+                best = Some((self.value, self.paths()));
+            }
+            if i + 1 < t.max(1) {
+                self.escape(mode, rng);
+            }
+        }
+        let (v, p) = best.expect("at least one local maximum");
+        (p, v)
+    }
+}
+
+/// Vertices within `hops` edges of `v` (BFS), in BFS order.
+fn nearby(g: &Graph, v: VertexId, hops: usize) -> Vec<VertexId> {
+    let mut seen: HashMap<VertexId, usize> = HashMap::new();
+    seen.insert(v, 0);
+    let mut out = vec![v];
+    let mut i = 0;
+    while i < out.len() {
+        let u = out[i];
+        let d = seen[&u];
+        if d < hops {
+            for &w in g.neighbors(u) {
+                if let std::collections::hash_map::Entry::Vacant(e) = seen.entry(w) {
+                    e.insert(d + 1);
+                    out.push(w);
+                }
+            }
+        }
+        i += 1;
+    }
+    out
+}
+
+fn add_hits(model: &TrapModel, slot: &mut Slot, sign: i32) {
+    if slot.hits.is_empty() {
+        return;
+    }
+    let TrapModel::Fixed(f) = model else { return };
+    for &v in &slot.path {
+        for &t in f.incidence.row(v as usize) {
+            if sign > 0 { slot.hits[t as usize] += 1 } else { slot.hits[t as usize] -= 1 }
+        }
+    }
+}
