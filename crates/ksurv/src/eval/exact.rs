@@ -25,7 +25,6 @@ use super::MAX_EXACT_PATHS;
 use crate::traps::{Forbid, TrapModel};
 use crate::{Error, Result};
 use std::collections::HashMap;
-use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 /// An exact evaluator over `n` path slots, each holding one path's forbidden set.
@@ -435,10 +434,19 @@ impl Classes {
     }
 }
 
+/// A fast non-cryptographic fingerprint of a forbidden set (equal sets, equal fingerprints;
+/// equality is always confirmed by comparison).
 fn hash_forbid(f: &Forbid) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    f.hash(&mut h);
-    h.finish()
+    let (tag, ids) = match f {
+        Forbid::Fixed(v) => (1u64, v),
+        Forbid::Variable(v) => (2, v),
+        Forbid::VariableDisc(v) => (3, v),
+    };
+    let mut h = tag.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ ids.len() as u64;
+    for &x in ids {
+        h = (h.rotate_left(5) ^ x as u64).wrapping_mul(0x517C_C1B7_2722_0A95);
+    }
+    h
 }
 
 /// In place: `a[U] ← Σ_{S ⊆ U} a[S]` over `m` bits. `O(m · 2^m)`.

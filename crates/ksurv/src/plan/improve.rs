@@ -110,6 +110,8 @@ pub struct Improver<'a> {
     window: usize,
     scratch: ForbidScratch,
     dist_buf: Vec<f64>,
+    parent_buf: Vec<VertexId>,
+    heap: BinaryHeap<(std::cmp::Reverse<u64>, std::cmp::Reverse<VertexId>)>,
     touched: Vec<(u32, u32)>,
     stamp: Vec<u32>,
     epoch: u32,
@@ -161,6 +163,8 @@ impl<'a> Improver<'a> {
             window: window.max(2),
             scratch,
             dist_buf: Vec::new(),
+            parent_buf: Vec::new(),
+            heap: BinaryHeap::new(),
             touched: Vec::new(),
             stamp: vec![0; num_traps],
             epoch: 0,
@@ -278,21 +282,24 @@ impl<'a> Improver<'a> {
         }
         let limit = self.trees.get(&v).map_or(limit, |t| limit.max(t.limit * 2.0));
         let g = self.g;
-        self.dist_buf.resize(g.num_vertices(), f64::INFINITY);
-        let mut parent: HashMap<VertexId, VertexId> = HashMap::new();
-        let mut heap = BinaryHeap::new();
+        let n = g.num_vertices();
+        if self.dist_buf.len() < n {
+            self.dist_buf.resize(n, f64::INFINITY);
+            self.parent_buf.resize(n, u32::MAX);
+        }
+        let mut heap = std::mem::take(&mut self.heap);
+        heap.clear();
         let mut settled = Vec::new();
-        let key = |d: f64| std::cmp::Reverse(d.to_bits());
-        self.dist_buf[v as usize] = 0.0;
-        heap.push((key(0.0), std::cmp::Reverse(v)));
-        parent.insert(v, u32::MAX);
         let mut visited = vec![v];
+        self.dist_buf[v as usize] = 0.0;
+        self.parent_buf[v as usize] = u32::MAX;
+        heap.push((std::cmp::Reverse(0u64), std::cmp::Reverse(v)));
         while let Some((std::cmp::Reverse(db), std::cmp::Reverse(u))) = heap.pop() {
             let d = f64::from_bits(db);
             if d > self.dist_buf[u as usize] {
                 continue;
             }
-            settled.push((u, d, parent[&u]));
+            settled.push((u, d, self.parent_buf[u as usize]));
             for (w, len) in g.edges_of(u) {
                 let nd = d + len;
                 if nd <= limit + 1e-9 && nd < self.dist_buf[w as usize] {
@@ -300,14 +307,15 @@ impl<'a> Improver<'a> {
                         visited.push(w);
                     }
                     self.dist_buf[w as usize] = nd;
-                    parent.insert(w, u);
-                    heap.push((key(nd), std::cmp::Reverse(w)));
+                    self.parent_buf[w as usize] = u;
+                    heap.push((std::cmp::Reverse(nd.to_bits()), std::cmp::Reverse(w)));
                 }
             }
         }
         for &u in &visited {
             self.dist_buf[u as usize] = f64::INFINITY;
         }
+        self.heap = heap;
         settled.sort_unstable_by_key(|n| n.0);
         let t = Arc::new(LocalTree { limit, nodes: settled });
         self.trees.insert(v, t.clone());
