@@ -74,7 +74,10 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
     let mut reader = BufReader::with_capacity(1 << 16, file);
     let format = detect_format(reader.fill_buf().map_err(|e| Error::io(&label, e))?);
-    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
     let promised = if name.ends_with(".pbf") {
         Some(OsmFormat::Pbf)
     } else if name.ends_with(".gz") {
@@ -84,7 +87,11 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
     };
     if let Some(p) = promised.filter(|&p| p != format) {
         let (want, found) = (describe(p), describe(format));
-        return Err(Error::input(&label, "", format!("the name says {want} but the content is not ({found} at best)")));
+        return Err(Error::input(
+            &label,
+            "",
+            format!("the name says {want} but the content is not ({found} at best)"),
+        ));
     }
     read_as(reader, format, spacing, &label)
 }
@@ -106,16 +113,28 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
 /// let dense = ksurv::maps::osm::read_osm(xml.as_bytes(), Some(25.0), "inline.osm").unwrap();
 /// assert_eq!(dense.graph.num_vertices(), 3 + 4 + 2); // 111 m -> 5 pieces, 70 m -> 3 pieces
 /// ```
-pub fn read_osm<R: BufRead + Send>(mut reader: R, spacing: Option<f64>, label: &str) -> Result<Map> {
+pub fn read_osm<R: BufRead + Send>(
+    mut reader: R,
+    spacing: Option<f64>,
+    label: &str,
+) -> Result<Map> {
     check_spacing(spacing, label)?;
     let format = detect_format(reader.fill_buf().map_err(|e| Error::io(label, e))?);
     read_as(reader, format, spacing, label)
 }
 
-fn read_as<R: BufRead + Send>(reader: R, format: OsmFormat, spacing: Option<f64>, label: &str) -> Result<Map> {
+fn read_as<R: BufRead + Send>(
+    reader: R,
+    format: OsmFormat,
+    spacing: Option<f64>,
+    label: &str,
+) -> Result<Map> {
     let raw = match format {
         OsmFormat::Xml => xml::read(reader, label)?,
-        OsmFormat::XmlGz => xml::read(BufReader::with_capacity(1 << 16, flate2::bufread::MultiGzDecoder::new(reader)), label)?,
+        OsmFormat::XmlGz => xml::read(
+            BufReader::with_capacity(1 << 16, flate2::bufread::MultiGzDecoder::new(reader)),
+            label,
+        )?,
         OsmFormat::Pbf => pbf::read(reader, label)?,
     };
     build(raw, spacing, label)
@@ -150,9 +169,11 @@ pub fn detect_format(head: &[u8]) -> OsmFormat {
 
 fn check_spacing(spacing: Option<f64>, label: &str) -> Result<()> {
     match spacing {
-        Some(s) if !(s.is_finite() && s > 0.0) => {
-            Err(Error::input(label, "spacing", format!("{s} must be a finite positive number of metres")))
-        }
+        Some(s) if !(s.is_finite() && s > 0.0) => Err(Error::input(
+            label,
+            "spacing",
+            format!("{s} must be a finite positive number of metres"),
+        )),
         _ => Ok(()),
     }
 }
@@ -171,11 +192,23 @@ pub(crate) struct RawOsm {
 impl RawOsm {
     /// Adds a node, checking its coordinates and the node limit.
     fn push_node(&mut self, id: i64, lon: f64, lat: f64, label: &str) -> Result<()> {
-        if !(lat.is_finite() && lon.is_finite() && (-90.0..=90.0).contains(&lat) && (-180.0..=180.0).contains(&lon)) {
-            return Err(Error::input(label, format!("node {id}"), format!("coordinates lat {lat}, lon {lon} are not on the globe")));
+        if !(lat.is_finite()
+            && lon.is_finite()
+            && (-90.0..=90.0).contains(&lat)
+            && (-180.0..=180.0).contains(&lon))
+        {
+            return Err(Error::input(
+                label,
+                format!("node {id}"),
+                format!("coordinates lat {lat}, lon {lon} are not on the globe"),
+            ));
         }
         if self.nodes.len() >= MAX_OSM_NODES {
-            return Err(Error::input(label, "", format!("more than {MAX_OSM_NODES} nodes: too large to be a map")));
+            return Err(Error::input(
+                label,
+                "",
+                format!("more than {MAX_OSM_NODES} nodes: too large to be a map"),
+            ));
         }
         self.nodes.push((id, [lon, lat]));
         Ok(())
@@ -184,7 +217,11 @@ impl RawOsm {
     /// Adds one node reference of the way being read.
     fn push_ref(&mut self, id: i64, label: &str) -> Result<()> {
         if self.refs.len() >= MAX_WAY_REFS {
-            return Err(Error::input(label, "", format!("more than {MAX_WAY_REFS} highway node references: too large to be a map")));
+            return Err(Error::input(
+                label,
+                "",
+                format!("more than {MAX_WAY_REFS} highway node references: too large to be a map"),
+            ));
         }
         self.refs.push(id);
         Ok(())
@@ -216,7 +253,11 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
         later.0 == earlier.0
     });
     if let Some(id) = duplicate {
-        return Err(Error::input(label, format!("node {id}"), "appears twice with different coordinates"));
+        return Err(Error::input(
+            label,
+            format!("node {id}"),
+            "appears twice with different coordinates",
+        ));
     }
     let nodes = raw.nodes;
     let index_of = |id: i64| nodes.binary_search_by_key(&id, |n| n.0).ok();
@@ -239,10 +280,21 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
         } else {
             "the highway ways reference no node that the file contains"
         };
-        return Err(Error::input(label, "", format!("{why}: the map would have no vertices")));
+        return Err(Error::input(
+            label,
+            "",
+            format!("{why}: the map would have no vertices"),
+        ));
     }
     if lonlat.len() > MAX_VERTICES {
-        return Err(Error::input(label, "", format!("{} vertices exceed the limit of {MAX_VERTICES}", lonlat.len())));
+        return Err(Error::input(
+            label,
+            "",
+            format!(
+                "{} vertices exceed the limit of {MAX_VERTICES}",
+                lonlat.len()
+            ),
+        ));
     }
     let mut pairs: Vec<(VertexId, VertexId)> = Vec::new();
     let mut start = 0;
@@ -267,15 +319,23 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let geo = GeoInfo { lon0: (lo[0] + hi[0]) / 2.0, lat0: (lo[1] + hi[1]) / 2.0 };
+    let geo = GeoInfo {
+        lon0: (lo[0] + hi[0]) / 2.0,
+        lat0: (lo[1] + hi[1]) / 2.0,
+    };
 
-    let lengths: Vec<f64> = pairs.iter().map(|&(a, b)| super::haversine_m(lonlat[a as usize], lonlat[b as usize])).collect();
+    let lengths: Vec<f64> = pairs
+        .iter()
+        .map(|&(a, b)| super::haversine_m(lonlat[a as usize], lonlat[b as usize]))
+        .collect();
     let mut edges: Vec<(VertexId, VertexId, f64)> = Vec::with_capacity(pairs.len());
     match spacing {
         None => edges.extend(pairs.iter().zip(&lengths).map(|(&(a, b), &l)| (a, b, l))),
         Some(s) => {
             let pieces = |l: f64| ((l / s).ceil() as u64).max(1);
-            let extra = lengths.iter().fold(0u64, |acc, &l| acc.saturating_add(pieces(l) - 1));
+            let extra = lengths
+                .iter()
+                .fold(0u64, |acc, &l| acc.saturating_add(pieces(l) - 1));
             if extra.saturating_add(lonlat.len() as u64) > MAX_VERTICES as u64 {
                 return Err(Error::input(
                     label,
@@ -305,7 +365,10 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
         }
     }
     let coords: Vec<[f64; 2]> = lonlat.iter().map(|&p| geo.project(p)).collect();
-    Ok(Map { graph: Graph::from_edges(coords, &edges), kind: MapKind::Geo(geo) })
+    Ok(Map {
+        graph: Graph::from_edges(coords, &edges),
+        kind: MapKind::Geo(geo),
+    })
 }
 
 /// The point a fraction `t` of the way from `a` to `b` along their great circle (`[lon, lat]`).
@@ -315,15 +378,29 @@ fn great_circle_point(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
         [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()]
     };
     let (u, v) = (unit(a), unit(b));
-    let cross = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let cross = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
     let sin_theta = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
     let theta = sin_theta.atan2(u[0] * v[0] + u[1] * v[1] + u[2] * v[2]);
     if sin_theta < 1e-12 {
         return [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
     }
-    let (wa, wb) = (((1.0 - t) * theta).sin() / sin_theta, (t * theta).sin() / sin_theta);
-    let p = [wa * u[0] + wb * v[0], wa * u[1] + wb * v[1], wa * u[2] + wb * v[2]];
-    [p[1].atan2(p[0]).to_degrees(), p[2].atan2((p[0] * p[0] + p[1] * p[1]).sqrt()).to_degrees()]
+    let (wa, wb) = (
+        ((1.0 - t) * theta).sin() / sin_theta,
+        (t * theta).sin() / sin_theta,
+    );
+    let p = [
+        wa * u[0] + wb * v[0],
+        wa * u[1] + wb * v[1],
+        wa * u[2] + wb * v[2],
+    ];
+    [
+        p[1].atan2(p[0]).to_degrees(),
+        p[2].atan2((p[0] * p[0] + p[1] * p[1]).sqrt()).to_degrees(),
+    ]
 }
 
 #[cfg(test)]
@@ -336,8 +413,14 @@ mod tests {
         let total = super::super::haversine_m(a, b);
         for t in [0.25, 0.5, 0.75] {
             let p = great_circle_point(a, b, t);
-            let (d1, d2) = (super::super::haversine_m(a, p), super::super::haversine_m(p, b));
-            assert!((d1 - t * total).abs() < 1e-6 && (d2 - (1.0 - t) * total).abs() < 1e-6, "{t}: {d1} {d2} of {total}");
+            let (d1, d2) = (
+                super::super::haversine_m(a, p),
+                super::super::haversine_m(p, b),
+            );
+            assert!(
+                (d1 - t * total).abs() < 1e-6 && (d2 - (1.0 - t) * total).abs() < 1e-6,
+                "{t}: {d1} {d2} of {total}"
+            );
         }
         assert_eq!(great_circle_point(a, a, 0.5), a);
     }

@@ -125,23 +125,49 @@ pub struct Raster {
 pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
     let label = path.display().to_string();
     if neighborhood != 4 && neighborhood != 8 {
-        return Err(Error::input(&label, "neighborhood", format!("{neighborhood} must be 4 or 8")));
+        return Err(Error::input(
+            &label,
+            "neighborhood",
+            format!("{neighborhood} must be 4 or 8"),
+        ));
     }
     let bytes = super::read_limited(path, MAX_YAML_BYTES)?;
-    let text = std::str::from_utf8(&bytes).map_err(|e| Error::input(&label, "", format!("not UTF-8 text: {e}")))?;
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|e| Error::input(&label, "", format!("not UTF-8 text: {e}")))?;
     let yaml = parse_yaml(text, &label)?;
     let image_path = image_path(path, &yaml.image);
     let image_label = image_path.display().to_string();
     let limit = (MAX_CELLS as u64) * 8 + (1 << 16);
     let data = match std::fs::metadata(&image_path) {
         Ok(m) if m.is_file() => super::read_limited(&image_path, limit)?,
-        Ok(_) => return Err(Error::input(&label, "image", format!("`{}` ({image_label}) is not a file", yaml.image))),
-        Err(e) => return Err(Error::input(&label, "image", format!("cannot read `{}` ({image_label}): {e}", yaml.image))),
+        Ok(_) => {
+            return Err(Error::input(
+                &label,
+                "image",
+                format!("`{}` ({image_label}) is not a file", yaml.image),
+            ))
+        }
+        Err(e) => {
+            return Err(Error::input(
+                &label,
+                "image",
+                format!("cannot read `{}` ({image_label}): {e}", yaml.image),
+            ))
+        }
     };
     let raster = decode_image(&data, &image_label)?;
     let passable = free_mask(&raster, &yaml);
-    let frame = GridFrame::World { resolution: yaml.resolution, origin: [yaml.origin[0], yaml.origin[1]] };
-    Ok(grid::build(raster.width, raster.height, &passable, neighborhood, frame))
+    let frame = GridFrame::World {
+        resolution: yaml.resolution,
+        origin: [yaml.origin[0], yaml.origin[1]],
+    };
+    Ok(grid::build(
+        raster.width,
+        raster.height,
+        &passable,
+        neighborhood,
+        frame,
+    ))
 }
 
 fn image_path(yaml_path: &Path, image: &str) -> PathBuf {
@@ -256,16 +282,25 @@ pub fn parse_yaml(text: &str, label: &str) -> Result<RosYaml> {
         return Err(Error::input(
             label,
             "free_thresh",
-            format!("{} is above occupied_thresh {}", yaml.free_thresh, yaml.occupied_thresh),
+            format!(
+                "{} is above occupied_thresh {}",
+                yaml.free_thresh, yaml.occupied_thresh
+            ),
         ));
     }
     Ok(yaml)
 }
 
 fn number(s: &str, label: &str, key: &str) -> Result<f64> {
-    let x: f64 = s.parse().map_err(|_| Error::input(label, key, format!("`{s}` is not a number")))?;
+    let x: f64 = s
+        .parse()
+        .map_err(|_| Error::input(label, key, format!("`{s}` is not a number")))?;
     if !x.is_finite() {
-        return Err(Error::input(label, key, format!("{s} is not a finite number")));
+        return Err(Error::input(
+            label,
+            key,
+            format!("{s} is not a finite number"),
+        ));
     }
     Ok(x)
 }
@@ -295,9 +330,14 @@ fn parse_flat_yaml(text: &str, label: &str) -> Result<Vec<(usize, String, Value)
             break;
         }
         let indented = content.starts_with([' ', '\t']);
-        if let Some(item) = trimmed.strip_prefix('-').filter(|r| r.is_empty() || r.starts_with([' ', '\t'])) {
+        if let Some(item) = trimmed
+            .strip_prefix('-')
+            .filter(|r| r.is_empty() || r.starts_with([' ', '\t']))
+        {
             let Some(idx) = open_block else {
-                return Err(at("a list item `- ...` must follow a key with an empty value".into()));
+                return Err(at(
+                    "a list item `- ...` must follow a key with an empty value".into(),
+                ));
             };
             let item = unquote(item.trim()).map_err(|m| at(m.into()))?;
             match &mut out[idx].2 {
@@ -307,7 +347,9 @@ fn parse_flat_yaml(text: &str, label: &str) -> Result<Vec<(usize, String, Value)
             continue;
         }
         if indented {
-            return Err(at(format!("unexpected indented line `{trimmed}`: the map YAML is a flat list of keys")));
+            return Err(at(format!(
+                "unexpected indented line `{trimmed}`: the map YAML is a flat list of keys"
+            )));
         }
         open_block = None;
         let Some((key, value)) = trimmed.split_once(':') else {
@@ -328,15 +370,23 @@ fn parse_flat_yaml(text: &str, label: &str) -> Result<Vec<(usize, String, Value)
             open_block = Some(out.len());
             Value::Scalar(String::new())
         } else if let Some(inner) = value.strip_prefix('[') {
-            let inner = inner.strip_suffix(']').ok_or_else(|| at(format!("unterminated list `{value}`")))?;
+            let inner = inner
+                .strip_suffix(']')
+                .ok_or_else(|| at(format!("unterminated list `{value}`")))?;
             let items = if inner.trim().is_empty() {
                 Vec::new()
             } else {
-                inner.split(',').map(|s| unquote(s.trim())).collect::<std::result::Result<_, _>>().map_err(|m| at(m.into()))?
+                inner
+                    .split(',')
+                    .map(|s| unquote(s.trim()))
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|m| at(m.into()))?
             };
             Value::List(items)
         } else if value.starts_with(['{', '&', '*', '!', '|', '>']) {
-            return Err(at(format!("`{value}`: only plain or quoted values and [lists] are supported")));
+            return Err(at(format!(
+                "`{value}`: only plain or quoted values and [lists] are supported"
+            )));
         } else {
             Value::Scalar(unquote(value).map_err(|m| at(m.into()))?)
         };
@@ -368,14 +418,18 @@ fn strip_comment(line: &str) -> std::result::Result<&str, &'static str> {
 /// Unquotes a scalar: `'it''s'`, `"a\"b"` or plain.
 fn unquote(s: &str) -> std::result::Result<String, &'static str> {
     if let Some(inner) = s.strip_prefix('\'') {
-        let inner = inner.strip_suffix('\'').ok_or("unterminated 'quoted' value")?;
+        let inner = inner
+            .strip_suffix('\'')
+            .ok_or("unterminated 'quoted' value")?;
         if inner.replace("''", "").contains('\'') {
             return Err("stray ' inside a 'quoted' value");
         }
         return Ok(inner.replace("''", "'"));
     }
     if let Some(inner) = s.strip_prefix('"') {
-        let inner = inner.strip_suffix('"').ok_or("unterminated \"quoted\" value")?;
+        let inner = inner
+            .strip_suffix('"')
+            .ok_or("unterminated \"quoted\" value")?;
         let mut out = String::with_capacity(inner.len());
         let mut chars = inner.chars();
         while let Some(c) = chars.next() {
@@ -421,7 +475,11 @@ pub fn decode_image(data: &[u8], label: &str) -> Result<Raster> {
             _ if data.is_empty() => "an empty file",
             _ => "not a PGM or PNG image",
         };
-        Err(Error::input(label, "", format!("{what}: ROS maps must be PGM (P5, P2) or PNG")))
+        Err(Error::input(
+            label,
+            "",
+            format!("{what}: ROS maps must be PGM (P5, P2) or PNG"),
+        ))
     }
 }
 
@@ -429,7 +487,11 @@ pub fn decode_image(data: &[u8], label: &str) -> Result<Raster> {
 pub fn decode_pgm(data: &[u8], label: &str) -> Result<Raster> {
     let plain = data.starts_with(b"P2");
     if !plain && !data.starts_with(b"P5") {
-        return Err(Error::input(label, "header", "not a PGM file (no P5 or P2 magic)"));
+        return Err(Error::input(
+            label,
+            "header",
+            "not a PGM file (no P5 or P2 magic)",
+        ));
     }
     let mut pos = 2;
     let mut header = [0u64; 3];
@@ -440,18 +502,37 @@ pub fn decode_pgm(data: &[u8], label: &str) -> Result<Raster> {
     }
     let [w, h, maxval] = header;
     if w == 0 || h == 0 {
-        return Err(Error::input(label, "header", format!("{w}x{h} image is empty")));
+        return Err(Error::input(
+            label,
+            "header",
+            format!("{w}x{h} image is empty"),
+        ));
     }
     if maxval == 0 || maxval > 65535 {
-        return Err(Error::input(label, "header", format!("maxval {maxval} is outside 1..=65535")));
+        return Err(Error::input(
+            label,
+            "header",
+            format!("maxval {maxval} is outside 1..=65535"),
+        ));
     }
-    let cells = w.checked_mul(h).filter(|&c| c <= MAX_CELLS as u64).ok_or_else(|| {
-        Error::input(label, "header", format!("{w}x{h} cells exceed the limit of {MAX_CELLS}: too large to be a map"))
-    })? as usize;
+    let cells = w
+        .checked_mul(h)
+        .filter(|&c| c <= MAX_CELLS as u64)
+        .ok_or_else(|| {
+            Error::input(
+                label,
+                "header",
+                format!("{w}x{h} cells exceed the limit of {MAX_CELLS}: too large to be a map"),
+            )
+        })? as usize;
     let (width, height, max) = (w as usize, h as usize, maxval as u16);
     // Exactly one whitespace byte separates the header from the raster.
     if !data.get(pos).is_some_and(u8::is_ascii_whitespace) {
-        return Err(Error::input(label, "header", "missing whitespace after maxval"));
+        return Err(Error::input(
+            label,
+            "header",
+            "missing whitespace after maxval",
+        ));
     }
     pos += 1;
     let body = &data[pos..];
@@ -463,17 +544,28 @@ pub fn decode_pgm(data: &[u8], label: &str) -> Result<Raster> {
             return Err(Error::input(
                 label,
                 "pixel data",
-                format!("header says {width}x{height} samples but only {} bytes follow", body.len()),
+                format!(
+                    "header says {width}x{height} samples but only {} bytes follow",
+                    body.len()
+                ),
             ));
         }
         samples.reserve_exact(cells);
         let mut p = pos;
         for i in 0..cells {
             let (v, next) = pgm_number(data, p, label, "pixel data").map_err(|_| {
-                Error::input(label, "pixel data", format!("sample {i} of {cells} is missing or not a number"))
+                Error::input(
+                    label,
+                    "pixel data",
+                    format!("sample {i} of {cells} is missing or not a number"),
+                )
             })?;
             if v > maxval {
-                return Err(Error::input(label, "pixel data", format!("sample {i} is {v}, above maxval {maxval}")));
+                return Err(Error::input(
+                    label,
+                    "pixel data",
+                    format!("sample {i} is {v}, above maxval {maxval}"),
+                ));
             }
             samples.push(v as u16);
             p = next;
@@ -484,20 +576,37 @@ pub fn decode_pgm(data: &[u8], label: &str) -> Result<Raster> {
             return Err(Error::input(
                 label,
                 "pixel data",
-                format!("header says {width}x{height} pixels ({need} bytes) but only {} bytes follow", body.len()),
+                format!(
+                    "header says {width}x{height} pixels ({need} bytes) but only {} bytes follow",
+                    body.len()
+                ),
             ));
         }
         samples.reserve_exact(cells);
         if bps == 1 {
             samples.extend(body[..need].iter().map(|&b| u16::from(b)));
         } else {
-            samples.extend(body[..need].chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])));
+            samples.extend(
+                body[..need]
+                    .chunks_exact(2)
+                    .map(|c| u16::from_be_bytes([c[0], c[1]])),
+            );
         }
         if let Some(i) = samples.iter().position(|&v| v > max) {
-            return Err(Error::input(label, "pixel data", format!("sample {i} is {}, above maxval {maxval}", samples[i])));
+            return Err(Error::input(
+                label,
+                "pixel data",
+                format!("sample {i} is {}, above maxval {maxval}", samples[i]),
+            ));
         }
     }
-    Ok(Raster { width, height, channels: 1, max, samples })
+    Ok(Raster {
+        width,
+        height,
+        channels: 1,
+        max,
+        samples,
+    })
 }
 
 /// Reads one header number after whitespace and `#` comments; returns it and the position after it.
@@ -527,7 +636,11 @@ fn pgm_number(data: &[u8], mut pos: usize, label: &str, name: &str) -> Result<(u
             None => "the end of the file".to_string(),
             Some(c) => format!("byte {c:#04x}"),
         };
-        return Err(Error::input(label, "header", format!("expected {name}, found {found}")));
+        return Err(Error::input(
+            label,
+            "header",
+            format!("expected {name}, found {found}"),
+        ));
     }
     Ok((value, pos))
 }
@@ -536,18 +649,31 @@ fn pgm_number(data: &[u8], mut pos: usize, label: &str, name: &str) -> Result<(u
 pub fn decode_png(data: &[u8], label: &str) -> Result<Raster> {
     let bad = |e: png::DecodingError| Error::input(label, "", format!("invalid PNG: {e}"));
     // Deflate expands at most about 1032:1, so the decoded image can be no larger than this.
-    let reachable = (data.len() as u64).saturating_mul(1032).saturating_add(1 << 16);
+    let reachable = (data.len() as u64)
+        .saturating_mul(1032)
+        .saturating_add(1 << 16);
     let budget = reachable.min((MAX_CELLS as u64) * 8 + (1 << 20)) as usize;
-    let mut decoder = png::Decoder::new_with_limits(std::io::Cursor::new(data), png::Limits { bytes: budget });
+    let mut decoder =
+        png::Decoder::new_with_limits(std::io::Cursor::new(data), png::Limits { bytes: budget });
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(bad)?;
     let (w, h) = reader.info().size();
     let (width, height) = (w as usize, h as usize);
     if width == 0 || height == 0 {
-        return Err(Error::input(label, "header", format!("{width}x{height} image is empty")));
+        return Err(Error::input(
+            label,
+            "header",
+            format!("{width}x{height} image is empty"),
+        ));
     }
     if width.saturating_mul(height) > MAX_CELLS {
-        return Err(Error::input(label, "header", format!("{width}x{height} cells exceed the limit of {MAX_CELLS}: too large to be a map")));
+        return Err(Error::input(
+            label,
+            "header",
+            format!(
+                "{width}x{height} cells exceed the limit of {MAX_CELLS}: too large to be a map"
+            ),
+        ));
     }
     let (color, depth) = reader.output_color_type();
     let channels = match color {
@@ -555,14 +681,25 @@ pub fn decode_png(data: &[u8], label: &str) -> Result<Raster> {
         png::ColorType::GrayscaleAlpha => 2,
         png::ColorType::Rgb => 3,
         png::ColorType::Rgba => 4,
-        png::ColorType::Indexed => return Err(Error::input(label, "header", "palette image was not expanded")),
+        png::ColorType::Indexed => {
+            return Err(Error::input(
+                label,
+                "header",
+                "palette image was not expanded",
+            ))
+        }
     };
-    let size = reader.output_buffer_size().ok_or_else(|| Error::input(label, "header", "image too large"))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| Error::input(label, "header", "image too large"))?;
     if size as u64 > reachable {
         return Err(Error::input(
             label,
             "header",
-            format!("header says {width}x{height} pixels, more than {} compressed bytes can hold", data.len()),
+            format!(
+                "header says {width}x{height} pixels, more than {} compressed bytes can hold",
+                data.len()
+            ),
         ));
     }
     let mut buf = vec![0u8; size];
@@ -570,14 +707,35 @@ pub fn decode_png(data: &[u8], label: &str) -> Result<Raster> {
     buf.truncate(frame.buffer_size());
     reader.finish().map_err(bad)?;
     let (max, samples): (u16, Vec<u16>) = match depth {
-        png::BitDepth::Sixteen => (65535, buf.chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])).collect()),
+        png::BitDepth::Sixteen => (
+            65535,
+            buf.chunks_exact(2)
+                .map(|c| u16::from_be_bytes([c[0], c[1]]))
+                .collect(),
+        ),
         png::BitDepth::Eight => (255, buf.iter().map(|&b| u16::from(b)).collect()),
-        d => return Err(Error::input(label, "header", format!("unexpected bit depth {d:?} after expansion"))),
+        d => {
+            return Err(Error::input(
+                label,
+                "header",
+                format!("unexpected bit depth {d:?} after expansion"),
+            ))
+        }
     };
     if samples.len() != width * height * channels {
-        return Err(Error::input(label, "pixel data", "decoded size does not match the header"));
+        return Err(Error::input(
+            label,
+            "pixel data",
+            "decoded size does not match the header",
+        ));
     }
-    Ok(Raster { width, height, channels, max, samples })
+    Ok(Raster {
+        width,
+        height,
+        channels,
+        max,
+        samples,
+    })
 }
 
 /// The free cells of an image under the YAML's rules (row-major); see the module documentation.
@@ -600,7 +758,11 @@ pub fn free_mask(raster: &Raster, yaml: &RosYaml) -> Vec<bool> {
         .chunks_exact(ch)
         .map(|px| {
             // Grey counts as three equal colour channels, as map_server's image loaders expand it.
-            let colour_sum: f64 = if colours == 1 { 3.0 * f64::from(px[0]) } else { px[..3].iter().map(|&v| f64::from(v)).sum() };
+            let colour_sum: f64 = if colours == 1 {
+                3.0 * f64::from(px[0])
+            } else {
+                px[..3].iter().map(|&v| f64::from(v)).sum()
+            };
             let alpha = has_alpha.then(|| f64::from(px[ch - 1]));
             match yaml.mode {
                 Mode::Raw => {
@@ -645,8 +807,15 @@ mod tests {
         assert_eq!(y.resolution, 0.05);
         assert_eq!(y.origin, [1.0, -2.5, 0.1]);
         assert!(y.negate);
-        assert_eq!((y.occupied_thresh, y.free_thresh, y.mode), (0.7, 0.2, Mode::Trinary));
-        let y = parse_yaml("image: a#b.pgm\nresolution: 1\norigin: [0,0,0]\noccupied_thresh: 1\nfree_thresh: 0\n", "t").unwrap();
+        assert_eq!(
+            (y.occupied_thresh, y.free_thresh, y.mode),
+            (0.7, 0.2, Mode::Trinary)
+        );
+        let y = parse_yaml(
+            "image: a#b.pgm\nresolution: 1\norigin: [0,0,0]\noccupied_thresh: 1\nfree_thresh: 0\n",
+            "t",
+        )
+        .unwrap();
         assert_eq!(y.image, "a#b.pgm");
     }
 
@@ -654,39 +823,117 @@ mod tests {
     fn yaml_errors_name_the_key() {
         let base = "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
         let cases = [
-            ("resolution: 0.05", "resolution: nan", "resolution: nan is not a finite number"),
-            ("resolution: 0.05", "resolution: 0", "resolution: 0 must be a finite positive"),
-            ("resolution: 0.05", "resolution: .05m", "resolution: `.05m` is not a number"),
-            ("origin: [0, 0, 0]", "origin: [0, 0]", "origin: has 2 values"),
-            ("origin: [0, 0, 0]", "origin: [0, inf, 0]", "origin: inf is not a finite number"),
-            ("origin: [0, 0, 0]", "origin: [0, 0, 0", "line 3: unterminated list"),
+            (
+                "resolution: 0.05",
+                "resolution: nan",
+                "resolution: nan is not a finite number",
+            ),
+            (
+                "resolution: 0.05",
+                "resolution: 0",
+                "resolution: 0 must be a finite positive",
+            ),
+            (
+                "resolution: 0.05",
+                "resolution: .05m",
+                "resolution: `.05m` is not a number",
+            ),
+            (
+                "origin: [0, 0, 0]",
+                "origin: [0, 0]",
+                "origin: has 2 values",
+            ),
+            (
+                "origin: [0, 0, 0]",
+                "origin: [0, inf, 0]",
+                "origin: inf is not a finite number",
+            ),
+            (
+                "origin: [0, 0, 0]",
+                "origin: [0, 0, 0",
+                "line 3: unterminated list",
+            ),
             ("origin: [0, 0, 0]", "origin: 0", "origin: must be a list"),
-            ("free_thresh: 0.196", "free_thresh: 1.5", "free_thresh: 1.5 is outside [0, 1]"),
-            ("free_thresh: 0.196", "free_thresh: 0.9", "free_thresh: 0.9 is above occupied_thresh 0.65"),
-            ("free_thresh: 0.196", "free_tresh: 0.196", "line 5: unknown key `free_tresh`"),
-            ("free_thresh: 0.196", "", "free_thresh: missing required key"),
-            ("image: m.pgm", "image: ''", "image: must name the image file"),
-            ("image: m.pgm", "image: [a, b]", "image: must be a single value"),
+            (
+                "free_thresh: 0.196",
+                "free_thresh: 1.5",
+                "free_thresh: 1.5 is outside [0, 1]",
+            ),
+            (
+                "free_thresh: 0.196",
+                "free_thresh: 0.9",
+                "free_thresh: 0.9 is above occupied_thresh 0.65",
+            ),
+            (
+                "free_thresh: 0.196",
+                "free_tresh: 0.196",
+                "line 5: unknown key `free_tresh`",
+            ),
+            (
+                "free_thresh: 0.196",
+                "",
+                "free_thresh: missing required key",
+            ),
+            (
+                "image: m.pgm",
+                "image: ''",
+                "image: must name the image file",
+            ),
+            (
+                "image: m.pgm",
+                "image: [a, b]",
+                "image: must be a single value",
+            ),
             ("image: m.pgm", "image: \"m.pgm", "line 1: unterminated"),
-            ("image: m.pgm", "image:m.pgm", "line 1: `image:m.pgm`: a space must follow"),
-            ("image: m.pgm", "image: m.pgm\nimage: n.pgm", "line 2: key `image` repeats line 1"),
-            ("image: m.pgm", "image: m.pgm\nmode: fancy", "mode: `fancy` must be trinary, scale or raw"),
-            ("image: m.pgm", "image: m.pgm\nnegate: 2", "negate: `2` must be 0, 1, true or false"),
-            ("image: m.pgm", "image: m.pgm\n  nested: 1", "line 2: unexpected indented line"),
+            (
+                "image: m.pgm",
+                "image:m.pgm",
+                "line 1: `image:m.pgm`: a space must follow",
+            ),
+            (
+                "image: m.pgm",
+                "image: m.pgm\nimage: n.pgm",
+                "line 2: key `image` repeats line 1",
+            ),
+            (
+                "image: m.pgm",
+                "image: m.pgm\nmode: fancy",
+                "mode: `fancy` must be trinary, scale or raw",
+            ),
+            (
+                "image: m.pgm",
+                "image: m.pgm\nnegate: 2",
+                "negate: `2` must be 0, 1, true or false",
+            ),
+            (
+                "image: m.pgm",
+                "image: m.pgm\n  nested: 1",
+                "line 2: unexpected indented line",
+            ),
             ("image: m.pgm", "image: m.pgm\n- 1", "line 2: a list item"),
-            ("image: m.pgm", "image: {a: 1}", "only plain or quoted values"),
+            (
+                "image: m.pgm",
+                "image: {a: 1}",
+                "only plain or quoted values",
+            ),
         ];
         for (from, to, want) in cases {
             let text = base.replace(from, to);
             let e = parse_yaml(&text, "m.yaml").expect_err(to).to_string();
-            assert!(e.starts_with("m.yaml: ") && e.contains(want), "{to:?}: got `{e}`, want `{want}`");
+            assert!(
+                e.starts_with("m.yaml: ") && e.contains(want),
+                "{to:?}: got `{e}`, want `{want}`"
+            );
         }
     }
 
     #[test]
     fn pgm_variants() {
         let r = decode_pgm(b"P2\n# c\n2 2\n# c2\n65535\n0 65535\n32768 1\n", "t").unwrap();
-        assert_eq!((r.max, r.samples.clone()), (65535, vec![0, 65535, 32768, 1]));
+        assert_eq!(
+            (r.max, r.samples.clone()),
+            (65535, vec![0, 65535, 32768, 1])
+        );
         let r = decode_pgm(b"P5 2 1 1000\n\x03\xe8\x00\x01", "t").unwrap();
         assert_eq!(r.samples, vec![1000, 1]);
         for (bad, want) in [
@@ -696,7 +943,10 @@ mod tests {
             (b"P5 1 1 70000\n\x00", "maxval 70000"),
             (b"P5 1 1 255", "missing whitespace"),
             (b"P5 1 x 255\n\x00", "expected height"),
-            (b"P2 2 1 255\n1", "header says 2x1 samples but only 1 bytes follow"),
+            (
+                b"P2 2 1 255\n1",
+                "header says 2x1 samples but only 1 bytes follow",
+            ),
             (b"P2 2 1 255\n1 x", "sample 1 of 2 is missing"),
             (b"P5 99999999999999999999999 1 255\n", "width is too large"),
             (b"P5 70000 70000 255\n\x00", "exceed the limit"),
@@ -709,17 +959,38 @@ mod tests {
     #[test]
     fn modes_and_alpha() {
         // RGBA pixels: opaque white, half-transparent white, opaque black.
-        let img = Raster { width: 3, height: 1, channels: 4, max: 255, samples: vec![255, 255, 255, 255, 255, 255, 255, 128, 0, 0, 0, 255] };
+        let img = Raster {
+            width: 3,
+            height: 1,
+            channels: 4,
+            max: 255,
+            samples: vec![255, 255, 255, 255, 255, 255, 255, 128, 0, 0, 0, 255],
+        };
         // Trinary averages alpha in: (3*255 + 128)/4 = 223.25 -> occ 0.1245 < 0.25: free.
         assert_eq!(free_mask(&img, &yaml("trinary")), vec![true, true, false]);
         // Scale: non-opaque pixels are unknown.
         assert_eq!(free_mask(&img, &yaml("scale")), vec![true, false, false]);
         // Raw: the value itself is the occupancy percentage: 255 is unknown, 0 is free.
         assert_eq!(free_mask(&img, &yaml("raw")), vec![false, false, true]);
-        let grey = Raster { width: 4, height: 1, channels: 1, max: 255, samples: vec![0, 24, 25, 101] };
+        let grey = Raster {
+            width: 4,
+            height: 1,
+            channels: 1,
+            max: 255,
+            samples: vec![0, 24, 25, 101],
+        };
         // Raw with free_thresh 0.25: 24 % free, 25 % not, 101 unknown.
-        assert_eq!(free_mask(&grey, &yaml("raw")), vec![true, true, false, false]);
-        let ga = Raster { width: 1, height: 1, channels: 2, max: 65535, samples: vec![65535, 0] };
+        assert_eq!(
+            free_mask(&grey, &yaml("raw")),
+            vec![true, true, false, false]
+        );
+        let ga = Raster {
+            width: 1,
+            height: 1,
+            channels: 2,
+            max: 65535,
+            samples: vec![65535, 0],
+        };
         // Grey + alpha in trinary: (3*1 + 0)/4 = 0.75 shade -> occ 0.25, not < 0.25.
         assert_eq!(free_mask(&ga, &yaml("trinary")), vec![false]);
     }

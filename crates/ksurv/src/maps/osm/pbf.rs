@@ -42,44 +42,72 @@ pub(crate) fn read<R: Read>(mut reader: R, label: &str) -> Result<RawOsm> {
             break;
         }
         if got < 4 {
-            return Err(at(format!("the file ends inside a blob's length prefix ({got} of 4 bytes): truncated")));
+            return Err(at(format!(
+                "the file ends inside a blob's length prefix ({got} of 4 bytes): truncated"
+            )));
         }
         let header_len = u64::from(u32::from_be_bytes([frame[0], frame[1], frame[2], frame[3]]));
         if header_len == 0 || header_len > MAX_HEADER {
-            return Err(at(format!("blob header length {header_len} is outside 1..={MAX_HEADER}: not a valid PBF file")));
+            return Err(at(format!(
+                "blob header length {header_len} is outside 1..={MAX_HEADER}: not a valid PBF file"
+            )));
         }
-        let got = read_up_to(&mut reader, header_len, &mut frame).map_err(|e| Error::io(label, e))?;
+        let got =
+            read_up_to(&mut reader, header_len, &mut frame).map_err(|e| Error::io(label, e))?;
         if got < header_len {
-            return Err(at(format!("the file ends inside a blob header ({got} of {header_len} bytes): truncated")));
+            return Err(at(format!(
+                "the file ends inside a blob header ({got} of {header_len} bytes): truncated"
+            )));
         }
-        let (kind, data_len) = blob_header(&frame[4..]).map_err(|m| at(format!("corrupt blob header: {m}")))?;
+        let (kind, data_len) =
+            blob_header(&frame[4..]).map_err(|m| at(format!("corrupt blob header: {m}")))?;
         if data_len > MAX_BLOB {
-            return Err(at(format!("blob of {data_len} bytes exceeds the format's limit of {MAX_BLOB}")));
+            return Err(at(format!(
+                "blob of {data_len} bytes exceeds the format's limit of {MAX_BLOB}"
+            )));
         }
         if index == 0 && kind != "OSMHeader" {
-            return Err(at(format!("the first blob is `{kind}`, not `OSMHeader`: not a valid PBF file")));
+            return Err(at(format!(
+                "the first blob is `{kind}`, not `OSMHeader`: not a valid PBF file"
+            )));
         }
         let got = read_up_to(&mut reader, data_len, &mut frame).map_err(|e| Error::io(label, e))?;
         if got < data_len {
-            return Err(at(format!("the file ends inside a blob ({got} of {data_len} bytes): truncated")));
+            return Err(at(format!(
+                "the file ends inside a blob ({got} of {data_len} bytes): truncated"
+            )));
         }
         let blob = match BlobReader::new(std::io::Cursor::new(&frame[..])).next() {
             Some(Ok(b)) => b,
             Some(Err(e)) => return Err(at(format!("corrupt blob: {e}"))),
             None => return Err(at("corrupt blob: no content".into())),
         };
-        let decoded = blob.decode().map_err(|e| at(format!("corrupt {kind} blob: {e}")))?;
+        let decoded = blob
+            .decode()
+            .map_err(|e| at(format!("corrupt {kind} blob: {e}")))?;
         match decoded {
             BlobDecode::OsmHeader(h) => {
-                if let Some(f) = h.required_features().iter().find(|f| !SUPPORTED_FEATURES.contains(&f.as_str())) {
-                    return Err(at(format!("the file requires the feature `{f}`, which ksurv does not support")));
+                if let Some(f) = h
+                    .required_features()
+                    .iter()
+                    .find(|f| !SUPPORTED_FEATURES.contains(&f.as_str()))
+                {
+                    return Err(at(format!(
+                        "the file requires the feature `{f}`, which ksurv does not support"
+                    )));
                 }
             }
             BlobDecode::OsmData(block) => {
-                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| collect(&block, &mut raw, label)));
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    collect(&block, &mut raw, label)
+                }));
                 match result {
-                    Ok(r) => r.map_err(|m| at(m))?,
-                    Err(_) => return Err(at("corrupt data block: its delta-coded values overflow".into())),
+                    Ok(r) => r.map_err(&at)?,
+                    Err(_) => {
+                        return Err(at(
+                            "corrupt data block: its delta-coded values overflow".into()
+                        ))
+                    }
                 }
             }
             BlobDecode::Unknown(_) => {}
@@ -102,20 +130,33 @@ fn read_up_to<R: Read>(r: &mut R, n: u64, buf: &mut Vec<u8>) -> std::io::Result<
 }
 
 /// Collects the nodes and highway ways of one data block. Errors are messages for the caller.
-fn collect(block: &PrimitiveBlock, raw: &mut RawOsm, label: &str) -> std::result::Result<(), String> {
+fn collect(
+    block: &PrimitiveBlock,
+    raw: &mut RawOsm,
+    label: &str,
+) -> std::result::Result<(), String> {
     let strings = block.raw_stringtable();
-    let string = |i: u32| strings.get(i as usize).map(Vec::as_slice).ok_or_else(|| format!("string table index {i} is out of range"));
+    let string = |i: u32| {
+        strings
+            .get(i as usize)
+            .map(Vec::as_slice)
+            .ok_or_else(|| format!("string table index {i} is out of range"))
+    };
     let degrees = |nano: i64| nano as f64 / 1e9;
     let node_err = |e: Error| match e {
-        Error::Input { location, message, .. } => format!("{location}{message}"),
+        Error::Input {
+            location, message, ..
+        } => format!("{location}{message}"),
         other => other.to_string(),
     };
     for group in block.groups() {
         for n in group.nodes() {
-            raw.push_node(n.id(), degrees(n.nano_lon()), degrees(n.nano_lat()), label).map_err(node_err)?;
+            raw.push_node(n.id(), degrees(n.nano_lon()), degrees(n.nano_lat()), label)
+                .map_err(node_err)?;
         }
         for n in group.dense_nodes() {
-            raw.push_node(n.id(), degrees(n.nano_lon()), degrees(n.nano_lat()), label).map_err(node_err)?;
+            raw.push_node(n.id(), degrees(n.nano_lon()), degrees(n.nano_lat()), label)
+                .map_err(node_err)?;
         }
         for w in group.ways() {
             let (mut highway, mut area_yes) = (None, false);
@@ -132,7 +173,9 @@ fn collect(block: &PrimitiveBlock, raw: &mut RawOsm, label: &str) -> std::result
             let start = raw.refs.len();
             let mut id: i64 = 0;
             for &delta in w.raw_refs() {
-                id = id.checked_add(delta).ok_or_else(|| format!("way {}: node references overflow", w.id()))?;
+                id = id
+                    .checked_add(delta)
+                    .ok_or_else(|| format!("way {}: node references overflow", w.id()))?;
                 raw.push_ref(id, label).map_err(node_err)?;
             }
             raw.end_way(start, true);
@@ -151,19 +194,42 @@ fn blob_header(b: &[u8]) -> std::result::Result<(String, u64), String> {
             (field, 0) => {
                 let v = varint(b, &mut pos).ok_or("truncated varint")?;
                 if field == 3 {
-                    size = Some(u64::try_from(i32::try_from(v).map_err(|_| format!("datasize {v} is not an int32"))?).map_err(|_| "negative datasize")?);
+                    size = Some(
+                        u64::try_from(
+                            i32::try_from(v)
+                                .map_err(|_| format!("datasize {v} is not an int32"))?,
+                        )
+                        .map_err(|_| "negative datasize")?,
+                    );
                 }
             }
             (field, 2) => {
                 let len = varint(b, &mut pos).ok_or("truncated length")?;
-                let end = usize::try_from(len).ok().and_then(|l| pos.checked_add(l)).filter(|&e| e <= b.len()).ok_or("field runs past the header")?;
+                let end = usize::try_from(len)
+                    .ok()
+                    .and_then(|l| pos.checked_add(l))
+                    .filter(|&e| e <= b.len())
+                    .ok_or("field runs past the header")?;
                 if field == 1 {
-                    kind = Some(String::from_utf8(b[pos..end].to_vec()).map_err(|_| "blob type is not UTF-8")?);
+                    kind = Some(
+                        String::from_utf8(b[pos..end].to_vec())
+                            .map_err(|_| "blob type is not UTF-8")?,
+                    );
                 }
                 pos = end;
             }
-            (_, 1) => pos = pos.checked_add(8).filter(|&e| e <= b.len()).ok_or("truncated fixed64")?,
-            (_, 5) => pos = pos.checked_add(4).filter(|&e| e <= b.len()).ok_or("truncated fixed32")?,
+            (_, 1) => {
+                pos = pos
+                    .checked_add(8)
+                    .filter(|&e| e <= b.len())
+                    .ok_or("truncated fixed64")?
+            }
+            (_, 5) => {
+                pos = pos
+                    .checked_add(4)
+                    .filter(|&e| e <= b.len())
+                    .ok_or("truncated fixed32")?
+            }
             (_, wire) => return Err(format!("unknown wire type {wire}")),
         }
     }
@@ -190,11 +256,15 @@ mod tests {
     #[test]
     fn blob_headers() {
         // type "OSMData", datasize 300
-        let h = [0x0a, 7, b'O', b'S', b'M', b'D', b'a', b't', b'a', 0x18, 0xac, 0x02];
+        let h = [
+            0x0a, 7, b'O', b'S', b'M', b'D', b'a', b't', b'a', 0x18, 0xac, 0x02,
+        ];
         assert_eq!(blob_header(&h), Ok(("OSMData".to_string(), 300)));
         assert!(blob_header(&h[..10]).is_err());
         assert!(blob_header(&[0x0a, 50, b'O']).is_err());
         assert!(blob_header(&[0x18, 0xff, 0xff, 0xff, 0xff, 0x0f]).is_err()); // 2^32 - 1: not an int32
-        assert!(blob_header(&[0x0a, 1, b'x']).unwrap_err().contains("datasize"));
+        assert!(blob_header(&[0x0a, 1, b'x'])
+            .unwrap_err()
+            .contains("datasize"));
     }
 }

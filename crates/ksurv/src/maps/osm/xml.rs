@@ -42,8 +42,14 @@ pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
                 let name = e.name();
                 let name: &str = name.as_ref();
                 match stack.len() {
-                    0 if root_done => return Err(at(format!("second root element <{name}> after </osm>"))),
-                    0 if name != "osm" => return Err(at(format!("the root element is <{name}>, not <osm>: not an OSM XML file"))),
+                    0 if root_done => {
+                        return Err(at(format!("second root element <{name}> after </osm>")))
+                    }
+                    0 if name != "osm" => {
+                        return Err(at(format!(
+                            "the root element is <{name}>, not <osm>: not an OSM XML file"
+                        )))
+                    }
                     0 => {}
                     1 if name == "node" => {
                         if let Some((id, lon, lat)) = node(e, label, pos)? {
@@ -57,7 +63,12 @@ pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
                             return Err(at("<way> has no `id`".into()));
                         }
                         if !empty {
-                            way = Some(OpenWay { start: raw.refs.len(), highway: None, area_yes: false, skip });
+                            way = Some(OpenWay {
+                                start: raw.refs.len(),
+                                highway: None,
+                                area_yes: false,
+                                skip,
+                            });
                         }
                     }
                     2 if stack[1] == "way" => {
@@ -75,7 +86,8 @@ pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
                 let closed = stack.pop();
                 if stack.len() == 1 && closed.as_deref() == Some("way") {
                     if let Some(w) = way.take() {
-                        let keep = !w.skip && keep_way(w.highway.as_deref().map(str::as_bytes), w.area_yes);
+                        let keep = !w.skip
+                            && keep_way(w.highway.as_deref().map(str::as_bytes), w.area_yes);
                         raw.end_way(w.start, keep);
                     }
                 }
@@ -84,7 +96,9 @@ pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
                 }
             }
             Event::Text(ref t) if stack.is_empty() && !t.trim().is_empty() => {
-                return Err(at("text outside the <osm> element: not an OSM XML file".into()));
+                return Err(at(
+                    "text outside the <osm> element: not an OSM XML file".into()
+                ));
             }
             Event::Eof => break,
             _ => {}
@@ -99,18 +113,31 @@ pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
         ));
     }
     if !root_done {
-        return Err(Error::input(label, "", "no <osm> element: the file is empty or not OSM XML"));
+        return Err(Error::input(
+            label,
+            "",
+            "no <osm> element: the file is empty or not OSM XML",
+        ));
     }
     Ok(raw)
 }
 
 /// Handles `<nd>` and `<tag>` inside a `<way>`.
-fn way_child(w: &mut OpenWay, name: &str, e: &BytesStart<'_>, raw: &mut RawOsm, label: &str, pos: u64) -> Result<()> {
+fn way_child(
+    w: &mut OpenWay,
+    name: &str,
+    e: &BytesStart<'_>,
+    raw: &mut RawOsm,
+    label: &str,
+    pos: u64,
+) -> Result<()> {
     let at = |msg: String| Error::input(label, format!("byte {pos}"), msg);
     if name == "nd" && !w.skip {
         let [r] = attributes(e, label, pos, &["ref"])?;
         let r = r.ok_or_else(|| at("<nd> has no `ref`".into()))?;
-        let id = r.parse::<i64>().map_err(|_| at(format!("<nd ref=\"{r}\"> is not an integer node id")))?;
+        let id = r
+            .parse::<i64>()
+            .map_err(|_| at(format!("<nd ref=\"{r}\"> is not an integer node id")))?;
         raw.push_ref(id, label)?;
     } else if name == "tag" {
         let [k, v] = attributes(e, label, pos, &["k", "v"])?;
@@ -136,8 +163,13 @@ fn node(e: &BytesStart<'_>, label: &str, pos: u64) -> Result<Option<(i64, f64, f
     let [Some(id), Some(lon), Some(lat), ..] = &attrs else {
         return Err(at("<node> needs `id`, `lat` and `lon`".into()));
     };
-    let id = id.parse::<i64>().map_err(|_| at(format!("<node id=\"{id}\"> is not an integer id")))?;
-    let coord = |s: &str, what: &str| s.parse::<f64>().map_err(|_| at(format!("node {id}: {what} `{s}` is not a number")));
+    let id = id
+        .parse::<i64>()
+        .map_err(|_| at(format!("<node id=\"{id}\"> is not an integer id")))?;
+    let coord = |s: &str, what: &str| {
+        s.parse::<f64>()
+            .map_err(|_| at(format!("node {id}: {what} `{s}` is not a number")))
+    };
     Ok(Some((id, coord(lon, "lon")?, coord(lat, "lat")?)))
 }
 
@@ -156,11 +188,21 @@ fn attributes<'a, const N: usize>(
 ) -> Result<[Option<Cow<'a, str>>; N]> {
     let mut out: [Option<Cow<'a, str>>; N] = std::array::from_fn(|_| None);
     for a in e.attributes() {
-        let a = a.map_err(|err| Error::input(label, format!("byte {pos}"), format!("malformed XML attribute: {err}")))?;
+        let a = a.map_err(|err| {
+            Error::input(
+                label,
+                format!("byte {pos}"),
+                format!("malformed XML attribute: {err}"),
+            )
+        })?;
         if let Some(i) = names.iter().position(|&n| n == a.key.as_ref() as &str) {
-            let v = a
-                .normalized_value(XmlVersion::Implicit1_0)
-                .map_err(|err| Error::input(label, format!("byte {pos}"), format!("bad attribute value: {err}")))?;
+            let v = a.normalized_value(XmlVersion::Implicit1_0).map_err(|err| {
+                Error::input(
+                    label,
+                    format!("byte {pos}"),
+                    format!("bad attribute value: {err}"),
+                )
+            })?;
             out[i] = Some(v);
         }
     }
@@ -169,9 +211,15 @@ fn attributes<'a, const N: usize>(
 
 fn xml_error(e: &quick_xml::Error, pos: u64, label: &str) -> Error {
     match e {
-        quick_xml::Error::Io(io) => {
-            Error::input(label, format!("byte {pos} of the XML"), format!("cannot read the data (corrupt or truncated?): {io}"))
-        }
-        other => Error::input(label, format!("byte {pos}"), format!("malformed XML: {other}")),
+        quick_xml::Error::Io(io) => Error::input(
+            label,
+            format!("byte {pos} of the XML"),
+            format!("cannot read the data (corrupt or truncated?): {io}"),
+        ),
+        other => Error::input(
+            label,
+            format!("byte {pos}"),
+            format!("malformed XML: {other}"),
+        ),
     }
 }
