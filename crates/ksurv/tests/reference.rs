@@ -591,7 +591,11 @@ fn all_methods_match_brute_force_on_random_instances() {
         Model::Variable,
     ];
     let kinds = [Kind::MovingAi, Kind::Grid, Kind::Graph];
-    let count = 240;
+    // KSURV_REFERENCE_INSTANCES raises the count for a longer hunt (e.g. 5000 in release).
+    let count = std::env::var("KSURV_REFERENCE_INSTANCES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(240usize);
     let mut worst = [0.0f64; 2]; // exact, inclusion-exclusion
     let mut worst_sigma = 0.0f64;
     let (mut nondegenerate, mut covered) = (0usize, 0usize);
