@@ -1005,3 +1005,33 @@ fn inclusion_exclusion_refuses_politely_past_its_term_limit() {
 fn problem_traps_json() -> Value {
     json!({"model": "fixed", "traps": [{"vertices": [1], "p": 0.3}, {"vertices": [4, 2], "p": 0.2}, {"vertices": [3], "p": 0.45}]})
 }
+
+#[test]
+fn inclusion_exclusion_refuses_many_paths_without_overflow() {
+    // C(n, k) overflows 128 bits for n in the hundreds; the refusal must not depend on it.
+    let traps = json!({"model": "fixed", "traps": [{"vertices": [1], "p": 0.3}]});
+    for n in [64usize, 65, 130, 200, 1000, 25] {
+        let problem = small_problem(traps.clone(), json!({"count": n, "start": 0, "goal": 2}), 1);
+        let paths = vec![vec![0u32, 1, 2]; n];
+        let err = evaluate(
+            &problem.traps,
+            &problem.map.graph,
+            &paths,
+            1,
+            Method::InclusionExclusion,
+        )
+        .unwrap_err();
+        assert!(matches!(err, Error::Limit(_)), "n = {n}: {err:?}");
+        assert!(
+            inclusion_exclusion::terms(n) > inclusion_exclusion::MAX_TERMS,
+            "n = {n}"
+        );
+        // A single Survive_k is refused too, even when C(n, k) is small (k = n: one term), rather
+        // than enumerating (or allocating for) all 2^n subsets.
+        let fs = ksurv::eval::forbids(&problem.traps, &problem.map.graph, &paths);
+        for k in [n, 1, n - 1] {
+            let r = inclusion_exclusion::survive_k(&problem.traps, &fs, k);
+            assert!(matches!(r, Err(Error::Limit(_))), "n = {n}, k = {k}: {r:?}");
+        }
+    }
+}

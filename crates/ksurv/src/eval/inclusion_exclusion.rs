@@ -5,6 +5,7 @@
 //! distribution follows as `d[j] = Survive_j − Survive_{j+1}`. It needs `Σ_j (2^C(n,j) − 1)`
 //! terms; past [`MAX_TERMS`] it refuses and points to the exact method.
 
+use super::MAX_EXACT_PATHS;
 use crate::traps::{Forbid, TrapModel};
 use crate::{Error, Result};
 use std::sync::Arc;
@@ -12,8 +13,13 @@ use std::sync::Arc;
 /// Most terms this method will sum (`2^24`).
 pub const MAX_TERMS: u128 = 1 << 24;
 
+/// `C(n, k)`, saturating at `u128::MAX` (exact below it: the running products are `C(n, i)`,
+/// increasing in `i ≤ min(k, n − k)`, so a saturated step means the true value is enormous).
 fn binomial(n: usize, k: usize) -> u128 {
-    (0..k).fold(1u128, |acc, i| acc * (n - i) as u128 / (i as u128 + 1))
+    if k > n {
+        return 0;
+    }
+    (0..k.min(n - k)).fold(1u128, |acc, i| acc.checked_mul((n - i) as u128).map_or(u128::MAX, |x| x / (i as u128 + 1)))
 }
 
 /// Number of terms needed for the whole distribution of `n` paths.
@@ -72,6 +78,11 @@ pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64>
     }
     if k > n {
         return Ok(0.0);
+    }
+    if n > MAX_EXACT_PATHS {
+        return Err(Error::Limit(format!(
+            "inclusion-exclusion supports at most {MAX_EXACT_PATHS} paths (its cache has 2^n entries), got n = {n}; use --method exact"
+        )));
     }
     let c = binomial(n, k);
     if c > 24 {
