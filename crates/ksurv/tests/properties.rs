@@ -5,7 +5,8 @@
 //! random traps (non-uniform and uniform fixed, explicit variable, variable-disc) and random paths
 //! (vertex lists: survival depends only on a path's vertex set).
 
-use ksurv::eval::{evaluate, inclusion_exclusion, Method};
+use ksurv::eval::{evaluate, exact::ExactEvaluator, inclusion_exclusion, Method};
+use std::sync::Arc;
 use ksurv::graph::Graph;
 use ksurv::traps::{FixedTraps, TrapModel, VariableDisc, VariableTraps};
 use proptest::prelude::*;
@@ -258,6 +259,32 @@ proptest! {
         for model in [fixed_model(&ts), variable_model(&vs), vd] {
             let ie = evaluate(&model, &lattice(), &ps, 1, Method::InclusionExclusion).unwrap().distribution;
             assert_same(&exact(&model, &ps), &ie, 1e-9)?;
+        }
+    }
+
+    #[test]
+    fn incremental_updates_match_a_fresh_evaluation(
+        ts in fixed_traps(), vs in variable_traps(), p in prob(), mean in 0.0..3.0f64,
+        ps in paths(), updates in prop::collection::vec((0usize..6, prop::collection::vec(0..NV, 1..5)), 0..12),
+    ) {
+        let graph = lattice();
+        let vd = TrapModel::VariableDisc(VariableDisc { p, mean_radius: mean });
+        for model in [fixed_model(&ts), variable_model(&vs), vd] {
+            let n = ps.len();
+            let mut current = ps.clone();
+            let mut ev = ExactEvaluator::new(&model, n).unwrap();
+            let mut scratch = Default::default();
+            for (i, path) in current.iter().enumerate() {
+                ev.set_path(i, Arc::new(model.forbid(&graph, path, &mut scratch)));
+            }
+            for (slot, path) in &updates {
+                let slot = slot % n;
+                ev.set_path(slot, Arc::new(model.forbid(&graph, path, &mut scratch)));
+                current[slot] = path.clone();
+                let fresh = evaluate(&model, &graph, &current, 1, Method::Exact).unwrap().distribution;
+                assert_same(&ev.distribution(), &fresh, 1e-12)?;
+                prop_assert!((ev.survival(slot) - model.survival(&model.forbid(&graph, path, &mut scratch))).abs() <= 1e-15);
+            }
         }
     }
 }
