@@ -10,7 +10,7 @@ use ksurv::eval::exact::ExactEvaluator;
 use ksurv::graph::{Graph, VertexId};
 use ksurv::plan::exact::{solve, ExactOptions, ExactOutcome};
 use ksurv::problem::Problem;
-use ksurv::traps::{Forbid, ForbidScratch, TrapModel};
+use ksurv::traps::{Forbid, ForbidScratch};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
@@ -221,6 +221,27 @@ fn explicit_graphs_mixed_pairs() {
         for k in 1..=n {
             let pr = problem(json!({"map": {"graph": graph}, "traps": traps, "robots": robots, "k": k}));
             check_optimal(&format!("explicit robots={robots}"), &pr, k, None);
+        }
+    }
+}
+
+/// Two disjoint routes whose vertex ids are not in the same order along them (route a = 0-1-5-3
+/// is lexicographically first, yet its third vertex is larger than route b = 0-2-4-3's): the
+/// canonical order of identical robots must compare paths lexicographically, not elementwise.
+#[test]
+fn canonical_order_is_lexicographic() {
+    let graph = json!({
+        "vertices": [[0, 0], [1, 1], [1, -1], [3, 0], [2, -1], [2, 1]],
+        "edges": [[0, 1], [1, 5], [5, 3], [0, 2], [2, 4], [4, 3]]
+    });
+    let traps = json!({"model": "fixed", "traps": [{"vertices": [1, 5], "p": 0.5}, {"vertices": [2, 4], "p": 0.4}]});
+    for n in 2..=3 {
+        for k in 1..=n {
+            let pr = problem(json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": n, "start": 0, "goal": 3}, "k": k}));
+            let out = check_optimal(&format!("two routes n={n}"), &pr, k, None);
+            if k == 1 {
+                assert!(out.paths.contains(&vec![0, 1, 5, 3]) && out.paths.contains(&vec![0, 2, 4, 3]), "{out:?}");
+            }
         }
     }
 }
