@@ -22,6 +22,10 @@ enum Command {
     Eval(cmd::eval::EvalArgs),
     /// Plan paths maximising Survive_k (heuristic, or --method exact).
     Plan(Box<cmd::plan::PlanArgs>),
+    /// Draw a problem and optionally a plan as SVG/PNG.
+    Render(cmd::render::RenderArgs),
+    /// The main job with no files: plan 5 robots on the paper's environment for k = 1 and 2.
+    Demo(cmd::demo::DemoArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -29,6 +33,8 @@ fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Plan(a) => cmd::plan::run(*a),
+        Command::Render(a) => cmd::render::run(a),
+        Command::Demo(a) => cmd::demo::run(a),
     }
 }
 

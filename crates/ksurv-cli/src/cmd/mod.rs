@@ -1,5 +1,8 @@
 //! One file per subcommand, plus the shared problem loading of [`common`].
 
 pub mod common;
+pub mod demo;
 pub mod eval;
+pub mod pictures;
 pub mod plan;
+pub mod render;

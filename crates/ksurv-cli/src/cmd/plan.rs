@@ -177,6 +177,14 @@ pub struct PlanArgs {
     /// Write the plan here instead of stdout.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub pictures: super::pictures::PictureArgs,
+    /// Exact method: stop after this many seconds (the plan then carries a certified gap).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Exact method: stop after this many search nodes.
+    #[arg(long)]
+    pub node_limit: Option<u64>,
 }
 
 /// Heuristic options from the flags, validated.
@@ -251,10 +259,45 @@ pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let opts = heuristic_options(&a)?;
     let report = match a.method {
         PlanMethod::Heuristic => plan_report(&problem, problem.k, &opts)?,
-        PlanMethod::Exact => {
-            return Err(Error::input("<flags>", "--method", "exact is being built (issue C)").into());
-        }
+        PlanMethod::Exact => exact_report(&problem, &opts, &a)?,
     };
     common::write_output(common::opt_path(&a.out), &report.to_json())?;
+    let paths: Vec<Vec<u32>> = report.paths.iter().map(|p| p.vertices.clone()).collect();
+    super::pictures::write_all(&a.pictures, &problem, Some(&paths), Some(&report))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The complete search, seeded with the heuristic plan.
+fn exact_report(problem: &Problem, opts: &HeuristicOptions, a: &PlanArgs) -> anyhow::Result<Report> {
+    use ksurv::plan::exact::{solve, ExactOptions};
+    let time_limit = match a.time_limit {
+        Some(t) if !(t.is_finite() && t > 0.0) => {
+            return Err(Error::input("<flags>", "--time-limit", format!("{t} must be a positive number of seconds")).into())
+        }
+        Some(t) => Some(std::time::Duration::from_secs_f64(t)),
+        None => None,
+    };
+    let k = problem.k;
+    let start = std::time::Instant::now();
+    let heuristic = plan(problem, k, opts)?;
+    let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let eo = ExactOptions { time_limit, node_limit: a.node_limit, progress };
+    let out = solve(problem, k, &eo, Some(&heuristic.paths))?;
+    let ev = ksurv::eval::evaluate(&problem.traps, &problem.map.graph, &out.paths, k, ksurv::eval::Method::Exact)?;
+    let mut report = Report::new(problem, k, &out.paths, &ev);
+    report.method = Some(json!({
+        "name": "exact",
+        "incumbent": method_json(opts),
+        "time_limit": a.time_limit,
+        "node_limit": a.node_limit,
+        "nodes": out.nodes,
+    }));
+    report.phases = Some(vec![
+        ksurv::report::Phase { name: "heuristic".into(), ms: (heuristic_ms * 1e3).round() / 1e3, survivability: Some(heuristic.evaluation.survive_k(k)) },
+        ksurv::report::Phase { name: "search".into(), ms: (out.elapsed.as_secs_f64() * 1e6).round() / 1e3, survivability: Some(out.survivability) },
+    ]);
+    report.optimal = out.optimal;
+    report.upper_bound = Some(if out.optimal { report.survivability } else { out.upper_bound.max(report.survivability) });
+    Ok(report)
 }

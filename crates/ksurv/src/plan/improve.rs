@@ -407,7 +407,8 @@ impl<'a> Improver<'a> {
             let moves = self.sub_moves(unit[0]);
             for (mi, m) in moves.iter().enumerate() {
                 let v = self.score_sub(unit, m);
-                if v < self.value {
+                // Equal within rounding counts as equal: shorter then wins.
+                if improves(self.value, v) {
                     continue;
                 }
                 let gain = m.gain * unit.len() as f64;

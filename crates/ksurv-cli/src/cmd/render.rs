@@ -1,0 +1,43 @@
+//! `ksurv render PROBLEM [PLAN]`: draws the map, obstacles, a sampled trap realisation, starts,
+//! goals and (optionally) the paths of a plan or paths file.
+
+use super::{common, pictures};
+use clap::Args;
+use ksurv::eval::{evaluate, Method};
+use ksurv::report::Report;
+use ksurv::Error;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `ksurv render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Problem file (JSON).
+    pub problem: PathBuf,
+    /// Plan or paths file to draw (optional).
+    pub plan: Option<PathBuf>,
+    #[command(flatten)]
+    pub pictures: pictures::PictureArgs,
+    /// Overrides the problem's k (for the title).
+    #[arg(long, short = 'k')]
+    pub k: Option<usize>,
+}
+
+/// Runs `ksurv render`.
+pub fn run(a: RenderArgs) -> anyhow::Result<ExitCode> {
+    if a.pictures.svg.is_none() && a.pictures.png.is_none() && a.pictures.geojson.is_none() {
+        return Err(Error::input("<flags>", "--svg/--png", "give at least one output file").into());
+    }
+    let problem = common::load_problem(&a.problem, a.k)?;
+    let (paths, report) = match &a.plan {
+        Some(p) => {
+            let paths = problem.read_paths(p)?;
+            let ev = evaluate(&problem.traps, &problem.map.graph, &paths, problem.k, Method::Exact)?;
+            let report = Report::new(&problem, problem.k, &paths, &ev);
+            (Some(paths), Some(report))
+        }
+        None => (None, None),
+    };
+    pictures::write_all(&a.pictures, &problem, paths.as_deref(), report.as_ref())?;
+    Ok(ExitCode::SUCCESS)
+}
