@@ -295,6 +295,102 @@ fn main() {
         Err(e) => println!("geo problem: {e}"),
     }
 
+    // Large maps, for timing: a 1024 x 1024 grid with 4000 random rectangles, and a 250 000-vertex
+    // lattice graph.
+    let side = 1024;
+    let mut free = vec![true; side * side];
+    for _ in 0..4000 {
+        let (x0, y0) = (
+            (rnd() * side as f64) as usize,
+            (rnd() * side as f64) as usize,
+        );
+        let (bw, bh) = (1 + (rnd() * 20.0) as usize, 1 + (rnd() * 20.0) as usize);
+        for y in y0..(y0 + bh).min(side) {
+            for x in x0..(x0 + bw).min(side) {
+                free[y * side + x] = false;
+            }
+        }
+    }
+    free[0] = true;
+    free[side * side - 1] = true;
+    let map = build(side, side, &free, 4, GridFrame::Cells);
+    let info = map.grid().unwrap();
+    let comps = map.graph.components();
+    let s = info.vertex_of_cell[0];
+    let g = (0..map.graph.num_vertices() as u32)
+        .rev()
+        .find(|&v| comps[v as usize] == comps[s as usize])
+        .unwrap();
+    if let Ok(big) = Problem::new(
+        map,
+        TrapSpec::Disc {
+            radius: 5.0,
+            p: 0.0005,
+        },
+        vec![Robot { start: s, goal: g }; 2],
+        1,
+        "x",
+    ) {
+        let paths = penalty_paths(&big.map.graph, s, g, 2, 2.0);
+        save(
+            &big,
+            &paths,
+            "1024 x 1024 grid",
+            1,
+            &dir.join("render-big-grid.png"),
+        );
+    }
+    let side = 500;
+    let coords: Vec<[f64; 2]> = (0..side * side)
+        .map(|i| {
+            [
+                (i % side) as f64 * 20.0 + rnd() * 8.0,
+                (i / side) as f64 * 20.0 + rnd() * 8.0,
+            ]
+        })
+        .collect();
+    let mut es = Vec::new();
+    for i in 0..side * side {
+        if i % side + 1 < side && rnd() < 0.8 {
+            es.push((i as u32, (i + 1) as u32, 20.0));
+        }
+        if i / side + 1 < side && rnd() < 0.8 {
+            es.push((i as u32, (i + side) as u32, 20.0));
+        }
+    }
+    let map = Map {
+        graph: Graph::from_edges(coords, &es),
+        kind: MapKind::Geo(GeoInfo {
+            lon0: 7.42,
+            lat0: 43.73,
+        }),
+    };
+    let comps = map.graph.components();
+    let s = 0;
+    let g = (0..map.graph.num_vertices() as u32)
+        .rev()
+        .find(|&v| comps[v as usize] == comps[0])
+        .unwrap();
+    if let Ok(big) = Problem::new(
+        map,
+        TrapSpec::Disc {
+            radius: 60.0,
+            p: 0.0002,
+        },
+        vec![Robot { start: s, goal: g }; 3],
+        1,
+        "x",
+    ) {
+        let paths = penalty_paths(&big.map.graph, s, g, 3, 2.0);
+        save(
+            &big,
+            &paths,
+            "250 000-vertex graph",
+            1,
+            &dir.join("render-big-graph.png"),
+        );
+    }
+
     // Figure 6 with made-up numbers.
     let sel = [
         "random",

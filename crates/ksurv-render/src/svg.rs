@@ -66,7 +66,8 @@ pub struct RenderOptions {
     pub survivability: Option<f64>,
     /// The `k` of the title line; `None` takes the problem's `k`.
     pub k: Option<usize>,
-    /// Target length of the map's long side, in pixels (default 900).
+    /// Target length of the map's long side, in pixels (default 840; with the title and legend the
+    /// picture is then about 850–1000 pixels on its long side).
     pub size: f64,
     /// Draw a dot at every vertex; `None` (default) draws them on maps with at most
     /// [`MAX_DOTTED_VERTICES`] vertices whose spacing is at least 5 pixels.
@@ -86,7 +87,7 @@ impl Default for RenderOptions {
             title: None,
             survivability: None,
             k: None,
-            size: 900.0,
+            size: 840.0,
             vertex_dots: None,
             legend: true,
             y_up: None,
@@ -137,9 +138,18 @@ impl View {
 
 /// Appends `x` with at most two decimals and no trailing zeros.
 fn num(out: &mut String, x: f64) {
+    num_prec(out, x, 2);
+}
+
+/// Appends `x` with at most one decimal (for the many points of graph edges).
+fn num1(out: &mut String, x: f64) {
+    num_prec(out, x, 1);
+}
+
+fn num_prec(out: &mut String, x: f64, decimals: usize) {
     let x = if x.is_finite() { x } else { 0.0 };
     let start = out.len();
-    let _ = write!(out, "{x:.2}");
+    let _ = write!(out, "{x:.decimals$}");
     while out.ends_with('0') {
         out.pop();
     }
@@ -365,28 +375,84 @@ fn draw_grid(out: &mut String, g: &GridInfo, view: &View) {
     }
 }
 
+/// Draws every edge once, as long polylines: edges are chained greedily (an Euler-style walk
+/// from each vertex along unused edges), and chain points closer than 0.4 px to the previous
+/// drawn point are skipped, so long roads of short OSM segments cost a few bytes per pixel.
 fn draw_edges(out: &mut String, graph: &Graph, view: &View, width: f64) {
-    let mut d = D::default();
-    let mut last: Option<[f64; 2]> = None;
-    for (u, v, _) in graph.edges() {
-        let (a, b) = (view.px(graph.coord(u)), view.px(graph.coord(v)));
-        if (a[0] - b[0]).abs() < 0.05 && (a[1] - b[1]).abs() < 0.05 {
-            continue;
-        }
-        if last == Some(a) {
-            d.cmd('L', b);
-        } else {
-            d.cmd('M', a);
-            d.cmd('L', b);
-        }
-        last = Some(b);
+    let n = graph.num_vertices();
+    let mut offset = vec![0usize; n + 1];
+    for u in 0..n {
+        offset[u + 1] = offset[u] + graph.neighbors(u as VertexId).len();
     }
-    if !d.0.is_empty() {
+    let mut used = vec![false; offset[n]];
+    let mut cursor = offset.clone();
+    let mut d = String::new();
+    let pt = |d: &mut String, p: [f64; 2]| {
+        num1(d, p[0]);
+        d.push(' ');
+        num1(d, p[1]);
+    };
+    for u0 in 0..n {
+        loop {
+            while cursor[u0] < offset[u0 + 1] && used[cursor[u0]] {
+                cursor[u0] += 1;
+            }
+            if cursor[u0] == offset[u0 + 1] {
+                break;
+            }
+            let mut w = u0;
+            let start = view.px(graph.coord(w as VertexId));
+            d.push('M');
+            pt(&mut d, start);
+            d.push('L');
+            let mut last = start;
+            let mut pending = None;
+            let mut first = true;
+            loop {
+                while cursor[w] < offset[w + 1] && used[cursor[w]] {
+                    cursor[w] += 1;
+                }
+                if cursor[w] == offset[w + 1] {
+                    break;
+                }
+                let arc = cursor[w];
+                let x = graph.neighbors(w as VertexId)[arc - offset[w]] as usize;
+                used[arc] = true;
+                if let Ok(back) = graph
+                    .neighbors(x as VertexId)
+                    .binary_search(&(w as VertexId))
+                {
+                    used[offset[x] + back] = true;
+                }
+                let p = view.px(graph.coord(x as VertexId));
+                if len(sub(p, last)) >= 0.4 {
+                    if !first {
+                        d.push(' ');
+                    }
+                    pt(&mut d, p);
+                    first = false;
+                    last = p;
+                    pending = None;
+                } else {
+                    pending = Some(p);
+                }
+                w = x;
+            }
+            if let Some(p) = pending.filter(|_| !first) {
+                d.push(' ');
+                pt(&mut d, p);
+            } else if first {
+                // Every point of the chain fell within 0.4 px of its start: draw a dot.
+                pt(&mut d, add(start, [0.1, 0.0]));
+            }
+        }
+    }
+    if !d.is_empty() {
         let _ = writeln!(
             out,
-            r#"<path id="edges" fill="none" stroke="{EDGE_COLOUR}" stroke-width="{}" stroke-linecap="round" d="{}"/>"#,
+            r#"<path id="edges" fill="none" stroke="{EDGE_COLOUR}" stroke-width="{}" stroke-linecap="round" stroke-linejoin="round" d="{}"/>"#,
             n2(width),
-            d.0
+            d
         );
     }
 }
@@ -628,11 +694,19 @@ pub fn render_svg(
     let (min, max) = bounds(problem);
     let span = (max[0] - min[0]).max(max[1] - min[1]);
     let size = clamp(opts.size, 50.0, 20_000.0);
-    let scale = if span > 0.0 && span.is_finite() {
+    let mut scale = if span > 0.0 && span.is_finite() {
         size / span
     } else {
         1.0
     };
+    // Grids with large cells get a whole number of pixels per cell: crisp cell edges, shorter
+    // numbers.
+    if let Some(g) = problem.map.grid() {
+        let cell_px = scale * g.cell_size();
+        if cell_px >= 8.0 {
+            scale = cell_px.floor() / g.cell_size();
+        }
+    }
     let flip = opts.y_up.unwrap_or(!matches!(
         problem.map.grid().map(|g| g.frame),
         Some(GridFrame::Cells)
