@@ -19,8 +19,8 @@ use ksurv::graph::{Graph, VertexId};
 use ksurv::maps::grid::{GridFrame, GridInfo};
 use ksurv::maps::MapKind;
 use ksurv::problem::{Problem, TrapSpec};
-use ksurv::traps::{ForbidScratch, TrapModel};
-use rand::SeedableRng;
+use ksurv::traps::{ActiveTrap, ForbidScratch, TrapModel};
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write;
@@ -91,6 +91,26 @@ impl Default for RenderOptions {
             vertex_dots: None,
             legend: true,
             y_up: None,
+        }
+    }
+}
+
+impl RenderOptions {
+    /// Default options that show a report's `k` and `Survive_k` on the title line.
+    ///
+    /// ```
+    /// let p = ksurv::paper::environment(1, 1, 1);
+    /// let paths = vec![vec![p.robots[0].start]];
+    /// let eval = ksurv::eval::Evaluation { distribution: vec![0.25, 0.75], survival: vec![0.75], confidence_interval: None };
+    /// let report = ksurv::report::Report::new(&p, 1, &paths, &eval);
+    /// let opts = ksurv_render::RenderOptions::for_report(&report);
+    /// assert_eq!((opts.k, opts.survivability), (Some(1), Some(0.75)));
+    /// ```
+    pub fn for_report(report: &ksurv::report::Report) -> RenderOptions {
+        RenderOptions {
+            k: Some(report.k),
+            survivability: Some(report.survivability),
+            ..Default::default()
         }
     }
 }
@@ -457,10 +477,42 @@ fn draw_edges(out: &mut String, graph: &Graph, view: &View, width: f64) {
     }
 }
 
-fn draw_traps(out: &mut String, problem: &Problem, view: &View, seed: u64, dot_r: f64) -> usize {
+/// The traps in effect in the realisation drawn for `seed`: `TrapModel::sample_realisation`
+/// with a ChaCha8 generator seeded by `seed`.
+///
+/// For the variable-disc model only centres and radii are drawn, so the covered vertices are
+/// not listed (`vertices` is empty); the random draws are the same as those of
+/// `sample_realisation`, which also lists them at `O(|V|)` per trap.
+///
+/// ```
+/// let p = ksurv::paper::environment(1, 1, 1);
+/// let traps = ksurv_render::svg::sample_traps(&p, 4);
+/// assert!(traps.iter().all(|t| t.disc.map(|d| d.1) == Some(5.0)));
+/// ```
+pub fn sample_traps(problem: &Problem, seed: u64) -> Vec<ActiveTrap> {
     let graph = &problem.map.graph;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let active = problem.traps.sample_realisation(graph, &mut rng);
+    match &problem.traps {
+        TrapModel::VariableDisc(m) => {
+            let mut out = Vec::new();
+            for &c in graph.coords() {
+                if rng.random::<f64>() < m.p {
+                    let radius = ksurv::traps::disc::sample_radius(m, &mut rng);
+                    out.push(ActiveTrap {
+                        disc: Some((c, radius)),
+                        vertices: Vec::new(),
+                    });
+                }
+            }
+            out
+        }
+        model => model.sample_realisation(graph, &mut rng),
+    }
+}
+
+fn draw_traps(out: &mut String, problem: &Problem, view: &View, seed: u64, dot_r: f64) -> usize {
+    let graph = &problem.map.graph;
+    let active = sample_traps(problem, seed);
     let _ = writeln!(
         out,
         r#"<g id="traps" clip-path="url(#mapclip)" fill="{TRAP_COLOUR}" stroke="{TRAP_COLOUR}" stroke-width="1">"#

@@ -511,3 +511,31 @@ fn figure6_renders_four_panels_with_a_legend() {
         .unwrap()
         .contains("no data"));
 }
+
+#[test]
+fn variable_disc_traps_match_the_library_realisation() {
+    let json = serde_json::json!({
+        "map": {"grid": ["..........", "..........", "..........", ".........."]},
+        "traps": {"model": "variable-disc", "mean_radius": 2.0, "p": 0.3},
+        "robots": {"count": 1, "start": [0, 0], "goal": [9, 3]},
+        "k": 1
+    });
+    let problem = Problem::from_json(&json, Path::new("."), "<test>").unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let full = problem
+        .traps
+        .sample_realisation(&problem.map.graph, &mut rng);
+    let ours = ksurv_render::svg::sample_traps(&problem, 9);
+    assert!(!full.is_empty());
+    let discs = |t: &[ksurv::traps::ActiveTrap]| t.iter().map(|t| t.disc).collect::<Vec<_>>();
+    assert_eq!(discs(&full), discs(&ours));
+    let svg = render_svg(
+        &problem,
+        None,
+        &RenderOptions {
+            traps_seed: Some(9),
+            ..Default::default()
+        },
+    );
+    assert_eq!(svg.matches("<circle id=\"trap-").count(), full.len());
+}
