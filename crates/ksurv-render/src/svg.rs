@@ -19,8 +19,8 @@ use ksurv::graph::{Graph, VertexId};
 use ksurv::maps::grid::{GridFrame, GridInfo};
 use ksurv::maps::MapKind;
 use ksurv::problem::{Problem, TrapSpec};
-use ksurv::traps::{ForbidScratch, TrapModel};
-use rand::SeedableRng;
+use ksurv::traps::{ActiveTrap, ForbidScratch, TrapModel};
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write;
@@ -66,7 +66,8 @@ pub struct RenderOptions {
     pub survivability: Option<f64>,
     /// The `k` of the title line; `None` takes the problem's `k`.
     pub k: Option<usize>,
-    /// Target length of the map's long side, in pixels (default 900).
+    /// Target length of the map's long side, in pixels (default 840; with the title and legend the
+    /// picture is then about 850–1000 pixels on its long side).
     pub size: f64,
     /// Draw a dot at every vertex; `None` (default) draws them on maps with at most
     /// [`MAX_DOTTED_VERTICES`] vertices whose spacing is at least 5 pixels.
@@ -86,10 +87,30 @@ impl Default for RenderOptions {
             title: None,
             survivability: None,
             k: None,
-            size: 900.0,
+            size: 840.0,
             vertex_dots: None,
             legend: true,
             y_up: None,
+        }
+    }
+}
+
+impl RenderOptions {
+    /// Default options that show a report's `k` and `Survive_k` on the title line.
+    ///
+    /// ```
+    /// let p = ksurv::paper::environment(1, 1, 1);
+    /// let paths = vec![vec![p.robots[0].start]];
+    /// let eval = ksurv::eval::Evaluation { distribution: vec![0.25, 0.75], survival: vec![0.75], confidence_interval: None };
+    /// let report = ksurv::report::Report::new(&p, 1, &paths, &eval);
+    /// let opts = ksurv_render::RenderOptions::for_report(&report);
+    /// assert_eq!((opts.k, opts.survivability), (Some(1), Some(0.75)));
+    /// ```
+    pub fn for_report(report: &ksurv::report::Report) -> RenderOptions {
+        RenderOptions {
+            k: Some(report.k),
+            survivability: Some(report.survivability),
+            ..Default::default()
         }
     }
 }
@@ -137,9 +158,18 @@ impl View {
 
 /// Appends `x` with at most two decimals and no trailing zeros.
 fn num(out: &mut String, x: f64) {
+    num_prec(out, x, 2);
+}
+
+/// Appends `x` with at most one decimal (for the many points of graph edges).
+fn num1(out: &mut String, x: f64) {
+    num_prec(out, x, 1);
+}
+
+fn num_prec(out: &mut String, x: f64, decimals: usize) {
     let x = if x.is_finite() { x } else { 0.0 };
     let start = out.len();
-    let _ = write!(out, "{x:.2}");
+    let _ = write!(out, "{x:.decimals$}");
     while out.ends_with('0') {
         out.pop();
     }
@@ -365,36 +395,124 @@ fn draw_grid(out: &mut String, g: &GridInfo, view: &View) {
     }
 }
 
+/// Draws every edge once, as long polylines: edges are chained greedily (an Euler-style walk
+/// from each vertex along unused edges), and chain points closer than 0.4 px to the previous
+/// drawn point are skipped, so long roads of short OSM segments cost a few bytes per pixel.
 fn draw_edges(out: &mut String, graph: &Graph, view: &View, width: f64) {
-    let mut d = D::default();
-    let mut last: Option<[f64; 2]> = None;
-    for (u, v, _) in graph.edges() {
-        let (a, b) = (view.px(graph.coord(u)), view.px(graph.coord(v)));
-        if (a[0] - b[0]).abs() < 0.05 && (a[1] - b[1]).abs() < 0.05 {
-            continue;
-        }
-        if last == Some(a) {
-            d.cmd('L', b);
-        } else {
-            d.cmd('M', a);
-            d.cmd('L', b);
-        }
-        last = Some(b);
+    let n = graph.num_vertices();
+    let mut offset = vec![0usize; n + 1];
+    for u in 0..n {
+        offset[u + 1] = offset[u] + graph.neighbors(u as VertexId).len();
     }
-    if !d.0.is_empty() {
+    let mut used = vec![false; offset[n]];
+    let mut cursor = offset.clone();
+    let mut d = String::new();
+    let pt = |d: &mut String, p: [f64; 2]| {
+        num1(d, p[0]);
+        d.push(' ');
+        num1(d, p[1]);
+    };
+    for u0 in 0..n {
+        loop {
+            while cursor[u0] < offset[u0 + 1] && used[cursor[u0]] {
+                cursor[u0] += 1;
+            }
+            if cursor[u0] == offset[u0 + 1] {
+                break;
+            }
+            let mut w = u0;
+            let start = view.px(graph.coord(w as VertexId));
+            d.push('M');
+            pt(&mut d, start);
+            d.push('L');
+            let mut last = start;
+            let mut pending = None;
+            let mut first = true;
+            loop {
+                while cursor[w] < offset[w + 1] && used[cursor[w]] {
+                    cursor[w] += 1;
+                }
+                if cursor[w] == offset[w + 1] {
+                    break;
+                }
+                let arc = cursor[w];
+                let x = graph.neighbors(w as VertexId)[arc - offset[w]] as usize;
+                used[arc] = true;
+                if let Ok(back) = graph
+                    .neighbors(x as VertexId)
+                    .binary_search(&(w as VertexId))
+                {
+                    used[offset[x] + back] = true;
+                }
+                let p = view.px(graph.coord(x as VertexId));
+                if len(sub(p, last)) >= 0.4 {
+                    if !first {
+                        d.push(' ');
+                    }
+                    pt(&mut d, p);
+                    first = false;
+                    last = p;
+                    pending = None;
+                } else {
+                    pending = Some(p);
+                }
+                w = x;
+            }
+            if let Some(p) = pending.filter(|_| !first) {
+                d.push(' ');
+                pt(&mut d, p);
+            } else if first {
+                // Every point of the chain fell within 0.4 px of its start: draw a dot.
+                pt(&mut d, add(start, [0.1, 0.0]));
+            }
+        }
+    }
+    if !d.is_empty() {
         let _ = writeln!(
             out,
-            r#"<path id="edges" fill="none" stroke="{EDGE_COLOUR}" stroke-width="{}" stroke-linecap="round" d="{}"/>"#,
+            r#"<path id="edges" fill="none" stroke="{EDGE_COLOUR}" stroke-width="{}" stroke-linecap="round" stroke-linejoin="round" d="{}"/>"#,
             n2(width),
-            d.0
+            d
         );
+    }
+}
+
+/// The traps in effect in the realisation drawn for `seed`: `TrapModel::sample_realisation`
+/// with a ChaCha8 generator seeded by `seed`.
+///
+/// For the variable-disc model only centres and radii are drawn, so the covered vertices are
+/// not listed (`vertices` is empty); the random draws are the same as those of
+/// `sample_realisation`, which also lists them at `O(|V|)` per trap.
+///
+/// ```
+/// let p = ksurv::paper::environment(1, 1, 1);
+/// let traps = ksurv_render::svg::sample_traps(&p, 4);
+/// assert!(traps.iter().all(|t| t.disc.map(|d| d.1) == Some(5.0)));
+/// ```
+pub fn sample_traps(problem: &Problem, seed: u64) -> Vec<ActiveTrap> {
+    let graph = &problem.map.graph;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    match &problem.traps {
+        TrapModel::VariableDisc(m) => {
+            let mut out = Vec::new();
+            for &c in graph.coords() {
+                if rng.random::<f64>() < m.p {
+                    let radius = ksurv::traps::disc::sample_radius(m, &mut rng);
+                    out.push(ActiveTrap {
+                        disc: Some((c, radius)),
+                        vertices: Vec::new(),
+                    });
+                }
+            }
+            out
+        }
+        model => model.sample_realisation(graph, &mut rng),
     }
 }
 
 fn draw_traps(out: &mut String, problem: &Problem, view: &View, seed: u64, dot_r: f64) -> usize {
     let graph = &problem.map.graph;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let active = problem.traps.sample_realisation(graph, &mut rng);
+    let active = sample_traps(problem, seed);
     let _ = writeln!(
         out,
         r#"<g id="traps" clip-path="url(#mapclip)" fill="{TRAP_COLOUR}" stroke="{TRAP_COLOUR}" stroke-width="1">"#
@@ -628,11 +746,19 @@ pub fn render_svg(
     let (min, max) = bounds(problem);
     let span = (max[0] - min[0]).max(max[1] - min[1]);
     let size = clamp(opts.size, 50.0, 20_000.0);
-    let scale = if span > 0.0 && span.is_finite() {
+    let mut scale = if span > 0.0 && span.is_finite() {
         size / span
     } else {
         1.0
     };
+    // Grids with large cells get a whole number of pixels per cell: crisp cell edges, shorter
+    // numbers.
+    if let Some(g) = problem.map.grid() {
+        let cell_px = scale * g.cell_size();
+        if cell_px >= 8.0 {
+            scale = cell_px.floor() / g.cell_size();
+        }
+    }
     let flip = opts.y_up.unwrap_or(!matches!(
         problem.map.grid().map(|g| g.frame),
         Some(GridFrame::Cells)
