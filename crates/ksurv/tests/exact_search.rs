@@ -246,6 +246,22 @@ fn canonical_order_is_lexicographic() {
     }
 }
 
+/// Exclusive shapes that are not nested make survival events negatively correlated: with one of
+/// two shapes always in effect, one robot on each of routes 0-1-3 and 0-2-3 always has exactly
+/// one survivor (value 1), which a bound assuming positive correlation (Harris) would cut to 0.75,
+/// below the 0.9 of the pairs using the third route 0-4-3.
+#[test]
+fn exclusive_shapes_are_negatively_correlated() {
+    let graph = json!({"vertices": [[0, 0], [1, 1], [1, -1], [2, 0], [1, 0]], "edges": [[0, 1], [1, 3], [0, 2], [2, 3], [0, 4], [4, 3]]});
+    let traps = json!({"model": "variable", "traps": [
+        {"shapes": [{"vertices": [1], "p": 0.5}, {"vertices": [2], "p": 0.5}]},
+        {"shapes": [{"vertices": [4], "p": 0.2}]}
+    ]});
+    let pr = problem(json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": 2, "start": 0, "goal": 3}, "k": 1}));
+    let out = check_optimal("exclusive shapes", &pr, 1, None);
+    assert!((out.survivability - 1.0).abs() < 1e-12, "{out:?}");
+}
+
 #[test]
 fn variable_models() {
     // Explicit variable traps on a 3x3 grid.

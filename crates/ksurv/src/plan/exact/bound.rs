@@ -142,11 +142,14 @@ pub(crate) fn exact_sets(f: &mut [f64], n: usize) {
     }
 }
 
-/// The family of dual vectors `v` and their tables `g_v(y)` (see the module doc of [`super`]).
+/// The bounds of [`super`]'s module doc: the family of dual vectors `v` with their tables
+/// `g_v(y)`, and for `k = 1` under monotone models the Harris bound.
 #[derive(Debug, Clone)]
 pub(crate) struct Dual {
     n: usize,
     size: usize,
+    /// `k = 1` and a model whose survival events are monotone in independent ordered variables.
+    harris: bool,
     /// `family × n`.
     v: Vec<f64>,
     /// `family × 2^n`.
@@ -156,7 +159,7 @@ pub(crate) struct Dual {
 impl Dual {
     /// `{0, 1/k, 1}^n` for `n ≤ 5`; for larger `n` the constant vectors and, for each `i`, the
     /// vectors that differ from a constant one only at `i`.
-    pub fn new(n: usize, k: usize) -> Dual {
+    pub fn new(n: usize, k: usize, monotone: bool) -> Dual {
         let levels: Vec<f64> = if k == 1 { vec![0.0, 1.0] } else { vec![0.0, 1.0 / k as f64, 1.0] };
         let mut family: Vec<Vec<f64>> = Vec::new();
         if n <= 5 {
@@ -201,7 +204,30 @@ impl Dual {
                 g.push((1.0 - sk).max(0.0));
             }
         }
-        Dual { n, size, v: family.concat(), g }
+        let harris = k == 1 && monotone;
+        if harris {
+            // Dominated by the Harris bound (module doc).
+            family.clear();
+            g.clear();
+        }
+        Dual { n, size, harris, v: family.concat(), g }
+    }
+
+    /// `Pr_A(all paths of I blocked) = Σ_{y ⊆ I} Pr(Y = y)` for every `I`, in `z`.
+    fn blocked(&self, p_sets: &[f64], z: &mut Vec<f64>) {
+        z.clear();
+        z.extend_from_slice(&p_sets[..self.size]);
+        zeta_subsets(z, self.n);
+    }
+
+    /// `min_I 1 − Π_{i∈I}(1 − ĥ_i) · Pr_A(all of I blocked)`.
+    fn harris_bound(&self, z: &[f64], hhat: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        for (set, &zi) in z.iter().enumerate() {
+            let prod: f64 = (0..self.n).filter(|&i| set >> i & 1 == 1).map(|i| 1.0 - hhat[i]).product();
+            best = best.min(1.0 - prod * zi.min(1.0));
+        }
+        best.max(0.0)
     }
 
     fn count(&self) -> usize {
@@ -217,9 +243,13 @@ impl Dual {
         (e, lin, if skip < self.n { v[skip] } else { 0.0 })
     }
 
-    /// `min_v U_v`: an upper bound of `Survive_k` of every completion.
-    pub fn bound(&self, p_sets: &[f64], hhat: &[f64]) -> f64 {
+    /// `min_v U_v` (and the Harris bound): an upper bound of `Survive_k` of every completion.
+    pub fn bound(&self, p_sets: &[f64], hhat: &[f64], z: &mut Vec<f64>) -> f64 {
         let mut best = f64::INFINITY;
+        if self.harris {
+            self.blocked(p_sets, z);
+            best = self.harris_bound(z, hhat);
+        }
         for m in 0..self.count() {
             let (e, lin, _) = self.parts(m, p_sets, hhat, usize::MAX);
             best = best.min(e + lin);
@@ -229,8 +259,24 @@ impl Dual {
 
     /// The smallest `L` such that `ĥ_i ≤ e^{−L}` makes the bound `≤ best` (other inputs fixed);
     /// `−∞` when it already is, `+∞` when no `L` suffices.
-    pub fn cap(&self, p_sets: &[f64], hhat: &[f64], i: usize, best: f64) -> f64 {
+    pub fn cap(&self, p_sets: &[f64], hhat: &[f64], i: usize, best: f64, z: &mut Vec<f64>) -> f64 {
         let mut cap = f64::INFINITY;
+        if self.harris {
+            self.blocked(p_sets, z);
+            for (set, &zi) in z.iter().enumerate() {
+                let rest: f64 = (0..self.n).filter(|&j| j != i && set >> j & 1 == 1).map(|j| 1.0 - hhat[j]).product::<f64>() * zi.min(1.0);
+                if set >> i & 1 == 0 {
+                    if 1.0 - rest <= best {
+                        return f64::NEG_INFINITY;
+                    }
+                } else if rest > 0.0 {
+                    let h = 1.0 - (1.0 - best) / rest;
+                    if h > 0.0 {
+                        cap = cap.min(-h.ln());
+                    }
+                }
+            }
+        }
         for m in 0..self.count() {
             let (e, lin, vi) = self.parts(m, p_sets, hhat, i);
             let slack = best - e - lin;

@@ -187,7 +187,7 @@ impl<'a> Search<'a> {
             goal_unit,
             sig: vec![0; nu],
             joint: Joint::new(units, n),
-            dual: Dual::new(n, k),
+            dual: Dual::new(n, k, units.monotone),
             lb: vec![0.0; n],
             f: vec![0.0; 1 << n],
             tmp: Vec::new(),
@@ -392,18 +392,18 @@ impl<'a> Search<'a> {
             }
             return None;
         }
-        let pre = self.dual.bound(&self.f, &self.hhat);
+        let pre = self.dual.bound(&self.f, &self.hhat, &mut self.tmp);
         if pre <= self.best {
             return None;
         }
-        let cap = if self.best > 0.0 { self.dual.cap(&self.f, &self.hhat, i, self.best) - base } else { f64::INFINITY };
+        let cap = if self.best > 0.0 { self.dual.cap(&self.f, &self.hhat, i, self.best, &mut self.tmp) - base } else { f64::INFINITY };
         let rest = match self.rest(i, cap) {
             Rest::Dead => return None,
             Rest::Lb(d) => d,
         };
         self.lb[i] = self.lb[i].max(base + rest);
         self.hhat[i] = self.hhat[i].min((-self.lb[i]).exp());
-        let bound = self.dual.bound(&self.f, &self.hhat).min(pre);
+        let bound = self.dual.bound(&self.f, &self.hhat, &mut self.tmp).min(pre);
         if bound <= self.best {
             return None;
         }
@@ -513,7 +513,7 @@ impl<'a> Search<'a> {
         self.refresh_root();
         let root_bound = {
             self.refresh();
-            self.dual.bound(&self.f, &self.hhat)
+            self.dual.bound(&self.f, &self.hhat, &mut self.tmp)
         };
         if (0..self.n).all(|i| self.complete(i)) {
             let value = self.evaluate_current();

@@ -9,7 +9,7 @@
 //! into one shape), and refused past [`MAX_VARIABLE_DISC_MEMBERSHIPS`].
 
 use crate::graph::Graph;
-use crate::traps::{Csr, TrapModel, DISC_TOLERANCE};
+use crate::traps::{Csr, TrapModel, VariableTraps, DISC_TOLERANCE};
 use crate::{Error, Result};
 
 /// Most (vertex, shape) memberships the exact search expands a `variable-disc` model into.
@@ -30,17 +30,16 @@ pub(crate) struct Units {
     pub group_range: Option<Vec<u32>>,
     /// For variable models: the group of each unit.
     pub group_of: Vec<u32>,
+    /// Survival events are monotone (decreasing) in independent, totally ordered variables:
+    /// fixed traps, and variable traps whose shapes are nested (a chain under inclusion), such
+    /// as the variable-disc model. Enables the Harris inequality in the bounds.
+    pub monotone: bool,
 }
 
 impl Units {
     /// Number of units.
     pub fn len(&self) -> usize {
         self.p.len()
-    }
-
-    /// `true` for fixed models (every unit independent).
-    pub fn is_fixed(&self) -> bool {
-        self.group_range.is_none()
     }
 
     /// Builds the units of `model` on `graph`.
@@ -50,7 +49,7 @@ impl Units {
             TrapModel::Fixed(f) => {
                 let w: Vec<f64> = f.p.iter().map(|&p| weight(p)).collect();
                 let charge = (0..w.len()).map(|u| charge_of(w[u], f.members.row(u).len())).collect();
-                Ok(Units { p: f.p.clone(), w, charge, incidence: f.incidence.clone(), group_range: None, group_of: Vec::new() })
+                Ok(Units { p: f.p.clone(), w, charge, incidence: f.incidence.clone(), group_range: None, group_of: Vec::new(), monotone: true })
             }
             TrapModel::Variable(v) => {
                 let w: Vec<f64> = v.shape_p.iter().map(|&p| weight(p)).collect();
@@ -62,11 +61,22 @@ impl Units {
                     incidence: v.incidence.clone(),
                     group_range: Some(v.shape_range.clone()),
                     group_of: v.shape_trap.clone(),
+                    monotone: (0..v.num_traps()).all(|t| nested(v, t)),
                 })
             }
             TrapModel::VariableDisc(m) => variable_disc(graph, m.p, |j| m.tail(j)),
         }
     }
+}
+
+/// Are the shapes of variable trap `t` a chain under inclusion?
+fn nested(v: &VariableTraps, t: usize) -> bool {
+    let mut shapes: Vec<&[u32]> = (v.shape_range[t]..v.shape_range[t + 1]).map(|s| v.members.row(s as usize)).collect();
+    shapes.sort_by_key(|s| s.len());
+    shapes.windows(2).all(|w| {
+        let big: std::collections::HashSet<&u32> = w[1].iter().collect();
+        w[0].iter().all(|x| big.contains(x))
+    })
 }
 
 fn charge_of(w: f64, size: usize) -> f64 {
@@ -134,5 +144,5 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     }
     let w: Vec<f64> = prob.iter().map(|&q: &f64| -(-q).ln_1p()).collect();
     let charge = w.iter().zip(&sizes).map(|(&w, &s)| charge_of(w, s)).collect();
-    Ok(Units { p: prob, w, charge, incidence: Csr::from_rows(rows), group_range: Some(group_range), group_of })
+    Ok(Units { p: prob, w, charge, incidence: Csr::from_rows(rows), group_range: Some(group_range), group_of, monotone: true })
 }
