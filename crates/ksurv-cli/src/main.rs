@@ -24,6 +24,8 @@ enum Command {
     Plan(Box<cmd::plan::PlanArgs>),
     /// Draw a problem and optionally a plan as SVG/PNG.
     Render(cmd::render::RenderArgs),
+    /// Reproduce the paper's experiment (section VI): `ksurv bench paper`.
+    Bench(cmd::bench::BenchArgs),
     /// The main job with no files: plan 5 robots on the paper's environment for k = 1 and 2.
     Demo(cmd::demo::DemoArgs),
 }
@@ -35,6 +37,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Plan(a) => cmd::plan::run(*a),
         Command::Render(a) => cmd::render::run(a),
         Command::Demo(a) => cmd::demo::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
     }
 }
 
