@@ -10,6 +10,8 @@
 //! [`problem`] parses the problem and paths files of the SPEC.
 #![forbid(missing_docs)]
 #![forbid(unsafe_code)]
+// Index loops over parallel arrays (masks, signatures, slots) read more clearly than zips here.
+#![allow(clippy::needless_range_loop)]
 
 pub mod error;
 pub mod eval;

@@ -71,14 +71,24 @@ fn ms(t: Instant) -> f64 {
 
 /// Forbidden sets as trap-id lists for survivability selection (variable-disc uses a fixed disc
 /// of its mean radius).
-fn selection_forbids(problem: &Problem, paths: &[Vec<VertexId>], forbids: &[Arc<Forbid>]) -> (Vec<Vec<u32>>, usize) {
+fn selection_forbids(
+    problem: &Problem,
+    paths: &[Vec<VertexId>],
+    forbids: &[Arc<Forbid>],
+) -> (Vec<Vec<u32>>, usize) {
     match &problem.traps {
         TrapModel::Fixed(f) => (forbids.iter().map(|f| ids(f).to_vec()).collect(), f.p.len()),
-        TrapModel::Variable(v) => (forbids.iter().map(|f| ids(f).to_vec()).collect(), v.shape_p.len()),
+        TrapModel::Variable(v) => (
+            forbids.iter().map(|f| ids(f).to_vec()).collect(),
+            v.shape_p.len(),
+        ),
         TrapModel::VariableDisc(vd) => {
             let model = TrapModel::Fixed(build_disc(&problem.map, vd.mean_radius, vd.p));
             let mut scratch = ForbidScratch::default();
-            let fs = paths.iter().map(|p| ids(&model.forbid(&problem.map.graph, p, &mut scratch)).to_vec()).collect();
+            let fs = paths
+                .iter()
+                .map(|p| ids(&model.forbid(&problem.map.graph, p, &mut scratch)).to_vec())
+                .collect();
             (fs, problem.map.graph.num_vertices())
         }
     }
@@ -88,6 +98,64 @@ fn ids(f: &Forbid) -> &[u32] {
     match f {
         Forbid::Fixed(v) | Forbid::Variable(v) => v,
         Forbid::VariableDisc(_) => &[],
+    }
+}
+
+/// Per-vertex charge: each trap's `−ln(1 − p)` spread evenly over its vertices (the complete
+/// algorithm's lower-bound charge, paper V.A); `None` for the implicit variable-disc model.
+fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
+    let nv = problem.map.graph.num_vertices();
+    let mut c = vec![0.0; nv];
+    let mut spread = |vs: &[u32], p: f64| {
+        if vs.is_empty() {
+            return;
+        }
+        let w = (-(-p.min(1.0 - 1e-12)).ln_1p()) / vs.len() as f64;
+        vs.iter().for_each(|&v| c[v as usize] += w);
+    };
+    match &problem.traps {
+        TrapModel::Fixed(f) => (0..f.p.len()).for_each(|t| spread(f.members.row(t), f.p[t])),
+        TrapModel::Variable(v) => {
+            (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
+        }
+        TrapModel::VariableDisc(_) => return None,
+    }
+    Some(c)
+}
+
+/// ksurv's addition to the candidates (joint mode): shortest paths under `length + λ·charge`
+/// for a few trade-offs λ, so that safe routes of equal length are available to replacement.
+fn add_risk_aware(
+    problem: &Problem,
+    pairs: &[Robot],
+    candidates: &mut [Vec<Candidate>],
+    scratch: &mut ForbidScratch,
+) {
+    let Some(charge) = vertex_charge(problem) else {
+        return;
+    };
+    let g = &problem.map.graph;
+    let mean_len = if g.num_arcs() == 0 {
+        1.0
+    } else {
+        g.arc_lengths().iter().sum::<f64>() / g.num_arcs() as f64
+    };
+    for (pi, r) in pairs.iter().enumerate() {
+        for lambda in [0.5, 2.0, 8.0, 32.0] {
+            let w: Vec<f64> = (0..g.num_arcs())
+                .map(|a| {
+                    g.arc_lengths()[a]
+                        + lambda * mean_len * charge[g.arc_target(a) as usize]
+                            / (1.0 + charge[g.arc_target(a) as usize])
+                })
+                .collect();
+            if let Some(p) = super::paths::shortest_path(g, &w, r.start, r.goal) {
+                if !candidates[pi].iter().any(|c| c.path == p) {
+                    let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
+                    candidates[pi].push(Candidate { path: p, forbid });
+                }
+            }
+        }
     }
 }
 
@@ -134,7 +202,11 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
         rng.set_stream(1 + pi as u64);
         let paths = generate(g, r.start, r.goal, opts.candidates, opts.generate, &mut rng);
         if paths.is_empty() {
-            return Err(Error::input(&problem.file, "robots", format!("goal {} is unreachable from start {}", r.goal, r.start)));
+            return Err(Error::input(
+                &problem.file,
+                "robots",
+                format!("goal {} is unreachable from start {}", r.goal, r.start),
+            ));
         }
         candidates.push(
             paths
@@ -145,6 +217,9 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
                 })
                 .collect(),
         );
+    }
+    if opts.improve == Mode::Joint {
+        add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
     }
     let gen_ms = ms(t0);
 
@@ -163,14 +238,31 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
             (Vec::new(), 0)
         };
         let refs: Vec<&[u32]> = sel_ids.iter().map(Vec::as_slice).collect();
-        let chosen = select(opts.select, g, &paths, &refs, num, slots.len(), &mut rng, None);
+        let chosen = select(
+            opts.select,
+            g,
+            &paths,
+            &refs,
+            num,
+            slots.len(),
+            &mut rng,
+            None,
+        );
         for (slot, c) in slots.into_iter().zip(chosen) {
             initial[slot] = paths[c].clone();
         }
     }
     let sel_ms = ms(t1);
 
-    let mut improver = Improver::new(g, &problem.traps, k, initial, &pair_of, candidates, opts.window)?;
+    let mut improver = Improver::new(
+        g,
+        &problem.traps,
+        k,
+        initial,
+        &pair_of,
+        candidates,
+        opts.window,
+    )?;
     let sel_value = improver.value();
 
     // Replacement.
@@ -188,10 +280,31 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
 
     let evaluation = evaluate(&problem.traps, g, &paths, k, Method::Exact)?;
     let phases = vec![
-        Phase { name: "generation".into(), ms: gen_ms, survivability: None },
-        Phase { name: "selection".into(), ms: sel_ms, survivability: Some(sel_value) },
-        Phase { name: "replacement".into(), ms: rep_ms, survivability: Some(rep_value) },
-        Phase { name: "improvement".into(), ms: imp_ms, survivability: Some(evaluation.survive_k(k)) },
+        Phase {
+            name: "generation".into(),
+            ms: gen_ms,
+            survivability: None,
+        },
+        Phase {
+            name: "selection".into(),
+            ms: sel_ms,
+            survivability: Some(sel_value),
+        },
+        Phase {
+            name: "replacement".into(),
+            ms: rep_ms,
+            survivability: Some(rep_value),
+        },
+        Phase {
+            name: "improvement".into(),
+            ms: imp_ms,
+            survivability: Some(evaluation.survive_k(k)),
+        },
     ];
-    Ok(PlanOutcome { paths, evaluation, phases, evaluations: improver.evaluations })
+    Ok(PlanOutcome {
+        paths,
+        evaluation,
+        phases,
+        evaluations: improver.evaluations,
+    })
 }

@@ -1,0 +1,254 @@
+//! The heuristic planner against the truth: exhaustive optima on tiny graphs, path validity,
+//! baselines on the paper's environment, and determinism across thread counts.
+
+use ksurv::eval::{evaluate, Method};
+use ksurv::graph::{Graph, VertexId};
+use ksurv::plan::generate::{generate, Generator};
+use ksurv::plan::heuristic::{plan, HeuristicOptions};
+use ksurv::plan::improve::Mode;
+use ksurv::problem::Problem;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+/// Every simple s–t path (depth-first), for tiny graphs only.
+fn simple_paths(g: &Graph, s: VertexId, t: VertexId) -> Vec<Vec<VertexId>> {
+    fn dfs(
+        g: &Graph,
+        t: VertexId,
+        path: &mut Vec<VertexId>,
+        on: &mut Vec<bool>,
+        out: &mut Vec<Vec<VertexId>>,
+    ) {
+        let u = *path.last().unwrap();
+        if u == t {
+            out.push(path.clone());
+            return;
+        }
+        for &v in g.neighbors(u) {
+            if !on[v as usize] {
+                on[v as usize] = true;
+                path.push(v);
+                dfs(g, t, path, on, out);
+                path.pop();
+                on[v as usize] = false;
+            }
+        }
+    }
+    let mut on = vec![false; g.num_vertices()];
+    on[s as usize] = true;
+    let mut out = Vec::new();
+    dfs(g, t, &mut vec![s], &mut on, &mut out);
+    out
+}
+
+/// The best Survive_k over every multiset of n simple paths (one start and goal).
+fn optimum(problem: &Problem, k: usize) -> f64 {
+    let r = problem.robots[0];
+    let all = simple_paths(&problem.map.graph, r.start, r.goal);
+    let n = problem.n();
+    let mut best = 0.0f64;
+    let mut idx = vec![0usize; n];
+    loop {
+        let paths: Vec<Vec<VertexId>> = idx.iter().map(|&i| all[i].clone()).collect();
+        let v = evaluate(&problem.traps, &problem.map.graph, &paths, k, Method::Exact)
+            .unwrap()
+            .survive_k(k);
+        best = best.max(v);
+        // Next non-decreasing index tuple (multisets).
+        let mut i = n;
+        loop {
+            if i == 0 {
+                return best;
+            }
+            i -= 1;
+            if idx[i] + 1 < all.len() {
+                idx[i] += 1;
+                for j in i + 1..n {
+                    idx[j] = idx[i];
+                }
+                break;
+            }
+        }
+    }
+}
+
+fn random_instance(seed: u64) -> serde_json::Value {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (w, h) = (rng.random_range(3..=4usize), rng.random_range(3..=4usize));
+    let mut rows: Vec<Vec<char>> = vec![vec!['.'; w]; h];
+    for _ in 0..rng.random_range(0..=2) {
+        let (x, y) = (rng.random_range(0..w), rng.random_range(0..h));
+        if (x, y) != (0, 0) && (x, y) != (w - 1, h - 1) {
+            rows[y][x] = '@';
+        }
+    }
+    let rows: Vec<String> = rows.into_iter().map(|r| r.into_iter().collect()).collect();
+    let n = rng.random_range(2..=3usize);
+    let k = rng.random_range(1..=n);
+    let traps = if rng.random_bool(0.5) {
+        serde_json::json!({"model": "disc", "radius": rng.random_range(0..=1) as f64, "p": rng.random_range(0.05..0.4)})
+    } else {
+        let traps: Vec<_> = (0..rng.random_range(2..6))
+            .map(|_| {
+                let vs: Vec<_> = (0..rng.random_range(1..3))
+                    .map(|_| serde_json::json!([rng.random_range(0..w), rng.random_range(0..h)]))
+                    .collect();
+                serde_json::json!({"vertices": vs, "p": rng.random_range(0.05..0.5)})
+            })
+            .collect();
+        serde_json::json!({"model": "fixed", "traps": traps})
+    };
+    serde_json::json!({"map": {"grid": rows}, "traps": traps, "robots": {"count": n, "start": [0, 0], "goal": [w - 1, h - 1]}, "k": k})
+}
+
+#[test]
+fn default_plan_is_near_optimal_on_tiny_graphs() {
+    let mut ratios = Vec::new();
+    for seed in 0..40u64 {
+        let json = random_instance(seed);
+        let Ok(problem) = Problem::from_json(&json, Path::new("."), "tiny") else {
+            continue;
+        };
+        let k = problem.k;
+        let best = optimum(&problem, k);
+        let out = plan(
+            &problem,
+            k,
+            &HeuristicOptions {
+                candidates: 30,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let got = out.evaluation.survive_k(k);
+        assert!(got <= best + 1e-12, "plan beats the optimum?! {json}");
+        let ratio = if best > 0.0 { got / best } else { 1.0 };
+        assert!(
+            ratio >= 0.95,
+            "ratio {ratio:.4} (got {got}, optimum {best}) on {json}"
+        );
+        for (i, p) in out.paths.iter().enumerate() {
+            problem
+                .check_path(i, p)
+                .unwrap_or_else(|m| panic!("invalid path {i}: {m} on {json}"));
+        }
+        ratios.push(ratio);
+    }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    let worst = ratios.iter().cloned().fold(1.0, f64::min);
+    println!(
+        "{} instances: mean ratio {mean:.5}, worst {worst:.5}",
+        ratios.len()
+    );
+    assert!(ratios.len() >= 30);
+    assert!(mean >= 0.995, "mean ratio {mean}");
+}
+
+#[test]
+fn robots_with_different_pairs_get_their_own_valid_paths() {
+    let json = serde_json::json!({
+        "map": {"grid": ["........", "..@@@...", "........", "...@....", "........"], "neighborhood": 8},
+        "traps": {"model": "disc", "radius": 1.0, "p": 0.1},
+        "robots": [{"start": [0, 0], "goal": [7, 4]}, {"start": [7, 0], "goal": [0, 4]}, {"start": [0, 0], "goal": [7, 4]}, {"start": [3, 2], "goal": [3, 2]}],
+        "k": 2
+    });
+    let problem = Problem::from_json(&json, Path::new("."), "pairs").unwrap();
+    for mode in [Mode::Joint, Mode::Paper] {
+        for generate in [
+            Generator::Penalty { factor: 2.0 },
+            Generator::RandomTree,
+            Generator::KShortest,
+        ] {
+            let out = plan(
+                &problem,
+                2,
+                &HeuristicOptions {
+                    generate,
+                    improve: mode,
+                    candidates: 15,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            for (i, p) in out.paths.iter().enumerate() {
+                problem
+                    .check_path(i, p)
+                    .unwrap_or_else(|m| panic!("{mode:?} {generate:?} robot {i}: {m}"));
+            }
+            assert_eq!(out.paths[3], vec![problem.robots[3].start]);
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_plan_whatever_the_thread_count() {
+    let problem = ksurv::paper::environment(3, 4, 2);
+    let opts = HeuristicOptions {
+        candidates: 20,
+        select: ksurv::plan::select::Selector::RemoteClique,
+        ..Default::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| plan(&problem, 2, &opts).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.paths, b.paths);
+    assert_eq!(a.evaluation.distribution, b.evaluation.distribution);
+    let phases = |o: &ksurv::plan::heuristic::PlanOutcome| {
+        o.phases
+            .iter()
+            .map(|p| p.survivability.map(f64::to_bits))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(phases(&a), phases(&b));
+}
+
+#[test]
+fn default_beats_both_baselines_on_the_paper_environment() {
+    for k in 1..=4 {
+        let problem = ksurv::paper::environment(1, 5, k);
+        let g = &problem.map.graph;
+        let r = problem.robots[0];
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let value = |paths: Vec<Vec<VertexId>>| {
+            let mut p = paths;
+            while p.len() < 5 {
+                p.push(p[p.len() - 1].clone());
+            }
+            evaluate(&problem.traps, g, &p[..5], k, Method::Exact)
+                .unwrap()
+                .survive_k(k)
+        };
+        let yen = value(generate(
+            g,
+            r.start,
+            r.goal,
+            5,
+            Generator::KShortest,
+            &mut rng,
+        ));
+        let pen = value(generate(
+            g,
+            r.start,
+            r.goal,
+            5,
+            Generator::Penalty { factor: 2.0 },
+            &mut rng,
+        ));
+        let ours = plan(&problem, k, &HeuristicOptions::default())
+            .unwrap()
+            .evaluation
+            .survive_k(k);
+        println!("k = {k}: ours {ours:.5}, yen first-n {yen:.5}, penalty first-n {pen:.5}");
+        assert!(
+            ours >= yen.max(pen) - 1e-12,
+            "k = {k}: ours {ours} < baseline {}",
+            yen.max(pen)
+        );
+    }
+}
