@@ -758,6 +758,22 @@ fn osm_malformed_xml_is_an_error() {
         "no ways",
     );
     assert!(msg.contains("no way is tagged highway"), "{msg}");
+    // Oversized input is refused before it is buffered.
+    let mut giant = b"<osm><node id=\"1\" lat=\"1\" lon=\"1\" note=\"".to_vec();
+    giant.resize(giant.len() + (1 << 24) + 10, b'x');
+    giant.extend_from_slice(b"\"/></osm>");
+    let msg = osm_err_bytes(&giant, "giant attribute");
+    assert!(msg.contains("bytes without a `<`"), "{msg}");
+    // The same, streamed out of a small gzip file (a "zip bomb" of one element).
+    let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    enc.write_all(&giant).unwrap();
+    let bomb = enc.finish().unwrap();
+    assert!(bomb.len() < 200_000);
+    let msg = osm_err_bytes(&bomb, "gzip bomb");
+    assert!(msg.contains("bytes without a `<`"), "{msg}");
+    let deep = format!("<osm>{}", "<a>".repeat(100));
+    let msg = osm_err_bytes(deep.as_bytes(), "deep nesting");
+    assert!(msg.contains("nested deeper than 64"), "{msg}");
     let msg = osm_err_bytes(b"\xff\xfe<\x00o\x00", "utf-16");
     assert!(msg.contains("mem.osm"), "{msg}");
     // Flipped bytes anywhere: an error or a graph, never a panic.
@@ -784,7 +800,7 @@ fn osm_corrupt_gzip_is_an_error() {
         let msg = osm_err_bytes(&gz[..cut], &format!("gz cut at {cut}"));
         // One byte is not yet recognisable as gzip; it is refused as XML.
         assert!(
-            cut < 2 || msg.contains("corrupt or truncated"),
+            cut < 2 || msg.contains("cannot read the data"),
             "cut {cut}: {msg}"
         );
     }

@@ -5,6 +5,8 @@
 //! The document must be well-formed XML with an `<osm>` root: mismatched or unclosed tags (a
 //! truncated file), bad attributes, non-UTF-8 text and read errors of the underlying stream (a
 //! corrupt or truncated gzip member) are errors that give the byte position in the XML.
+//! Memory stays bounded on hostile input too: more than 16 MiB without a `<` (one giant element
+//! or text, say from a small gzip "bomb") and nesting deeper than 64 elements are refused.
 
 use super::{keep_way, RawOsm};
 use crate::{Error, Result};
@@ -12,6 +14,67 @@ use quick_xml::events::{BytesStart, Event};
 use quick_xml::XmlVersion;
 use std::borrow::Cow;
 use std::io::BufRead;
+
+/// Deepest element nesting accepted (OSM XML needs 3: `<osm><way><nd>`).
+const MAX_DEPTH: usize = 64;
+/// Longest run of bytes without a `<` (OSM elements and texts are a few kilobytes at most).
+const MAX_RUN: u64 = 1 << 24;
+
+/// Fails the stream when [`MAX_RUN`] bytes pass without a `<`, so that the XML reader, which
+/// buffers one element or text at a time, never buffers more than that.
+struct RunGuard<R> {
+    inner: R,
+    /// Bytes since the last `<`.
+    run: u64,
+    /// Bytes of the inner buffer already scanned.
+    scanned: usize,
+}
+
+impl<R: BufRead> std::io::Read for RunGuard<R> {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let buf = self.fill_buf()?;
+        let n = buf.len().min(out.len());
+        out[..n].copy_from_slice(&buf[..n]);
+        self.consume(n);
+        Ok(n)
+    }
+}
+
+impl<R: BufRead> BufRead for RunGuard<R> {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        let RunGuard {
+            inner,
+            run,
+            scanned,
+        } = self;
+        let buf = inner.fill_buf()?;
+        if buf.len() > *scanned {
+            let fresh = &buf[*scanned..];
+            let mut longest = 0;
+            for (i, segment) in fresh.split(|&b| b == b'<').enumerate() {
+                *run = if i == 0 {
+                    *run + segment.len() as u64
+                } else {
+                    segment.len() as u64
+                };
+                longest = longest.max(*run);
+            }
+            *scanned = buf.len();
+            if longest > MAX_RUN {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("more than {MAX_RUN} bytes without a `<`: an element or text far too large for OSM XML"),
+                ));
+            }
+        }
+        Ok(buf)
+    }
+
+    fn consume(&mut self, n: usize) {
+        self.inner.consume(n);
+        self.scanned = self.scanned.saturating_sub(n);
+    }
+}
 
 /// The way being read: where its references start, and its relevant tags.
 struct OpenWay {
@@ -23,7 +86,11 @@ struct OpenWay {
 
 /// Reads OSM XML from `reader`; `label` names the source in errors.
 pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
-    let mut xml = quick_xml::Reader::from_reader(reader);
+    let mut xml = quick_xml::Reader::from_reader(RunGuard {
+        inner: reader,
+        run: 0,
+        scanned: 0,
+    });
     let mut buf = Vec::with_capacity(1 << 12);
     let mut raw = RawOsm::default();
     let mut stack: Vec<String> = Vec::new();
@@ -79,6 +146,11 @@ pub(crate) fn read<R: BufRead>(reader: R, label: &str) -> Result<RawOsm> {
                     _ => {}
                 }
                 if !empty {
+                    if stack.len() >= MAX_DEPTH {
+                        return Err(at(format!(
+                            "elements nested deeper than {MAX_DEPTH}: not OSM XML"
+                        )));
+                    }
                     stack.push(name.to_string());
                 }
             }
@@ -211,11 +283,18 @@ fn attributes<'a, const N: usize>(
 
 fn xml_error(e: &quick_xml::Error, pos: u64, label: &str) -> Error {
     match e {
-        quick_xml::Error::Io(io) => Error::input(
-            label,
-            format!("byte {pos} of the XML"),
-            format!("cannot read the data (corrupt or truncated?): {io}"),
-        ),
+        quick_xml::Error::Io(io) => {
+            let hint = if io.kind() == std::io::ErrorKind::UnexpectedEof {
+                " (truncated)"
+            } else {
+                ""
+            };
+            Error::input(
+                label,
+                format!("byte {pos} of the XML"),
+                format!("cannot read the data{hint}: {io}"),
+            )
+        }
         other => Error::input(
             label,
             format!("byte {pos}"),
