@@ -42,7 +42,8 @@ def graph_counts(nodes, ways, spacings):
     lons = [nodes[v][0] for v in verts]; lats = [nodes[v][1] for v in verts]
     centre = ((min(lons) + max(lons)) / 2, (min(lats) + max(lats)) / 2)
     total = sum(hav(nodes[a], nodes[b]) for a, b in edges)
-    return out, centre, total
+    zero = sum(1 for a, b in edges if nodes[a] == nodes[b])
+    return out, centre, (total, zero)
 
 def from_xml(f):
     nodes, ways = {}, []
@@ -79,7 +80,7 @@ for name, (nodes, ways) in [
 ]:
     missing = sum(1 for w in ways for r in w if r not in nodes)
     out, centre, total = graph_counts(nodes, ways, S)
-    print(name, "ways", len(ways), "missing refs", missing, "counts", out, "centre", centre, "total m %.3f" % total)
+    print(name, "ways", len(ways), "missing refs", missing, "counts", out, "centre", centre, "total m %.3f, zero-length edges %d" % total)
 
 # ROS (PGM P5, 8-bit), map_server trinary: free iff (255 - v) / 255 < free_thresh
 def pgm(path):
