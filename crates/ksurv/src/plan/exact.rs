@@ -13,7 +13,7 @@ use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
 use crate::problem::Problem;
 use crate::{Error, Result};
-use search::{Search, Settings, Strategy};
+use search::{Search, Settings};
 use std::time::{Duration, Instant};
 
 /// Most robots the exact search accepts (its tables have `2^n` entries per node).
@@ -82,16 +82,6 @@ impl ExactOutcome {
 /// assert_eq!(out.upper_bound, out.survivability);
 /// ```
 pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option<&[Vec<VertexId>]>) -> Result<ExactOutcome> {
-    solve_with(problem, k, opts, incumbent, Strategy::Shortest)
-}
-
-pub(crate) fn solve_with(
-    problem: &Problem,
-    k: usize,
-    opts: &ExactOptions,
-    incumbent: Option<&[Vec<VertexId>]>,
-    strategy: Strategy,
-) -> Result<ExactOutcome> {
     let started = Instant::now();
     let n = problem.n();
     if k < 1 || k > n {
@@ -119,7 +109,7 @@ pub(crate) fn solve_with(
     };
     let units = units::Units::new(model, graph)?;
     let robots: Vec<(VertexId, VertexId)> = problem.robots.iter().map(|r| (r.start, r.goal)).collect();
-    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress, strategy };
+    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress };
     let found = Search::new(model, graph, &units, &robots, k, incumbent, settings)?.run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),

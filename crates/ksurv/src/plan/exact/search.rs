@@ -2,25 +2,16 @@
 //! Dijkstra bound and the certified bound of the unexplored part when a limit stops the search.
 
 use super::bound::{exact_sets, Dual, Joint};
-use super::units::Units;
+use super::units::{Units, CHARGE_SCALE};
 use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
 use crate::traps::{ForbidScratch, TrapModel};
 use crate::Result;
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::io::{IsTerminal, Write};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-/// Which incomplete path a node extends.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Strategy {
-    /// The incomplete path with the fewest vertices (lowest index on ties): paths grow together.
-    Shortest,
-    /// The incomplete path with the lowest index: path 0 is completed first, then path 1, ...
-    Sequential,
-}
 
 /// Search settings (from [`super::ExactOptions`]).
 #[derive(Debug, Clone)]
@@ -28,7 +19,6 @@ pub(crate) struct Settings {
     pub time_limit: Option<Duration>,
     pub node_limit: Option<u64>,
     pub progress: bool,
-    pub strategy: Strategy,
 }
 
 /// What the search returns.
@@ -65,23 +55,6 @@ struct Frame {
     interrupted: bool,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct HeapItem(f64, VertexId);
-
-impl Eq for HeapItem {}
-
-impl PartialOrd for HeapItem {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for HeapItem {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
-
 /// Result of the per-path bound of the rest of a path.
 enum Rest {
     /// No chordless extension reaches the goal.
@@ -105,6 +78,9 @@ pub(crate) struct Search<'a> {
     cover: Vec<Vec<u32>>,
     hits: Vec<Vec<u32>>,
     goal_unit: Vec<Vec<bool>>,
+    /// Per path and vertex: the fixed-point charge `Σ charge_u` over the units at the vertex that
+    /// the path has not met and that are not at its goal.
+    vcharge: Vec<Vec<u64>>,
     sig: Vec<u32>,
     joint: Joint,
     dual: Dual,
@@ -114,11 +90,10 @@ pub(crate) struct Search<'a> {
     f: Vec<f64>,
     tmp: Vec<f64>,
     hhat: Vec<f64>,
-    dist: Vec<f64>,
-    charge_of: Vec<f64>,
+    dist: Vec<u64>,
     stamp: Vec<u32>,
     epoch: u32,
-    heap: BinaryHeap<HeapItem>,
+    heap: BinaryHeap<Reverse<(u64, VertexId)>>,
     // Results.
     best: f64,
     best_paths: Option<Vec<Vec<VertexId>>>,
@@ -155,7 +130,7 @@ impl<'a> Search<'a> {
                 class_next[j] = Some(i);
             }
         }
-        let goal_unit = robots
+        let goal_unit: Vec<Vec<bool>> = robots
             .iter()
             .map(|&(_, g)| {
                 let mut m = vec![false; nu];
@@ -184,6 +159,21 @@ impl<'a> Search<'a> {
             on: vec![vec![false; nv]; n],
             cover: vec![vec![0; nv]; n],
             hits: vec![vec![0; nu]; n],
+            vcharge: goal_unit
+                .iter()
+                .map(|goal| {
+                    (0..nv)
+                        .map(|v| {
+                            units
+                                .incidence
+                                .row(v)
+                                .iter()
+                                .filter(|&&u| !goal[u as usize])
+                                .fold(0u64, |a, &u| a.wrapping_add(units.charge[u as usize]))
+                        })
+                        .collect()
+                })
+                .collect(),
             goal_unit,
             sig: vec![0; nu],
             joint: Joint::new(units, n),
@@ -192,8 +182,7 @@ impl<'a> Search<'a> {
             f: vec![0.0; 1 << n],
             tmp: Vec::new(),
             hhat: vec![0.0; n],
-            dist: vec![0.0; nv],
-            charge_of: vec![0.0; nv],
+            dist: vec![0; nv],
             stamp: vec![0; nv],
             epoch: 0,
             heap: BinaryHeap::new(),
@@ -231,6 +220,13 @@ impl<'a> Search<'a> {
                 let old = self.sig[u as usize];
                 self.sig[u as usize] = old | bit;
                 self.joint.change(self.units, u as usize, old, old | bit);
+                let c = self.units.charge[u as usize];
+                if c != 0 && !self.goal_unit[i][u as usize] {
+                    let vc = &mut self.vcharge[i];
+                    for &x in self.units.members.row(u as usize) {
+                        vc[x as usize] = vc[x as usize].wrapping_sub(c);
+                    }
+                }
             }
         }
         for &x in self.graph.neighbors(v) {
@@ -256,17 +252,21 @@ impl<'a> Search<'a> {
                 let old = new & !bit;
                 self.sig[u as usize] = old;
                 self.joint.undo(self.units, u as usize, old, new);
+                let c = self.units.charge[u as usize];
+                if c != 0 && !self.goal_unit[i][u as usize] {
+                    let vc = &mut self.vcharge[i];
+                    for &x in self.units.members.row(u as usize) {
+                        vc[x as usize] = vc[x as usize].wrapping_add(c);
+                    }
+                }
             }
         }
     }
 
-    /// The path the current node extends.
+    /// The path the current node extends: the incomplete path with the fewest vertices (lowest
+    /// index on ties), so that the paths grow together.
     fn choose(&self) -> Option<usize> {
-        let open = (0..self.n).filter(|&i| !self.complete(i));
-        match self.settings.strategy {
-            Strategy::Sequential => open.min(),
-            Strategy::Shortest => open.min_by_key(|&i| (self.paths[i].len(), i)),
-        }
+        (0..self.n).filter(|&i| !self.complete(i)).min_by_key(|&i| (self.paths[i].len(), i))
     }
 
     /// Is appending `v` to path `i` compatible with the canonical order of its class?
@@ -294,17 +294,6 @@ impl<'a> Search<'a> {
         self.units.incidence.row(g).iter().filter(|&&u| self.hits[i][u as usize] == 0).map(|&u| self.units.w[u as usize]).sum()
     }
 
-    fn charge(&self, i: usize, v: VertexId) -> f64 {
-        let (hits, goal) = (&self.hits[i], &self.goal_unit[i]);
-        self.units
-            .incidence
-            .row(v as usize)
-            .iter()
-            .filter(|&&u| hits[u as usize] == 0 && !goal[u as usize])
-            .map(|&u| self.units.charge[u as usize])
-            .sum()
-    }
-
     /// The cheapest charge of a chordless extension of path `i` to its goal, stopping early once
     /// every open label is at least `cap`.
     fn rest(&mut self, i: usize, cap: f64) -> Rest {
@@ -313,39 +302,36 @@ impl<'a> Search<'a> {
         if tip == goal {
             return Rest::Lb(0.0);
         }
+        let cap = if cap.is_finite() { (cap * CHARGE_SCALE).ceil().clamp(0.0, u64::MAX as f64 / 2.0) as u64 } else { u64::MAX };
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
             self.stamp.iter_mut().for_each(|s| *s = 0);
             self.epoch = 1;
         }
         let epoch = self.epoch;
+        let (on, cover, vcharge) = (&self.on[i], &self.cover[i], &self.vcharge[i]);
         self.heap.clear();
         self.stamp[tip as usize] = epoch;
-        self.dist[tip as usize] = 0.0;
-        self.heap.push(HeapItem(0.0, tip));
-        while let Some(HeapItem(d, x)) = self.heap.pop() {
+        self.dist[tip as usize] = 0;
+        self.heap.push(Reverse((0, tip)));
+        while let Some(Reverse((d, x))) = self.heap.pop() {
             if d > self.dist[x as usize] {
                 continue;
             }
             if x == goal || d >= cap {
-                return Rest::Lb(d);
+                return Rest::Lb(d as f64 / CHARGE_SCALE);
             }
             let need = if x == tip { 1 } else { 0 };
             for &y in self.graph.neighbors(x) {
                 let yi = y as usize;
-                if self.on[i][yi] || self.cover[i][yi] != need {
+                if on[yi] || cover[yi] != need {
                     continue;
                 }
-                let fresh = self.stamp[yi] != epoch;
-                if fresh {
+                let nd = d.saturating_add(vcharge[yi]);
+                if self.stamp[yi] != epoch || nd < self.dist[yi] {
                     self.stamp[yi] = epoch;
-                    self.charge_of[yi] = self.charge(i, y);
-                    self.dist[yi] = f64::INFINITY;
-                }
-                let nd = d + self.charge_of[yi];
-                if fresh || nd < self.dist[yi] {
                     self.dist[yi] = nd;
-                    self.heap.push(HeapItem(nd, y));
+                    self.heap.push(Reverse((nd, y)));
                 }
             }
         }

@@ -15,6 +15,11 @@ use crate::{Error, Result};
 /// Most (vertex, shape) memberships the exact search expands a `variable-disc` model into.
 pub const MAX_VARIABLE_DISC_MEMBERSHIPS: usize = 8_000_000;
 
+/// Fixed-point scale of [`Units::charge`].
+pub(crate) const CHARGE_SCALE: f64 = (1u64 << 40) as f64;
+/// Largest fixed-point charge of one unit (a charge of 256, i.e. survival `e^-256`, for `p = 1`).
+pub(crate) const CHARGE_INF: u64 = 1 << 48;
+
 /// Units of a trap model (see the module doc).
 #[derive(Debug, Clone)]
 pub(crate) struct Units {
@@ -22,10 +27,14 @@ pub(crate) struct Units {
     pub p: Vec<f64>,
     /// `−ln(1 − p_u)`; `+∞` for `p_u = 1`.
     pub w: Vec<f64>,
-    /// `w_u / |F_u ∩ V|` (the paper's charge, generalised to non-uniform `p`).
-    pub charge: Vec<f64>,
+    /// `w_u / |F_u ∩ V|` (the paper's charge, generalised to non-uniform `p`), in fixed point:
+    /// `⌊charge · CHARGE_SCALE⌋`, at most [`CHARGE_INF`] (so that sums are exact, order-free
+    /// and reversible, and never above the real charge).
+    pub charge: Vec<u64>,
     /// Units containing each vertex, sorted.
     pub incidence: Csr,
+    /// Vertices of each unit.
+    pub members: Csr,
     /// For variable models: the units of group `g` are `group_range[g]..group_range[g + 1]`.
     pub group_range: Option<Vec<u32>>,
     /// For variable models: the group of each unit.
@@ -49,7 +58,16 @@ impl Units {
             TrapModel::Fixed(f) => {
                 let w: Vec<f64> = f.p.iter().map(|&p| weight(p)).collect();
                 let charge = (0..w.len()).map(|u| charge_of(w[u], f.members.row(u).len())).collect();
-                Ok(Units { p: f.p.clone(), w, charge, incidence: f.incidence.clone(), group_range: None, group_of: Vec::new(), monotone: true })
+                Ok(Units {
+                    p: f.p.clone(),
+                    w,
+                    charge,
+                    incidence: f.incidence.clone(),
+                    members: f.members.clone(),
+                    group_range: None,
+                    group_of: Vec::new(),
+                    monotone: true,
+                })
             }
             TrapModel::Variable(v) => {
                 let w: Vec<f64> = v.shape_p.iter().map(|&p| weight(p)).collect();
@@ -59,6 +77,7 @@ impl Units {
                     w,
                     charge,
                     incidence: v.incidence.clone(),
+                    members: v.members.clone(),
                     group_range: Some(v.shape_range.clone()),
                     group_of: v.shape_trap.clone(),
                     monotone: (0..v.num_traps()).all(|t| nested(v, t)),
@@ -79,11 +98,14 @@ fn nested(v: &VariableTraps, t: usize) -> bool {
     })
 }
 
-fn charge_of(w: f64, size: usize) -> f64 {
-    if w == 0.0 {
-        0.0
+fn charge_of(w: f64, size: usize) -> u64 {
+    let c = (w / size.max(1) as f64 * CHARGE_SCALE).floor();
+    if c.is_nan() || c <= 0.0 {
+        0
+    } else if c >= CHARGE_INF as f64 {
+        CHARGE_INF
     } else {
-        w / size.max(1) as f64
+        c as u64
     }
 }
 
@@ -144,5 +166,7 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     }
     let w: Vec<f64> = prob.iter().map(|&q: &f64| -(-q).ln_1p()).collect();
     let charge = w.iter().zip(&sizes).map(|(&w, &s)| charge_of(w, s)).collect();
-    Ok(Units { p: prob, w, charge, incidence: Csr::from_rows(rows), group_range: Some(group_range), group_of, monotone: true })
+    let incidence = Csr::from_rows(rows);
+    let members = incidence.transpose(prob.len());
+    Ok(Units { p: prob, w, charge, incidence, members, group_range: Some(group_range), group_of, monotone: true })
 }
