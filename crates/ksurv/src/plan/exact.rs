@@ -13,7 +13,7 @@ use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
 use crate::problem::Problem;
 use crate::{Error, Result};
-use search::{Search, Settings, Strategy};
+use search::{Search, Settings};
 use std::time::{Duration, Instant};
 
 /// Most robots the exact search accepts (its tables have `2^n` entries per node).
@@ -81,30 +81,11 @@ impl ExactOutcome {
 /// assert!((out.survivability - 0.75).abs() < 1e-12); // one robot on each route
 /// assert_eq!(out.upper_bound, out.survivability);
 /// ```
-pub fn solve(
-    problem: &Problem,
-    k: usize,
-    opts: &ExactOptions,
-    incumbent: Option<&[Vec<VertexId>]>,
-) -> Result<ExactOutcome> {
-    solve_with(problem, k, opts, incumbent, Strategy::Shortest)
-}
-
-pub(crate) fn solve_with(
-    problem: &Problem,
-    k: usize,
-    opts: &ExactOptions,
-    incumbent: Option<&[Vec<VertexId>]>,
-    strategy: Strategy,
-) -> Result<ExactOutcome> {
+pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option<&[Vec<VertexId>]>) -> Result<ExactOutcome> {
     let started = Instant::now();
     let n = problem.n();
     if k < 1 || k > n {
-        return Err(Error::input(
-            &problem.file,
-            "k",
-            format!("k = {k} is outside 1..{n} (n = {n})"),
-        ));
+        return Err(Error::input(&problem.file, "k", format!("k = {k} is outside 1..{n} (n = {n})")));
     }
     if n > MAX_SEARCH_PATHS {
         return Err(Error::Limit(format!(
@@ -117,38 +98,23 @@ pub(crate) fn solve_with(
         None => None,
         Some(paths) => {
             if paths.len() != n {
-                return Err(Error::input(
-                    "<incumbent>",
-                    "paths",
-                    format!("has {} paths, the problem has {n} robots", paths.len()),
-                ));
+                return Err(Error::input("<incumbent>", "paths", format!("has {} paths, the problem has {n} robots", paths.len())));
             }
             for (i, p) in paths.iter().enumerate() {
-                problem
-                    .check_path(i, p)
-                    .map_err(|m| Error::input("<incumbent>", format!("paths[{i}]"), m))?;
+                problem.check_path(i, p).map_err(|m| Error::input("<incumbent>", format!("paths[{i}]"), m))?;
             }
             let value = evaluate(problem, paths, k)?;
             Some((paths.to_vec(), value))
         }
     };
     let units = units::Units::new(model, graph)?;
-    let robots: Vec<(VertexId, VertexId)> =
-        problem.robots.iter().map(|r| (r.start, r.goal)).collect();
-    let settings = Settings {
-        time_limit: opts.time_limit,
-        node_limit: opts.node_limit,
-        progress: opts.progress,
-        strategy,
-    };
+    let robots: Vec<(VertexId, VertexId)> = problem.robots.iter().map(|r| (r.start, r.goal)).collect();
+    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress };
     let found = Search::new(model, graph, &units, &robots, k, incumbent, settings)?.run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),
         None => {
-            let p: Vec<Vec<VertexId>> = robots
-                .iter()
-                .map(|&(s, g)| shortest_path(graph, s, g))
-                .collect();
+            let p: Vec<Vec<VertexId>> = robots.iter().map(|&(s, g)| shortest_path(graph, s, g)).collect();
             let v = evaluate(problem, &p, k)?;
             (p, v)
         }
@@ -157,14 +123,7 @@ pub(crate) fn solve_with(
         None => (survivability, true),
         Some(open) => (open.max(survivability).min(1.0), false),
     };
-    Ok(ExactOutcome {
-        paths,
-        survivability,
-        upper_bound,
-        optimal,
-        nodes: found.nodes,
-        elapsed: started.elapsed(),
-    })
+    Ok(ExactOutcome { paths, survivability, upper_bound, optimal, nodes: found.nodes, elapsed: started.elapsed() })
 }
 
 fn evaluate(problem: &Problem, paths: &[Vec<VertexId>], k: usize) -> Result<f64> {
