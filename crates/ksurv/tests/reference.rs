@@ -1035,3 +1035,80 @@ fn inclusion_exclusion_refuses_many_paths_without_overflow() {
         }
     }
 }
+
+#[test]
+fn many_distinct_paths_agree_with_brute_force() {
+    // 14 paths with pairwise different forbidden sets, so the exact evaluator's transforms run
+    // over 2^14 entries (past their cache-blocked low bits).
+    use ksurv::traps::{FixedTraps, TrapModel};
+    let nv = 16usize;
+    let graph = ksurv::graph::Graph::from_edges((0..nv).map(|v| [v as f64, 0.0]).collect(), &[]);
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    // Path i holds vertex i (met by trap i alone) and maybe the shared vertices 14 and 15.
+    let paths: Vec<Vec<u32>> = (0..14u32)
+        .map(|i| {
+            [i, 14, 15]
+                .into_iter()
+                .filter(|&v| v == i || rng.random_bool(0.5))
+                .collect()
+        })
+        .collect();
+    for case in ["non-uniform", "uniform", "with a certain trap"] {
+        let mut traps: Vec<(Vec<u32>, f64)> = (0..14u32)
+            .map(|v| (vec![v], rng.random::<f64>() * 0.3))
+            .collect();
+        traps.push((vec![14, 3], 0.2));
+        traps.push((vec![15], 0.4));
+        match case {
+            "uniform" => traps.iter_mut().for_each(|t| t.1 = 0.125),
+            "with a certain trap" => traps[5].1 = 1.0,
+            _ => {}
+        }
+        let model = TrapModel::Fixed(FixedTraps::new(traps.clone(), nv));
+        let fs = ksurv::eval::forbids(&model, &graph, &paths);
+        let distinct: std::collections::HashSet<_> = fs.iter().map(|f| &**f).collect();
+        assert_eq!(distinct.len(), 14, "{case}: forbidden sets must differ");
+        let outcomes: Vec<Vec<(u64, f64)>> = traps
+            .iter()
+            .map(|(vs, p)| vec![(vs.iter().fold(0, |m, &v| m | 1 << v), *p), (0, 1.0 - p)])
+            .collect();
+        let masks: Vec<u64> = paths
+            .iter()
+            .map(|p| p.iter().fold(0, |m, &v| m | 1 << v))
+            .collect();
+        let (want, _) = brute_force(&outcomes, &masks);
+        let got = evaluate(&model, &graph, &paths, 1, Method::Exact)
+            .unwrap()
+            .distribution;
+        assert_close(&got, &want, case);
+    }
+}
+
+#[test]
+fn subset_transforms_match_their_definitions() {
+    use ksurv::eval::exact::{mobius_supersets, zeta_subsets};
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for m in [0usize, 1, 5, 11, 12, 14] {
+        let a: Vec<i64> = (0..1usize << m).map(|_| rng.random_range(-5..=5)).collect();
+        let mut z = a.clone();
+        zeta_subsets(&mut z, m);
+        let mut f: Vec<f64> = a.iter().map(|&x| x as f64).collect();
+        mobius_supersets(&mut f, m);
+        // Spot-check the definitions on a sample of sets (all of them for small m).
+        for u in (0..1usize << m).step_by(1.max((1 << m) / 300)) {
+            let zs: i64 = (0..1usize << m).filter(|s| s & !u == 0).map(|s| a[s]).sum();
+            assert_eq!(z[u], zs, "zeta, m = {m}, U = {u}");
+            let ms: f64 = (0..1usize << m)
+                .filter(|s| s & u == u)
+                .map(|s| {
+                    if (s ^ u).count_ones() % 2 == 0 {
+                        a[s] as f64
+                    } else {
+                        -a[s] as f64
+                    }
+                })
+                .sum();
+            assert_eq!(f[u], ms, "mobius, m = {m}, T = {u}");
+        }
+    }
+}

@@ -175,7 +175,8 @@ impl<'m> ExactEvaluator<'m> {
         let m = cl.mult.len();
         let size = 1usize << m;
         let mut w = vec![0.0f64; size];
-        let mut certain = vec![0i64; size];
+        // Traps with p = 1, counted by signature; allocated only when there is one.
+        let mut certain: Vec<i64> = Vec::new();
         match &st.counts {
             Some(counts) => {
                 for (s, &c) in counts.iter().enumerate().skip(1) {
@@ -193,6 +194,7 @@ impl<'m> ExactEvaluator<'m> {
                         if s.trailing_zeros() as usize == i {
                             let p = model.p[t as usize];
                             if p >= 1.0 {
+                                certain.resize(size, 0);
                                 certain[cl.compress(s)] += 1;
                             } else {
                                 w[cl.compress(s)] -= model.log_q[t as usize];
@@ -202,24 +204,27 @@ impl<'m> ExactEvaluator<'m> {
                 }
             }
         }
-        let total: f64 = w.iter().sum();
-        let total_c: i64 = certain.iter().sum();
-        zeta_subsets(&mut w, m);
-        zeta_subsets(&mut certain, m);
         let full = size - 1;
-        // f(T) = Pr(all of T survive).
-        let mut f: Vec<f64> = (0..size)
-            .map(|t| {
-                let comp = full & !t;
-                if total_c - certain[comp] > 0 {
-                    0.0
-                } else {
-                    (-(total - w[comp]).max(0.0)).exp()
+        zeta_subsets(&mut w, m);
+        let total = w[full];
+        // f(T) = Pr(all of T survive) = exp(−(W − ζw(¬T))). As ¬T = full − T, reversing the
+        // array re-indexes it by the complement, so f is computed in place.
+        w.reverse();
+        for x in &mut w {
+            *x = (-(total - *x).max(0.0)).exp();
+        }
+        if !certain.is_empty() {
+            zeta_subsets(&mut certain, m);
+            let total_c = certain[full];
+            certain.reverse();
+            for (x, &c) in w.iter_mut().zip(&certain) {
+                if total_c - c > 0 {
+                    *x = 0.0;
                 }
-            })
-            .collect();
-        mobius_supersets(&mut f, m);
-        cl.by_popcount(&f, self.n)
+            }
+        }
+        mobius_supersets(&mut w, m);
+        cl.by_popcount(&w, self.n)
     }
 
     fn variable_distribution(&self, cl: &Classes) -> Vec<f64> {
@@ -392,27 +397,56 @@ fn hash_forbid(f: &Forbid) -> u64 {
     h.finish()
 }
 
-/// In place: `a[U] ← Σ_{S ⊆ U} a[S]` over `m` bits. `O(m · 2^m)`.
-pub fn zeta_subsets<T: Copy + std::ops::AddAssign>(a: &mut [T], m: usize) {
-    for i in 0..m {
-        let bit = 1 << i;
-        for u in 0..a.len() {
-            if u & bit != 0 {
-                let x = a[u ^ bit];
-                a[u] += x;
-            }
+/// Bits whose transform passes run block by block (2^11 entries, 16 KiB of `f64`, stay in cache).
+const BLOCK_BITS: usize = 11;
+
+/// Runs `pass(a, bit)` for every bit `< m`: the low bits block by block, so that a block stays in
+/// cache for all of its passes, then the high bits over the whole array. The passes of a
+/// zeta or Möbius transform commute, and a low-bit pass never crosses an aligned block.
+fn transform_passes<T>(a: &mut [T], m: usize, pass: impl Fn(&mut [T], usize)) {
+    let low = m.min(BLOCK_BITS);
+    for block in a.chunks_mut(1 << low) {
+        for i in 0..low {
+            pass(block, 1 << i);
         }
+    }
+    for i in low..m {
+        pass(a, 1 << i);
     }
 }
 
-/// In place: `a[T] ← Σ_{S ⊇ T} (−1)^{|S∖T|} a[S]` over `m` bits. `O(m · 2^m)`.
-pub fn mobius_supersets(a: &mut [f64], m: usize) {
-    for i in 0..m {
-        let bit = 1 << i;
-        for t in 0..a.len() {
-            if t & bit == 0 {
-                a[t] -= a[t | bit];
+/// In place: `a[U] ← Σ_{S ⊆ U} a[S]` over `m` bits. `O(m · 2^m)`.
+///
+/// ```
+/// let mut a = vec![1, 2, 3, 4];
+/// ksurv::eval::exact::zeta_subsets(&mut a, 2);
+/// assert_eq!(a, vec![1, 3, 4, 10]);
+/// ```
+pub fn zeta_subsets<T: Copy + std::ops::AddAssign>(a: &mut [T], m: usize) {
+    transform_passes(a, m, |a, bit| {
+        for pair in a.chunks_mut(2 * bit) {
+            if pair.len() > bit {
+                let (lo, hi) = pair.split_at_mut(bit);
+                hi.iter_mut().zip(lo.iter()).for_each(|(h, &l)| *h += l);
             }
         }
-    }
+    });
+}
+
+/// In place: `a[T] ← Σ_{S ⊇ T} (−1)^{|S∖T|} a[S]` over `m` bits. `O(m · 2^m)`.
+///
+/// ```
+/// let mut a = vec![1.0, 3.0, 4.0, 10.0];
+/// ksurv::eval::exact::mobius_supersets(&mut a, 2);
+/// assert_eq!(a, vec![4.0, -7.0, -6.0, 10.0]);
+/// ```
+pub fn mobius_supersets(a: &mut [f64], m: usize) {
+    transform_passes(a, m, |a, bit| {
+        for pair in a.chunks_mut(2 * bit) {
+            if pair.len() > bit {
+                let (lo, hi) = pair.split_at_mut(bit);
+                lo.iter_mut().zip(hi.iter()).for_each(|(l, &h)| *l -= h);
+            }
+        }
+    });
 }
