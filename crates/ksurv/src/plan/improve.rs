@@ -110,6 +110,8 @@ pub struct Improver<'a> {
     candidates: Vec<Vec<Candidate>>,
     trees: HashMap<VertexId, Arc<LocalTree>>,
     moves: HashMap<Vec<VertexId>, Arc<Vec<SubMove>>>,
+    /// Per current path: the change of forbidden set that each candidate of its pair would make.
+    swaps: HashMap<Vec<VertexId>, Arc<Vec<Change>>>,
     window: usize,
     scratch: ForbidScratch,
     dist_buf: Vec<f64>,
@@ -167,6 +169,7 @@ impl<'a> Improver<'a> {
             candidates,
             trees: HashMap::new(),
             moves: HashMap::new(),
+            swaps: HashMap::new(),
             window: window.max(2),
             scratch,
             dist_buf: Vec::new(),
@@ -219,8 +222,15 @@ impl<'a> Improver<'a> {
         self.ev.survive_k(self.k)
     }
 
-    /// Scores putting `forbid` in every slot of `unit`; restores the slots.
+    /// Scores putting `forbid` in every slot of `unit`; restores the slots. With a uniform fixed
+    /// model only the symmetric difference with the unit's current set is applied.
     fn score_replace(&mut self, unit: &[usize], forbid: &Arc<Forbid>) -> f64 {
+        if self.delta_mode() {
+            if let (Forbid::Fixed(cur), Forbid::Fixed(new)) = (&**self.ev.forbid(unit[0]), &**forbid) {
+                let (added, removed) = sorted_difference(new, cur);
+                return self.score_change(unit, &Change::Delta { added, removed });
+            }
+        }
         let old: Vec<Arc<Forbid>> = unit.iter().map(|&s| self.ev.forbid(s).clone()).collect();
         for &s in unit {
             self.ev.set_path(s, forbid.clone());
@@ -233,7 +243,12 @@ impl<'a> Improver<'a> {
     }
 
     fn score_sub(&mut self, unit: &[usize], m: &SubMove) -> f64 {
-        match &m.change {
+        self.score_change(unit, &m.change)
+    }
+
+    /// Scores a change of forbidden set applied to every slot of `unit`; restores the slots.
+    fn score_change(&mut self, unit: &[usize], change: &Change) -> f64 {
+        match change {
             Change::Delta { added, removed } => {
                 if added.is_empty() && removed.is_empty() {
                     return self.value;
@@ -486,12 +501,12 @@ impl<'a> Improver<'a> {
         let mut best: Option<(f64, usize, usize, Option<usize>)> = None; // value, unit, cand, from-slot
         for (ui, unit) in units.iter().enumerate() {
             let pair = self.slots[unit[0]].pair;
+            let swaps = self.swaps_of(unit[0]);
             for ci in 0..self.candidates[pair].len() {
                 if self.candidates[pair][ci].path == self.slots[unit[0]].path {
                     continue;
                 }
-                let f = self.candidates[pair][ci].forbid.clone();
-                let v = self.score_replace(unit, &f);
+                let v = self.score_change(unit, &swaps[ci]);
                 if improves(v, best.map_or(self.value, |b| b.0)) {
                     best = Some((v, ui, ci, None));
                 }
@@ -527,6 +542,32 @@ impl<'a> Improver<'a> {
         }
         self.value = self.eval();
         true
+    }
+
+    /// The change each candidate of slot `s`'s pair would make to its forbidden set (cached per
+    /// current path).
+    fn swaps_of(&mut self, s: usize) -> Arc<Vec<Change>> {
+        if let Some(c) = self.swaps.get(&self.slots[s].path) {
+            return c.clone();
+        }
+        let cur = self.ev.forbid(s).clone();
+        let pair = self.slots[s].pair;
+        let changes: Vec<Change> = self.candidates[pair]
+            .iter()
+            .map(|c| match (&*cur, &*c.forbid) {
+                (Forbid::Fixed(a), Forbid::Fixed(b)) if self.delta_mode() => {
+                    let (added, removed) = sorted_difference(b, a);
+                    Change::Delta { added, removed }
+                }
+                _ => Change::Full(c.forbid.clone()),
+            })
+            .collect();
+        let changes = Arc::new(changes);
+        if self.swaps.len() > 1024 {
+            self.swaps.clear();
+        }
+        self.swaps.insert(self.slots[s].path.clone(), changes.clone());
+        changes
     }
 
     /// Path replacement until no replacement improves.
@@ -613,6 +654,31 @@ impl<'a> Improver<'a> {
         let (v, p) = best.expect("at least one local maximum");
         (p, v)
     }
+}
+
+/// `(a \\ b, b \\ a)` of two sorted lists.
+fn sorted_difference(a: &[u32], b: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let (mut only_a, mut only_b) = (Vec::new(), Vec::new());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => {
+                only_a.push(a[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                only_b.push(b[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    only_a.extend_from_slice(&a[i..]);
+    only_b.extend_from_slice(&b[j..]);
+    (only_a, only_b)
 }
 
 /// Vertices within `hops` edges of `v` (BFS), in BFS order.
