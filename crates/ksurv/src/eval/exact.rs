@@ -25,7 +25,6 @@ use super::MAX_EXACT_PATHS;
 use crate::traps::{Forbid, TrapModel};
 use crate::{Error, Result};
 use std::collections::HashMap;
-use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 /// An exact evaluator over `n` path slots, each holding one path's forbidden set.
@@ -391,10 +390,25 @@ impl Classes {
     }
 }
 
+/// A fast hash of a forbidden set (FxHash-style, two ids per step). It only pre-filters the
+/// equality test of the path classes, so it need not resist collisions; SipHash cost
+/// a quarter of the time of building an evaluator.
 fn hash_forbid(f: &Forbid) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    f.hash(&mut h);
-    h.finish()
+    const K: u64 = 0x517c_c1b7_2722_0a95;
+    let (tag, ids) = match f {
+        Forbid::Fixed(v) => (1u64, v),
+        Forbid::Variable(v) => (2, v),
+        Forbid::VariableDisc(v) => (3, v),
+    };
+    let mut h = (tag << 32 | ids.len() as u64).wrapping_mul(K);
+    let mut pairs = ids.chunks_exact(2);
+    for p in &mut pairs {
+        h = (h.rotate_left(5) ^ (p[0] as u64 | (p[1] as u64) << 32)).wrapping_mul(K);
+    }
+    if let [x] = pairs.remainder() {
+        h = (h.rotate_left(5) ^ *x as u64).wrapping_mul(K);
+    }
+    h
 }
 
 /// Bits whose transform passes run block by block (2^11 entries, 16 KiB of `f64`, stay in cache).
