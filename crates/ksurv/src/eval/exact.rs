@@ -490,17 +490,23 @@ impl Classes {
     }
 }
 
-/// A fast non-cryptographic fingerprint of a forbidden set (equal sets, equal fingerprints;
-/// equality is always confirmed by comparison).
+/// A fast hash of a forbidden set (FxHash-style, two ids per step). It only pre-filters the
+/// equality test of the path classes, so it need not resist collisions; SipHash cost
+/// a quarter of the time of building an evaluator.
 fn hash_forbid(f: &Forbid) -> u64 {
+    const K: u64 = 0x517c_c1b7_2722_0a95;
     let (tag, ids) = match f {
         Forbid::Fixed(v) => (1u64, v),
         Forbid::Variable(v) => (2, v),
         Forbid::VariableDisc(v) => (3, v),
     };
-    let mut h = tag.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ ids.len() as u64;
-    for &x in ids {
-        h = (h.rotate_left(5) ^ x as u64).wrapping_mul(0x517C_C1B7_2722_0A95);
+    let mut h = (tag << 32 | ids.len() as u64).wrapping_mul(K);
+    let mut pairs = ids.chunks_exact(2);
+    for p in &mut pairs {
+        h = (h.rotate_left(5) ^ (p[0] as u64 | (p[1] as u64) << 32)).wrapping_mul(K);
+    }
+    if let [x] = pairs.remainder() {
+        h = (h.rotate_left(5) ^ *x as u64).wrapping_mul(K);
     }
     h
 }
