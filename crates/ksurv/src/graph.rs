@@ -41,7 +41,7 @@ impl Graph {
                 arcs.push((v, u, w));
             }
         }
-        arcs.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+        arcs.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
         arcs.dedup_by(|later, earlier| later.0 == earlier.0 && later.1 == earlier.1);
         let mut offsets = vec![0u32; n + 1];
         for &(u, _, _) in &arcs {
@@ -52,12 +52,7 @@ impl Graph {
         }
         let targets = arcs.iter().map(|a| a.1).collect();
         let lengths = arcs.iter().map(|a| a.2).collect();
-        Graph {
-            coords,
-            offsets,
-            targets,
-            lengths,
-        }
+        Graph { coords, offsets, targets, lengths }
     }
 
     /// Number of vertices `|V|`.

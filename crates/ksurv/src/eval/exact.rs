@@ -173,6 +173,58 @@ impl<'m> ExactEvaluator<'m> {
         self.dirty |= bit;
     }
 
+    /// Uniform fixed models: `Survive_k` with each candidate forbidden set (sorted trap ids) put
+    /// in every slot of `unit`, without changing the evaluator. The unit's own traps are lifted
+    /// out once; each candidate then costs `O(|candidate| + 2^n)` plus one distribution.
+    pub fn score_replacements(&mut self, unit: &[usize], candidates: &[&[u32]], k: usize) -> Vec<f64> {
+        assert!(self.supports_delta(), "score_replacements needs a uniform fixed trap model");
+        let current: Vec<Vec<u32>> = unit
+            .iter()
+            .map(|&s| match &*self.forbids[s] {
+                Forbid::Fixed(v) => v.clone(),
+                _ => unreachable!(),
+            })
+            .collect();
+        for (&s, cur) in unit.iter().zip(&current) {
+            self.apply_delta(s, &[], cur);
+        }
+        let mask: u32 = unit.iter().map(|&s| 1u32 << s).fold(0, |a, b| a | b);
+        let mut hist: Vec<i64> = vec![0; 1 << self.n];
+        let mut touched: Vec<u32> = Vec::new();
+        let mut out = Vec::with_capacity(candidates.len());
+        for cand in candidates {
+            let st = self.fixed.as_mut().expect("fixed state");
+            for &t in *cand {
+                let s = st.sig[t as usize];
+                if hist[s as usize] == 0 {
+                    touched.push(s);
+                }
+                hist[s as usize] += 1;
+            }
+            let counts = st.counts.as_mut().expect("counts");
+            for &s in &touched {
+                let h = hist[s as usize];
+                counts[s as usize] -= h;
+                counts[(s | mask) as usize] += h;
+            }
+            out.push(super::survive_k(&self.distribution(), k));
+            let st = self.fixed.as_mut().expect("fixed state");
+            let counts = st.counts.as_mut().expect("counts");
+            for &s in &touched {
+                let h = hist[s as usize];
+                counts[s as usize] += h;
+                counts[(s | mask) as usize] -= h;
+                hist[s as usize] = 0;
+            }
+            touched.clear();
+        }
+        for (&s, cur) in unit.iter().zip(&current) {
+            self.apply_delta(s, cur, &[]);
+            self.clear_dirty(s);
+        }
+        out
+    }
+
     /// Marks slot `i` clean again after a delta was undone.
     pub fn clear_dirty(&mut self, i: usize) {
         self.dirty &= !(1u32 << i);
@@ -230,7 +282,7 @@ impl<'m> ExactEvaluator<'m> {
                     && clean(j)
                     && class[j] == usize::MAX
                     && self.hashes[j] == self.hashes[i]
-                    && self.forbids[j] == self.forbids[i]
+                    && (Arc::ptr_eq(&self.forbids[j], &self.forbids[i]) || self.forbids[j] == self.forbids[i])
                 {
                     class[j] = mult.len();
                     m += 1;

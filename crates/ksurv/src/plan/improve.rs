@@ -110,8 +110,6 @@ pub struct Improver<'a> {
     candidates: Vec<Vec<Candidate>>,
     trees: HashMap<VertexId, Arc<LocalTree>>,
     moves: HashMap<Vec<VertexId>, Arc<Vec<SubMove>>>,
-    /// Per current path: the change of forbidden set that each candidate of its pair would make.
-    swaps: HashMap<Vec<VertexId>, Arc<Vec<Change>>>,
     window: usize,
     scratch: ForbidScratch,
     dist_buf: Vec<f64>,
@@ -169,7 +167,6 @@ impl<'a> Improver<'a> {
             candidates,
             trees: HashMap::new(),
             moves: HashMap::new(),
-            swaps: HashMap::new(),
             window: window.max(2),
             scratch,
             dist_buf: Vec::new(),
@@ -501,12 +498,22 @@ impl<'a> Improver<'a> {
         let mut best: Option<(f64, usize, usize, Option<usize>)> = None; // value, unit, cand, from-slot
         for (ui, unit) in units.iter().enumerate() {
             let pair = self.slots[unit[0]].pair;
-            let swaps = self.swaps_of(unit[0]);
-            for ci in 0..self.candidates[pair].len() {
-                if self.candidates[pair][ci].path == self.slots[unit[0]].path {
-                    continue;
-                }
-                let v = self.score_change(unit, &swaps[ci]);
+            let cur = self.slots[unit[0]].path.clone();
+            let idx: Vec<usize> = (0..self.candidates[pair].len()).filter(|&ci| self.candidates[pair][ci].path != cur).collect();
+            let values: Vec<f64> = if self.delta_mode() {
+                let cands: Vec<Arc<Forbid>> = idx.iter().map(|&ci| self.candidates[pair][ci].forbid.clone()).collect();
+                let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
+                self.evaluations += lists.len() as u64;
+                self.ev.score_replacements(unit, &lists, self.k)
+            } else {
+                idx.iter()
+                    .map(|&ci| {
+                        let f = self.candidates[pair][ci].forbid.clone();
+                        self.score_replace(unit, &f)
+                    })
+                    .collect()
+            };
+            for (&ci, &v) in idx.iter().zip(&values) {
                 if improves(v, best.map_or(self.value, |b| b.0)) {
                     best = Some((v, ui, ci, None));
                 }
@@ -542,32 +549,6 @@ impl<'a> Improver<'a> {
         }
         self.value = self.eval();
         true
-    }
-
-    /// The change each candidate of slot `s`'s pair would make to its forbidden set (cached per
-    /// current path).
-    fn swaps_of(&mut self, s: usize) -> Arc<Vec<Change>> {
-        if let Some(c) = self.swaps.get(&self.slots[s].path) {
-            return c.clone();
-        }
-        let cur = self.ev.forbid(s).clone();
-        let pair = self.slots[s].pair;
-        let changes: Vec<Change> = self.candidates[pair]
-            .iter()
-            .map(|c| match (&*cur, &*c.forbid) {
-                (Forbid::Fixed(a), Forbid::Fixed(b)) if self.delta_mode() => {
-                    let (added, removed) = sorted_difference(b, a);
-                    Change::Delta { added, removed }
-                }
-                _ => Change::Full(c.forbid.clone()),
-            })
-            .collect();
-        let changes = Arc::new(changes);
-        if self.swaps.len() > 1024 {
-            self.swaps.clear();
-        }
-        self.swaps.insert(self.slots[s].path.clone(), changes.clone());
-        changes
     }
 
     /// Path replacement until no replacement improves.
@@ -653,6 +634,13 @@ impl<'a> Improver<'a> {
         }
         let (v, p) = best.expect("at least one local maximum");
         (p, v)
+    }
+}
+
+fn ids_of(f: &Forbid) -> &[u32] {
+    match f {
+        Forbid::Fixed(v) => v,
+        _ => &[],
     }
 }
 
