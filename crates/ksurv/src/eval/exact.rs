@@ -107,14 +107,26 @@ impl<'m> ExactEvaluator<'m> {
         let bit = 1u32 << i;
         if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) = (&mut self.fixed, &*self.forbids[i], &*forbid) {
             for (ids, set) in [(old, false), (new, true)] {
-                for &t in ids {
-                    let s = &mut st.sig[t as usize];
-                    if let Some(c) = &mut st.counts {
-                        c[*s as usize] -= 1;
-                    }
-                    if set { *s |= bit } else { *s &= !bit }
-                    if let Some(c) = &mut st.counts {
-                        c[*s as usize] += 1;
+                let moved = |s: u32| if set { s | bit } else { s & !bit };
+                match &mut st.counts {
+                    None => ids.iter().for_each(|&t| st.sig[t as usize] = moved(st.sig[t as usize])),
+                    Some(counts) => {
+                        // Neighbouring traps mostly share a signature: move the counts once per
+                        // run of equal signatures, not once per trap.
+                        let mut run = (0u32, 0i64);
+                        for &t in ids {
+                            let s = st.sig[t as usize];
+                            st.sig[t as usize] = moved(s);
+                            if s == run.0 {
+                                run.1 += 1;
+                            } else {
+                                counts[run.0 as usize] -= run.1;
+                                counts[moved(run.0) as usize] += run.1;
+                                run = (s, 1);
+                            }
+                        }
+                        counts[run.0 as usize] -= run.1;
+                        counts[moved(run.0) as usize] += run.1;
                     }
                 }
             }
