@@ -402,9 +402,10 @@ impl Classes {
     }
 }
 
-/// A fast hash of a forbidden set (FxHash-style, two ids per step). It only pre-filters the
-/// equality test of the path classes, so it need not resist collisions; SipHash cost
-/// a quarter of the time of building an evaluator.
+/// A cheap fingerprint of a forbidden set: its model, length, and the sums of its ids and of
+/// their squares, mixed. It only pre-filters the equality test of the path classes (a collision
+/// costs one comparison), and its sums vectorise: hashing had cost more than the signature
+/// updates of `set_path`.
 fn hash_forbid(f: &Forbid) -> u64 {
     const K: u64 = 0x517c_c1b7_2722_0a95;
     let (tag, ids) = match f {
@@ -412,13 +413,11 @@ fn hash_forbid(f: &Forbid) -> u64 {
         Forbid::Variable(v) => (2, v),
         Forbid::VariableDisc(v) => (3, v),
     };
+    let sum = ids.iter().fold(0u64, |a, &x| a.wrapping_add(x as u64));
+    let squares = ids.iter().fold(0u64, |a, &x| a.wrapping_add(x as u64 * x as u64));
     let mut h = (tag << 32 | ids.len() as u64).wrapping_mul(K);
-    let mut pairs = ids.chunks_exact(2);
-    for p in &mut pairs {
-        h = (h.rotate_left(5) ^ (p[0] as u64 | (p[1] as u64) << 32)).wrapping_mul(K);
-    }
-    if let [x] = pairs.remainder() {
-        h = (h.rotate_left(5) ^ *x as u64).wrapping_mul(K);
+    for x in [sum, squares] {
+        h = (h.rotate_left(5) ^ x).wrapping_mul(K);
     }
     h
 }
