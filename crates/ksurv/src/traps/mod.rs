@@ -123,7 +123,11 @@ impl FixedTraps {
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
     pub fn uniform_p(&self) -> Option<f64> {
         let first = *self.p.first()?;
-        self.p.iter().all(|&x| x == first).then_some(first)
+        // Compared as bits, without early exit, so that the scan vectorises (evaluators call this
+        // once per construction, on every trap of the map). A −0.0 among 0.0 counts as different,
+        // which only selects the general path.
+        let bits = first.to_bits();
+        self.p.iter().fold(true, |same, x| same & (x.to_bits() == bits)).then_some(first)
     }
 }
 
