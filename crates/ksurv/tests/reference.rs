@@ -1112,3 +1112,39 @@ fn subset_transforms_match_their_definitions() {
         }
     }
 }
+
+#[test]
+fn different_forbidden_sets_with_equal_sums_stay_apart() {
+    // {1, 5, 6} and {2, 3, 7} have equal lengths, sums (12) and sums of squares (62): a cheap
+    // fingerprint cannot tell them apart, the class test must.
+    use ksurv::traps::{FixedTraps, TrapModel};
+    let graph = ksurv::graph::Graph::from_edges((0..8).map(|v| [v as f64, 0.0]).collect(), &[]);
+    let traps: Vec<(Vec<u32>, f64)> = (0..8u32)
+        .map(|v| (vec![v], 0.1 + 0.05 * v as f64))
+        .collect();
+    let outcomes: Vec<Vec<(u64, f64)>> = traps
+        .iter()
+        .map(|(vs, p)| vec![(1 << vs[0], *p), (0, 1.0 - p)])
+        .collect();
+    for uniform in [false, true] {
+        let mut traps = traps.clone();
+        let mut outcomes = outcomes.clone();
+        if uniform {
+            traps.iter_mut().for_each(|t| t.1 = 0.3);
+            outcomes
+                .iter_mut()
+                .for_each(|o| *o = vec![(o[0].0, 0.3), (0, 0.7)]);
+        }
+        let model = TrapModel::Fixed(FixedTraps::new(traps, 8));
+        let paths = vec![vec![1, 5, 6], vec![2, 3, 7], vec![1, 5, 6]];
+        let masks: Vec<u64> = paths
+            .iter()
+            .map(|p| p.iter().fold(0, |m, &v| m | 1 << v))
+            .collect();
+        let (want, _) = brute_force(&outcomes, &masks);
+        let got = evaluate(&model, &graph, &paths, 1, Method::Exact)
+            .unwrap()
+            .distribution;
+        assert_close(&got, &want, &format!("uniform = {uniform}"));
+    }
+}
