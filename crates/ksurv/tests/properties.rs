@@ -6,10 +6,10 @@
 //! (vertex lists: survival depends only on a path's vertex set).
 
 use ksurv::eval::{evaluate, exact::ExactEvaluator, inclusion_exclusion, Method};
-use std::sync::Arc;
 use ksurv::graph::Graph;
-use ksurv::traps::{FixedTraps, TrapModel, VariableDisc, VariableTraps};
+use ksurv::traps::{FixedTraps, Forbid, TrapModel, VariableDisc, VariableTraps};
 use proptest::prelude::*;
+use std::sync::Arc;
 
 const NV: u32 = 9;
 
@@ -89,7 +89,11 @@ fn fixed_model(ts: &Fixed) -> TrapModel {
 }
 
 fn variable_model(ts: &Variable) -> TrapModel {
-    TrapModel::Variable(VariableTraps::new(ts.clone(), NV as usize))
+    variable_model_n(ts, NV as usize)
+}
+
+fn variable_model_n(ts: &Variable, nv: usize) -> TrapModel {
+    TrapModel::Variable(VariableTraps::new(ts.clone(), nv))
 }
 
 fn exact(model: &TrapModel, paths: &[Vec<u32>]) -> Vec<f64> {
@@ -285,6 +289,25 @@ proptest! {
                 assert_same(&ev.distribution(), &fresh, 1e-12)?;
                 prop_assert!((ev.survival(slot) - model.survival(&model.forbid(&graph, path, &mut scratch))).abs() <= 1e-15);
             }
+        }
+    }
+
+    #[test]
+    fn forbidden_sets_match_their_definition(
+        traps in prop::collection::vec(prop::collection::vec(0..300u32, 0..6), 0..200),
+        walks in prop::collection::vec(prop::collection::vec(0..300u32, 0..40), 1..6),
+    ) {
+        // Many traps, so that ids span several 64-bit words; one scratch reused throughout.
+        let graph = Graph::from_edges(vec![[0.0, 0.0]; 300], &[]);
+        let fixed = TrapModel::Fixed(FixedTraps::new(traps.iter().map(|t| (t.clone(), 0.5)).collect(), 300));
+        // The same vertex sets as variable shapes, three to a trap.
+        let grouped: Variable = traps.chunks(3).map(|c| c.iter().map(|t| (t.clone(), 0.2)).collect()).collect();
+        let variable = variable_model_n(&grouped, 300);
+        let mut scratch = Default::default();
+        for walk in &walks {
+            let want: Vec<u32> = (0..traps.len() as u32).filter(|&t| traps[t as usize].iter().any(|v| walk.contains(v))).collect();
+            prop_assert_eq!(fixed.forbid(&graph, walk, &mut scratch), Forbid::Fixed(want.clone()));
+            prop_assert_eq!(variable.forbid(&graph, walk, &mut scratch), Forbid::Variable(want));
         }
     }
 }
