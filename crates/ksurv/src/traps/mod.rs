@@ -247,37 +247,55 @@ pub struct ActiveTrap {
 /// Reusable scratch space for computing forbidden sets without reallocating.
 #[derive(Debug, Default, Clone)]
 pub struct ForbidScratch {
-    stamp: Vec<u32>,
-    epoch: u32,
+    /// One bit per trap (or shape); all zero between calls.
+    bits: Vec<u64>,
     dist2: Vec<f64>,
 }
 
-impl ForbidScratch {
-    fn next_epoch(&mut self, len: usize) -> u32 {
-        if self.stamp.len() < len {
-            self.stamp.resize(len, 0);
-        }
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.epoch = 1;
-        }
-        self.epoch
-    }
-}
-
+/// The union of the rows of `path`'s vertices, sorted: the ids are set in a bitset and read back
+/// in order, which needs no sort. Only the words between the smallest and the largest id met are
+/// read (and cleared for the next call).
 fn union_of_rows(index: &Csr, path: &[VertexId], width: usize, scratch: &mut ForbidScratch) -> Vec<u32> {
-    let epoch = scratch.next_epoch(width);
-    let mut out = Vec::new();
+    let words = width.div_ceil(64);
+    if scratch.bits.len() < words {
+        scratch.bits.resize(words, 0);
+    }
+    let bits = &mut scratch.bits[..words];
+    // The words touched lie in lo..=hi.
+    let (mut lo, mut hi) = (usize::MAX, 0usize);
+    let mut met = 0usize;
     for &v in path {
-        for &t in index.row(v as usize) {
-            if scratch.stamp[t as usize] != epoch {
-                scratch.stamp[t as usize] = epoch;
-                out.push(t);
+        let row = index.row(v as usize);
+        met += row.len();
+        // Rows are runs of nearby ids: gather each word's bits in a register and store once per
+        // word, rather than one read-modify-write of the same word per id.
+        let (mut word, mut acc) = (0usize, 0u64);
+        for &t in row {
+            let w = t as usize >> 6;
+            if w != word {
+                if acc != 0 {
+                    bits[word] |= acc;
+                    (lo, hi) = (lo.min(word), hi.max(word));
+                }
+                (word, acc) = (w, 0);
+            }
+            acc |= 1u64 << (t & 63);
+        }
+        if acc != 0 {
+            bits[word] |= acc;
+            (lo, hi) = (lo.min(word), hi.max(word));
+        }
+    }
+    let mut out = Vec::with_capacity(met.min(width));
+    if lo <= hi {
+        for (w, word) in bits.iter_mut().enumerate().take(hi + 1).skip(lo) {
+            let mut x = std::mem::take(word);
+            while x != 0 {
+                out.push((w * 64) as u32 + x.trailing_zeros());
+                x &= x - 1;
             }
         }
     }
-    out.sort_unstable();
     out
 }
 
