@@ -168,9 +168,9 @@ impl<'m> ExactEvaluator<'m> {
             }
             class[i] = mult.len();
             let mut m = 1;
-            for j in i + 1..self.n {
-                if class[j] == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
-                    class[j] = mult.len();
+            for (j, c) in class.iter_mut().enumerate().skip(i + 1) {
+                if *c == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
+                    *c = mult.len();
                     m += 1;
                 }
             }
