@@ -35,10 +35,7 @@ impl Csr {
     /// assert_eq!(c.len(), 3);
     /// ```
     pub fn from_rows<I: IntoIterator<Item = Vec<u32>>>(rows: I) -> Csr {
-        let mut c = Csr {
-            offsets: vec![0],
-            items: Vec::new(),
-        };
+        let mut c = Csr { offsets: vec![0], items: Vec::new() };
         for r in rows {
             c.push_row(&r);
         }
@@ -86,10 +83,7 @@ impl Csr {
                 fill[j as usize] += 1;
             }
         }
-        Csr {
-            offsets: counts,
-            items,
-        }
+        Csr { offsets: counts, items }
     }
 }
 
@@ -123,19 +117,17 @@ impl FixedTraps {
             v
         }));
         let incidence = members.transpose(num_vertices);
-        FixedTraps {
-            log_q: p.iter().map(|&p| (-p).ln_1p()).collect(),
-            p,
-            members,
-            incidence,
-            disc: None,
-        }
+        FixedTraps { log_q: p.iter().map(|&p| (-p).ln_1p()).collect(), p, members, incidence, disc: None }
     }
 
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
     pub fn uniform_p(&self) -> Option<f64> {
         let first = *self.p.first()?;
-        self.p.iter().all(|&x| x == first).then_some(first)
+        // Compared as bits, without early exit, so that the scan vectorises (evaluators call this
+        // once per construction, on every trap of the map). A −0.0 among 0.0 counts as different,
+        // which only selects the general path.
+        let bits = first.to_bits();
+        self.p.iter().fold(true, |same, x| same & (x.to_bits() == bits)).then_some(first)
     }
 }
 
@@ -176,13 +168,7 @@ impl VariableTraps {
         }
         let members = Csr::from_rows(rows);
         let incidence = members.transpose(num_vertices);
-        VariableTraps {
-            shape_range,
-            shape_p,
-            shape_trap,
-            members,
-            incidence,
-        }
+        VariableTraps { shape_range, shape_p, shape_trap, members, incidence }
     }
 
     /// Number of variable traps.
@@ -261,42 +247,55 @@ pub struct ActiveTrap {
 /// Reusable scratch space for computing forbidden sets without reallocating.
 #[derive(Debug, Default, Clone)]
 pub struct ForbidScratch {
-    stamp: Vec<u32>,
-    epoch: u32,
+    /// One bit per trap (or shape); all zero between calls.
+    bits: Vec<u64>,
     dist2: Vec<f64>,
 }
 
-impl ForbidScratch {
-    fn next_epoch(&mut self, len: usize) -> u32 {
-        if self.stamp.len() < len {
-            self.stamp.resize(len, 0);
-        }
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.epoch = 1;
-        }
-        self.epoch
+/// The union of the rows of `path`'s vertices, sorted: the ids are set in a bitset and read back
+/// in order, which needs no sort. Only the words between the smallest and the largest id met are
+/// read (and cleared for the next call).
+fn union_of_rows(index: &Csr, path: &[VertexId], width: usize, scratch: &mut ForbidScratch) -> Vec<u32> {
+    let words = width.div_ceil(64);
+    if scratch.bits.len() < words {
+        scratch.bits.resize(words, 0);
     }
-}
-
-fn union_of_rows(
-    index: &Csr,
-    path: &[VertexId],
-    width: usize,
-    scratch: &mut ForbidScratch,
-) -> Vec<u32> {
-    let epoch = scratch.next_epoch(width);
-    let mut out = Vec::new();
+    let bits = &mut scratch.bits[..words];
+    // The words touched lie in lo..=hi.
+    let (mut lo, mut hi) = (usize::MAX, 0usize);
+    let mut met = 0usize;
     for &v in path {
-        for &t in index.row(v as usize) {
-            if scratch.stamp[t as usize] != epoch {
-                scratch.stamp[t as usize] = epoch;
-                out.push(t);
+        let row = index.row(v as usize);
+        met += row.len();
+        // Rows are runs of nearby ids: gather each word's bits in a register and store once per
+        // word, rather than one read-modify-write of the same word per id.
+        let (mut word, mut acc) = (0usize, 0u64);
+        for &t in row {
+            let w = t as usize >> 6;
+            if w != word {
+                if acc != 0 {
+                    bits[word] |= acc;
+                    (lo, hi) = (lo.min(word), hi.max(word));
+                }
+                (word, acc) = (w, 0);
+            }
+            acc |= 1u64 << (t & 63);
+        }
+        if acc != 0 {
+            bits[word] |= acc;
+            (lo, hi) = (lo.min(word), hi.max(word));
+        }
+    }
+    let mut out = Vec::with_capacity(met.min(width));
+    if lo <= hi {
+        for (w, word) in bits.iter_mut().enumerate().take(hi + 1).skip(lo) {
+            let mut x = std::mem::take(word);
+            while x != 0 {
+                out.push((w * 64) as u32 + x.trailing_zeros());
+                x &= x - 1;
             }
         }
     }
-    out.sort_unstable();
     out
 }
 
@@ -314,24 +313,16 @@ impl TrapModel {
     /// ```
     pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
         match self {
-            TrapModel::Fixed(f) => {
-                Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch))
-            }
-            TrapModel::Variable(v) => {
-                Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch))
-            }
-            TrapModel::VariableDisc(_) => {
-                Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
-            }
+            TrapModel::Fixed(f) => Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch)),
+            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch)),
+            TrapModel::VariableDisc(_) => Forbid::VariableDisc(disc::min_radii(graph, path, scratch)),
         }
     }
 
     /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
     pub fn survival(&self, forbid: &Forbid) -> f64 {
         match (self, forbid) {
-            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => {
-                ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp()
-            }
+            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp(),
             (TrapModel::Variable(v), Forbid::Variable(shapes)) => {
                 let mut log = 0.0;
                 let mut i = 0;
@@ -346,11 +337,9 @@ impl TrapModel {
                 }
                 log.exp()
             }
-            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => jmin
-                .iter()
-                .map(|&j| (-(m.p * m.tail(j))).ln_1p())
-                .sum::<f64>()
-                .exp(),
+            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => {
+                jmin.iter().map(|&j| (-(m.p * m.tail(j))).ln_1p()).sum::<f64>().exp()
+            }
             _ => panic!("forbidden set of another model"),
         }
     }
@@ -363,10 +352,7 @@ impl TrapModel {
                 for (i, &p) in f.p.iter().enumerate() {
                     if rng.random::<f64>() < p {
                         let disc = f.disc.as_ref().map(|(c, r)| (graph.coord(c[i]), *r));
-                        out.push(ActiveTrap {
-                            disc,
-                            vertices: f.members.row(i).to_vec(),
-                        });
+                        out.push(ActiveTrap { disc, vertices: f.members.row(i).to_vec() });
                     }
                 }
             }
@@ -377,10 +363,7 @@ impl TrapModel {
                     for s in v.shape_range[t]..v.shape_range[t + 1] {
                         acc += v.shape_p[s as usize];
                         if u < acc {
-                            out.push(ActiveTrap {
-                                disc: None,
-                                vertices: v.members.row(s as usize).to_vec(),
-                            });
+                            out.push(ActiveTrap { disc: None, vertices: v.members.row(s as usize).to_vec() });
                             break;
                         }
                     }
@@ -391,10 +374,7 @@ impl TrapModel {
                     if rng.random::<f64>() < m.p {
                         let radius = disc::sample_radius(m, rng);
                         let vertices = disc::disc_members_scan(graph, graph.coord(c), radius);
-                        out.push(ActiveTrap {
-                            disc: Some((graph.coord(c), radius)),
-                            vertices,
-                        });
+                        out.push(ActiveTrap { disc: Some((graph.coord(c), radius)), vertices });
                     }
                 }
             }
