@@ -162,16 +162,13 @@ impl<'a> Search<'a> {
             vcharge: goal_unit
                 .iter()
                 .map(|goal| {
-                    (0..nv)
-                        .map(|v| {
-                            units
-                                .incidence
-                                .row(v)
-                                .iter()
-                                .filter(|&&u| !goal[u as usize])
-                                .fold(0u64, |a, &u| a.wrapping_add(units.charge[u as usize]))
-                        })
-                        .collect()
+                    let mut vc = vec![0u64; nv];
+                    for u in (0..nu).filter(|&u| !goal[u]) {
+                        for (&x, &c) in units.members.row(u).iter().zip(units.charges(u)) {
+                            vc[x as usize] = vc[x as usize].wrapping_add(c);
+                        }
+                    }
+                    vc
                 })
                 .collect(),
             goal_unit,
@@ -220,10 +217,9 @@ impl<'a> Search<'a> {
                 let old = self.sig[u as usize];
                 self.sig[u as usize] = old | bit;
                 self.joint.change(self.units, u as usize, old, old | bit);
-                let c = self.units.charge[u as usize];
-                if c != 0 && !self.goal_unit[i][u as usize] {
+                if !self.goal_unit[i][u as usize] {
                     let vc = &mut self.vcharge[i];
-                    for &x in self.units.members.row(u as usize) {
+                    for (&x, &c) in self.units.members.row(u as usize).iter().zip(self.units.charges(u as usize)) {
                         vc[x as usize] = vc[x as usize].wrapping_sub(c);
                     }
                 }
@@ -252,10 +248,9 @@ impl<'a> Search<'a> {
                 let old = new & !bit;
                 self.sig[u as usize] = old;
                 self.joint.undo(self.units, u as usize, old, new);
-                let c = self.units.charge[u as usize];
-                if c != 0 && !self.goal_unit[i][u as usize] {
+                if !self.goal_unit[i][u as usize] {
                     let vc = &mut self.vcharge[i];
-                    for &x in self.units.members.row(u as usize) {
+                    for (&x, &c) in self.units.members.row(u as usize).iter().zip(self.units.charges(u as usize)) {
                         vc[x as usize] = vc[x as usize].wrapping_add(c);
                     }
                 }

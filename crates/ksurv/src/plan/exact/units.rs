@@ -8,7 +8,8 @@
 //! [`crate::traps::TrapModel::survival`] uses (the tail of radii past the farthest vertex merged
 //! into one shape), and refused past [`MAX_VARIABLE_DISC_MEMBERSHIPS`].
 
-use crate::graph::Graph;
+use crate::graph::{Graph, VertexId};
+use std::collections::HashMap;
 use crate::traps::{Csr, TrapModel, VariableTraps, DISC_TOLERANCE};
 use crate::{Error, Result};
 
@@ -27,14 +28,16 @@ pub(crate) struct Units {
     pub p: Vec<f64>,
     /// `−ln(1 − p_u)`; `+∞` for `p_u = 1`.
     pub w: Vec<f64>,
-    /// `w_u / |F_u ∩ V|` (the paper's charge, generalised to non-uniform `p`), in fixed point:
-    /// `⌊charge · CHARGE_SCALE⌋`, at most [`CHARGE_INF`] (so that sums are exact, order-free
-    /// and reversible, and never above the real charge).
-    pub charge: Vec<u64>,
     /// Units containing each vertex, sorted.
     pub incidence: Csr,
     /// Vertices of each unit.
     pub members: Csr,
+    /// The charge `α_{u,v}` of each member `v` of each unit `u`, aligned with `members`
+    /// (`charge_off[u]..charge_off[u + 1]`), in fixed point: `⌊α · CHARGE_SCALE⌋`, at most
+    /// [`CHARGE_INF`] (so that sums are exact, order-free and reversible, and never above the
+    /// real charge). See [`shaped_charges`].
+    charge_val: Vec<u64>,
+    charge_off: Vec<u32>,
     /// For variable models: the units of group `g` are `group_range[g]..group_range[g + 1]`.
     pub group_range: Option<Vec<u32>>,
     /// For variable models: the group of each unit.
@@ -51,17 +54,23 @@ impl Units {
         self.p.len()
     }
 
+    /// `α_{u,v}` for the members `v` of `u`, in the order of `members.row(u)`.
+    pub fn charges(&self, u: usize) -> &[u64] {
+        &self.charge_val[self.charge_off[u] as usize..self.charge_off[u + 1] as usize]
+    }
+
     /// Builds the units of `model` on `graph`.
     pub fn new(model: &TrapModel, graph: &Graph) -> Result<Units> {
         let weight = |p: f64| -(-p.clamp(0.0, 1.0)).ln_1p();
         match model {
             TrapModel::Fixed(f) => {
                 let w: Vec<f64> = f.p.iter().map(|&p| weight(p)).collect();
-                let charge = (0..w.len()).map(|u| charge_of(w[u], f.members.row(u).len())).collect();
+                let (charge_off, charge_val) = shaped_charges(graph, &f.members, &w);
                 Ok(Units {
                     p: f.p.clone(),
                     w,
-                    charge,
+                    charge_val,
+                    charge_off,
                     incidence: f.incidence.clone(),
                     members: f.members.clone(),
                     group_range: None,
@@ -71,11 +80,12 @@ impl Units {
             }
             TrapModel::Variable(v) => {
                 let w: Vec<f64> = v.shape_p.iter().map(|&p| weight(p)).collect();
-                let charge = (0..w.len()).map(|u| charge_of(w[u], v.members.row(u).len())).collect();
+                let (charge_off, charge_val) = shaped_charges(graph, &v.members, &w);
                 Ok(Units {
                     p: v.shape_p.clone(),
                     w,
-                    charge,
+                    charge_val,
+                    charge_off,
                     incidence: v.incidence.clone(),
                     members: v.members.clone(),
                     group_range: Some(v.shape_range.clone()),
@@ -98,8 +108,8 @@ fn nested(v: &VariableTraps, t: usize) -> bool {
     })
 }
 
-fn charge_of(w: f64, size: usize) -> u64 {
-    let c = (w / size.max(1) as f64 * CHARGE_SCALE).floor();
+fn fixed_point(x: f64) -> u64 {
+    let c = (x * CHARGE_SCALE).floor();
     if c.is_nan() || c <= 0.0 {
         0
     } else if c >= CHARGE_INF as f64 {
@@ -107,6 +117,160 @@ fn charge_of(w: f64, size: usize) -> u64 {
     } else {
         c as u64
     }
+}
+
+/// Largest unit for which [`forest_charges`] enumerates the subsets of its vertices.
+pub(crate) const SHAPE_ENUM_MAX: usize = 16;
+
+/// The charges `α_{u,v}` of every unit (module doc of [`super`], "per-path bound").
+///
+/// A chordless path `P` meets `F_u` in a set `S` that induces a *linear forest* of `G`
+/// (disjoint paths, no edge between them), so any `α ≥ 0` with `Σ_{v ∈ S} α_v ≤ w_u` for every
+/// such `S` charges no path more than `w_u` for unit `u`. Units of at most [`SHAPE_ENUM_MAX`]
+/// vertices get [`forest_charges`] (cached per induced subgraph); larger ones get the uniform
+/// `w_u / (|F_u| − c)`, where `c` vertex-disjoint cycles of `G[F_u]` (found greedily) each keep
+/// one vertex out of any linear forest. Returns `(offsets, values)` aligned with `members`.
+fn shaped_charges(graph: &Graph, members: &Csr, w: &[f64]) -> (Vec<u32>, Vec<u64>) {
+    let nv = graph.num_vertices();
+    let mut pos = vec![u32::MAX; nv];
+    let mut cache: HashMap<Vec<u32>, Vec<f64>> = HashMap::new();
+    let (mut off, mut val) = (vec![0u32], Vec::with_capacity(members.len()));
+    for (u, &wu) in w.iter().enumerate() {
+        let row = members.row(u);
+        let m = row.len();
+        if wu == 0.0 {
+            val.extend(std::iter::repeat_n(0, m));
+        } else {
+            for (j, &x) in row.iter().enumerate() {
+                pos[x as usize] = j as u32;
+            }
+            if m <= SHAPE_ENUM_MAX {
+                let adj: Vec<u32> = row
+                    .iter()
+                    .map(|&x| {
+                        graph.neighbors(x).iter().filter(|&&y| pos[y as usize] != u32::MAX).fold(0u32, |a, &y| a | 1 << pos[y as usize])
+                    })
+                    .collect();
+                let alpha = cache.entry(adj).or_insert_with_key(|adj| forest_charges(adj));
+                val.extend(alpha.iter().map(|&a| fixed_point(wu * a)));
+            } else {
+                let cycles = disjoint_cycles(graph, row, &pos);
+                let c = fixed_point(wu / (m - cycles).max(1) as f64);
+                val.extend(std::iter::repeat_n(c, m));
+            }
+            for &x in row {
+                pos[x as usize] = u32::MAX;
+            }
+        }
+        off.push(val.len() as u32);
+    }
+    (off, val)
+}
+
+/// Does vertex set `s` (a bitmask) induce a linear forest in the graph `adj`?
+fn linear_forest(s: u32, adj: &[u32]) -> bool {
+    let mut edges = 0;
+    let mut rest = s;
+    while rest != 0 {
+        let v = rest.trailing_zeros() as usize;
+        rest &= rest - 1;
+        let d = (adj[v] & s).count_ones();
+        if d > 2 {
+            return false;
+        }
+        edges += d;
+    }
+    let mut comps = 0;
+    let mut left = s;
+    while left != 0 {
+        comps += 1;
+        let mut seen = left & left.wrapping_neg();
+        let mut frontier = seen;
+        while frontier != 0 {
+            let mut next = 0;
+            let mut f = frontier;
+            while f != 0 {
+                let v = f.trailing_zeros() as usize;
+                f &= f - 1;
+                next |= adj[v] & s;
+            }
+            frontier = next & !seen;
+            seen |= next;
+        }
+        left &= !seen;
+    }
+    edges / 2 == s.count_ones() - comps
+}
+
+/// Charges (for `w = 1`) of the vertices of a small unit whose induced subgraph is `adj`, such
+/// that every linear forest is charged at most 1: start from `α_v = 1 / M_v` with `M_v` the size
+/// of the largest linear forest containing `v` (feasible: every `v ∈ S` has `M_v ≥ |S|`), raise
+/// each vertex in turn (most constrained first) by the least slack of the maximal forests
+/// through it, then check every maximal forest and scale down if rounding requires.
+fn forest_charges(adj: &[u32]) -> Vec<f64> {
+    let m = adj.len();
+    let full = 1u32 << m;
+    let lf: Vec<bool> = (0..full).map(|s| linear_forest(s, adj)).collect();
+    let mut big = vec![1u32; m];
+    for s in (0..full).filter(|&s| lf[s as usize]) {
+        let c = s.count_ones();
+        for (v, b) in big.iter_mut().enumerate() {
+            if s >> v & 1 == 1 {
+                *b = (*b).max(c);
+            }
+        }
+    }
+    let maximal: Vec<u32> =
+        (0..full).filter(|&s| lf[s as usize] && (0..m).all(|v| s >> v & 1 == 1 || !lf[(s | 1 << v) as usize])).collect();
+    let mut alpha: Vec<f64> = big.iter().map(|&b| 1.0 / b as f64).collect();
+    let load = |alpha: &[f64], s: u32| -> f64 { (0..m).filter(|&v| s >> v & 1 == 1).map(|v| alpha[v]).sum() };
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by_key(|&v| (big[v], v));
+    for v in order {
+        let slack = maximal.iter().filter(|&&s| s >> v & 1 == 1).map(|&s| 1.0 - load(&alpha, s)).fold(f64::INFINITY, f64::min);
+        if slack.is_finite() && slack > 0.0 {
+            alpha[v] += slack;
+        }
+    }
+    let worst = maximal.iter().map(|&s| load(&alpha, s)).fold(0.0, f64::max);
+    let scale = (1.0 - 1e-12) / worst.max(1.0);
+    alpha.iter().map(|a| a * scale).collect()
+}
+
+/// Greedily packs vertex-disjoint triangles and 4-cycles of the subgraph induced on `row`
+/// (`pos[x]` = index of `x` in `row`, or `u32::MAX`); returns how many.
+fn disjoint_cycles(graph: &Graph, row: &[VertexId], pos: &[u32]) -> usize {
+    let mut used = vec![false; row.len()];
+    let inside = |x: VertexId, used: &[bool]| pos[x as usize] != u32::MAX && !used[pos[x as usize] as usize];
+    let mut count = 0;
+    for (j, &x) in row.iter().enumerate() {
+        if used[j] {
+            continue;
+        }
+        let nbrs: Vec<VertexId> = graph.neighbors(x).iter().copied().filter(|&y| inside(y, &used)).collect();
+        let mut found: Option<Vec<VertexId>> = None;
+        'search: for (a, &y) in nbrs.iter().enumerate() {
+            for &z in &nbrs[a + 1..] {
+                if graph.edge_length(y, z).is_some() {
+                    found = Some(vec![x, y, z]);
+                    break 'search;
+                }
+                for &t in graph.neighbors(y) {
+                    if t != x && inside(t, &used) && graph.edge_length(t, z).is_some() {
+                        found = Some(vec![x, y, t, z]);
+                        break 'search;
+                    }
+                }
+            }
+        }
+        if let Some(c) = found {
+            for v in c {
+                used[pos[v as usize] as usize] = true;
+            }
+            count += 1;
+        }
+    }
+    count
 }
 
 /// Expands the variable-disc model: centre `c`, shape `j` = `{u : jmin(u, c) ≤ j}` with
@@ -143,21 +307,16 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
         }
     }
     let mut group_range = vec![0u32];
-    let (mut prob, mut group_of, mut sizes) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut prob, mut group_of) = (Vec::new(), Vec::new());
     let mut rows: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for c in 0..nv {
         let first = prob.len() as u32;
         let jm = jmax[c];
-        let mut count = vec![0usize; jm as usize + 1];
         for (u, row) in rows.iter_mut().enumerate() {
             let j0 = jmin(u, c);
-            count[j0 as usize] += 1;
             row.extend((j0..=jm).map(|j| first + j));
         }
-        let mut acc = 0;
         for j in 0..=jm {
-            acc += count[j as usize];
-            sizes.push(acc);
             let upper = if j < jm { tail(j + 1) } else { 0.0 };
             prob.push((p * (tail(j) - upper)).clamp(0.0, 1.0));
             group_of.push(c as u32);
@@ -165,8 +324,58 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
         group_range.push(prob.len() as u32);
     }
     let w: Vec<f64> = prob.iter().map(|&q: &f64| -(-q).ln_1p()).collect();
-    let charge = w.iter().zip(&sizes).map(|(&w, &s)| charge_of(w, s)).collect();
     let incidence = Csr::from_rows(rows);
     let members = incidence.transpose(prob.len());
-    Ok(Units { p: prob, w, charge, incidence, members, group_range: Some(group_range), group_of, monotone: true })
+    let (charge_off, charge_val) = shaped_charges(graph, &members, &w);
+    Ok(Units {
+        p: prob,
+        w,
+        charge_val,
+        charge_off,
+        incidence,
+        members,
+        group_range: Some(group_range),
+        group_of,
+        monotone: true,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn adj(n: usize, edges: &[(usize, usize)]) -> Vec<u32> {
+        let mut a = vec![0u32; n];
+        for &(x, y) in edges {
+            a[x] |= 1 << y;
+            a[y] |= 1 << x;
+        }
+        a
+    }
+
+    #[test]
+    fn plus_shape_gets_half_and_quarters() {
+        // Centre 0 and four arms, as the radius-1 disc of a 4-connected grid.
+        let a = forest_charges(&adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)]));
+        assert!((a[0] - 0.5).abs() < 1e-9 && a[1..].iter().all(|x| (x - 0.25).abs() < 1e-9), "{a:?}");
+    }
+
+    #[test]
+    fn every_linear_forest_is_charged_at_most_one() {
+        // A 3x3 block of a grid, a triangle, and a path.
+        let grid = adj(9, &[(0, 1), (1, 2), (3, 4), (4, 5), (6, 7), (7, 8), (0, 3), (3, 6), (1, 4), (4, 7), (2, 5), (5, 8)]);
+        for g in [grid, adj(3, &[(0, 1), (1, 2), (0, 2)]), adj(3, &[(0, 1), (1, 2)])] {
+            let a = forest_charges(&g);
+            for s in 0..1u32 << g.len() {
+                if linear_forest(s, &g) {
+                    let load: f64 = (0..g.len()).filter(|&v| s >> v & 1 == 1).map(|v| a[v]).sum();
+                    assert!(load <= 1.0, "{s:b}: {load}");
+                }
+            }
+            assert!(a.iter().sum::<f64>() >= 1.0 - 1e-9, "{a:?}");
+        }
+        assert!(!linear_forest(0b111, &adj(3, &[(0, 1), (1, 2), (0, 2)])));
+        assert!(!linear_forest(0b11111, &adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)])));
+        assert!(linear_forest(0b11110, &adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)])));
+    }
 }
