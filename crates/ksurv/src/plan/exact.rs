@@ -109,7 +109,7 @@ pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option
     };
     let units = units::Units::new(model, graph)?;
     let robots: Vec<(VertexId, VertexId)> = problem.robots.iter().map(|r| (r.start, r.goal)).collect();
-    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress };
+    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress, arena_max: search::ARENA_MAX };
     let found = Search::new(model, graph, &units, &robots, k, incumbent, settings)?.run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),

@@ -19,6 +19,8 @@ pub(crate) struct Settings {
     pub time_limit: Option<Duration>,
     pub node_limit: Option<u64>,
     pub progress: bool,
+    /// Most best-first nodes to store ([`ARENA_MAX`]).
+    pub arena_max: usize,
 }
 
 /// What the search returns.
@@ -55,6 +57,42 @@ struct Frame {
     interrupted: bool,
 }
 
+/// Most nodes the best-first search stores (about 40 bytes each with the queue) before it
+/// explores each further queued subtree depth-first.
+pub(crate) const ARENA_MAX: usize = 2_000_000;
+
+/// A node of the best-first search tree: its parent, the path it extended and how.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    parent: u32,
+    vertex: VertexId,
+    path: u8,
+    depth: u32,
+    lb: f64,
+}
+
+/// A queued node: highest bound first, deeper first on ties.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Open {
+    bound: f64,
+    depth: u32,
+    node: u32,
+}
+
+impl Eq for Open {}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.bound.total_cmp(&other.bound).then(self.depth.cmp(&other.depth)).then(other.node.cmp(&self.node))
+    }
+}
+
 /// Result of the per-path bound of the rest of a path.
 enum Rest {
     /// No chordless extension reaches the goal.
@@ -86,6 +124,7 @@ pub(crate) struct Search<'a> {
     dual: Dual,
     /// Per path: lower bound on `−ln Pr` of its completion.
     lb: Vec<f64>,
+    root_lb: Vec<f64>,
     // Scratch.
     f: Vec<f64>,
     tmp: Vec<f64>,
@@ -176,6 +215,7 @@ impl<'a> Search<'a> {
             joint: Joint::new(units, n),
             dual: Dual::new(n, k, units.monotone),
             lb: vec![0.0; n],
+            root_lb: vec![0.0; n],
             f: vec![0.0; 1 << n],
             tmp: Vec::new(),
             hhat: vec![0.0; n],
@@ -461,7 +501,7 @@ impl<'a> Search<'a> {
         open
     }
 
-    fn report_progress(&mut self, stack: &[Frame], done: bool) {
+    fn report_progress(&mut self, open: impl FnOnce(&Self) -> f64, done: bool) {
         if !self.progress {
             return;
         }
@@ -470,7 +510,7 @@ impl<'a> Search<'a> {
             return;
         }
         self.last_progress = now;
-        let open = self.open_bound(stack).max(self.best);
+        let open = open(self).max(self.best);
         let mut err = std::io::stderr().lock();
         let _ = write!(
             err,
@@ -489,13 +529,10 @@ impl<'a> Search<'a> {
 
     /// Runs the branch and bound from the root.
     pub fn run(mut self) -> Found {
-        // Root.
         self.nodes = 1;
         self.refresh_root();
-        let root_bound = {
-            self.refresh();
-            self.dual.bound(&self.f, &self.hhat, &mut self.tmp)
-        };
+        self.refresh();
+        let root_bound = self.dual.bound(&self.f, &self.hhat, &mut self.tmp);
         if (0..self.n).all(|i| self.complete(i)) {
             let value = self.evaluate_current();
             if value > self.best || self.best_paths.is_none() {
@@ -507,11 +544,119 @@ impl<'a> Search<'a> {
         if root_bound <= self.best {
             return self.found(None);
         }
-        let root = self.expand(None, root_bound);
+        let open = self.best_first(root_bound);
+        let (best, shown) = (self.best, open.unwrap_or(self.best));
+        self.report_progress(|_| shown.max(best), true);
+        self.found(open)
+    }
+
+    /// Best-first search with depth-first dives from the root; returns the bound of the
+    /// unexplored part when a limit stopped it.
+    fn best_first(&mut self, root_bound: f64) -> Option<f64> {
+        let mut arena = vec![Node { parent: u32::MAX, vertex: 0, path: 0, depth: 0, lb: 0.0 }];
+        let mut heap = BinaryHeap::new();
+        heap.push(Open { bound: root_bound, depth: 0, node: 0 });
+        let mut cur = 0u32;
+        while let Some(&top) = heap.peek() {
+            if top.bound <= self.best {
+                return None;
+            }
+            self.report_progress(|_| top.bound, false);
+            if self.out_of_budget() {
+                return Some(top.bound);
+            }
+            heap.pop();
+            self.goto(&arena, &mut cur, top.node);
+            if arena.len() >= self.settings.arena_max {
+                // Memory cap: explore this subtree depth-first, without storing its nodes.
+                if let Some(open) = self.dfs(top.bound) {
+                    return Some(heap.peek().map_or(open, |t| t.bound.max(open)));
+                }
+                continue;
+            }
+            // Dive: expand, queue the other children, go on with the best one.
+            let (mut node, mut bound) = (top.node, top.bound);
+            loop {
+                let frame = self.expand(None, bound);
+                if frame.interrupted {
+                    heap.push(Open { bound, depth: arena[node as usize].depth, node });
+                    break;
+                }
+                let i = frame.path;
+                let depth = arena[node as usize].depth + 1;
+                let mut live = frame.children.into_iter().filter(|c| c.bound > self.best);
+                let Some(first) = live.next() else { break };
+                for c in live {
+                    let id = arena.len() as u32;
+                    arena.push(Node { parent: node, vertex: c.vertex, path: i as u8, depth, lb: c.lb });
+                    heap.push(Open { bound: c.bound, depth, node: id });
+                }
+                let id = arena.len() as u32;
+                arena.push(Node { parent: node, vertex: first.vertex, path: i as u8, depth, lb: first.lb });
+                self.push(i, first.vertex);
+                self.lb[i] = first.lb;
+                cur = id;
+                (node, bound) = (id, first.bound);
+                if arena.len() >= self.settings.arena_max || self.out_of_budget() || bound <= self.best {
+                    if bound > self.best {
+                        heap.push(Open { bound, depth, node });
+                    }
+                    break;
+                }
+            }
+        }
+        None
+    }
+
+    /// Moves the search state from arena node `cur` to `target`.
+    fn goto(&mut self, arena: &[Node], cur: &mut u32, target: u32) {
+        let (mut a, mut b) = (*cur, target);
+        let mut down = Vec::new();
+        while arena[a as usize].depth > arena[b as usize].depth {
+            self.pop(arena[a as usize].path as usize);
+            a = arena[a as usize].parent;
+        }
+        while arena[b as usize].depth > arena[a as usize].depth {
+            down.push(b);
+            b = arena[b as usize].parent;
+        }
+        while a != b {
+            self.pop(arena[a as usize].path as usize);
+            a = arena[a as usize].parent;
+            down.push(b);
+            b = arena[b as usize].parent;
+        }
+        for &x in down.iter().rev() {
+            let nd = &arena[x as usize];
+            self.push(nd.path as usize, nd.vertex);
+        }
+        *cur = target;
+        // Each path's bound is that of the deepest node on the way that extended it.
+        let mut set = vec![false; self.n];
+        let mut x = target;
+        while x != 0 {
+            let nd = &arena[x as usize];
+            if !set[nd.path as usize] {
+                set[nd.path as usize] = true;
+                self.lb[nd.path as usize] = nd.lb;
+            }
+            x = nd.parent;
+        }
+        for i in 0..self.n {
+            if !set[i] {
+                self.lb[i] = self.root_lb[i];
+            }
+        }
+    }
+
+    /// Depth-first branch and bound of the subtree of the current node (whose bound is
+    /// `own_bound`); returns the bound of its unexplored part when a limit stopped it. Leaves
+    /// the state as it found it when it finishes.
+    fn dfs(&mut self, own_bound: f64) -> Option<f64> {
+        let root = self.expand(None, own_bound);
         let mut stack = vec![root];
         loop {
-            self.report_progress(&stack, false);
-            let Some(top) = stack.last_mut() else { break };
+            let Some(top) = stack.last_mut() else { return None };
             if top.interrupted {
                 break;
             }
@@ -538,10 +683,9 @@ impl<'a> Search<'a> {
             self.lb[i] = c.lb;
             let frame = self.expand(Some((i, old)), c.bound);
             stack.push(frame);
+            self.report_progress(|s| s.open_bound(&stack), false);
         }
-        let open = if stack.is_empty() { None } else { Some(self.open_bound(&stack)) };
-        self.report_progress(&stack, true);
-        self.found(open)
+        Some(self.open_bound(&stack))
     }
 
     fn refresh_root(&mut self) {
@@ -553,9 +697,52 @@ impl<'a> Search<'a> {
                 Rest::Dead => f64::INFINITY,
             };
         }
+        self.root_lb = self.lb.clone();
     }
 
     fn found(self, open: Option<f64>) -> Found {
         Found { paths: self.best_paths, value: self.best, open_bound: open, nodes: self.nodes }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::Problem;
+
+    fn solve(p: &Problem, k: usize, arena_max: usize, node_limit: Option<u64>) -> Found {
+        let units = Units::new(&p.traps, &p.map.graph).unwrap();
+        let robots: Vec<_> = p.robots.iter().map(|r| (r.start, r.goal)).collect();
+        let settings = Settings { time_limit: None, node_limit, progress: false, arena_max };
+        Search::new(&p.traps, &p.map.graph, &units, &robots, k, None, settings).unwrap().run()
+    }
+
+    /// With a tiny arena the search explores queued subtrees depth-first: same optimum, and an
+    /// honest bound under node limits.
+    #[test]
+    fn depth_first_fallback_agrees() {
+        let json = serde_json::json!({
+            "map": {"grid": ["....", ".@..", "....", "...."]},
+            "traps": {"model": "disc", "radius": 1, "p": 0.2},
+            "robots": {"count": 3, "start": [0, 0], "goal": [3, 3]},
+            "k": 1
+        });
+        let p = Problem::from_json(&json, std::path::Path::new("."), "t").unwrap();
+        for k in 1..=3 {
+            let full = solve(&p, k, ARENA_MAX, None);
+            assert!(full.open_bound.is_none());
+            for arena in [1, 3, 20] {
+                let small = solve(&p, k, arena, None);
+                assert!(small.open_bound.is_none());
+                assert!((small.value - full.value).abs() < 1e-12, "k={k} arena={arena}: {} vs {}", small.value, full.value);
+                for limit in [5, 50, 500] {
+                    let cut = solve(&p, k, arena, Some(limit));
+                    if let Some(open) = cut.open_bound {
+                        assert!(open.max(cut.value) >= full.value - 1e-12, "k={k} arena={arena} limit={limit}");
+                    }
+                    assert!(cut.value <= full.value + 1e-12);
+                }
+            }
+        }
     }
 }
