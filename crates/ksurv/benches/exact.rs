@@ -19,15 +19,27 @@ use std::time::Duration;
 /// An open `side × side` grid, corner to corner, uniform disc traps.
 fn square(side: usize, radius: f64, p: f64, n: usize, k: usize) -> Problem {
     let map = grid::build(side, side, &vec![true; side * side], 4, GridFrame::Cells);
-    let robot = Robot { start: 0, goal: (side * side - 1) as VertexId };
-    Problem::new(map, TrapSpec::Disc { radius, p }, vec![robot; n], k, "<bench>").unwrap()
+    let robot = Robot {
+        start: 0,
+        goal: (side * side - 1) as VertexId,
+    };
+    Problem::new(
+        map,
+        TrapSpec::Disc { radius, p },
+        vec![robot; n],
+        k,
+        "<bench>",
+    )
+    .unwrap()
 }
 
 /// Iterative penalty paths (a stand-in for the heuristic planner): each a shortest path under
 /// vertex costs; after each, every vertex sharing a trap with it has its cost doubled.
 fn penalty_paths(problem: &Problem) -> Vec<Vec<VertexId>> {
     let g = &problem.map.graph;
-    let TrapModel::Fixed(f) = &problem.traps else { panic!("fixed traps only") };
+    let TrapModel::Fixed(f) = &problem.traps else {
+        panic!("fixed traps only")
+    };
     let mut cost = vec![1.0f64; g.num_vertices()];
     let mut out = Vec::new();
     for r in &problem.robots {
@@ -80,7 +92,9 @@ fn proofs(c: &mut Criterion) {
         let k = problem.k;
         let inc = penalty_paths(&problem);
         assert!(solve(&problem, k, &opts, None).unwrap().optimal);
-        c.bench_function(&format!("exact/{name}/no_incumbent"), |b| b.iter(|| solve(black_box(&problem), k, &opts, None).unwrap()));
+        c.bench_function(&format!("exact/{name}/no_incumbent"), |b| {
+            b.iter(|| solve(black_box(&problem), k, &opts, None).unwrap())
+        });
         c.bench_function(&format!("exact/{name}/penalty_incumbent"), |b| {
             b.iter(|| solve(black_box(&problem), k, &opts, Some(&inc)).unwrap())
         });
@@ -90,8 +104,13 @@ fn proofs(c: &mut Criterion) {
 fn paper_fixed_work(c: &mut Criterion) {
     let problem = ksurv::paper::environment(1, 5, 1);
     let inc = penalty_paths(&problem);
-    let opts = ExactOptions { node_limit: Some(2_000), ..Default::default() };
-    c.bench_function("exact/paper_n5_k1/2000_nodes", |b| b.iter(|| solve(black_box(&problem), 1, &opts, Some(&inc)).unwrap()));
+    let opts = ExactOptions {
+        node_limit: Some(2_000),
+        ..Default::default()
+    };
+    c.bench_function("exact/paper_n5_k1/2000_nodes", |b| {
+        b.iter(|| solve(black_box(&problem), 1, &opts, Some(&inc)).unwrap())
+    });
 }
 
 criterion_group! {

@@ -1,7 +1,129 @@
-//! The complete algorithm (paper section V.A), generalised to any `n`, `k` and trap model, with
-//! limits and a certified bound.
+//! The complete algorithm (paper section V.A), generalised to any `n`, `k`, start/goal pairs and
+//! trap model, with limits and a certified bound: "is this plan optimal?" gets a proof, or a
+//! proven gap `upper_bound − survivability`.
 //!
-//! (Module documentation with the derivations: see below; written with the measurements.)
+//! # Search space
+//!
+//! As in the paper, a state is a tuple of simple paths, path `i` starting at `s_i`; a path that
+//! has reached its goal `g_i` stays; goal states are those where every path has. Three
+//! reductions keep the optimum while shrinking the tree:
+//!
+//! * **Chordless paths.** `Survive_k` is monotone: removing vertices from a path can only shrink
+//!   its forbidden set, and a smaller forbidden set can only make the event "at least `k`
+//!   survive" larger. A path with a *chord* (an edge between two non-consecutive vertices) can be
+//!   shortcut along it to a path with a subset of its vertices, so some optimal plan uses only
+//!   chordless (induced) paths. A path may therefore only grow by a vertex adjacent to its tip
+//!   and to no other vertex of the path.
+//! * **Canonical order.** Robots with the same `(start, goal)` are interchangeable, so their
+//!   paths are kept in lexicographic order of vertex sequences (robot `a` before robot `b` of
+//!   the same pair needs `P_a ≤ P_b`), checked at the first difference as the paths grow.
+//!   Distinct start/goal pairs are independent and need no order.
+//! * **One path per step.** A node extends one path by one vertex: the incomplete path with the
+//!   fewest vertices (lowest index on ties), so the paths grow together. Every goal state of the
+//!   paper's simultaneous extension is reached exactly once. Growing path 0 to its goal first,
+//!   then path 1, …, was measured and is much worse (n = 2, k = 1, 7×7 grid, r = 1, p = 0.1:
+//!   628 062 nodes against 118 784).
+//!
+//! # Bounds
+//!
+//! For a node, let `A_i = Forbid(Q_i)` be the traps the prefix `Q_i` of path `i` already meets,
+//! and `B_i ⊇ A_i` those of any completion `P_i`. Write `w_t = −ln(1 − p_t)`, so
+//! `Pr(P_i) = exp(−Σ_{t∈B_i} w_t)` for fixed traps.
+//!
+//! **Per path.** `ĥ_i = exp(−L_i) ≥ Pr(P_i)` for every completion, with
+//! `L_i = −ln Pr(A_i) + Σ_{t ∋ g_i, t ∉ A_i} w_t + D_i`:
+//!
+//! * traps containing the goal are met by every completion and are counted exactly;
+//! * `D_i` is the paper's `LB'`: a Dijkstra search from the tip to `g_i` in which entering vertex
+//!   `v` costs `Σ α_{t,v}` over the traps `t ∋ v` that are neither met nor at the goal. Any
+//!   charges with `Σ_{v ∈ P ∩ F_t} α_{t,v} ≤ w_t` for every completion `P` give a lower bound of
+//!   the new traps' weight, since summing over the rest of the path charges each new trap at
+//!   most its weight. The paper's `α = w/|F_t ∩ V|` (uniform `p`: `1/|F_t ∩ V|` in units of
+//!   `−ln(1 − p)`) is one choice. Because paths are chordless, `P ∩ F_t` induces a *linear
+//!   forest* of `G` (disjoint paths with no edge between them), and every such set is charged at
+//!   most `w_t` when `α_{t,v} = w_t / M_v`, with `M_v` the size of the largest linear forest of
+//!   `G[F_t]` through `v`. Each `α_v` is then raised greedily by its least slack, and the result
+//!   checked against every maximal forest (for traps of at most 16 vertices; larger ones get
+//!   `w_t / (|F_t| − c)` with `c` vertex-disjoint cycles of `G[F_t]`, since each cycle keeps one
+//!   vertex out of any forest). On a 4-connected grid a radius-1 disc gets `w/2` at its centre and
+//!   `w/4` on its arms: `1.5 w` per vertex instead of the paper's `w`;
+//! * the search only uses vertices a chordless completion can use: not on the path, first step
+//!   adjacent to no path vertex but the tip, later steps adjacent to none. A tip with no such
+//!   route is a dead end and is pruned;
+//! * a child's completions are some of its parent's, so `L_i` is the maximum of the parent's and
+//!   the child's own value. Charges are fixed-point integers rounded down (exact, reversible
+//!   sums, never above the real charge).
+//!
+//! **Variable traps.** A shape `j` of a variable trap that a path meets in addition, when it
+//! already meets shapes of total probability `s` of that trap, lowers its survival by the factor
+//! `(1 − s − p_j)/(1 − s) ≤ 1 − p_j`, and `1 − Σ p_j ≤ Π (1 − p_j)`: every newly met shape adds at
+//! least `w_j = −ln(1 − p_j)` to `−ln Pr`. So shapes are charged exactly like fixed traps. The
+//! `variable-disc` model is expanded into its nested discs first (refused past
+//! [`MAX_VARIABLE_DISC_MEMBERSHIPS`]).
+//!
+//! **Joint.** The paper's `h = ĥ(P_1) + ĥ(P_2) − Pr({P_1, P_2})` is **not** an upper bound: the
+//! subtracted joint survival of the prefixes is at least that of any completions, so it
+//! over-corrects. In the example below, `(⟨s⟩, ⟨s⟩)` gets `h = 0.5 + 0.5 − 1 = 0`, while the
+//! optimum is `0.75`. Instead, let `Y_i` be the indicator that prefix `i` survives and `Z_i ≤ Y_i`
+//! the indicator that the completion survives, with `E[Z_i] ≤ ĥ_i`. For any `v ∈ [0, ∞)^n`,
+//!
+//! `1[Σ Z ≥ k] ≤ Σ_i v_i Z_i + g_v(Y)`, with `g_v(y) = max(0, 1 − s_k(v, y))` when `|y| ≥ k` and
+//! `0` otherwise, where `s_k(v, y)` is the sum of the `k` smallest `v_i` over `i ∈ y`.
+//!
+//! (If at least `k` completions survive, they are among the survivors `y` of the prefixes, and
+//! `Σ v_i Z_i ≥ s_k(v, Z) ≥ s_k(v, y)`.) Taking expectations,
+//! `Survive_k ≤ U_v = Σ_i v_i ĥ_i + Σ_y Pr(Y = y) g_v(y)`, where `Pr(Y = y)`, the survivor-set
+//! distribution of the prefixes, is exact (kept incrementally per trap signature). `v = 0` gives
+//! `Survive_k` of the prefixes; `v = 1/k` gives Markov's `Σ ĥ_i / k`; `v ∈ {0, 1}` gives
+//! `Σ_{i∈I} ĥ_i + Survive_k(prefixes outside I)`. The bound is weak LP duality for a
+//! transportation relaxation. The search takes the minimum over `v ∈ {0, 1/k, 1}^n` (`n ≤ 5`;
+//! beyond, the constant vectors and those differing from one at a single index).
+//!
+//! **Harris (k = 1).** Under fixed traps, and variable traps whose shapes are nested (the
+//! variable-disc model), "blocked" events are monotone in independent ordered variables and
+//! positively correlated, so `Pr(all blocked) ≥ Π_{i∈I} Pr(Z_i = 0) · Pr(prefixes outside I all
+//! blocked)`. Hence `Survive_1 ≤ 1 − Π_{i∈I} (1 − ĥ_i) · Pr_A(no prefix outside I survives)` for
+//! every `I`, which dominates the `v ∈ {0, 1}` family and replaces it. Exclusive, non-nested shapes
+//! can be negatively correlated, so explicit variable traps use the Harris bound only when every
+//! trap's shapes form a chain.
+//!
+//! # Order, incumbent, limits
+//!
+//! The search is best-first on the bound with depth-first dives. It expands the best open node,
+//! queues all its children but the best one, and dives into that one, so complete plans come
+//! early. A child's order is by bound, then by `L_i`, which extends towards the goal first. Open
+//! nodes are stored as (parent, vertex) records (about 40 bytes each with the queue). Past
+//! 2 000 000 of them, each further queued subtree is explored depth-first without storing its
+//! nodes. A node is pruned when its bound is at most the best value found. The incumbent given
+//! to [`solve`] seeds that value.
+//!
+//! When `time_limit` or `node_limit` stops the search, `upper_bound` is the maximum of the best
+//! value and the bound of every unexplored node. That is the top of the queue, or of the
+//! depth-first stack and queue together, plus any node whose expansion the limit interrupted.
+//! Every unexplored completion lies below one of them, so the bound is proven. `optimal` is true
+//! only when no open node remains, and then `upper_bound` is set to `survivability`. Goal states
+//! are evaluated with [`ExactEvaluator`].
+//!
+//! `nodes` counts generated states (each has its bound computed); the root is always evaluated;
+//! the time limit is checked every 32 nodes.
+//!
+//! ```
+//! use ksurv::plan::exact::{solve, ExactOptions};
+//! use ksurv::problem::Problem;
+//! // Two routes 0-1-3 and 0-2-3, each through its own trap with p = 0.5 (the paper's h
+//! // would prune the root with h = 0).
+//! let json = serde_json::json!({
+//!     "map": {"graph": {"vertices": [[0, 0], [1, 1], [1, -1], [2, 0]], "edges": [[0, 1], [1, 3], [0, 2], [2, 3]]}},
+//!     "traps": {"model": "fixed", "traps": [{"vertices": [1], "p": 0.5}, {"vertices": [2], "p": 0.5}]},
+//!     "robots": {"count": 2, "start": 0, "goal": 3},
+//!     "k": 1
+//! });
+//! let problem = Problem::from_json(&json, std::path::Path::new("."), "doc").unwrap();
+//! let limited = solve(&problem, 1, &ExactOptions { node_limit: Some(1), ..Default::default() }, None).unwrap();
+//! assert!(!limited.optimal && limited.upper_bound >= 0.75);
+//! let out = solve(&problem, 1, &ExactOptions::default(), None).unwrap();
+//! assert!(out.optimal && (out.survivability - 0.75).abs() < 1e-12);
+//! ```
 
 mod bound;
 mod search;
@@ -81,11 +203,20 @@ impl ExactOutcome {
 /// assert!((out.survivability - 0.75).abs() < 1e-12); // one robot on each route
 /// assert_eq!(out.upper_bound, out.survivability);
 /// ```
-pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option<&[Vec<VertexId>]>) -> Result<ExactOutcome> {
+pub fn solve(
+    problem: &Problem,
+    k: usize,
+    opts: &ExactOptions,
+    incumbent: Option<&[Vec<VertexId>]>,
+) -> Result<ExactOutcome> {
     let started = Instant::now();
     let n = problem.n();
     if k < 1 || k > n {
-        return Err(Error::input(&problem.file, "k", format!("k = {k} is outside 1..{n} (n = {n})")));
+        return Err(Error::input(
+            &problem.file,
+            "k",
+            format!("k = {k} is outside 1..{n} (n = {n})"),
+        ));
     }
     if n > MAX_SEARCH_PATHS {
         return Err(Error::Limit(format!(
@@ -98,23 +229,38 @@ pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option
         None => None,
         Some(paths) => {
             if paths.len() != n {
-                return Err(Error::input("<incumbent>", "paths", format!("has {} paths, the problem has {n} robots", paths.len())));
+                return Err(Error::input(
+                    "<incumbent>",
+                    "paths",
+                    format!("has {} paths, the problem has {n} robots", paths.len()),
+                ));
             }
             for (i, p) in paths.iter().enumerate() {
-                problem.check_path(i, p).map_err(|m| Error::input("<incumbent>", format!("paths[{i}]"), m))?;
+                problem
+                    .check_path(i, p)
+                    .map_err(|m| Error::input("<incumbent>", format!("paths[{i}]"), m))?;
             }
             let value = evaluate(problem, paths, k)?;
             Some((paths.to_vec(), value))
         }
     };
     let units = units::Units::new(model, graph)?;
-    let robots: Vec<(VertexId, VertexId)> = problem.robots.iter().map(|r| (r.start, r.goal)).collect();
-    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress, arena_max: search::ARENA_MAX };
+    let robots: Vec<(VertexId, VertexId)> =
+        problem.robots.iter().map(|r| (r.start, r.goal)).collect();
+    let settings = Settings {
+        time_limit: opts.time_limit,
+        node_limit: opts.node_limit,
+        progress: opts.progress,
+        arena_max: search::ARENA_MAX,
+    };
     let found = Search::new(model, graph, &units, &robots, k, incumbent, settings)?.run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),
         None => {
-            let p: Vec<Vec<VertexId>> = robots.iter().map(|&(s, g)| shortest_path(graph, s, g)).collect();
+            let p: Vec<Vec<VertexId>> = robots
+                .iter()
+                .map(|&(s, g)| shortest_path(graph, s, g))
+                .collect();
             let v = evaluate(problem, &p, k)?;
             (p, v)
         }
@@ -123,7 +269,14 @@ pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option
         None => (survivability, true),
         Some(open) => (open.max(survivability).min(1.0), false),
     };
-    Ok(ExactOutcome { paths, survivability, upper_bound, optimal, nodes: found.nodes, elapsed: started.elapsed() })
+    Ok(ExactOutcome {
+        paths,
+        survivability,
+        upper_bound,
+        optimal,
+        nodes: found.nodes,
+        elapsed: started.elapsed(),
+    })
 }
 
 fn evaluate(problem: &Problem, paths: &[Vec<VertexId>], k: usize) -> Result<f64> {

@@ -89,7 +89,10 @@ impl PartialOrd for Open {
 
 impl Ord for Open {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.bound.total_cmp(&other.bound).then(self.depth.cmp(&other.depth)).then(other.node.cmp(&self.node))
+        self.bound
+            .total_cmp(&other.bound)
+            .then(self.depth.cmp(&other.depth))
+            .then(other.node.cmp(&self.node))
     }
 }
 
@@ -104,7 +107,7 @@ enum Rest {
 pub(crate) struct Search<'a> {
     model: &'a TrapModel,
     graph: &'a Graph,
-    units: &'a Units,
+    units: &'a Units<'a>,
     n: usize,
     k: usize,
     goals: Vec<VertexId>,
@@ -152,7 +155,7 @@ impl<'a> Search<'a> {
     pub fn new(
         model: &'a TrapModel,
         graph: &'a Graph,
-        units: &'a Units,
+        units: &'a Units<'a>,
         robots: &[(VertexId, VertexId)],
         k: usize,
         incumbent: Option<(Vec<Vec<VertexId>>, f64)>,
@@ -203,9 +206,7 @@ impl<'a> Search<'a> {
                 .map(|goal| {
                     let mut vc = vec![0u64; nv];
                     for u in (0..nu).filter(|&u| !goal[u]) {
-                        for (&x, &c) in units.members.row(u).iter().zip(units.charges(u)) {
-                            vc[x as usize] = vc[x as usize].wrapping_add(c);
-                        }
+                        units.apply_charges(u, &mut vc, false);
                     }
                     vc
                 })
@@ -258,10 +259,8 @@ impl<'a> Search<'a> {
                 self.sig[u as usize] = old | bit;
                 self.joint.change(self.units, u as usize, old, old | bit);
                 if !self.goal_unit[i][u as usize] {
-                    let vc = &mut self.vcharge[i];
-                    for (&x, &c) in self.units.members.row(u as usize).iter().zip(self.units.charges(u as usize)) {
-                        vc[x as usize] = vc[x as usize].wrapping_sub(c);
-                    }
+                    self.units
+                        .apply_charges(u as usize, &mut self.vcharge[i], true);
                 }
             }
         }
@@ -289,10 +288,8 @@ impl<'a> Search<'a> {
                 self.sig[u as usize] = old;
                 self.joint.undo(self.units, u as usize, old, new);
                 if !self.goal_unit[i][u as usize] {
-                    let vc = &mut self.vcharge[i];
-                    for (&x, &c) in self.units.members.row(u as usize).iter().zip(self.units.charges(u as usize)) {
-                        vc[x as usize] = vc[x as usize].wrapping_add(c);
-                    }
+                    self.units
+                        .apply_charges(u as usize, &mut self.vcharge[i], false);
                 }
             }
         }
@@ -301,7 +298,9 @@ impl<'a> Search<'a> {
     /// The path the current node extends: the incomplete path with the fewest vertices (lowest
     /// index on ties), so that the paths grow together.
     fn choose(&self) -> Option<usize> {
-        (0..self.n).filter(|&i| !self.complete(i)).min_by_key(|&i| (self.paths[i].len(), i))
+        (0..self.n)
+            .filter(|&i| !self.complete(i))
+            .min_by_key(|&i| (self.paths[i].len(), i))
     }
 
     /// Is appending `v` to path `i` compatible with the canonical order of its class?
@@ -326,7 +325,13 @@ impl<'a> Search<'a> {
     /// `Σ w_u` over the units at path `i`'s goal that it has not met yet.
     fn goal_part(&self, i: usize) -> f64 {
         let g = self.goals[i] as usize;
-        self.units.incidence.row(g).iter().filter(|&&u| self.hits[i][u as usize] == 0).map(|&u| self.units.w[u as usize]).sum()
+        self.units
+            .incidence
+            .row(g)
+            .iter()
+            .filter(|&&u| self.hits[i][u as usize] == 0)
+            .map(|&u| self.units.w[u as usize])
+            .sum()
     }
 
     /// The cheapest charge of a chordless extension of path `i` to its goal, stopping early once
@@ -337,7 +342,13 @@ impl<'a> Search<'a> {
         if tip == goal {
             return Rest::Lb(0.0);
         }
-        let cap = if cap.is_finite() { (cap * CHARGE_SCALE).ceil().clamp(0.0, u64::MAX as f64 / 2.0) as u64 } else { u64::MAX };
+        let cap = if cap.is_finite() {
+            (cap * CHARGE_SCALE)
+                .ceil()
+                .clamp(0.0, u64::MAX as f64 / 2.0) as u64
+        } else {
+            u64::MAX
+        };
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
             self.stamp.iter_mut().for_each(|s| *s = 0);
@@ -375,7 +386,8 @@ impl<'a> Search<'a> {
 
     /// `f[T]` (all-survive) then survivor-set probabilities in `self.f`, and `ĥ` of every path.
     fn refresh(&mut self) {
-        self.joint.all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
+        self.joint
+            .all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
         for i in 0..self.n {
             let single = self.f[1 << i];
             self.hhat[i] = (-self.lb[i]).exp().min(single);
@@ -394,7 +406,8 @@ impl<'a> Search<'a> {
     fn evaluate_child(&mut self, i: usize, parent_lb: f64) -> Option<Child> {
         let v = *self.paths[i].last().expect("non-empty");
         // Preliminary bound with the parent's bound and the exact prefix + goal traps.
-        self.joint.all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
+        self.joint
+            .all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
         let base = self.single_log(i) + self.goal_part(i);
         self.lb[i] = parent_lb.max(base);
         for j in 0..self.n {
@@ -403,7 +416,10 @@ impl<'a> Search<'a> {
         exact_sets(&mut self.f, self.n);
         if (0..self.n).all(|j| self.complete(j)) {
             // A goal state: the prefixes are the paths, and Σ_{|y| ≥ k} Pr(Y = y) is its value.
-            let value: f64 = (0..self.f.len()).filter(|&y| (y as u32).count_ones() as usize >= self.k).map(|y| self.f[y]).sum();
+            let value: f64 = (0..self.f.len())
+                .filter(|&y| (y as u32).count_ones() as usize >= self.k)
+                .map(|y| self.f[y])
+                .sum();
             if value > self.best {
                 let value = self.evaluate_current();
                 if value > self.best {
@@ -417,7 +433,13 @@ impl<'a> Search<'a> {
         if pre <= self.best {
             return None;
         }
-        let cap = if self.best > 0.0 { self.dual.cap(&self.f, &self.hhat, i, self.best, &mut self.tmp) - base } else { f64::INFINITY };
+        let cap = if self.best > 0.0 {
+            self.dual
+                .cap(&self.f, &self.hhat, i, self.best, &mut self.tmp)
+                - base
+        } else {
+            f64::INFINITY
+        };
         let rest = match self.rest(i, cap) {
             Rest::Dead => return None,
             Rest::Lb(d) => d,
@@ -428,12 +450,19 @@ impl<'a> Search<'a> {
         if bound <= self.best {
             return None;
         }
-        Some(Child { vertex: v, lb: self.lb[i], bound })
+        Some(Child {
+            vertex: v,
+            lb: self.lb[i],
+            bound,
+        })
     }
 
     fn evaluate_current(&mut self) -> f64 {
         for i in 0..self.n {
-            let f = Arc::new(self.model.forbid(self.graph, &self.paths[i], &mut self.scratch));
+            let f = Arc::new(
+                self.model
+                    .forbid(self.graph, &self.paths[i], &mut self.scratch),
+            );
             self.evaluator.set_path(i, f);
         }
         self.evaluator.survive_k(self.k)
@@ -464,7 +493,14 @@ impl<'a> Search<'a> {
         let i = self.choose().expect("expand is called on non-goal states");
         let tip = *self.paths[i].last().expect("non-empty");
         let parent_lb = self.lb[i];
-        let mut frame = Frame { path: i, children: Vec::new(), next: 0, entered, bound: own_bound, interrupted: false };
+        let mut frame = Frame {
+            path: i,
+            children: Vec::new(),
+            next: 0,
+            entered,
+            bound: own_bound,
+            interrupted: false,
+        };
         let neighbors: Vec<VertexId> = self.graph.neighbors(tip).to_vec();
         for v in neighbors {
             if self.on[i][v as usize] || self.cover[i][v as usize] != 1 || !self.canonical(i, v) {
@@ -482,7 +518,12 @@ impl<'a> Search<'a> {
             self.pop(i);
             self.lb[i] = parent_lb;
         }
-        frame.children.sort_by(|a, b| b.bound.total_cmp(&a.bound).then(a.lb.total_cmp(&b.lb)).then(a.vertex.cmp(&b.vertex)));
+        frame.children.sort_by(|a, b| {
+            b.bound
+                .total_cmp(&a.bound)
+                .then(a.lb.total_cmp(&b.lb))
+                .then(a.vertex.cmp(&b.vertex))
+        });
         frame
     }
 
@@ -553,9 +594,19 @@ impl<'a> Search<'a> {
     /// Best-first search with depth-first dives from the root; returns the bound of the
     /// unexplored part when a limit stopped it.
     fn best_first(&mut self, root_bound: f64) -> Option<f64> {
-        let mut arena = vec![Node { parent: u32::MAX, vertex: 0, path: 0, depth: 0, lb: 0.0 }];
+        let mut arena = vec![Node {
+            parent: u32::MAX,
+            vertex: 0,
+            path: 0,
+            depth: 0,
+            lb: 0.0,
+        }];
         let mut heap = BinaryHeap::new();
-        heap.push(Open { bound: root_bound, depth: 0, node: 0 });
+        heap.push(Open {
+            bound: root_bound,
+            depth: 0,
+            node: 0,
+        });
         let mut cur = 0u32;
         while let Some(&top) = heap.peek() {
             if top.bound <= self.best {
@@ -579,7 +630,11 @@ impl<'a> Search<'a> {
             loop {
                 let frame = self.expand(None, bound);
                 if frame.interrupted {
-                    heap.push(Open { bound, depth: arena[node as usize].depth, node });
+                    heap.push(Open {
+                        bound,
+                        depth: arena[node as usize].depth,
+                        node,
+                    });
                     break;
                 }
                 let i = frame.path;
@@ -588,16 +643,35 @@ impl<'a> Search<'a> {
                 let Some(first) = live.next() else { break };
                 for c in live {
                     let id = arena.len() as u32;
-                    arena.push(Node { parent: node, vertex: c.vertex, path: i as u8, depth, lb: c.lb });
-                    heap.push(Open { bound: c.bound, depth, node: id });
+                    arena.push(Node {
+                        parent: node,
+                        vertex: c.vertex,
+                        path: i as u8,
+                        depth,
+                        lb: c.lb,
+                    });
+                    heap.push(Open {
+                        bound: c.bound,
+                        depth,
+                        node: id,
+                    });
                 }
                 let id = arena.len() as u32;
-                arena.push(Node { parent: node, vertex: first.vertex, path: i as u8, depth, lb: first.lb });
+                arena.push(Node {
+                    parent: node,
+                    vertex: first.vertex,
+                    path: i as u8,
+                    depth,
+                    lb: first.lb,
+                });
                 self.push(i, first.vertex);
                 self.lb[i] = first.lb;
                 cur = id;
                 (node, bound) = (id, first.bound);
-                if arena.len() >= self.settings.arena_max || self.out_of_budget() || bound <= self.best {
+                if arena.len() >= self.settings.arena_max
+                    || self.out_of_budget()
+                    || bound <= self.best
+                {
                     if bound > self.best {
                         heap.push(Open { bound, depth, node });
                     }
@@ -642,9 +716,9 @@ impl<'a> Search<'a> {
             }
             x = nd.parent;
         }
-        for i in 0..self.n {
-            if !set[i] {
-                self.lb[i] = self.root_lb[i];
+        for ((lb, &root), &done) in self.lb.iter_mut().zip(&self.root_lb).zip(&set) {
+            if !done {
+                *lb = root;
             }
         }
     }
@@ -656,7 +730,7 @@ impl<'a> Search<'a> {
         let root = self.expand(None, own_bound);
         let mut stack = vec![root];
         loop {
-            let Some(top) = stack.last_mut() else { return None };
+            let top = stack.last_mut()?;
             if top.interrupted {
                 break;
             }
@@ -689,7 +763,8 @@ impl<'a> Search<'a> {
     }
 
     fn refresh_root(&mut self) {
-        self.joint.all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
+        self.joint
+            .all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
         for i in 0..self.n {
             let base = self.single_log(i) + self.goal_part(i);
             self.lb[i] = match self.rest(i, f64::INFINITY) {
@@ -701,7 +776,12 @@ impl<'a> Search<'a> {
     }
 
     fn found(self, open: Option<f64>) -> Found {
-        Found { paths: self.best_paths, value: self.best, open_bound: open, nodes: self.nodes }
+        Found {
+            paths: self.best_paths,
+            value: self.best,
+            open_bound: open,
+            nodes: self.nodes,
+        }
     }
 }
 
@@ -713,8 +793,15 @@ mod tests {
     fn solve(p: &Problem, k: usize, arena_max: usize, node_limit: Option<u64>) -> Found {
         let units = Units::new(&p.traps, &p.map.graph).unwrap();
         let robots: Vec<_> = p.robots.iter().map(|r| (r.start, r.goal)).collect();
-        let settings = Settings { time_limit: None, node_limit, progress: false, arena_max };
-        Search::new(&p.traps, &p.map.graph, &units, &robots, k, None, settings).unwrap().run()
+        let settings = Settings {
+            time_limit: None,
+            node_limit,
+            progress: false,
+            arena_max,
+        };
+        Search::new(&p.traps, &p.map.graph, &units, &robots, k, None, settings)
+            .unwrap()
+            .run()
     }
 
     /// With a tiny arena the search explores queued subtrees depth-first: same optimum, and an
@@ -734,11 +821,19 @@ mod tests {
             for arena in [1, 3, 20] {
                 let small = solve(&p, k, arena, None);
                 assert!(small.open_bound.is_none());
-                assert!((small.value - full.value).abs() < 1e-12, "k={k} arena={arena}: {} vs {}", small.value, full.value);
+                assert!(
+                    (small.value - full.value).abs() < 1e-12,
+                    "k={k} arena={arena}: {} vs {}",
+                    small.value,
+                    full.value
+                );
                 for limit in [5, 50, 500] {
                     let cut = solve(&p, k, arena, Some(limit));
                     if let Some(open) = cut.open_bound {
-                        assert!(open.max(cut.value) >= full.value - 1e-12, "k={k} arena={arena} limit={limit}");
+                        assert!(
+                            open.max(cut.value) >= full.value - 1e-12,
+                            "k={k} arena={arena} limit={limit}"
+                        );
                     }
                     assert!(cut.value <= full.value + 1e-12);
                 }

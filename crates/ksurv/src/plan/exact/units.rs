@@ -9,9 +9,10 @@
 //! into one shape), and refused past [`MAX_VARIABLE_DISC_MEMBERSHIPS`].
 
 use crate::graph::{Graph, VertexId};
-use std::collections::HashMap;
 use crate::traps::{Csr, TrapModel, VariableTraps, DISC_TOLERANCE};
 use crate::{Error, Result};
+use std::borrow::Cow;
+use std::collections::HashMap;
 
 /// Most (vertex, shape) memberships the exact search expands a `variable-disc` model into.
 pub const MAX_VARIABLE_DISC_MEMBERSHIPS: usize = 8_000_000;
@@ -23,19 +24,20 @@ pub(crate) const CHARGE_INF: u64 = 1 << 48;
 
 /// Units of a trap model (see the module doc).
 #[derive(Debug, Clone)]
-pub(crate) struct Units {
+pub(crate) struct Units<'a> {
     /// Probability of each unit.
     pub p: Vec<f64>,
     /// `−ln(1 − p_u)`; `+∞` for `p_u = 1`.
     pub w: Vec<f64>,
-    /// Units containing each vertex, sorted.
-    pub incidence: Csr,
+    /// Units containing each vertex, sorted (borrowed from the model when it has them).
+    pub incidence: Cow<'a, Csr>,
     /// Vertices of each unit.
-    pub members: Csr,
-    /// The charge `α_{u,v}` of each member `v` of each unit `u`, aligned with `members`
-    /// (`charge_off[u]..charge_off[u + 1]`), in fixed point: `⌊α · CHARGE_SCALE⌋`, at most
-    /// [`CHARGE_INF`] (so that sums are exact, order-free and reversible, and never above the
-    /// real charge). See [`shaped_charges`].
+    pub members: Cow<'a, Csr>,
+    /// The charges `α_{u,v}` of the members `v` of each unit `u`: `charge_off[u]..charge_off[u + 1]`
+    /// holds one value per member (aligned with `members`), or a single value shared by all
+    /// members. Fixed point: `⌊α · CHARGE_SCALE⌋`, at most [`CHARGE_INF`] (so that sums are
+    /// exact, order-free and reversible, and never above the real charge). See
+    /// [`shaped_charges`].
     charge_val: Vec<u64>,
     charge_off: Vec<u32>,
     /// For variable models: the units of group `g` are `group_range[g]..group_range[g + 1]`.
@@ -48,19 +50,37 @@ pub(crate) struct Units {
     pub monotone: bool,
 }
 
-impl Units {
+impl<'a> Units<'a> {
     /// Number of units.
     pub fn len(&self) -> usize {
         self.p.len()
     }
 
-    /// `α_{u,v}` for the members `v` of `u`, in the order of `members.row(u)`.
-    pub fn charges(&self, u: usize) -> &[u64] {
-        &self.charge_val[self.charge_off[u] as usize..self.charge_off[u + 1] as usize]
+    /// Adds (or, with `subtract`, removes) unit `u`'s charges to `vc[v]` of its members `v`,
+    /// with wrapping integer arithmetic (exactly reversible).
+    pub fn apply_charges(&self, u: usize, vc: &mut [u64], subtract: bool) {
+        let row = self.members.row(u);
+        let c = &self.charge_val[self.charge_off[u] as usize..self.charge_off[u + 1] as usize];
+        let step = |x: &mut u64, c: u64| {
+            *x = if subtract {
+                x.wrapping_sub(c)
+            } else {
+                x.wrapping_add(c)
+            }
+        };
+        if c.len() == row.len() {
+            for (&x, &c) in row.iter().zip(c) {
+                step(&mut vc[x as usize], c);
+            }
+        } else if c[0] != 0 {
+            for &x in row {
+                step(&mut vc[x as usize], c[0]);
+            }
+        }
     }
 
     /// Builds the units of `model` on `graph`.
-    pub fn new(model: &TrapModel, graph: &Graph) -> Result<Units> {
+    pub fn new(model: &'a TrapModel, graph: &Graph) -> Result<Units<'a>> {
         let weight = |p: f64| -(-p.clamp(0.0, 1.0)).ln_1p();
         match model {
             TrapModel::Fixed(f) => {
@@ -71,8 +91,8 @@ impl Units {
                     w,
                     charge_val,
                     charge_off,
-                    incidence: f.incidence.clone(),
-                    members: f.members.clone(),
+                    incidence: Cow::Borrowed(&f.incidence),
+                    members: Cow::Borrowed(&f.members),
                     group_range: None,
                     group_of: Vec::new(),
                     monotone: true,
@@ -86,8 +106,8 @@ impl Units {
                     w,
                     charge_val,
                     charge_off,
-                    incidence: v.incidence.clone(),
-                    members: v.members.clone(),
+                    incidence: Cow::Borrowed(&v.incidence),
+                    members: Cow::Borrowed(&v.members),
                     group_range: Some(v.shape_range.clone()),
                     group_of: v.shape_trap.clone(),
                     monotone: (0..v.num_traps()).all(|t| nested(v, t)),
@@ -100,7 +120,9 @@ impl Units {
 
 /// Are the shapes of variable trap `t` a chain under inclusion?
 fn nested(v: &VariableTraps, t: usize) -> bool {
-    let mut shapes: Vec<&[u32]> = (v.shape_range[t]..v.shape_range[t + 1]).map(|s| v.members.row(s as usize)).collect();
+    let mut shapes: Vec<&[u32]> = (v.shape_range[t]..v.shape_range[t + 1])
+        .map(|s| v.members.row(s as usize))
+        .collect();
     shapes.sort_by_key(|s| s.len());
     shapes.windows(2).all(|w| {
         let big: std::collections::HashSet<&u32> = w[1].iter().collect();
@@ -138,8 +160,8 @@ fn shaped_charges(graph: &Graph, members: &Csr, w: &[f64]) -> (Vec<u32>, Vec<u64
     for (u, &wu) in w.iter().enumerate() {
         let row = members.row(u);
         let m = row.len();
-        if wu == 0.0 {
-            val.extend(std::iter::repeat_n(0, m));
+        if wu == 0.0 || m == 0 {
+            val.push(0);
         } else {
             for (j, &x) in row.iter().enumerate() {
                 pos[x as usize] = j as u32;
@@ -148,15 +170,20 @@ fn shaped_charges(graph: &Graph, members: &Csr, w: &[f64]) -> (Vec<u32>, Vec<u64
                 let adj: Vec<u32> = row
                     .iter()
                     .map(|&x| {
-                        graph.neighbors(x).iter().filter(|&&y| pos[y as usize] != u32::MAX).fold(0u32, |a, &y| a | 1 << pos[y as usize])
+                        graph
+                            .neighbors(x)
+                            .iter()
+                            .filter(|&&y| pos[y as usize] != u32::MAX)
+                            .fold(0u32, |a, &y| a | 1 << pos[y as usize])
                     })
                     .collect();
-                let alpha = cache.entry(adj).or_insert_with_key(|adj| forest_charges(adj));
+                let alpha = cache
+                    .entry(adj)
+                    .or_insert_with_key(|adj| forest_charges(adj));
                 val.extend(alpha.iter().map(|&a| fixed_point(wu * a)));
             } else {
                 let cycles = disjoint_cycles(graph, row, &pos);
-                let c = fixed_point(wu / (m - cycles).max(1) as f64);
-                val.extend(std::iter::repeat_n(c, m));
+                val.push(fixed_point(wu / (m - cycles).max(1) as f64));
             }
             for &x in row {
                 pos[x as usize] = u32::MAX;
@@ -220,14 +247,23 @@ fn forest_charges(adj: &[u32]) -> Vec<f64> {
             }
         }
     }
-    let maximal: Vec<u32> =
-        (0..full).filter(|&s| lf[s as usize] && (0..m).all(|v| s >> v & 1 == 1 || !lf[(s | 1 << v) as usize])).collect();
+    let maximal: Vec<u32> = (0..full)
+        .filter(|&s| {
+            lf[s as usize] && (0..m).all(|v| s >> v & 1 == 1 || !lf[(s | 1 << v) as usize])
+        })
+        .collect();
     let mut alpha: Vec<f64> = big.iter().map(|&b| 1.0 / b as f64).collect();
-    let load = |alpha: &[f64], s: u32| -> f64 { (0..m).filter(|&v| s >> v & 1 == 1).map(|v| alpha[v]).sum() };
+    let load = |alpha: &[f64], s: u32| -> f64 {
+        (0..m).filter(|&v| s >> v & 1 == 1).map(|v| alpha[v]).sum()
+    };
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by_key(|&v| (big[v], v));
     for v in order {
-        let slack = maximal.iter().filter(|&&s| s >> v & 1 == 1).map(|&s| 1.0 - load(&alpha, s)).fold(f64::INFINITY, f64::min);
+        let slack = maximal
+            .iter()
+            .filter(|&&s| s >> v & 1 == 1)
+            .map(|&s| 1.0 - load(&alpha, s))
+            .fold(f64::INFINITY, f64::min);
         if slack.is_finite() && slack > 0.0 {
             alpha[v] += slack;
         }
@@ -241,13 +277,19 @@ fn forest_charges(adj: &[u32]) -> Vec<f64> {
 /// (`pos[x]` = index of `x` in `row`, or `u32::MAX`); returns how many.
 fn disjoint_cycles(graph: &Graph, row: &[VertexId], pos: &[u32]) -> usize {
     let mut used = vec![false; row.len()];
-    let inside = |x: VertexId, used: &[bool]| pos[x as usize] != u32::MAX && !used[pos[x as usize] as usize];
+    let inside =
+        |x: VertexId, used: &[bool]| pos[x as usize] != u32::MAX && !used[pos[x as usize] as usize];
     let mut count = 0;
     for (j, &x) in row.iter().enumerate() {
         if used[j] {
             continue;
         }
-        let nbrs: Vec<VertexId> = graph.neighbors(x).iter().copied().filter(|&y| inside(y, &used)).collect();
+        let nbrs: Vec<VertexId> = graph
+            .neighbors(x)
+            .iter()
+            .copied()
+            .filter(|&y| inside(y, &used))
+            .collect();
         let mut found: Option<Vec<VertexId>> = None;
         'search: for (a, &y) in nbrs.iter().enumerate() {
             for &z in &nbrs[a + 1..] {
@@ -278,7 +320,7 @@ fn disjoint_cycles(graph: &Graph, row: &[VertexId], pos: &[u32]) -> usize {
 /// `j = 0..=J_c`, `J_c = max_u jmin(u, c)`; `Pr(shape j) = p·(tail(j) − tail(j + 1))` for
 /// `j < J_c` and `p·tail(J_c)` for the last, so that a path meeting centre `c` first at radius
 /// `j` survives it with `1 − p·tail(j)`, exactly as the model says.
-fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Units> {
+fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Units<'static>> {
     let nv = graph.num_vertices();
     let coords = graph.coords();
     let limit_err = |what: String| {
@@ -293,15 +335,19 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     }
     let jmin = |u: usize, c: usize| -> u32 {
         let (a, b) = (coords[u], coords[c]);
-        (((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() - DISC_TOLERANCE).ceil().max(0.0) as u32
+        (((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() - DISC_TOLERANCE)
+            .ceil()
+            .max(0.0) as u32
     };
     // First pass: count memberships without allocating them.
     let mut total = 0usize;
     let mut jmax = vec![0u32; nv];
-    for c in 0..nv {
+    for (c, jmc) in jmax.iter_mut().enumerate() {
         let jm = (0..nv).map(|u| jmin(u, c)).max().unwrap_or(0);
-        jmax[c] = jm;
-        total += (0..nv).map(|u| (jm - jmin(u, c)) as usize + 1).sum::<usize>();
+        *jmc = jm;
+        total += (0..nv)
+            .map(|u| (jm - jmin(u, c)) as usize + 1)
+            .sum::<usize>();
         if total > MAX_VARIABLE_DISC_MEMBERSHIPS {
             return Err(limit_err(format!("this map needs more than {total}")));
         }
@@ -309,9 +355,8 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     let mut group_range = vec![0u32];
     let (mut prob, mut group_of) = (Vec::new(), Vec::new());
     let mut rows: Vec<Vec<u32>> = vec![Vec::new(); nv];
-    for c in 0..nv {
+    for (c, &jm) in jmax.iter().enumerate() {
         let first = prob.len() as u32;
-        let jm = jmax[c];
         for (u, row) in rows.iter_mut().enumerate() {
             let j0 = jmin(u, c);
             row.extend((j0..=jm).map(|j| first + j));
@@ -332,8 +377,8 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
         w,
         charge_val,
         charge_off,
-        incidence,
-        members,
+        incidence: Cow::Owned(incidence),
+        members: Cow::Owned(members),
         group_range: Some(group_range),
         group_of,
         monotone: true,
@@ -357,25 +402,57 @@ mod tests {
     fn plus_shape_gets_half_and_quarters() {
         // Centre 0 and four arms, as the radius-1 disc of a 4-connected grid.
         let a = forest_charges(&adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)]));
-        assert!((a[0] - 0.5).abs() < 1e-9 && a[1..].iter().all(|x| (x - 0.25).abs() < 1e-9), "{a:?}");
+        assert!(
+            (a[0] - 0.5).abs() < 1e-9 && a[1..].iter().all(|x| (x - 0.25).abs() < 1e-9),
+            "{a:?}"
+        );
     }
 
     #[test]
     fn every_linear_forest_is_charged_at_most_one() {
         // A 3x3 block of a grid, a triangle, and a path.
-        let grid = adj(9, &[(0, 1), (1, 2), (3, 4), (4, 5), (6, 7), (7, 8), (0, 3), (3, 6), (1, 4), (4, 7), (2, 5), (5, 8)]);
-        for g in [grid, adj(3, &[(0, 1), (1, 2), (0, 2)]), adj(3, &[(0, 1), (1, 2)])] {
+        let grid = adj(
+            9,
+            &[
+                (0, 1),
+                (1, 2),
+                (3, 4),
+                (4, 5),
+                (6, 7),
+                (7, 8),
+                (0, 3),
+                (3, 6),
+                (1, 4),
+                (4, 7),
+                (2, 5),
+                (5, 8),
+            ],
+        );
+        for g in [
+            grid,
+            adj(3, &[(0, 1), (1, 2), (0, 2)]),
+            adj(3, &[(0, 1), (1, 2)]),
+        ] {
             let a = forest_charges(&g);
             for s in 0..1u32 << g.len() {
                 if linear_forest(s, &g) {
-                    let load: f64 = (0..g.len()).filter(|&v| s >> v & 1 == 1).map(|v| a[v]).sum();
+                    let load: f64 = (0..g.len())
+                        .filter(|&v| s >> v & 1 == 1)
+                        .map(|v| a[v])
+                        .sum();
                     assert!(load <= 1.0, "{s:b}: {load}");
                 }
             }
             assert!(a.iter().sum::<f64>() >= 1.0 - 1e-9, "{a:?}");
         }
         assert!(!linear_forest(0b111, &adj(3, &[(0, 1), (1, 2), (0, 2)])));
-        assert!(!linear_forest(0b11111, &adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)])));
-        assert!(linear_forest(0b11110, &adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)])));
+        assert!(!linear_forest(
+            0b11111,
+            &adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)])
+        ));
+        assert!(linear_forest(
+            0b11110,
+            &adj(5, &[(0, 1), (0, 2), (0, 3), (0, 4)])
+        ));
     }
 }
