@@ -1,4 +1,9 @@
 //! One file per subcommand, plus the shared problem loading of [`common`].
 
+pub mod bench;
 pub mod common;
+pub mod demo;
 pub mod eval;
+pub mod pictures;
+pub mod plan;
+pub mod render;

@@ -25,7 +25,6 @@ use super::MAX_EXACT_PATHS;
 use crate::traps::{Forbid, TrapModel};
 use crate::{Error, Result};
 use std::collections::HashMap;
-use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 /// An exact evaluator over `n` path slots, each holding one path's forbidden set.
@@ -49,6 +48,9 @@ pub struct ExactEvaluator<'m> {
     forbids: Vec<Arc<Forbid>>,
     hashes: Vec<u64>,
     fixed: Option<FixedState>,
+    /// Slots whose signatures were changed by [`ExactEvaluator::apply_delta`] without a matching
+    /// forbidden set: never merged with other slots.
+    dirty: u32,
 }
 
 #[derive(Debug, Clone)]
@@ -88,7 +90,14 @@ impl<'m> ExactEvaluator<'m> {
             _ => None,
         };
         let h = hash_forbid(&empty);
-        Ok(ExactEvaluator { model, n, forbids: vec![empty; n], hashes: vec![h; n], fixed })
+        Ok(ExactEvaluator {
+            model,
+            n,
+            forbids: vec![empty; n],
+            hashes: vec![h; n],
+            fixed,
+            dirty: 0,
+        })
     }
 
     /// Number of path slots.
@@ -106,14 +115,20 @@ impl<'m> ExactEvaluator<'m> {
     /// Complexity: `O(|old| + |new|)` for fixed models, `O(1)` otherwise.
     pub fn set_path(&mut self, i: usize, forbid: Arc<Forbid>) {
         let bit = 1u32 << i;
-        if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) = (&mut self.fixed, &*self.forbids[i], &*forbid) {
+        if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) =
+            (&mut self.fixed, &*self.forbids[i], &*forbid)
+        {
             for (ids, set) in [(old, false), (new, true)] {
                 for &t in ids {
                     let s = &mut st.sig[t as usize];
                     if let Some(c) = &mut st.counts {
                         c[*s as usize] -= 1;
                     }
-                    if set { *s |= bit } else { *s &= !bit }
+                    if set {
+                        *s |= bit
+                    } else {
+                        *s &= !bit
+                    }
                     if let Some(c) = &mut st.counts {
                         c[*s as usize] += 1;
                     }
@@ -122,6 +137,58 @@ impl<'m> ExactEvaluator<'m> {
         }
         self.hashes[i] = hash_forbid(&forbid);
         self.forbids[i] = forbid;
+        self.dirty &= !bit;
+    }
+
+    /// Fixed models only: adds and removes traps from slot `i`'s signatures without building a
+    /// forbidden set, for scoring a local move. Undo with the arguments swapped, then
+    /// [`ExactEvaluator::clear_dirty`]; or make it permanent with
+    /// [`ExactEvaluator::commit_forbid`]. `added` must be disjoint from the slot's traps and
+    /// `removed` contained in them.
+    ///
+    /// Complexity: `O(|added| + |removed|)`.
+    pub fn apply_delta(&mut self, i: usize, added: &[u32], removed: &[u32]) {
+        let bit = 1u32 << i;
+        assert!(
+            self.supports_delta(),
+            "apply_delta needs a uniform fixed trap model"
+        );
+        let st = self.fixed.as_mut().expect("fixed state");
+        for (ids, set) in [(removed, false), (added, true)] {
+            for &t in ids {
+                let s = &mut st.sig[t as usize];
+                if let Some(c) = &mut st.counts {
+                    c[*s as usize] -= 1;
+                }
+                if set {
+                    *s |= bit
+                } else {
+                    *s &= !bit
+                }
+                if let Some(c) = &mut st.counts {
+                    c[*s as usize] += 1;
+                }
+            }
+        }
+        self.dirty |= bit;
+    }
+
+    /// Marks slot `i` clean again after a delta was undone.
+    pub fn clear_dirty(&mut self, i: usize) {
+        self.dirty &= !(1u32 << i);
+    }
+
+    /// Records slot `i`'s forbidden set after deltas made its signatures match `forbid`.
+    pub fn commit_forbid(&mut self, i: usize, forbid: Arc<Forbid>) {
+        self.hashes[i] = hash_forbid(&forbid);
+        self.forbids[i] = forbid;
+        self.dirty &= !(1u32 << i);
+    }
+
+    /// Does this evaluator support [`ExactEvaluator::apply_delta`]? (Uniform fixed models
+    /// with `p < 1`, whose per-signature weights are integer counts.)
+    pub fn supports_delta(&self) -> bool {
+        self.fixed.as_ref().is_some_and(|f| f.counts.is_some())
     }
 
     /// `Pr(P_i)`, the survival of the path in slot `i` alone.
@@ -157,8 +224,14 @@ impl<'m> ExactEvaluator<'m> {
             }
             class[i] = mult.len();
             let mut m = 1;
+            let clean = |j: usize| self.dirty >> j & 1 == 0;
             for j in i + 1..self.n {
-                if class[j] == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
+                if clean(i)
+                    && clean(j)
+                    && class[j] == usize::MAX
+                    && self.hashes[j] == self.hashes[i]
+                    && self.forbids[j] == self.forbids[i]
+                {
                     class[j] = mult.len();
                     m += 1;
                 }
@@ -166,16 +239,23 @@ impl<'m> ExactEvaluator<'m> {
             mult.push(m);
         }
         let collapsed = mult.len() < self.n;
-        Classes { class, mult, collapsed }
+        Classes {
+            class,
+            mult,
+            collapsed,
+        }
     }
 
     fn fixed_distribution(&self, cl: &Classes) -> Vec<f64> {
-        let TrapModel::Fixed(model) = self.model else { unreachable!() };
+        let TrapModel::Fixed(model) = self.model else {
+            unreachable!()
+        };
         let st = self.fixed.as_ref().expect("fixed state");
         let m = cl.mult.len();
         let size = 1usize << m;
         let mut w = vec![0.0f64; size];
-        let mut certain = vec![0i64; size];
+        // Traps with p = 1, counted by signature; allocated only when there is one.
+        let mut certain: Vec<i64> = Vec::new();
         match &st.counts {
             Some(counts) => {
                 for (s, &c) in counts.iter().enumerate().skip(1) {
@@ -187,12 +267,15 @@ impl<'m> ExactEvaluator<'m> {
             None => {
                 // Visit each met trap once: from the slot of its lowest signature bit.
                 for i in 0..self.n {
-                    let Forbid::Fixed(ids) = &*self.forbids[i] else { unreachable!() };
+                    let Forbid::Fixed(ids) = &*self.forbids[i] else {
+                        unreachable!()
+                    };
                     for &t in ids {
                         let s = st.sig[t as usize];
                         if s.trailing_zeros() as usize == i {
                             let p = model.p[t as usize];
                             if p >= 1.0 {
+                                certain.resize(size, 0);
                                 certain[cl.compress(s)] += 1;
                             } else {
                                 w[cl.compress(s)] -= model.log_q[t as usize];
@@ -202,24 +285,27 @@ impl<'m> ExactEvaluator<'m> {
                 }
             }
         }
-        let total: f64 = w.iter().sum();
-        let total_c: i64 = certain.iter().sum();
-        zeta_subsets(&mut w, m);
-        zeta_subsets(&mut certain, m);
         let full = size - 1;
-        // f(T) = Pr(all of T survive).
-        let mut f: Vec<f64> = (0..size)
-            .map(|t| {
-                let comp = full & !t;
-                if total_c - certain[comp] > 0 {
-                    0.0
-                } else {
-                    (-(total - w[comp]).max(0.0)).exp()
+        zeta_subsets(&mut w, m);
+        let total = w[full];
+        // f(T) = Pr(all of T survive) = exp(−(W − ζw(¬T))). As ¬T = full − T, reversing the
+        // array re-indexes it by the complement, so f is computed in place.
+        w.reverse();
+        for x in &mut w {
+            *x = (-(total - *x).max(0.0)).exp();
+        }
+        if !certain.is_empty() {
+            zeta_subsets(&mut certain, m);
+            let total_c = certain[full];
+            certain.reverse();
+            for (x, &c) in w.iter_mut().zip(&certain) {
+                if total_c - c > 0 {
+                    *x = 0.0;
                 }
-            })
-            .collect();
-        mobius_supersets(&mut f, m);
-        cl.by_popcount(&f, self.n)
+            }
+        }
+        mobius_supersets(&mut w, m);
+        cl.by_popcount(&w, self.n)
     }
 
     fn variable_distribution(&self, cl: &Classes) -> Vec<f64> {
@@ -230,29 +316,32 @@ impl<'m> ExactEvaluator<'m> {
         let mut next = vec![0.0f64; size];
         let mut outcomes: Vec<(u32, f64)> = Vec::new();
         let reps = cl.representatives();
-        let apply = |outcomes: &[(u32, f64)], times: usize, state: &mut Vec<f64>, next: &mut Vec<f64>| {
-            let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
-            for _ in 0..times {
-                next.iter_mut().for_each(|x| *x = 0.0);
-                for b in 0..size {
-                    let v = state[b];
-                    if v == 0.0 {
-                        continue;
+        let apply =
+            |outcomes: &[(u32, f64)], times: usize, state: &mut Vec<f64>, next: &mut Vec<f64>| {
+                let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
+                for _ in 0..times {
+                    next.iter_mut().for_each(|x| *x = 0.0);
+                    for b in 0..size {
+                        let v = state[b];
+                        if v == 0.0 {
+                            continue;
+                        }
+                        next[b] += v * none;
+                        for &(mask, p) in outcomes {
+                            next[b | mask as usize] += v * p;
+                        }
                     }
-                    next[b] += v * none;
-                    for &(mask, p) in outcomes {
-                        next[b | mask as usize] += v * p;
-                    }
+                    std::mem::swap(state, next);
                 }
-                std::mem::swap(state, next);
-            }
-        };
+            };
         match self.model {
             TrapModel::Variable(v) => {
                 // Mask of classes meeting each shape that any path meets.
                 let mut entries: Vec<(u32, u32)> = Vec::new();
                 for (c, &i) in reps.iter().enumerate() {
-                    let Forbid::Variable(shapes) = &*self.forbids[i] else { unreachable!() };
+                    let Forbid::Variable(shapes) = &*self.forbids[i] else {
+                        unreachable!()
+                    };
                     entries.extend(shapes.iter().map(|&s| (s, 1u32 << c)));
                 }
                 entries.sort_unstable();
@@ -276,7 +365,8 @@ impl<'m> ExactEvaluator<'m> {
                         i += 1;
                     }
                     outcomes.sort_by_key(|o| o.0);
-                    let key: Vec<(u32, u64)> = outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
+                    let key: Vec<(u32, u64)> =
+                        outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
                     let e = groups.entry(key.clone()).or_insert(0);
                     if *e == 0 {
                         order.push(key);
@@ -284,7 +374,8 @@ impl<'m> ExactEvaluator<'m> {
                     *e += 1;
                 }
                 for key in &order {
-                    let outs: Vec<(u32, f64)> = key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
+                    let outs: Vec<(u32, f64)> =
+                        key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
                     apply(&outs, groups[key], &mut state, &mut next);
                 }
             }
@@ -300,7 +391,13 @@ impl<'m> ExactEvaluator<'m> {
                 let mut order: Vec<(u32, u32)> = Vec::with_capacity(m);
                 for c in 0..centres {
                     order.clear();
-                    order.extend(jmins.iter().enumerate().filter(|(_, j)| !j.is_empty()).map(|(k, j)| (j[c], 1u32 << k)));
+                    order.extend(
+                        jmins
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, j)| !j.is_empty())
+                            .map(|(k, j)| (j[c], 1u32 << k)),
+                    );
                     if order.is_empty() {
                         continue;
                     }
@@ -314,7 +411,11 @@ impl<'m> ExactEvaluator<'m> {
                             mask |= order[idx].1;
                             idx += 1;
                         }
-                        let upper = if idx < order.len() { vd.tail(order[idx].0) } else { 0.0 };
+                        let upper = if idx < order.len() {
+                            vd.tail(order[idx].0)
+                        } else {
+                            0.0
+                        };
                         outcomes.push((mask, vd.p * (vd.tail(j) - upper)));
                     }
                     apply(&outcomes, 1, &mut state, &mut next);
@@ -376,7 +477,10 @@ impl Classes {
         let mut d = vec![0.0; n + 1];
         for (t, &x) in h.iter().enumerate() {
             let j = if self.collapsed {
-                (0..self.mult.len()).filter(|&c| t >> c & 1 == 1).map(|c| self.mult[c]).sum()
+                (0..self.mult.len())
+                    .filter(|&c| t >> c & 1 == 1)
+                    .map(|c| self.mult[c])
+                    .sum()
             } else {
                 t.count_ones() as usize
             };
@@ -386,33 +490,77 @@ impl Classes {
     }
 }
 
+/// A fast hash of a forbidden set (FxHash-style, two ids per step). It only pre-filters the
+/// equality test of the path classes, so it need not resist collisions; SipHash cost
+/// a quarter of the time of building an evaluator.
 fn hash_forbid(f: &Forbid) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    f.hash(&mut h);
-    h.finish()
+    const K: u64 = 0x517c_c1b7_2722_0a95;
+    let (tag, ids) = match f {
+        Forbid::Fixed(v) => (1u64, v),
+        Forbid::Variable(v) => (2, v),
+        Forbid::VariableDisc(v) => (3, v),
+    };
+    let mut h = (tag << 32 | ids.len() as u64).wrapping_mul(K);
+    let mut pairs = ids.chunks_exact(2);
+    for p in &mut pairs {
+        h = (h.rotate_left(5) ^ (p[0] as u64 | (p[1] as u64) << 32)).wrapping_mul(K);
+    }
+    if let [x] = pairs.remainder() {
+        h = (h.rotate_left(5) ^ *x as u64).wrapping_mul(K);
+    }
+    h
+}
+
+/// Bits whose transform passes run block by block (2^11 entries, 16 KiB of `f64`, stay in cache).
+const BLOCK_BITS: usize = 11;
+
+/// Runs `pass(a, bit)` for every bit `< m`: the low bits block by block, so that a block stays in
+/// cache for all of its passes, then the high bits over the whole array. The passes of a
+/// zeta or Möbius transform commute, and a low-bit pass never crosses an aligned block.
+fn transform_passes<T>(a: &mut [T], m: usize, pass: impl Fn(&mut [T], usize)) {
+    let low = m.min(BLOCK_BITS);
+    for block in a.chunks_mut(1 << low) {
+        for i in 0..low {
+            pass(block, 1 << i);
+        }
+    }
+    for i in low..m {
+        pass(a, 1 << i);
+    }
 }
 
 /// In place: `a[U] ← Σ_{S ⊆ U} a[S]` over `m` bits. `O(m · 2^m)`.
+///
+/// ```
+/// let mut a = vec![1, 2, 3, 4];
+/// ksurv::eval::exact::zeta_subsets(&mut a, 2);
+/// assert_eq!(a, vec![1, 3, 4, 10]);
+/// ```
 pub fn zeta_subsets<T: Copy + std::ops::AddAssign>(a: &mut [T], m: usize) {
-    for i in 0..m {
-        let bit = 1 << i;
-        for u in 0..a.len() {
-            if u & bit != 0 {
-                let x = a[u ^ bit];
-                a[u] += x;
+    transform_passes(a, m, |a, bit| {
+        for pair in a.chunks_mut(2 * bit) {
+            if pair.len() > bit {
+                let (lo, hi) = pair.split_at_mut(bit);
+                hi.iter_mut().zip(lo.iter()).for_each(|(h, &l)| *h += l);
             }
         }
-    }
+    });
 }
 
 /// In place: `a[T] ← Σ_{S ⊇ T} (−1)^{|S∖T|} a[S]` over `m` bits. `O(m · 2^m)`.
+///
+/// ```
+/// let mut a = vec![1.0, 3.0, 4.0, 10.0];
+/// ksurv::eval::exact::mobius_supersets(&mut a, 2);
+/// assert_eq!(a, vec![4.0, -7.0, -6.0, 10.0]);
+/// ```
 pub fn mobius_supersets(a: &mut [f64], m: usize) {
-    for i in 0..m {
-        let bit = 1 << i;
-        for t in 0..a.len() {
-            if t & bit == 0 {
-                a[t] -= a[t | bit];
+    transform_passes(a, m, |a, bit| {
+        for pair in a.chunks_mut(2 * bit) {
+            if pair.len() > bit {
+                let (lo, hi) = pair.split_at_mut(bit);
+                lo.iter_mut().zip(hi.iter()).for_each(|(l, &h)| *l -= h);
             }
         }
-    }
+    });
 }

@@ -5,6 +5,7 @@
 //! distribution follows as `d[j] = Survive_j − Survive_{j+1}`. It needs `Σ_j (2^C(n,j) − 1)`
 //! terms; past [`MAX_TERMS`] it refuses and points to the exact method.
 
+use super::MAX_EXACT_PATHS;
 use crate::traps::{Forbid, TrapModel};
 use crate::{Error, Result};
 use std::sync::Arc;
@@ -12,21 +13,37 @@ use std::sync::Arc;
 /// Most terms this method will sum (`2^24`).
 pub const MAX_TERMS: u128 = 1 << 24;
 
+/// `C(n, k)`, saturating at `u128::MAX` (exact below it: the running products are `C(n, i)`,
+/// increasing in `i ≤ min(k, n − k)`, so a saturated step means the true value is enormous).
 fn binomial(n: usize, k: usize) -> u128 {
-    (0..k).fold(1u128, |acc, i| acc * (n - i) as u128 / (i as u128 + 1))
+    if k > n {
+        return 0;
+    }
+    (0..k.min(n - k)).fold(1u128, |acc, i| {
+        acc.checked_mul((n - i) as u128)
+            .map_or(u128::MAX, |x| x / (i as u128 + 1))
+    })
 }
 
 /// Number of terms needed for the whole distribution of `n` paths.
 pub fn terms(n: usize) -> u128 {
-    (1..=n).map(|k| {
-        let c = binomial(n, k);
-        if c >= 127 { u128::MAX / 2 } else { (1u128 << c) - 1 }
-    }).fold(0u128, |a, b| a.saturating_add(b))
+    (1..=n)
+        .map(|k| {
+            let c = binomial(n, k);
+            if c >= 127 {
+                u128::MAX / 2
+            } else {
+                (1u128 << c) - 1
+            }
+        })
+        .fold(0u128, |a, b| a.saturating_add(b))
 }
 
 /// `Pr(every path in mask survives)`, from the union of the forbidden sets.
 fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
-    let chosen = (0..fs.len()).filter(|&i| mask >> i & 1 == 1).map(|i| &*fs[i]);
+    let chosen = (0..fs.len())
+        .filter(|&i| mask >> i & 1 == 1)
+        .map(|i| &*fs[i]);
     let union = match model {
         TrapModel::Fixed(_) | TrapModel::Variable(_) => {
             let mut ids: Vec<u32> = chosen
@@ -37,12 +54,18 @@ fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
                 .collect();
             ids.sort_unstable();
             ids.dedup();
-            if matches!(model, TrapModel::Fixed(_)) { Forbid::Fixed(ids) } else { Forbid::Variable(ids) }
+            if matches!(model, TrapModel::Fixed(_)) {
+                Forbid::Fixed(ids)
+            } else {
+                Forbid::Variable(ids)
+            }
         }
         TrapModel::VariableDisc(_) => {
             let mut min: Vec<u32> = Vec::new();
             for f in chosen {
-                let Forbid::VariableDisc(j) = f else { unreachable!() };
+                let Forbid::VariableDisc(j) = f else {
+                    unreachable!()
+                };
                 if min.is_empty() {
                     min = j.clone();
                 } else {
@@ -73,13 +96,20 @@ pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64>
     if k > n {
         return Ok(0.0);
     }
+    if n > MAX_EXACT_PATHS {
+        return Err(Error::Limit(format!(
+            "inclusion-exclusion supports at most {MAX_EXACT_PATHS} paths (its cache has 2^n entries), got n = {n}; use --method exact"
+        )));
+    }
     let c = binomial(n, k);
     if c > 24 {
         return Err(Error::Limit(format!(
             "inclusion-exclusion for n = {n}, k = {k} needs 2^{c} terms (more than 2^24); use --method exact"
         )));
     }
-    let combs: Vec<u64> = (0u64..1 << n).filter(|m| m.count_ones() as usize == k).collect();
+    let combs: Vec<u64> = (0u64..1 << n)
+        .filter(|m| m.count_ones() as usize == k)
+        .collect();
     let mut cache = vec![f64::NAN; 1 << n];
     let mut sum = 0.0;
     let mut comp = 0.0; // Kahan compensation
@@ -112,9 +142,15 @@ pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
     if t > MAX_TERMS {
         return Err(Error::Limit(format!(
             "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use --method exact",
-            if t >= u128::MAX / 4 { "astronomically many".to_string() } else { t.to_string() }
+            if t >= u128::MAX / 4 {
+                "astronomically many".to_string()
+            } else {
+                t.to_string()
+            }
         )));
     }
-    let s: Vec<f64> = (0..=n + 1).map(|k| survive_k(model, fs, k)).collect::<Result<_>>()?;
+    let s: Vec<f64> = (0..=n + 1)
+        .map(|k| survive_k(model, fs, k))
+        .collect::<Result<_>>()?;
     Ok((0..=n).map(|j| (s[j] - s[j + 1]).clamp(0.0, 1.0)).collect())
 }
