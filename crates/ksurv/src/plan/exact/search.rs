@@ -57,6 +57,9 @@ struct Frame {
     interrupted: bool,
 }
 
+/// Added to [`Search::cover`] for vertices on the path.
+const ON_PATH: u32 = 1 << 31;
+
 /// Most nodes the best-first search stores (about 40 bytes each with the queue) before it
 /// explores each further queued subtree depth-first.
 pub(crate) const ARENA_MAX: usize = 2_000_000;
@@ -115,7 +118,8 @@ pub(crate) struct Search<'a> {
     class_prev: Vec<Option<usize>>,
     class_next: Vec<Option<usize>>,
     paths: Vec<Vec<VertexId>>,
-    on: Vec<Vec<bool>>,
+    /// Per path and vertex: the number of path vertices adjacent to it, plus [`ON_PATH`] when it
+    /// is on the path (so one comparison tells whether a chordless extension may use it).
     cover: Vec<Vec<u32>>,
     hits: Vec<Vec<u32>>,
     goal_unit: Vec<Vec<bool>>,
@@ -198,7 +202,6 @@ impl<'a> Search<'a> {
             class_prev,
             class_next,
             paths: robots.iter().map(|_| Vec::new()).collect(),
-            on: vec![vec![false; nv]; n],
             cover: vec![vec![0; nv]; n],
             hits: vec![vec![0; nu]; n],
             vcharge: goal_unit
@@ -267,7 +270,7 @@ impl<'a> Search<'a> {
         for &x in self.graph.neighbors(v) {
             self.cover[i][x as usize] += 1;
         }
-        self.on[i][v as usize] = true;
+        self.cover[i][v as usize] += ON_PATH;
         self.paths[i].push(v);
     }
 
@@ -275,7 +278,7 @@ impl<'a> Search<'a> {
     fn pop(&mut self, i: usize) {
         let bit = 1u32 << i;
         let v = self.paths[i].pop().expect("non-empty path");
-        self.on[i][v as usize] = false;
+        self.cover[i][v as usize] -= ON_PATH;
         for &x in self.graph.neighbors(v) {
             self.cover[i][x as usize] -= 1;
         }
@@ -355,7 +358,7 @@ impl<'a> Search<'a> {
             self.epoch = 1;
         }
         let epoch = self.epoch;
-        let (on, cover, vcharge) = (&self.on[i], &self.cover[i], &self.vcharge[i]);
+        let (cover, vcharge) = (&self.cover[i], &self.vcharge[i]);
         self.heap.clear();
         self.stamp[tip as usize] = epoch;
         self.dist[tip as usize] = 0;
@@ -370,7 +373,7 @@ impl<'a> Search<'a> {
             let need = if x == tip { 1 } else { 0 };
             for &y in self.graph.neighbors(x) {
                 let yi = y as usize;
-                if on[yi] || cover[yi] != need {
+                if cover[yi] != need {
                     continue;
                 }
                 let nd = d.saturating_add(vcharge[yi]);
@@ -503,7 +506,7 @@ impl<'a> Search<'a> {
         };
         let neighbors: Vec<VertexId> = self.graph.neighbors(tip).to_vec();
         for v in neighbors {
-            if self.on[i][v as usize] || self.cover[i][v as usize] != 1 || !self.canonical(i, v) {
+            if self.cover[i][v as usize] != 1 || !self.canonical(i, v) {
                 continue;
             }
             if self.out_of_budget() {
