@@ -201,10 +201,20 @@ fn same_pair(n: usize, s: [u32; 2], g: [u32; 2]) -> Value {
 
 #[test]
 fn tiny_grids_disc_all_n_k() {
-    let cases: Vec<(&str, Vec<&str>, u8, f64, f64, [u32; 2], [u32; 2])> = vec![
+    /// (label, rows, neighbourhood, radius, p, start, goal)
+    type Case = (
+        &'static str,
+        &'static [&'static str],
+        u8,
+        f64,
+        f64,
+        [u32; 2],
+        [u32; 2],
+    );
+    let cases: [Case; 8] = [
         (
             "3x3 r1",
-            vec!["...", "...", "..."],
+            &["...", "...", "..."],
             4,
             1.0,
             0.2,
@@ -213,7 +223,7 @@ fn tiny_grids_disc_all_n_k() {
         ),
         (
             "3x4 obstacle r1",
-            vec!["....", ".@..", "...."],
+            &["....", ".@..", "...."],
             4,
             1.0,
             0.3,
@@ -222,7 +232,7 @@ fn tiny_grids_disc_all_n_k() {
         ),
         (
             "3x4 r2",
-            vec!["....", "....", "...."],
+            &["....", "....", "...."],
             4,
             2.0,
             0.1,
@@ -231,7 +241,7 @@ fn tiny_grids_disc_all_n_k() {
         ),
         (
             "4x3 two obstacles r1",
-            vec!["...", ".@.", "...", "@.."],
+            &["...", ".@.", "...", "@.."],
             4,
             1.0,
             0.25,
@@ -240,19 +250,46 @@ fn tiny_grids_disc_all_n_k() {
         ),
         (
             "3x3 8-nb r1",
-            vec!["...", ".@.", "..."],
+            &["...", ".@.", "..."],
             8,
             1.0,
             0.2,
             [0, 0],
             [2, 2],
         ),
+        (
+            "4x4 r1",
+            &["....", "....", "....", "...."],
+            4,
+            1.0,
+            0.15,
+            [0, 0],
+            [3, 3],
+        ),
+        (
+            "4x4 obstacles r2",
+            &["....", ".@..", "...@", "...."],
+            4,
+            2.0,
+            0.1,
+            [0, 0],
+            [3, 3],
+        ),
+        (
+            "4x4 mid-side r1.5",
+            &["....", "....", "..@.", "...."],
+            4,
+            1.5,
+            0.2,
+            [0, 1],
+            [3, 2],
+        ),
     ];
     for (label, rows, nb, r, p, s, g) in cases {
         for n in 2..=3 {
             for k in 1..=n {
                 let pr = problem(grid_json(
-                    &rows,
+                    rows,
                     nb,
                     json!({"model": "disc", "radius": r, "p": p}),
                     same_pair(n, s, g),

@@ -26,7 +26,7 @@ pub(crate) enum Joint {
 }
 
 impl Joint {
-    pub fn new(units: &Units, n: usize) -> Joint {
+    pub fn new(units: &Units<'_>, n: usize) -> Joint {
         let size = 1usize << n;
         match &units.group_range {
             None => Joint::Fixed {
@@ -43,7 +43,7 @@ impl Joint {
     }
 
     /// Unit `u`'s signature changes from `old` to `new`.
-    pub fn change(&mut self, units: &Units, u: usize, old: u32, new: u32) {
+    pub fn change(&mut self, units: &Units<'_>, u: usize, old: u32, new: u32) {
         match self {
             Joint::Fixed { w, certain, log } => {
                 let wu = units.w[u];
@@ -71,7 +71,7 @@ impl Joint {
     }
 
     /// Undoes [`Joint::change`]`(u, old, new)`; undos must come in reverse order of changes.
-    pub fn undo(&mut self, units: &Units, u: usize, old: u32, new: u32) {
+    pub fn undo(&mut self, units: &Units<'_>, u: usize, old: u32, new: u32) {
         match self {
             Joint::Fixed { w, certain, log } => {
                 let wu = units.w[u];
@@ -102,7 +102,7 @@ impl Joint {
     /// Writes `f[T] = Pr(every prefix in T survives)` for all `T ⊆ [n]`.
     pub fn all_survive(
         &mut self,
-        units: &Units,
+        units: &Units<'_>,
         sig: &[u32],
         n: usize,
         f: &mut [f64],
