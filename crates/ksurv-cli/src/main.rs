@@ -45,7 +45,9 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            let input = e.chain().any(|c| c.downcast_ref::<ksurv::Error>().is_some());
+            let input = e
+                .chain()
+                .any(|c| c.downcast_ref::<ksurv::Error>().is_some());
             let msg = e.chain().map(|c| c.to_string()).collect::<Vec<_>>();
             eprintln!("error: {}", msg.join(": ").replace('\n', " "));
             ExitCode::from(if input { 2 } else { 1 })

@@ -1132,3 +1132,23 @@ fn ten_thousand_robots() {
         &["robots.count"],
     );
 }
+
+/// Regression: a disc radius of 1e308 on a grid overflowed the offset reach in
+/// `traps::disc::build_disc` (`attempt to add with overflow`, exit 101; in release the reach
+/// wrapped negative and the disc lost every vertex, even its centre).
+#[test]
+fn disc_radius_1e308_on_a_grid_overflowed_reach() {
+    let dir = temp_dir("radius-1e308");
+    let problem = write(
+        &dir,
+        "huge-radius.json",
+        r#"{"map": {"grid": ["...", "..."]}, "traps": {"model": "disc", "radius": 1e308, "p": 0.1},
+            "robots": {"count": 1, "start": 0, "goal": 2}, "k": 1}"#,
+    );
+    let paths = write(&dir, "huge-radius-paths.json", r#"{"paths": [[0, 1, 2]]}"#);
+    let ev = expect_ok("radius 1e308", &["eval", &problem, &paths]);
+    // Every one of the 6 vertices is a trap centre whose disc covers the path.
+    let want = 0.9f64.powi(6);
+    let got = ev["survivability"].as_f64().unwrap();
+    assert!((got - want).abs() < 1e-12, "{got}, want 0.9^6 = {want}");
+}

@@ -28,7 +28,9 @@ use std::time::Duration;
 /// `n` penalty-method paths per robot pair (see the module doc).
 fn penalty_paths(problem: &Problem) -> Vec<Vec<VertexId>> {
     let g = &problem.map.graph;
-    let TrapModel::Fixed(f) = &problem.traps else { panic!("fixed traps only") };
+    let TrapModel::Fixed(f) = &problem.traps else {
+        panic!("fixed traps only")
+    };
     let nv = g.num_vertices();
     let mut cost = vec![1.0f64; nv];
     let mut out = Vec::new();
@@ -83,7 +85,11 @@ fn dijkstra(g: &ksurv::graph::Graph, cost: &[f64], s: VertexId, t: VertexId) -> 
 }
 
 fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|s| s.parse().ok()).unwrap_or(default)
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
 }
 
 fn square(side: usize, obstacles: usize, radius: f64, p: f64, n: usize, k: usize) -> Problem {
@@ -97,7 +103,9 @@ fn square(side: usize, obstacles: usize, radius: f64, p: f64, n: usize, k: usize
             let map = grid::build(side, side, &free, 4, GridFrame::Cells);
             let info = map.grid().unwrap();
             let comp = map.graph.components();
-            if comp[info.vertex_of_cell[0] as usize] != comp[info.vertex_of_cell[side * side - 1] as usize] {
+            if comp[info.vertex_of_cell[0] as usize]
+                != comp[info.vertex_of_cell[side * side - 1] as usize]
+            {
                 free[c] = true;
                 continue;
             }
@@ -106,8 +114,18 @@ fn square(side: usize, obstacles: usize, radius: f64, p: f64, n: usize, k: usize
     }
     let map = grid::build(side, side, &free, 4, GridFrame::Cells);
     let info = map.grid().unwrap();
-    let robot = Robot { start: info.vertex_of_cell[0], goal: info.vertex_of_cell[side * side - 1] };
-    Problem::new(map, TrapSpec::Disc { radius, p }, vec![robot; n], k, "<scan>").unwrap()
+    let robot = Robot {
+        start: info.vertex_of_cell[0],
+        goal: info.vertex_of_cell[side * side - 1],
+    };
+    Problem::new(
+        map,
+        TrapSpec::Disc { radius, p },
+        vec![robot; n],
+        k,
+        "<scan>",
+    )
+    .unwrap()
 }
 
 fn cell(o: &ExactOutcome) -> String {
@@ -115,7 +133,11 @@ fn cell(o: &ExactOutcome) -> String {
         "{:>10} nodes {:>8.3} s {}",
         o.nodes,
         o.elapsed.as_secs_f64(),
-        if o.optimal { "optimal".to_string() } else { format!("gap {:.4}", o.gap()) }
+        if o.optimal {
+            "optimal".to_string()
+        } else {
+            format!("gap {:.4}", o.gap())
+        }
     )
 }
 
@@ -128,10 +150,16 @@ fn scan(args: &[String]) {
     let obstacles: usize = arg(args, "--obstacles", 0);
     let max_side: usize = arg(args, "--max-side", 40);
     println!("# scan: n={n} k={k} disc r={radius} p={p}, {obstacles} obstacle cells, limit {secs} s per run");
-    println!("{:>5} {:>5} | {:<40} | {:<40} | value", "side", "|V|", "no incumbent", "penalty incumbent");
+    println!(
+        "{:>5} {:>5} | {:<40} | {:<40} | value",
+        "side", "|V|", "no incumbent", "penalty incumbent"
+    );
     for side in 3..=max_side {
         let pr = square(side, obstacles, radius, p, n, k);
-        let opts = ExactOptions { time_limit: Some(Duration::from_secs_f64(secs)), ..Default::default() };
+        let opts = ExactOptions {
+            time_limit: Some(Duration::from_secs_f64(secs)),
+            ..Default::default()
+        };
         let a = solve(&pr, k, &opts, None).unwrap();
         let inc = penalty_paths(&pr);
         let b = solve(&pr, k, &opts, Some(&inc)).unwrap();
@@ -141,7 +169,15 @@ fn scan(args: &[String]) {
             cell(&a),
             cell(&b),
             b.survivability.max(a.survivability),
-            ksurv::eval::evaluate(&pr.traps, &pr.map.graph, &inc, k, ksurv::eval::Method::Exact).unwrap().survive_k(k),
+            ksurv::eval::evaluate(
+                &pr.traps,
+                &pr.map.graph,
+                &inc,
+                k,
+                ksurv::eval::Method::Exact
+            )
+            .unwrap()
+            .survive_k(k),
             a.upper_bound.min(b.upper_bound),
         );
         if !a.optimal && !b.optimal {
@@ -155,13 +191,27 @@ fn paper(args: &[String]) {
     let seed: u64 = arg(args, "--seed", 1);
     let ks: String = arg(args, "--ks", "1,2,3,4".to_string());
     let n: usize = arg(args, "--n", 5);
-    println!("# paper environment seed {seed}, n = {n}, limit {secs} s, incumbent: penalty-method paths");
+    println!(
+        "# paper environment seed {seed}, n = {n}, limit {secs} s, incumbent: penalty-method paths"
+    );
     for k in ks.split(',').map(|s| s.parse::<usize>().unwrap()) {
         let pr = ksurv::paper::environment(seed, n, k);
         let inc = penalty_paths(&pr);
-        let opts = ExactOptions { time_limit: Some(Duration::from_secs_f64(secs)), progress: true, ..Default::default() };
+        let opts = ExactOptions {
+            time_limit: Some(Duration::from_secs_f64(secs)),
+            progress: true,
+            ..Default::default()
+        };
         let o = solve(&pr, k, &opts, Some(&inc)).unwrap();
-        let inc_v = ksurv::eval::evaluate(&pr.traps, &pr.map.graph, &inc, k, ksurv::eval::Method::Exact).unwrap().survive_k(k);
+        let inc_v = ksurv::eval::evaluate(
+            &pr.traps,
+            &pr.map.graph,
+            &inc,
+            k,
+            ksurv::eval::Method::Exact,
+        )
+        .unwrap()
+        .survive_k(k);
         println!(
             "k={k}: incumbent {inc_v:.6}  best {:.6}  upper_bound {:.6}  gap {:.6}  optimal {}  nodes {}  {:.1} s",
             o.survivability,

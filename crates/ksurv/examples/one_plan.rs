@@ -11,7 +11,11 @@ fn main() {
     let arg = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
     let seed: u64 = arg(1, "1").parse().expect("seed");
     let k: usize = arg(2, "1").parse().expect("k");
-    let generate = if arg(3, "penalty") == "random-tree" { Generator::RandomTree } else { Generator::Penalty { factor: 2.0 } };
+    let generate = if arg(3, "penalty") == "random-tree" {
+        Generator::RandomTree
+    } else {
+        Generator::Penalty { factor: 2.0 }
+    };
     let select = match arg(4, "first-n").as_str() {
         "random" => Selector::Random,
         "remote-clique" => Selector::RemoteClique,
@@ -20,12 +24,36 @@ fn main() {
         "survivability" => Selector::Survivability,
         _ => Selector::FirstN,
     };
-    let improve = if arg(5, "joint") == "paper" { Mode::Paper } else { Mode::Joint };
+    let improve = if arg(5, "joint") == "paper" {
+        Mode::Paper
+    } else {
+        Mode::Joint
+    };
     let repeat: usize = arg(6, "1").parse().expect("repeat");
     let problem = ksurv::paper::environment(seed, 5, k);
     for _ in 0..repeat {
-        let out = plan(&problem, k, &HeuristicOptions { generate, select, improve, seed, ..Default::default() }).expect("plan");
-        let phases: Vec<String> = out.phases.iter().map(|p| format!("{} {:.1} ms {:?}", p.name, p.ms, p.survivability)).collect();
-        println!("Survive_{k} = {:.6}; evaluations {}; {}", out.evaluation.survive_k(k), out.evaluations, phases.join("; "));
+        let out = plan(
+            &problem,
+            k,
+            &HeuristicOptions {
+                generate,
+                select,
+                improve,
+                seed,
+                ..Default::default()
+            },
+        )
+        .expect("plan");
+        let phases: Vec<String> = out
+            .phases
+            .iter()
+            .map(|p| format!("{} {:.1} ms {:?}", p.name, p.ms, p.survivability))
+            .collect();
+        println!(
+            "Survive_{k} = {:.6}; evaluations {}; {}",
+            out.evaluation.survive_k(k),
+            out.evaluations,
+            phases.join("; ")
+        );
     }
 }

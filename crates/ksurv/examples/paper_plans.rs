@@ -19,7 +19,14 @@ fn main() {
         _ => vec![Mode::Paper, Mode::Joint],
     };
     let gens = [Generator::RandomTree, Generator::Penalty { factor: 2.0 }];
-    let sels = [Selector::Random, Selector::FirstN, Selector::RemoteClique, Selector::RemoteEdge, Selector::RemotePseudoforest, Selector::Survivability];
+    let sels = [
+        Selector::Random,
+        Selector::FirstN,
+        Selector::RemoteClique,
+        Selector::RemoteEdge,
+        Selector::RemotePseudoforest,
+        Selector::Survivability,
+    ];
     for k in 1..=4 {
         for &gen in &gens {
             for &sel in &sels {
@@ -31,14 +38,28 @@ fn main() {
                     for seed in 1..=seeds {
                         let problem = ksurv::paper::environment(seed, 5, k);
                         let t = Instant::now();
-                        let opts = HeuristicOptions { generate: gen, select: sel, improve: mode, seed, ..Default::default() };
+                        let opts = HeuristicOptions {
+                            generate: gen,
+                            select: sel,
+                            improve: mode,
+                            seed,
+                            ..Default::default()
+                        };
                         let out = plan(&problem, k, &opts).expect("plan");
                         ms += t.elapsed().as_secs_f64() * 1e3;
                         sum += out.evaluation.survive_k(k);
                         sel_v += out.phases[1].survivability.unwrap_or(0.0);
                     }
                     let s = seeds as f64;
-                    println!("k={k} {:12} {:20} {:5}: selection {:.4} final {:.4}  {:8.1} ms/plan", gen.name(), sel.name(), format!("{mode:?}"), sel_v / s, sum / s, ms / s);
+                    println!(
+                        "k={k} {:12} {:20} {:5}: selection {:.4} final {:.4}  {:8.1} ms/plan",
+                        gen.name(),
+                        sel.name(),
+                        format!("{mode:?}"),
+                        sel_v / s,
+                        sum / s,
+                        ms / s
+                    );
                 }
             }
         }

@@ -40,18 +40,29 @@ impl Error {
     /// let e = ksurv::Error::input("p.json", "traps.p", "probability 1.5 is outside [0, 1]");
     /// assert_eq!(e.to_string(), "p.json: traps.p: probability 1.5 is outside [0, 1]");
     /// ```
-    pub fn input(file: impl fmt::Display, field: impl fmt::Display, message: impl fmt::Display) -> Self {
+    pub fn input(
+        file: impl fmt::Display,
+        field: impl fmt::Display,
+        message: impl fmt::Display,
+    ) -> Self {
         let field = field.to_string();
         Error::Input {
             file: file.to_string(),
-            location: if field.is_empty() { String::new() } else { format!("{field}: ") },
+            location: if field.is_empty() {
+                String::new()
+            } else {
+                format!("{field}: ")
+            },
             message: message.to_string(),
         }
     }
 
     /// An I/O error on `file`.
     pub fn io(file: impl fmt::Display, source: std::io::Error) -> Self {
-        Error::Io { file: file.to_string(), source }
+        Error::Io {
+            file: file.to_string(),
+            source,
+        }
     }
 }
 

@@ -52,7 +52,12 @@ impl Graph {
         }
         let targets = arcs.iter().map(|a| a.1).collect();
         let lengths = arcs.iter().map(|a| a.2).collect();
-        Graph { coords, offsets, targets, lengths }
+        Graph {
+            coords,
+            offsets,
+            targets,
+            lengths,
+        }
     }
 
     /// Number of vertices `|V|`.
@@ -90,7 +95,10 @@ impl Graph {
     /// Iterates `(neighbour, length)` pairs of `v`.
     pub fn edges_of(&self, v: VertexId) -> impl Iterator<Item = (VertexId, f64)> + '_ {
         let (a, b) = self.range(v);
-        self.targets[a..b].iter().copied().zip(self.lengths[a..b].iter().copied())
+        self.targets[a..b]
+            .iter()
+            .copied()
+            .zip(self.lengths[a..b].iter().copied())
     }
 
     /// The length of edge `{u, v}`, or `None` when they are not adjacent.
@@ -99,19 +107,31 @@ impl Graph {
             return None;
         }
         let (a, _) = self.range(u);
-        self.neighbors(u).binary_search(&v).ok().map(|i| self.lengths[a + i])
+        self.neighbors(u)
+            .binary_search(&v)
+            .ok()
+            .map(|i| self.lengths[a + i])
     }
 
     /// Every undirected edge once, as `(u, v, length)` with `u < v`.
     pub fn edges(&self) -> impl Iterator<Item = (VertexId, VertexId, f64)> + '_ {
-        (0..self.num_vertices() as VertexId)
-            .flat_map(move |u| self.edges_of(u).filter(move |&(v, _)| u < v).map(move |(v, w)| (u, v, w)))
+        (0..self.num_vertices() as VertexId).flat_map(move |u| {
+            self.edges_of(u)
+                .filter(move |&(v, _)| u < v)
+                .map(move |(v, w)| (u, v, w))
+        })
     }
 
     /// Length of a walk given as a vertex sequence (sum of its edge lengths); `None` when two
     /// consecutive vertices are not adjacent.
     pub fn walk_length(&self, walk: &[VertexId]) -> Option<f64> {
-        walk.windows(2).try_fold(0.0, |acc, w| if w[0] == w[1] { Some(acc) } else { self.edge_length(w[0], w[1]).map(|l| acc + l) })
+        walk.windows(2).try_fold(0.0, |acc, w| {
+            if w[0] == w[1] {
+                Some(acc)
+            } else {
+                self.edge_length(w[0], w[1]).map(|l| acc + l)
+            }
+        })
     }
 
     /// Connected-component label of every vertex (labels are dense, in order of first vertex).
@@ -169,6 +189,9 @@ impl Graph {
     }
 
     fn range(&self, v: VertexId) -> (usize, usize) {
-        (self.offsets[v as usize] as usize, self.offsets[v as usize + 1] as usize)
+        (
+            self.offsets[v as usize] as usize,
+            self.offsets[v as usize + 1] as usize,
+        )
     }
 }

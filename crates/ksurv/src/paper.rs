@@ -59,12 +59,27 @@ pub fn environment(seed: u64, n: usize, k: usize) -> Problem {
     let free = layout(seed);
     let map = grid::build(SIDE, SIDE, &free, 4, GridFrame::Cells);
     let info = map.grid().expect("grid");
-    let robot = Robot { start: info.vertex_of_cell[0], goal: info.vertex_of_cell[SIDE * SIDE - 1] };
-    Problem::new(map, TrapSpec::Disc { radius: RADIUS, p: P }, vec![robot; n], k, "<paper environment>")
-        .expect("the paper environment is valid")
+    let robot = Robot {
+        start: info.vertex_of_cell[0],
+        goal: info.vertex_of_cell[SIDE * SIDE - 1],
+    };
+    Problem::new(
+        map,
+        TrapSpec::Disc {
+            radius: RADIUS,
+            p: P,
+        },
+        vec![robot; n],
+        k,
+        "<paper environment>",
+    )
+    .expect("the paper environment is valid")
 }
 
 /// The environment as inline grid rows (`.` free, `@` obstacle), e.g. to write a problem file.
 pub fn rows(seed: u64) -> Vec<String> {
-    layout(seed).chunks(SIDE).map(|r| r.iter().map(|&f| if f { '.' } else { '@' }).collect()).collect()
+    layout(seed)
+        .chunks(SIDE)
+        .map(|r| r.iter().map(|&f| if f { '.' } else { '@' }).collect())
+        .collect()
 }

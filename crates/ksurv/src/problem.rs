@@ -53,8 +53,13 @@ impl TrapSpec {
     pub fn build(&self, map: &Map) -> TrapModel {
         let n = map.graph.num_vertices();
         match self {
-            TrapSpec::Disc { radius, p } => TrapModel::Fixed(traps::disc::build_disc(map, *radius, *p)),
-            TrapSpec::VariableDisc { mean_radius, p } => TrapModel::VariableDisc(VariableDisc { p: *p, mean_radius: *mean_radius }),
+            TrapSpec::Disc { radius, p } => {
+                TrapModel::Fixed(traps::disc::build_disc(map, *radius, *p))
+            }
+            TrapSpec::VariableDisc { mean_radius, p } => TrapModel::VariableDisc(VariableDisc {
+                p: *p,
+                mean_radius: *mean_radius,
+            }),
             TrapSpec::Fixed(t) => TrapModel::Fixed(FixedTraps::new(t.clone(), n)),
             TrapSpec::Variable(t) => TrapModel::Variable(VariableTraps::new(t.clone(), n)),
         }
@@ -96,32 +101,64 @@ impl Problem {
     /// let p = Problem::new(map, TrapSpec::Disc { radius: 1.0, p: 0.1 }, vec![Robot { start: 0, goal: 5 }; 2], 1, "code").unwrap();
     /// assert_eq!(p.robots.len(), 2);
     /// ```
-    pub fn new(map: Map, trap_spec: TrapSpec, robots: Vec<Robot>, k: usize, file: &str) -> Result<Problem> {
+    pub fn new(
+        map: Map,
+        trap_spec: TrapSpec,
+        robots: Vec<Robot>,
+        k: usize,
+        file: &str,
+    ) -> Result<Problem> {
         if robots.is_empty() {
-            return Err(Error::input(file, "robots", "there must be at least one robot"));
+            return Err(Error::input(
+                file,
+                "robots",
+                "there must be at least one robot",
+            ));
         }
         if k < 1 || k > robots.len() {
-            return Err(Error::input(file, "k", format!("k = {k} is outside 1..{} (n = {})", robots.len(), robots.len())));
+            return Err(Error::input(
+                file,
+                "k",
+                format!(
+                    "k = {k} is outside 1..{} (n = {})",
+                    robots.len(),
+                    robots.len()
+                ),
+            ));
         }
         let nv = map.graph.num_vertices();
         let comps = map.graph.components();
         for (i, r) in robots.iter().enumerate() {
             for (name, v) in [("start", r.start), ("goal", r.goal)] {
                 if v as usize >= nv {
-                    return Err(Error::input(file, format!("robots[{i}].{name}"), format!("vertex {v} is out of range")));
+                    return Err(Error::input(
+                        file,
+                        format!("robots[{i}].{name}"),
+                        format!("vertex {v} is out of range"),
+                    ));
                 }
             }
             if comps[r.start as usize] != comps[r.goal as usize] {
                 return Err(Error::input(
                     file,
                     format!("robots[{i}].goal"),
-                    format!("goal vertex {} is unreachable from start vertex {} (different components)", r.goal, r.start),
+                    format!(
+                        "goal vertex {} is unreachable from start vertex {} (different components)",
+                        r.goal, r.start
+                    ),
                 ));
             }
         }
         validate_traps(&trap_spec, nv, file)?;
         let traps = trap_spec.build(&map);
-        Ok(Problem { map, trap_spec, traps, robots, k, file: file.to_string() })
+        Ok(Problem {
+            map,
+            trap_spec,
+            traps,
+            robots,
+            k,
+            file: file.to_string(),
+        })
     }
 
     /// Reads a problem file.
@@ -174,7 +211,19 @@ impl Problem {
         if is_plan {
             allow_keys(
                 top,
-                &["k", "n", "survivability", "distribution", "confidence_interval", "paths", "method", "phases", "optimal", "upper_bound", "stats"],
+                &[
+                    "k",
+                    "n",
+                    "survivability",
+                    "distribution",
+                    "confidence_interval",
+                    "paths",
+                    "method",
+                    "phases",
+                    "optimal",
+                    "upper_bound",
+                    "stats",
+                ],
                 file,
                 "",
             )?;
@@ -185,7 +234,15 @@ impl Problem {
             .as_array()
             .ok_or_else(|| Error::input(file, "paths", "must be a list of paths"))?;
         if list.len() != self.n() {
-            return Err(Error::input(file, "paths", format!("has {} paths, the problem has {} robots", list.len(), self.n())));
+            return Err(Error::input(
+                file,
+                "paths",
+                format!(
+                    "has {} paths, the problem has {} robots",
+                    list.len(),
+                    self.n()
+                ),
+            ));
         }
         let mut out = Vec::with_capacity(list.len());
         for (i, p) in list.iter().enumerate() {
@@ -194,24 +251,36 @@ impl Problem {
                 Value::Array(vs) => vs
                     .iter()
                     .enumerate()
-                    .map(|(j, v)| self.map.resolve_vertex(v).map_err(|m| Error::input(file, format!("{field}[{j}]"), m)))
+                    .map(|(j, v)| {
+                        self.map
+                            .resolve_vertex(v)
+                            .map_err(|m| Error::input(file, format!("{field}[{j}]"), m))
+                    })
                     .collect::<Result<_>>()?,
                 Value::Object(o) => {
-                    let vs = o
-                        .get("vertices")
-                        .and_then(Value::as_array)
-                        .ok_or_else(|| Error::input(file, &field, "a plan path needs a `vertices` list"))?;
+                    let vs = o.get("vertices").and_then(Value::as_array).ok_or_else(|| {
+                        Error::input(file, &field, "a plan path needs a `vertices` list")
+                    })?;
                     vs.iter()
                         .enumerate()
                         .map(|(j, v)| {
-                            let id = v.as_u64().ok_or_else(|| Error::input(file, format!("{field}.vertices[{j}]"), "must be a vertex id"))?;
-                            self.map.resolve_vertex(&Value::from(id)).map_err(|m| Error::input(file, format!("{field}.vertices[{j}]"), m))
+                            let id = v.as_u64().ok_or_else(|| {
+                                Error::input(
+                                    file,
+                                    format!("{field}.vertices[{j}]"),
+                                    "must be a vertex id",
+                                )
+                            })?;
+                            self.map.resolve_vertex(&Value::from(id)).map_err(|m| {
+                                Error::input(file, format!("{field}.vertices[{j}]"), m)
+                            })
                         })
                         .collect::<Result<_>>()?
                 }
                 _ => return Err(Error::input(file, &field, "must be a list of vertices")),
             };
-            self.check_path(i, &vertices).map_err(|m| Error::input(file, &field, m))?;
+            self.check_path(i, &vertices)
+                .map_err(|m| Error::input(file, &field, m))?;
             out.push(vertices);
         }
         Ok(out)
@@ -224,14 +293,25 @@ impl Problem {
             return Err("the path is empty".into());
         };
         if first != r.start {
-            return Err(format!("starts at vertex {first}, robot {i} starts at vertex {}", r.start));
+            return Err(format!(
+                "starts at vertex {first}, robot {i} starts at vertex {}",
+                r.start
+            ));
         }
         if last != r.goal {
-            return Err(format!("ends at vertex {last}, robot {i}'s goal is vertex {}", r.goal));
+            return Err(format!(
+                "ends at vertex {last}, robot {i}'s goal is vertex {}",
+                r.goal
+            ));
         }
         for (j, w) in path.windows(2).enumerate() {
             if self.map.graph.edge_length(w[0], w[1]).is_none() {
-                return Err(format!("vertices {} and {} (positions {j} and {}) are not adjacent", w[0], w[1], j + 1));
+                return Err(format!(
+                    "vertices {} and {} (positions {j} and {}) are not adjacent",
+                    w[0],
+                    w[1],
+                    j + 1
+                ));
             }
         }
         Ok(())
@@ -241,20 +321,30 @@ impl Problem {
 fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
     let check_p = |p: f64, field: &str| {
         if !(0.0..=1.0).contains(&p) {
-            return Err(Error::input(file, field, format!("probability {p} is outside [0, 1]")));
+            return Err(Error::input(
+                file,
+                field,
+                format!("probability {p} is outside [0, 1]"),
+            ));
         }
         Ok(())
     };
-    let check_ids = |vs: &[VertexId], field: &str| {
-        match vs.iter().find(|&&v| v as usize >= nv) {
-            Some(v) => Err(Error::input(file, field, format!("vertex id {v} is out of range"))),
-            None => Ok(()),
-        }
+    let check_ids = |vs: &[VertexId], field: &str| match vs.iter().find(|&&v| v as usize >= nv) {
+        Some(v) => Err(Error::input(
+            file,
+            field,
+            format!("vertex id {v} is out of range"),
+        )),
+        None => Ok(()),
     };
     match spec {
         TrapSpec::Disc { radius: r, p } | TrapSpec::VariableDisc { mean_radius: r, p } => {
             if !(r.is_finite() && *r >= 0.0) {
-                return Err(Error::input(file, "traps.radius", format!("radius {r} must be a finite non-negative number")));
+                return Err(Error::input(
+                    file,
+                    "traps.radius",
+                    format!("radius {r} must be a finite non-negative number"),
+                ));
             }
             check_p(*p, "traps.p")
         }
@@ -269,7 +359,11 @@ fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
             }
             let sum: f64 = shapes.iter().map(|s| s.1).sum();
             if sum > 1.0 + 1e-12 {
-                return Err(Error::input(file, format!("traps.traps[{i}].shapes"), format!("shape probabilities sum to {sum}, over 1")));
+                return Err(Error::input(
+                    file,
+                    format!("traps.traps[{i}].shapes"),
+                    format!("shape probabilities sum to {sum}, over 1"),
+                ));
             }
             Ok(())
         }),
@@ -280,7 +374,13 @@ fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
 pub fn read_json(path: &Path) -> Result<Value> {
     let label = path.display().to_string();
     let bytes = maps::read_limited(path, MAX_JSON_BYTES)?;
-    serde_json::from_slice(&bytes).map_err(|e| Error::input(&label, format!("line {} column {}", e.line(), e.column()), json_reason(&e)))
+    serde_json::from_slice(&bytes).map_err(|e| {
+        Error::input(
+            &label,
+            format!("line {} column {}", e.line(), e.column()),
+            json_reason(&e),
+        )
+    })
 }
 
 fn json_reason(e: &serde_json::Error) -> String {
@@ -292,86 +392,172 @@ fn json_reason(e: &serde_json::Error) -> String {
 }
 
 fn join(prefix: &str, key: &str) -> String {
-    if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") }
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
 }
 
 fn object<'a>(v: &'a Value, file: &str, field: &str) -> Result<&'a JsonMap<String, Value>> {
-    v.as_object().ok_or_else(|| Error::input(file, if field.is_empty() { "top level" } else { field }, "must be a JSON object"))
+    v.as_object().ok_or_else(|| {
+        Error::input(
+            file,
+            if field.is_empty() { "top level" } else { field },
+            "must be a JSON object",
+        )
+    })
 }
 
 fn allow_keys(o: &JsonMap<String, Value>, allowed: &[&str], file: &str, field: &str) -> Result<()> {
     for k in o.keys() {
         if !allowed.contains(&k.as_str()) {
-            return Err(Error::input(file, join(field, k), format!("unknown field `{k}` (expected one of: {})", allowed.join(", "))));
+            return Err(Error::input(
+                file,
+                join(field, k),
+                format!(
+                    "unknown field `{k}` (expected one of: {})",
+                    allowed.join(", ")
+                ),
+            ));
         }
     }
     Ok(())
 }
 
-fn required<'a>(o: &'a JsonMap<String, Value>, key: &str, file: &str, field: &str) -> Result<&'a Value> {
-    o.get(key).ok_or_else(|| Error::input(file, join(field, key), "missing required field"))
+fn required<'a>(
+    o: &'a JsonMap<String, Value>,
+    key: &str,
+    file: &str,
+    field: &str,
+) -> Result<&'a Value> {
+    o.get(key)
+        .ok_or_else(|| Error::input(file, join(field, key), "missing required field"))
 }
 
 fn as_number(v: &Value, file: &str, field: &str) -> Result<f64> {
-    let x = v.as_f64().ok_or_else(|| Error::input(file, field, format!("{v} is not a number")))?;
+    let x = v
+        .as_f64()
+        .ok_or_else(|| Error::input(file, field, format!("{v} is not a number")))?;
     if !x.is_finite() {
-        return Err(Error::input(file, field, format!("{x} is not a finite number")));
+        return Err(Error::input(
+            file,
+            field,
+            format!("{x} is not a finite number"),
+        ));
     }
     Ok(x)
 }
 
 fn as_index(v: &Value, file: &str, field: &str) -> Result<usize> {
-    v.as_u64().map(|x| x as usize).ok_or_else(|| Error::input(file, field, format!("{v} is not a non-negative integer")))
+    v.as_u64()
+        .map(|x| x as usize)
+        .ok_or_else(|| Error::input(file, field, format!("{v} is not a non-negative integer")))
 }
 
 fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
     let o = object(v, file, "map")?;
-    allow_keys(o, &["movingai", "grid", "ros", "osm", "graph", "neighborhood", "spacing"], file, "map")?;
-    let kinds: Vec<&str> = ["movingai", "grid", "ros", "osm", "graph"].into_iter().filter(|k| o.contains_key(*k)).collect();
+    allow_keys(
+        o,
+        &[
+            "movingai",
+            "grid",
+            "ros",
+            "osm",
+            "graph",
+            "neighborhood",
+            "spacing",
+        ],
+        file,
+        "map",
+    )?;
+    let kinds: Vec<&str> = ["movingai", "grid", "ros", "osm", "graph"]
+        .into_iter()
+        .filter(|k| o.contains_key(*k))
+        .collect();
     if kinds.len() != 1 {
-        return Err(Error::input(file, "map", "needs exactly one of `movingai`, `grid`, `ros`, `osm`, `graph`"));
+        return Err(Error::input(
+            file,
+            "map",
+            "needs exactly one of `movingai`, `grid`, `ros`, `osm`, `graph`",
+        ));
     }
     let kind = kinds[0];
     let neighborhood = match o.get("neighborhood") {
         None => 4,
         Some(_) if matches!(kind, "osm" | "graph") => {
-            return Err(Error::input(file, "map.neighborhood", format!("only grid maps take a neighborhood, not `{kind}`")))
+            return Err(Error::input(
+                file,
+                "map.neighborhood",
+                format!("only grid maps take a neighborhood, not `{kind}`"),
+            ))
         }
         Some(n) => match n.as_u64() {
             Some(4) => 4,
             Some(8) => 8,
-            _ => return Err(Error::input(file, "map.neighborhood", format!("{n} must be 4 or 8"))),
+            _ => {
+                return Err(Error::input(
+                    file,
+                    "map.neighborhood",
+                    format!("{n} must be 4 or 8"),
+                ))
+            }
         },
     };
     if o.contains_key("spacing") && kind != "osm" {
-        return Err(Error::input(file, "map.spacing", "only OSM maps take a spacing"));
+        return Err(Error::input(
+            file,
+            "map.spacing",
+            "only OSM maps take a spacing",
+        ));
     }
     let path_of = |key: &str| -> Result<PathBuf> {
-        let s = o[key].as_str().ok_or_else(|| Error::input(file, format!("map.{key}"), "must be a file path"))?;
+        let s = o[key]
+            .as_str()
+            .ok_or_else(|| Error::input(file, format!("map.{key}"), "must be a file path"))?;
         Ok(base.join(s))
     };
     Ok(match kind {
-        "movingai" => MapSource::MovingAi { path: path_of("movingai")?, neighborhood },
-        "ros" => MapSource::Ros { path: path_of("ros")?, neighborhood },
+        "movingai" => MapSource::MovingAi {
+            path: path_of("movingai")?,
+            neighborhood,
+        },
+        "ros" => MapSource::Ros {
+            path: path_of("ros")?,
+            neighborhood,
+        },
         "osm" => {
             let spacing = match o.get("spacing") {
                 None | Some(Value::Null) => None,
                 Some(s) => {
                     let x = as_number(s, file, "map.spacing")?;
                     if x <= 0.0 {
-                        return Err(Error::input(file, "map.spacing", format!("{x} must be positive")));
+                        return Err(Error::input(
+                            file,
+                            "map.spacing",
+                            format!("{x} must be positive"),
+                        ));
                     }
                     Some(x)
                 }
             };
-            MapSource::Osm { path: path_of("osm")?, spacing }
+            MapSource::Osm {
+                path: path_of("osm")?,
+                spacing,
+            }
         }
         "grid" => {
-            let rows = o["grid"].as_array().ok_or_else(|| Error::input(file, "map.grid", "must be a list of strings"))?;
+            let rows = o["grid"]
+                .as_array()
+                .ok_or_else(|| Error::input(file, "map.grid", "must be a list of strings"))?;
             let rows = rows
                 .iter()
                 .enumerate()
-                .map(|(i, r)| r.as_str().map(str::to_string).ok_or_else(|| Error::input(file, format!("map.grid[{i}]"), "must be a string")))
+                .map(|(i, r)| {
+                    r.as_str().map(str::to_string).ok_or_else(|| {
+                        Error::input(file, format!("map.grid[{i}]"), "must be a string")
+                    })
+                })
                 .collect::<Result<_>>()?;
             MapSource::Grid { rows, neighborhood }
         }
@@ -382,23 +568,41 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
 fn parse_graph(v: &Value, file: &str) -> Result<GraphSpec> {
     let o = object(v, file, "map.graph")?;
     allow_keys(o, &["vertices", "edges"], file, "map.graph")?;
-    let vs = required(o, "vertices", file, "map.graph")?.as_array().ok_or_else(|| Error::input(file, "map.graph.vertices", "must be a list"))?;
+    let vs = required(o, "vertices", file, "map.graph")?
+        .as_array()
+        .ok_or_else(|| Error::input(file, "map.graph.vertices", "must be a list"))?;
     let mut vertices = Vec::with_capacity(vs.len().min(maps::MAX_VERTICES));
     for (i, c) in vs.iter().enumerate() {
         let field = format!("map.graph.vertices[{i}]");
-        let a = c.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::input(file, &field, "must be [x, y]"))?;
-        vertices.push([as_number(&a[0], file, &field)?, as_number(&a[1], file, &field)?]);
+        let a = c
+            .as_array()
+            .filter(|a| a.len() == 2)
+            .ok_or_else(|| Error::input(file, &field, "must be [x, y]"))?;
+        vertices.push([
+            as_number(&a[0], file, &field)?,
+            as_number(&a[1], file, &field)?,
+        ]);
     }
     let es = match o.get("edges") {
         None => Vec::new(),
-        Some(e) => e.as_array().ok_or_else(|| Error::input(file, "map.graph.edges", "must be a list"))?.clone(),
+        Some(e) => e
+            .as_array()
+            .ok_or_else(|| Error::input(file, "map.graph.edges", "must be a list"))?
+            .clone(),
     };
     let mut edges = Vec::with_capacity(es.len());
     for (i, e) in es.iter().enumerate() {
         let field = format!("map.graph.edges[{i}]");
-        let a = e.as_array().filter(|a| a.len() == 2 || a.len() == 3).ok_or_else(|| Error::input(file, &field, "must be [u, v] or [u, v, w]"))?;
-        let u = a[0].as_u64().ok_or_else(|| Error::input(file, &field, "endpoints must be vertex ids"))?;
-        let w = a[1].as_u64().ok_or_else(|| Error::input(file, &field, "endpoints must be vertex ids"))?;
+        let a = e
+            .as_array()
+            .filter(|a| a.len() == 2 || a.len() == 3)
+            .ok_or_else(|| Error::input(file, &field, "must be [u, v] or [u, v, w]"))?;
+        let u = a[0]
+            .as_u64()
+            .ok_or_else(|| Error::input(file, &field, "endpoints must be vertex ids"))?;
+        let w = a[1]
+            .as_u64()
+            .ok_or_else(|| Error::input(file, &field, "endpoints must be vertex ids"))?;
         let len = a.get(2).map(|x| as_number(x, file, &field)).transpose()?;
         edges.push((u, w, len));
     }
@@ -411,20 +615,27 @@ fn trap_vertex(map: &Map, v: &Value, file: &str, field: &str) -> Result<Option<V
     if let (MapKind::Grid(info), Some(a)) = (&map.kind, v.as_array()) {
         if info.frame == GridFrame::Cells && a.len() == 2 {
             if let (Some(x), Some(y)) = (a[0].as_u64(), a[1].as_u64()) {
-                if (x as usize) < info.width && (y as usize) < info.height && !info.passable(x as usize, y as usize) {
+                if (x as usize) < info.width
+                    && (y as usize) < info.height
+                    && !info.passable(x as usize, y as usize)
+                {
                     return Ok(None);
                 }
             }
         }
     }
-    map.resolve_vertex(v).map(Some).map_err(|m| Error::input(file, field, m))
+    map.resolve_vertex(v)
+        .map(Some)
+        .map_err(|m| Error::input(file, field, m))
 }
 
 fn parse_shape(v: &Value, map: &Map, file: &str, field: &str) -> Result<(Vec<VertexId>, f64)> {
     let o = object(v, file, field)?;
     allow_keys(o, &["vertices", "p"], file, field)?;
     let vf = join(field, "vertices");
-    let list = required(o, "vertices", file, field)?.as_array().ok_or_else(|| Error::input(file, &vf, "must be a list of vertices"))?;
+    let list = required(o, "vertices", file, field)?
+        .as_array()
+        .ok_or_else(|| Error::input(file, &vf, "must be a list of vertices"))?;
     let mut vs = Vec::with_capacity(list.len());
     for (i, x) in list.iter().enumerate() {
         if let Some(id) = trap_vertex(map, x, file, &format!("{vf}[{i}]"))? {
@@ -437,26 +648,50 @@ fn parse_shape(v: &Value, map: &Map, file: &str, field: &str) -> Result<(Vec<Ver
 
 fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
     let o = object(v, file, "traps")?;
-    let model = required(o, "model", file, "traps")?.as_str().ok_or_else(|| Error::input(file, "traps.model", "must be a string"))?;
-    let num = |key: &str| -> Result<f64> { as_number(required(o, key, file, "traps")?, file, &format!("traps.{key}")) };
+    let model = required(o, "model", file, "traps")?
+        .as_str()
+        .ok_or_else(|| Error::input(file, "traps.model", "must be a string"))?;
+    let num = |key: &str| -> Result<f64> {
+        as_number(
+            required(o, key, file, "traps")?,
+            file,
+            &format!("traps.{key}"),
+        )
+    };
     let spec = match model {
         "disc" => {
             allow_keys(o, &["model", "radius", "p"], file, "traps")?;
-            TrapSpec::Disc { radius: num("radius")?, p: num("p")? }
+            TrapSpec::Disc {
+                radius: num("radius")?,
+                p: num("p")?,
+            }
         }
         "variable-disc" => {
             allow_keys(o, &["model", "mean_radius", "p"], file, "traps")?;
             let mean_radius = num("mean_radius")?;
             if mean_radius < 0.0 {
-                return Err(Error::input(file, "traps.mean_radius", format!("{mean_radius} must be non-negative")));
+                return Err(Error::input(
+                    file,
+                    "traps.mean_radius",
+                    format!("{mean_radius} must be non-negative"),
+                ));
             }
-            TrapSpec::VariableDisc { mean_radius, p: num("p")? }
+            TrapSpec::VariableDisc {
+                mean_radius,
+                p: num("p")?,
+            }
         }
         "fixed" | "variable" => {
             allow_keys(o, &["model", "traps"], file, "traps")?;
-            let list = required(o, "traps", file, "traps")?.as_array().ok_or_else(|| Error::input(file, "traps.traps", "must be a list"))?;
+            let list = required(o, "traps", file, "traps")?
+                .as_array()
+                .ok_or_else(|| Error::input(file, "traps.traps", "must be a list"))?;
             if model == "fixed" {
-                let ts = list.iter().enumerate().map(|(i, t)| parse_shape(t, map, file, &format!("traps.traps[{i}]"))).collect::<Result<_>>()?;
+                let ts = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| parse_shape(t, map, file, &format!("traps.traps[{i}]")))
+                    .collect::<Result<_>>()?;
                 TrapSpec::Fixed(ts)
             } else {
                 let mut ts = Vec::with_capacity(list.len());
@@ -465,14 +700,26 @@ fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
                     let to = object(t, file, &field)?;
                     allow_keys(to, &["shapes"], file, &field)?;
                     let sf = format!("{field}.shapes");
-                    let shapes = required(to, "shapes", file, &field)?.as_array().ok_or_else(|| Error::input(file, &sf, "must be a list"))?;
-                    ts.push(shapes.iter().enumerate().map(|(j, s)| parse_shape(s, map, file, &format!("{sf}[{j}]"))).collect::<Result<_>>()?);
+                    let shapes = required(to, "shapes", file, &field)?
+                        .as_array()
+                        .ok_or_else(|| Error::input(file, &sf, "must be a list"))?;
+                    ts.push(
+                        shapes
+                            .iter()
+                            .enumerate()
+                            .map(|(j, s)| parse_shape(s, map, file, &format!("{sf}[{j}]")))
+                            .collect::<Result<_>>()?,
+                    );
                 }
                 TrapSpec::Variable(ts)
             }
         }
         other => {
-            return Err(Error::input(file, "traps.model", format!("unknown model `{other}` (expected disc, variable-disc, fixed, variable)")))
+            return Err(Error::input(
+                file,
+                "traps.model",
+                format!("unknown model `{other}` (expected disc, variable-disc, fixed, variable)"),
+            ))
         }
     };
     validate_traps(&spec, map.graph.num_vertices(), file)?;
@@ -480,11 +727,18 @@ fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
 }
 
 fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
-    let vertex = |x: &Value, field: &str| map.resolve_vertex(x).map_err(|m| Error::input(file, field, m));
+    let vertex = |x: &Value, field: &str| {
+        map.resolve_vertex(x)
+            .map_err(|m| Error::input(file, field, m))
+    };
     match v {
         Value::Array(list) => {
             if list.len() > MAX_ROBOTS {
-                return Err(Error::input(file, "robots", format!("{} robots exceed the limit of {MAX_ROBOTS}", list.len())));
+                return Err(Error::input(
+                    file,
+                    "robots",
+                    format!("{} robots exceed the limit of {MAX_ROBOTS}", list.len()),
+                ));
             }
             list.iter()
                 .enumerate()
@@ -493,7 +747,10 @@ fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
                     let o = object(r, file, &field)?;
                     allow_keys(o, &["start", "goal"], file, &field)?;
                     Ok(Robot {
-                        start: vertex(required(o, "start", file, &field)?, &format!("{field}.start"))?,
+                        start: vertex(
+                            required(o, "start", file, &field)?,
+                            &format!("{field}.start"),
+                        )?,
                         goal: vertex(required(o, "goal", file, &field)?, &format!("{field}.goal"))?,
                     })
                 })
@@ -503,7 +760,11 @@ fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
             allow_keys(o, &["count", "start", "goal"], file, "robots")?;
             let count = as_index(required(o, "count", file, "robots")?, file, "robots.count")?;
             if count == 0 || count > MAX_ROBOTS {
-                return Err(Error::input(file, "robots.count", format!("{count} is outside 1..{MAX_ROBOTS}")));
+                return Err(Error::input(
+                    file,
+                    "robots.count",
+                    format!("{count} is outside 1..{MAX_ROBOTS}"),
+                ));
             }
             let r = Robot {
                 start: vertex(required(o, "start", file, "robots")?, "robots.start")?,
@@ -511,6 +772,10 @@ fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
             };
             Ok(vec![r; count])
         }
-        _ => Err(Error::input(file, "robots", "must be a list of robots or {\"count\", \"start\", \"goal\"}")),
+        _ => Err(Error::input(
+            file,
+            "robots",
+            "must be a list of robots or {\"count\", \"start\", \"goal\"}",
+        )),
     }
 }

@@ -19,7 +19,13 @@ use std::path::Path;
 use std::sync::Arc;
 
 fn simple_paths(g: &Graph, s: VertexId, t: VertexId) -> Vec<Vec<VertexId>> {
-    fn go(g: &Graph, t: VertexId, path: &mut Vec<VertexId>, on: &mut [bool], out: &mut Vec<Vec<VertexId>>) {
+    fn go(
+        g: &Graph,
+        t: VertexId,
+        path: &mut Vec<VertexId>,
+        on: &mut [bool],
+        out: &mut Vec<Vec<VertexId>>,
+    ) {
         let x = *path.last().unwrap();
         if x == t {
             out.push(path.clone());
@@ -66,9 +72,14 @@ fn candidates(problem: &Problem, i: usize) -> Vec<(Vec<VertexId>, Arc<Forbid>)> 
             all.push((p, Arc::new(f)));
         }
     }
-    let keep: Vec<bool> =
-        (0..all.len()).map(|a| !(0..all.len()).any(|b| b != a && at_least_as_safe(&all[b].1, &all[a].1))).collect();
-    all.into_iter().zip(keep).filter(|(_, k)| *k).map(|(x, _)| x).collect()
+    let keep: Vec<bool> = (0..all.len())
+        .map(|a| !(0..all.len()).any(|b| b != a && at_least_as_safe(&all[b].1, &all[a].1)))
+        .collect();
+    all.into_iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|(x, _)| x)
+        .collect()
 }
 
 /// The optimum by enumeration: every multiset of candidates within a (start, goal) class.
@@ -91,7 +102,9 @@ fn brute_force(problem: &Problem, k: usize) -> f64 {
             *best = best.max(ev.survive_k(k));
             return;
         }
-        let prev = (0..i).rev().find(|&j| problem.robots[j] == problem.robots[i]);
+        let prev = (0..i)
+            .rev()
+            .find(|&j| problem.robots[j] == problem.robots[i]);
         let from = prev.map_or(0, |j| choice[j]);
         for c in from..cands[i].len() {
             choice[i] = c;
@@ -124,7 +137,9 @@ fn nonuniform_discs(rows: &[&str], radius: f64, rng: &mut ChaCha8Rng, pmax: f64)
             let mut vs = Vec::new();
             for y in 0..h {
                 for x in 0..w {
-                    if free(x, y) && (((x - cx).pow(2) + (y - cy).pow(2)) as f64).sqrt() <= radius + 1e-9 {
+                    if free(x, y)
+                        && (((x - cx).pow(2) + (y - cy).pow(2)) as f64).sqrt() <= radius + 1e-9
+                    {
                         vs.push(json!([x, y]));
                     }
                 }
@@ -135,11 +150,21 @@ fn nonuniform_discs(rows: &[&str], radius: f64, rng: &mut ChaCha8Rng, pmax: f64)
     json!({"model": "fixed", "traps": traps})
 }
 
-fn check_optimal(label: &str, problem: &Problem, k: usize, incumbent: Option<&[Vec<VertexId>]>) -> ExactOutcome {
+fn check_optimal(
+    label: &str,
+    problem: &Problem,
+    k: usize,
+    incumbent: Option<&[Vec<VertexId>]>,
+) -> ExactOutcome {
     let want = brute_force(problem, k);
-    let out = solve(problem, k, &ExactOptions::default(), incumbent).unwrap_or_else(|e| panic!("{label}: {e}"));
+    let out = solve(problem, k, &ExactOptions::default(), incumbent)
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
     assert!(out.optimal, "{label} k={k}: not optimal: {out:?}");
-    assert!((out.survivability - want).abs() <= 1e-9, "{label} k={k}: got {} want {want}; {out:?}", out.survivability);
+    assert!(
+        (out.survivability - want).abs() <= 1e-9,
+        "{label} k={k}: got {} want {want}; {out:?}",
+        out.survivability
+    );
     assert_eq!(out.upper_bound, out.survivability, "{label} k={k}");
     check_plan(label, problem, k, &out);
     out
@@ -149,10 +174,24 @@ fn check_optimal(label: &str, problem: &Problem, k: usize, incumbent: Option<&[V
 fn check_plan(label: &str, problem: &Problem, k: usize, out: &ExactOutcome) {
     assert_eq!(out.paths.len(), problem.n(), "{label}");
     for (i, p) in out.paths.iter().enumerate() {
-        problem.check_path(i, p).unwrap_or_else(|m| panic!("{label}: path {i}: {m}"));
+        problem
+            .check_path(i, p)
+            .unwrap_or_else(|m| panic!("{label}: path {i}: {m}"));
     }
-    let e = ksurv::eval::evaluate(&problem.traps, &problem.map.graph, &out.paths, k, ksurv::eval::Method::Exact).unwrap();
-    assert!((e.survive_k(k) - out.survivability).abs() <= 1e-12, "{label}: reported {} evaluated {}", out.survivability, e.survive_k(k));
+    let e = ksurv::eval::evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &out.paths,
+        k,
+        ksurv::eval::Method::Exact,
+    )
+    .unwrap();
+    assert!(
+        (e.survive_k(k) - out.survivability).abs() <= 1e-12,
+        "{label}: reported {} evaluated {}",
+        out.survivability,
+        e.survive_k(k)
+    );
     assert!(out.upper_bound >= out.survivability, "{label}");
 }
 
@@ -163,16 +202,62 @@ fn same_pair(n: usize, s: [u32; 2], g: [u32; 2]) -> Value {
 #[test]
 fn tiny_grids_disc_all_n_k() {
     let cases: Vec<(&str, Vec<&str>, u8, f64, f64, [u32; 2], [u32; 2])> = vec![
-        ("3x3 r1", vec!["...", "...", "..."], 4, 1.0, 0.2, [0, 0], [2, 2]),
-        ("3x4 obstacle r1", vec!["....", ".@..", "...."], 4, 1.0, 0.3, [0, 0], [3, 2]),
-        ("3x4 r2", vec!["....", "....", "...."], 4, 2.0, 0.1, [0, 0], [3, 2]),
-        ("4x3 two obstacles r1", vec!["...", ".@.", "...", "@.."], 4, 1.0, 0.25, [0, 0], [2, 3]),
-        ("3x3 8-nb r1", vec!["...", ".@.", "..."], 8, 1.0, 0.2, [0, 0], [2, 2]),
+        (
+            "3x3 r1",
+            vec!["...", "...", "..."],
+            4,
+            1.0,
+            0.2,
+            [0, 0],
+            [2, 2],
+        ),
+        (
+            "3x4 obstacle r1",
+            vec!["....", ".@..", "...."],
+            4,
+            1.0,
+            0.3,
+            [0, 0],
+            [3, 2],
+        ),
+        (
+            "3x4 r2",
+            vec!["....", "....", "...."],
+            4,
+            2.0,
+            0.1,
+            [0, 0],
+            [3, 2],
+        ),
+        (
+            "4x3 two obstacles r1",
+            vec!["...", ".@.", "...", "@.."],
+            4,
+            1.0,
+            0.25,
+            [0, 0],
+            [2, 3],
+        ),
+        (
+            "3x3 8-nb r1",
+            vec!["...", ".@.", "..."],
+            8,
+            1.0,
+            0.2,
+            [0, 0],
+            [2, 2],
+        ),
     ];
     for (label, rows, nb, r, p, s, g) in cases {
         for n in 2..=3 {
             for k in 1..=n {
-                let pr = problem(grid_json(&rows, nb, json!({"model": "disc", "radius": r, "p": p}), same_pair(n, s, g), k));
+                let pr = problem(grid_json(
+                    &rows,
+                    nb,
+                    json!({"model": "disc", "radius": r, "p": p}),
+                    same_pair(n, s, g),
+                    k,
+                ));
                 check_optimal(&format!("{label} n={n}"), &pr, k, None);
             }
         }
@@ -182,14 +267,22 @@ fn tiny_grids_disc_all_n_k() {
 #[test]
 fn tiny_grids_nonuniform_discs() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let cases: Vec<(&str, Vec<&str>, f64)> =
-        vec![("3x3", vec!["...", "...", "..."], 1.0), ("3x4 obstacle", vec!["....", "..@.", "...."], 1.0)];
+    let cases: Vec<(&str, Vec<&str>, f64)> = vec![
+        ("3x3", vec!["...", "...", "..."], 1.0),
+        ("3x4 obstacle", vec!["....", "..@.", "...."], 1.0),
+    ];
     for (label, rows, r) in cases {
         for n in 2..=3 {
             for k in 1..=n {
                 let traps = nonuniform_discs(&rows, r, &mut rng, 0.6);
                 let g = [rows[0].len() as u32 - 1, rows.len() as u32 - 1];
-                let pr = problem(grid_json(&rows, 4, traps.clone(), same_pair(n, [0, 0], g), k));
+                let pr = problem(grid_json(
+                    &rows,
+                    4,
+                    traps.clone(),
+                    same_pair(n, [0, 0], g),
+                    k,
+                ));
                 check_optimal(&format!("{label} n={n} traps={traps}"), &pr, k, None);
             }
         }
@@ -219,7 +312,8 @@ fn explicit_graphs_mixed_pairs() {
     for robots in robot_sets {
         let n = robots.as_array().unwrap().len();
         for k in 1..=n {
-            let pr = problem(json!({"map": {"graph": graph}, "traps": traps, "robots": robots, "k": k}));
+            let pr =
+                problem(json!({"map": {"graph": graph}, "traps": traps, "robots": robots, "k": k}));
             check_optimal(&format!("explicit robots={robots}"), &pr, k, None);
         }
     }
@@ -237,10 +331,15 @@ fn canonical_order_is_lexicographic() {
     let traps = json!({"model": "fixed", "traps": [{"vertices": [1, 5], "p": 0.5}, {"vertices": [2, 4], "p": 0.4}]});
     for n in 2..=3 {
         for k in 1..=n {
-            let pr = problem(json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": n, "start": 0, "goal": 3}, "k": k}));
+            let pr = problem(
+                json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": n, "start": 0, "goal": 3}, "k": k}),
+            );
             let out = check_optimal(&format!("two routes n={n}"), &pr, k, None);
             if k == 1 {
-                assert!(out.paths.contains(&vec![0, 1, 5, 3]) && out.paths.contains(&vec![0, 2, 4, 3]), "{out:?}");
+                assert!(
+                    out.paths.contains(&vec![0, 1, 5, 3]) && out.paths.contains(&vec![0, 2, 4, 3]),
+                    "{out:?}"
+                );
             }
         }
     }
@@ -257,7 +356,9 @@ fn exclusive_shapes_are_negatively_correlated() {
         {"shapes": [{"vertices": [1], "p": 0.5}, {"vertices": [2], "p": 0.5}]},
         {"shapes": [{"vertices": [4], "p": 0.2}]}
     ]});
-    let pr = problem(json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": 2, "start": 0, "goal": 3}, "k": 1}));
+    let pr = problem(
+        json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": 2, "start": 0, "goal": 3}, "k": 1}),
+    );
     let out = check_optimal("exclusive shapes", &pr, 1, None);
     assert!((out.survivability - 1.0).abs() < 1e-12, "{out:?}");
 }
@@ -274,12 +375,21 @@ fn variable_models() {
     ]});
     for n in 2..=3 {
         for k in 1..=n {
-            let pr = problem(grid_json(&rows, 4, traps.clone(), same_pair(n, [0, 0], [2, 2]), k));
+            let pr = problem(grid_json(
+                &rows,
+                4,
+                traps.clone(),
+                same_pair(n, [0, 0], [2, 2]),
+                k,
+            ));
             check_optimal(&format!("variable 3x3 n={n}"), &pr, k, None);
         }
     }
     // The implicit variable-disc model.
-    for (rows, mean, p) in [(vec!["...", "...", "..."], 1.0, 0.15), (vec!["....", ".@..", "...."], 0.5, 0.3)] {
+    for (rows, mean, p) in [
+        (vec!["...", "...", "..."], 1.0, 0.15),
+        (vec!["....", ".@..", "...."], 0.5, 0.3),
+    ] {
         for n in 2..=3 {
             for k in 1..=n {
                 let g = [rows[0].len() as u32 - 1, rows.len() as u32 - 1];
@@ -295,11 +405,22 @@ fn variable_models() {
 fn incumbent_seeds_and_is_kept_when_optimal() {
     let rows = ["....", ".@..", "...."];
     for k in 1..=2 {
-        let pr = problem(grid_json(&rows, 4, json!({"model": "disc", "radius": 1, "p": 0.3}), same_pair(2, [0, 0], [3, 2]), k));
+        let pr = problem(grid_json(
+            &rows,
+            4,
+            json!({"model": "disc", "radius": 1, "p": 0.3}),
+            same_pair(2, [0, 0], [3, 2]),
+            k,
+        ));
         let free = check_optimal("no incumbent", &pr, k, None);
         // The optimum itself as incumbent: proven with fewer nodes.
         let seeded = check_optimal("optimal incumbent", &pr, k, Some(&free.paths));
-        assert!(seeded.nodes <= free.nodes, "k={k}: {} > {}", seeded.nodes, free.nodes);
+        assert!(
+            seeded.nodes <= free.nodes,
+            "k={k}: {} > {}",
+            seeded.nodes,
+            free.nodes
+        );
         // A poor incumbent (a winding path twice) is improved on.
         let poor: Vec<Vec<VertexId>> = vec![vec![0, 4, 7, 8, 9, 5, 2, 3, 6, 10]; 2];
         pr.check_path(0, &poor[0]).unwrap();
@@ -311,7 +432,13 @@ fn incumbent_seeds_and_is_kept_when_optimal() {
 #[test]
 fn bad_requests_are_errors() {
     let rows = ["...", "...", "..."];
-    let pr = problem(grid_json(&rows, 4, json!({"model": "disc", "radius": 1, "p": 0.2}), same_pair(2, [0, 0], [2, 2]), 1));
+    let pr = problem(grid_json(
+        &rows,
+        4,
+        json!({"model": "disc", "radius": 1, "p": 0.2}),
+        same_pair(2, [0, 0], [2, 2]),
+        1,
+    ));
     assert!(solve(&pr, 0, &ExactOptions::default(), None).is_err());
     assert!(solve(&pr, 3, &ExactOptions::default(), None).is_err());
     let wrong_count = vec![vec![0, 1, 2, 5, 8]];
@@ -339,9 +466,17 @@ fn random_instances_limits_are_honest() {
         let (w, h) = (rng.random_range(3..=4usize), rng.random_range(3..=4usize));
         let mut rows: Vec<String>;
         loop {
-            rows = (0..h).map(|_| (0..w).map(|_| if rng.random_bool(0.15) { '@' } else { '.' }).collect()).collect();
-            let free: Vec<(usize, usize)> =
-                (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| rows[y].as_bytes()[x] == b'.').collect();
+            rows = (0..h)
+                .map(|_| {
+                    (0..w)
+                        .map(|_| if rng.random_bool(0.15) { '@' } else { '.' })
+                        .collect()
+                })
+                .collect();
+            let free: Vec<(usize, usize)> = (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .filter(|&(x, y)| rows[y].as_bytes()[x] == b'.')
+                .collect();
             if free.len() >= 4 {
                 break;
             }
@@ -355,16 +490,21 @@ fn random_instances_limits_are_honest() {
         let n = rng.random_range(2..=3usize);
         let k = rng.random_range(1..=n);
         let traps = match rng.random_range(0..4) {
-            0 => json!({"model": "disc", "radius": rng.random_range(0..=2), "p": rng.random_range(0.05..0.5)}),
+            0 => {
+                json!({"model": "disc", "radius": rng.random_range(0..=2), "p": rng.random_range(0.05..0.5)})
+            }
             1 => nonuniform_discs(&rows_ref, 1.0, &mut rng, 0.5),
-            2 => json!({"model": "variable-disc", "mean_radius": rng.random_range(0.3..1.5), "p": rng.random_range(0.05..0.4)}),
+            2 => {
+                json!({"model": "variable-disc", "mean_radius": rng.random_range(0.3..1.5), "p": rng.random_range(0.05..0.4)})
+            }
             _ => {
                 let ts: Vec<Value> = (0..rng.random_range(2..6))
                     .map(|_| {
                         let shapes: Vec<Value> = (0..rng.random_range(1..3))
                             .map(|_| {
-                                let vs: Vec<Value> =
-                                    (0..rng.random_range(1..4)).map(|_| json!(free[rng.random_range(0..free.len())])).collect();
+                                let vs: Vec<Value> = (0..rng.random_range(1..4))
+                                    .map(|_| json!(free[rng.random_range(0..free.len())]))
+                                    .collect();
                                 json!({"vertices": vs, "p": rng.random_range(0.0..0.45)})
                             })
                             .collect();
@@ -384,30 +524,64 @@ fn random_instances_limits_are_honest() {
             })
             .collect();
         let json = grid_json(&rows_ref, 4, traps, json!(robots), k);
-        let Ok(pr) = Problem::from_json(&json, Path::new("."), "<random>") else { continue };
+        let Ok(pr) = Problem::from_json(&json, Path::new("."), "<random>") else {
+            continue;
+        };
         let label = format!("case {case}: {json}");
         let want = brute_force(&pr, k);
         for limit in [1u64, 2, 3, 5, 10, 30, 100] {
-            let opts = ExactOptions { node_limit: Some(limit), ..Default::default() };
+            let opts = ExactOptions {
+                node_limit: Some(limit),
+                ..Default::default()
+            };
             let out = solve(&pr, k, &opts, None).unwrap_or_else(|e| panic!("{label}: {e}"));
             check_plan(&label, &pr, k, &out);
-            assert!(out.upper_bound >= want - 1e-9, "{label} limit {limit}: bound {} < optimum {want}", out.upper_bound);
-            assert!(out.survivability <= want + 1e-9, "{label} limit {limit}: {} > optimum {want}", out.survivability);
-            assert!(out.nodes <= limit.max(1), "{label}: {} nodes over the limit {limit}", out.nodes);
+            assert!(
+                out.upper_bound >= want - 1e-9,
+                "{label} limit {limit}: bound {} < optimum {want}",
+                out.upper_bound
+            );
+            assert!(
+                out.survivability <= want + 1e-9,
+                "{label} limit {limit}: {} > optimum {want}",
+                out.survivability
+            );
+            assert!(
+                out.nodes <= limit.max(1),
+                "{label}: {} nodes over the limit {limit}",
+                out.nodes
+            );
             if out.optimal {
-                assert!((out.survivability - want).abs() <= 1e-9, "{label} limit {limit}: claimed optimal {} vs {want}", out.survivability);
+                assert!(
+                    (out.survivability - want).abs() <= 1e-9,
+                    "{label} limit {limit}: claimed optimal {} vs {want}",
+                    out.survivability
+                );
             }
         }
         let out = solve(&pr, k, &ExactOptions::default(), None).unwrap();
-        assert!(out.optimal && (out.survivability - want).abs() <= 1e-9, "{label}: {} vs {want}", out.survivability);
+        assert!(
+            out.optimal && (out.survivability - want).abs() <= 1e-9,
+            "{label}: {} vs {want}",
+            out.survivability
+        );
     }
 }
 
 #[test]
 fn time_limit_zero_still_returns_a_valid_plan() {
     let rows = ["....", "....", "....", "...."];
-    let pr = problem(grid_json(&rows, 4, json!({"model": "disc", "radius": 1, "p": 0.2}), same_pair(3, [0, 0], [3, 3]), 2));
-    let opts = ExactOptions { time_limit: Some(std::time::Duration::ZERO), ..Default::default() };
+    let pr = problem(grid_json(
+        &rows,
+        4,
+        json!({"model": "disc", "radius": 1, "p": 0.2}),
+        same_pair(3, [0, 0], [3, 3]),
+        2,
+    ));
+    let opts = ExactOptions {
+        time_limit: Some(std::time::Duration::ZERO),
+        ..Default::default()
+    };
     let out = solve(&pr, 2, &opts, None).unwrap();
     check_plan("time 0", &pr, 2, &out);
     assert!(!out.optimal);

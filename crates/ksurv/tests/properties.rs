@@ -6,10 +6,10 @@
 //! (vertex lists: survival depends only on a path's vertex set).
 
 use ksurv::eval::{evaluate, exact::ExactEvaluator, inclusion_exclusion, Method};
-use std::sync::Arc;
 use ksurv::graph::Graph;
 use ksurv::traps::{FixedTraps, TrapModel, VariableDisc, VariableTraps};
 use proptest::prelude::*;
+use std::sync::Arc;
 
 const NV: u32 = 9;
 

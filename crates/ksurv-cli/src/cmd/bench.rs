@@ -12,5 +12,13 @@ pub struct BenchArgs {
 
 /// Runs `ksurv bench`.
 pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
-    Err(ksurv::Error::input("<flags>", "bench", format!("`{}`: the paper experiment is being built (issue E)", a.which)).into())
+    Err(ksurv::Error::input(
+        "<flags>",
+        "bench",
+        format!(
+            "`{}`: the paper experiment is being built (issue E)",
+            a.which
+        ),
+    )
+    .into())
 }

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 /// Writes `text` to `out`, or to stdout when `out` is `None`.
 pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
     match out {
-        Some(p) => std::fs::write(p, text).map_err(|e| Error::io(p.display(), e)).context("writing output")?,
+        Some(p) => std::fs::write(p, text)
+            .map_err(|e| Error::io(p.display(), e))
+            .context("writing output")?,
         None => print!("{text}"),
     }
     Ok(())
@@ -19,7 +21,9 @@ pub fn load_problem(path: &Path, k: Option<usize>) -> anyhow::Result<Problem> {
     let mut p = Problem::from_file(path)?;
     if let Some(k) = k {
         if k < 1 || k > p.n() {
-            return Err(Error::input("<flags>", "--k", format!("k = {k} is outside 1..{}", p.n())).into());
+            return Err(
+                Error::input("<flags>", "--k", format!("k = {k} is outside 1..{}", p.n())).into(),
+            );
         }
         p.k = k;
     }

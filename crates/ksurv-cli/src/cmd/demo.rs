@@ -29,7 +29,10 @@ pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
     });
     let text = serde_json::to_string_pretty(&problem_json)? + "\n";
     std::fs::write(&problem_file, text).map_err(|e| Error::io(problem_file.display(), e))?;
-    println!("problem file: {} (use it with ksurv plan / eval / render)", problem_file.display());
+    println!(
+        "problem file: {} (use it with ksurv plan / eval / render)",
+        problem_file.display()
+    );
     for k in [1usize, 2] {
         let problem = ksurv::paper::environment(1, 5, k);
         let opts = HeuristicOptions::default();
@@ -48,7 +51,10 @@ pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
         let mut routes: Vec<&Vec<u32>> = paths.iter().collect();
         routes.sort();
         routes.dedup();
-        let total: f64 = report.phases.as_ref().map_or(0.0, |ph| ph.iter().map(|p| p.ms).sum());
+        let total: f64 = report
+            .phases
+            .as_ref()
+            .map_or(0.0, |ph| ph.iter().map(|p| p.ms).sum());
         println!(
             "k = {k}: Survive_{k} = {:.4}  ({} distinct routes, lengths {}; planned in {:.0} ms)  -> {}.{{json,svg,png}}",
             report.survivability,

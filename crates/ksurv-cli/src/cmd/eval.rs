@@ -49,9 +49,18 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let method = match a.method {
         EvalMethod::Exact => Method::Exact,
         EvalMethod::InclusionExclusion => Method::InclusionExclusion,
-        EvalMethod::MonteCarlo => Method::MonteCarlo { samples: a.samples, seed: a.seed },
+        EvalMethod::MonteCarlo => Method::MonteCarlo {
+            samples: a.samples,
+            seed: a.seed,
+        },
     };
-    let ev = evaluate(&problem.traps, &problem.map.graph, &paths, problem.k, method)?;
+    let ev = evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &paths,
+        problem.k,
+        method,
+    )?;
     let report = Report::new(&problem, problem.k, &paths, &ev);
     common::write_output(common::opt_path(&a.out), &report.to_json())?;
     Ok(ExitCode::SUCCESS)

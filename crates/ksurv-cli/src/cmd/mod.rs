@@ -1,7 +1,7 @@
 //! One file per subcommand, plus the shared problem loading of [`common`].
 
-pub mod common;
 pub mod bench;
+pub mod common;
 pub mod demo;
 pub mod eval;
 pub mod pictures;

@@ -32,7 +32,12 @@ fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 }
 
 /// Draws `paths` (with the report's k and Survive_k in the title, when given) as SVG.
-pub fn svg(problem: &Problem, paths: Option<&[Vec<VertexId>]>, report: Option<&Report>, traps_seed: u64) -> String {
+pub fn svg(
+    problem: &Problem,
+    paths: Option<&[Vec<VertexId>]>,
+    report: Option<&Report>,
+    traps_seed: u64,
+) -> String {
     let opts = RenderOptions {
         traps_seed: Some(traps_seed),
         survivability: report.map(|r| r.survivability),
@@ -43,20 +48,27 @@ pub fn svg(problem: &Problem, paths: Option<&[Vec<VertexId>]>, report: Option<&R
 }
 
 /// Writes whichever outputs the flags ask for.
-pub fn write_all(a: &PictureArgs, problem: &Problem, paths: Option<&[Vec<VertexId>]>, report: Option<&Report>) -> anyhow::Result<()> {
+pub fn write_all(
+    a: &PictureArgs,
+    problem: &Problem,
+    paths: Option<&[Vec<VertexId>]>,
+    report: Option<&Report>,
+) -> anyhow::Result<()> {
     if a.svg.is_some() || a.png.is_some() {
         let svg = svg(problem, paths, report, a.traps_seed);
         if let Some(p) = &a.svg {
             write(p, svg.as_bytes())?;
         }
         if let Some(p) = &a.png {
-            let png = ksurv_render::svg_to_png(&svg).map_err(|e| anyhow::anyhow!("rendering PNG: {e}"))?;
+            let png = ksurv_render::svg_to_png(&svg)
+                .map_err(|e| anyhow::anyhow!("rendering PNG: {e}"))?;
             write(p, &png)?;
         }
     }
     if let Some(p) = &a.geojson {
         let report = report.ok_or_else(|| Error::input("<flags>", "--geojson", "needs a plan"))?;
-        let text = ksurv_render::plan_geojson(problem, report).map_err(|e| Error::input("<flags>", "--geojson", e))?;
+        let text = ksurv_render::plan_geojson(problem, report)
+            .map_err(|e| Error::input("<flags>", "--geojson", e))?;
         write(p, text.as_bytes())?;
     }
     Ok(())

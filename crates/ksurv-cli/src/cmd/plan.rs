@@ -94,7 +94,10 @@ impl ProblemFlags {
     /// Builds the problem JSON from flags and loads it with the file parser.
     pub fn load(&self, k: Option<usize>) -> anyhow::Result<Problem> {
         let flags = "<flags>";
-        let map = self.map.as_ref().ok_or_else(|| Error::input(flags, "--map", "give a PROBLEM file or --map"))?;
+        let map = self
+            .map
+            .as_ref()
+            .ok_or_else(|| Error::input(flags, "--map", "give a PROBLEM file or --map"))?;
         let name = map.to_string_lossy().to_lowercase();
         let mut m = serde_json::Map::new();
         let key = if name.ends_with(".yaml") || name.ends_with(".yml") {
@@ -112,18 +115,31 @@ impl ProblemFlags {
             m.insert("spacing".into(), json!(s));
         }
         let vertex = |s: &Option<String>, flag: &str| -> anyhow::Result<serde_json::Value> {
-            let s = s.as_ref().ok_or_else(|| Error::input(flags, flag, "is required with --map"))?;
+            let s = s
+                .as_ref()
+                .ok_or_else(|| Error::input(flags, flag, "is required with --map"))?;
             let parts: Vec<&str> = s.split(',').map(str::trim).collect();
             let nums: Vec<f64> = parts
                 .iter()
                 .map(|p| p.parse::<f64>())
                 .collect::<Result<_, _>>()
-                .map_err(|_| Error::input(flags, flag, format!("`{s}` is not `x,y` or a vertex id")))?;
+                .map_err(|_| {
+                    Error::input(flags, flag, format!("`{s}` is not `x,y` or a vertex id"))
+                })?;
             Ok(match nums.as_slice() {
                 [id] if id.fract() == 0.0 && *id >= 0.0 => json!(*id as u64),
-                [x, y] if x.fract() == 0.0 && y.fract() == 0.0 && key == "movingai" => json!([*x as i64, *y as i64]),
+                [x, y] if x.fract() == 0.0 && y.fract() == 0.0 && key == "movingai" => {
+                    json!([*x as i64, *y as i64])
+                }
                 [x, y] => json!([x, y]),
-                _ => return Err(Error::input(flags, flag, format!("`{s}` is not `x,y` or a vertex id")).into()),
+                _ => {
+                    return Err(Error::input(
+                        flags,
+                        flag,
+                        format!("`{s}` is not `x,y` or a vertex id"),
+                    )
+                    .into())
+                }
             })
         };
         let problem = json!({
@@ -191,7 +207,12 @@ pub struct PlanArgs {
 pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     let flags = "<flags>";
     if !(a.penalty_factor.is_finite() && a.penalty_factor > 1.0) {
-        return Err(Error::input(flags, "--penalty-factor", format!("{} must be a number greater than 1", a.penalty_factor)).into());
+        return Err(Error::input(
+            flags,
+            "--penalty-factor",
+            format!("{} must be a number greater than 1", a.penalty_factor),
+        )
+        .into());
     }
     if a.candidates == 0 {
         return Err(Error::input(flags, "--candidates", "must be at least 1").into());
@@ -202,7 +223,9 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     Ok(HeuristicOptions {
         generate: match a.generate {
             GenArg::RandomTree => Generator::RandomTree,
-            GenArg::Penalty => Generator::Penalty { factor: a.penalty_factor },
+            GenArg::Penalty => Generator::Penalty {
+                factor: a.penalty_factor,
+            },
             GenArg::KShortest => Generator::KShortest,
         },
         select: match a.select {
@@ -268,11 +291,20 @@ pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The complete search, seeded with the heuristic plan.
-fn exact_report(problem: &Problem, opts: &HeuristicOptions, a: &PlanArgs) -> anyhow::Result<Report> {
+fn exact_report(
+    problem: &Problem,
+    opts: &HeuristicOptions,
+    a: &PlanArgs,
+) -> anyhow::Result<Report> {
     use ksurv::plan::exact::{solve, ExactOptions};
     let time_limit = match a.time_limit {
         Some(t) if !(t.is_finite() && t > 0.0) => {
-            return Err(Error::input("<flags>", "--time-limit", format!("{t} must be a positive number of seconds")).into())
+            return Err(Error::input(
+                "<flags>",
+                "--time-limit",
+                format!("{t} must be a positive number of seconds"),
+            )
+            .into())
         }
         Some(t) => Some(std::time::Duration::from_secs_f64(t)),
         None => None,
@@ -282,9 +314,19 @@ fn exact_report(problem: &Problem, opts: &HeuristicOptions, a: &PlanArgs) -> any
     let heuristic = plan(problem, k, opts)?;
     let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let eo = ExactOptions { time_limit, node_limit: a.node_limit, progress };
+    let eo = ExactOptions {
+        time_limit,
+        node_limit: a.node_limit,
+        progress,
+    };
     let out = solve(problem, k, &eo, Some(&heuristic.paths))?;
-    let ev = ksurv::eval::evaluate(&problem.traps, &problem.map.graph, &out.paths, k, ksurv::eval::Method::Exact)?;
+    let ev = ksurv::eval::evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &out.paths,
+        k,
+        ksurv::eval::Method::Exact,
+    )?;
     let mut report = Report::new(problem, k, &out.paths, &ev);
     report.method = Some(json!({
         "name": "exact",
@@ -294,10 +336,22 @@ fn exact_report(problem: &Problem, opts: &HeuristicOptions, a: &PlanArgs) -> any
         "nodes": out.nodes,
     }));
     report.phases = Some(vec![
-        ksurv::report::Phase { name: "heuristic".into(), ms: (heuristic_ms * 1e3).round() / 1e3, survivability: Some(heuristic.evaluation.survive_k(k)) },
-        ksurv::report::Phase { name: "search".into(), ms: (out.elapsed.as_secs_f64() * 1e6).round() / 1e3, survivability: Some(out.survivability) },
+        ksurv::report::Phase {
+            name: "heuristic".into(),
+            ms: (heuristic_ms * 1e3).round() / 1e3,
+            survivability: Some(heuristic.evaluation.survive_k(k)),
+        },
+        ksurv::report::Phase {
+            name: "search".into(),
+            ms: (out.elapsed.as_secs_f64() * 1e6).round() / 1e3,
+            survivability: Some(out.survivability),
+        },
     ]);
     report.optimal = out.optimal;
-    report.upper_bound = Some(if out.optimal { report.survivability } else { out.upper_bound.max(report.survivability) });
+    report.upper_bound = Some(if out.optimal {
+        report.survivability
+    } else {
+        out.upper_bound.max(report.survivability)
+    });
     Ok(report)
 }

@@ -32,7 +32,13 @@ pub fn run(a: RenderArgs) -> anyhow::Result<ExitCode> {
     let (paths, report) = match &a.plan {
         Some(p) => {
             let paths = problem.read_paths(p)?;
-            let ev = evaluate(&problem.traps, &problem.map.graph, &paths, problem.k, Method::Exact)?;
+            let ev = evaluate(
+                &problem.traps,
+                &problem.map.graph,
+                &paths,
+                problem.k,
+                Method::Exact,
+            )?;
             let report = Report::new(&problem, problem.k, &paths, &ev);
             (Some(paths), Some(report))
         }

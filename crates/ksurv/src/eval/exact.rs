@@ -90,7 +90,14 @@ impl<'m> ExactEvaluator<'m> {
             _ => None,
         };
         let h = hash_forbid(&empty);
-        Ok(ExactEvaluator { model, n, forbids: vec![empty; n], hashes: vec![h; n], fixed, dirty: 0 })
+        Ok(ExactEvaluator {
+            model,
+            n,
+            forbids: vec![empty; n],
+            hashes: vec![h; n],
+            fixed,
+            dirty: 0,
+        })
     }
 
     /// Number of path slots.
@@ -108,14 +115,20 @@ impl<'m> ExactEvaluator<'m> {
     /// Complexity: `O(|old| + |new|)` for fixed models, `O(1)` otherwise.
     pub fn set_path(&mut self, i: usize, forbid: Arc<Forbid>) {
         let bit = 1u32 << i;
-        if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) = (&mut self.fixed, &*self.forbids[i], &*forbid) {
+        if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) =
+            (&mut self.fixed, &*self.forbids[i], &*forbid)
+        {
             for (ids, set) in [(old, false), (new, true)] {
                 for &t in ids {
                     let s = &mut st.sig[t as usize];
                     if let Some(c) = &mut st.counts {
                         c[*s as usize] -= 1;
                     }
-                    if set { *s |= bit } else { *s &= !bit }
+                    if set {
+                        *s |= bit
+                    } else {
+                        *s &= !bit
+                    }
                     if let Some(c) = &mut st.counts {
                         c[*s as usize] += 1;
                     }
@@ -136,7 +149,10 @@ impl<'m> ExactEvaluator<'m> {
     /// Complexity: `O(|added| + |removed|)`.
     pub fn apply_delta(&mut self, i: usize, added: &[u32], removed: &[u32]) {
         let bit = 1u32 << i;
-        assert!(self.supports_delta(), "apply_delta needs a uniform fixed trap model");
+        assert!(
+            self.supports_delta(),
+            "apply_delta needs a uniform fixed trap model"
+        );
         let st = self.fixed.as_mut().expect("fixed state");
         for (ids, set) in [(removed, false), (added, true)] {
             for &t in ids {
@@ -144,7 +160,11 @@ impl<'m> ExactEvaluator<'m> {
                 if let Some(c) = &mut st.counts {
                     c[*s as usize] -= 1;
                 }
-                if set { *s |= bit } else { *s &= !bit }
+                if set {
+                    *s |= bit
+                } else {
+                    *s &= !bit
+                }
                 if let Some(c) = &mut st.counts {
                     c[*s as usize] += 1;
                 }
@@ -206,7 +226,12 @@ impl<'m> ExactEvaluator<'m> {
             let mut m = 1;
             let clean = |j: usize| self.dirty >> j & 1 == 0;
             for j in i + 1..self.n {
-                if clean(i) && clean(j) && class[j] == usize::MAX && self.hashes[j] == self.hashes[i] && self.forbids[j] == self.forbids[i] {
+                if clean(i)
+                    && clean(j)
+                    && class[j] == usize::MAX
+                    && self.hashes[j] == self.hashes[i]
+                    && self.forbids[j] == self.forbids[i]
+                {
                     class[j] = mult.len();
                     m += 1;
                 }
@@ -214,11 +239,17 @@ impl<'m> ExactEvaluator<'m> {
             mult.push(m);
         }
         let collapsed = mult.len() < self.n;
-        Classes { class, mult, collapsed }
+        Classes {
+            class,
+            mult,
+            collapsed,
+        }
     }
 
     fn fixed_distribution(&self, cl: &Classes) -> Vec<f64> {
-        let TrapModel::Fixed(model) = self.model else { unreachable!() };
+        let TrapModel::Fixed(model) = self.model else {
+            unreachable!()
+        };
         let st = self.fixed.as_ref().expect("fixed state");
         let m = cl.mult.len();
         let size = 1usize << m;
@@ -235,7 +266,9 @@ impl<'m> ExactEvaluator<'m> {
             None => {
                 // Visit each met trap once: from the slot of its lowest signature bit.
                 for i in 0..self.n {
-                    let Forbid::Fixed(ids) = &*self.forbids[i] else { unreachable!() };
+                    let Forbid::Fixed(ids) = &*self.forbids[i] else {
+                        unreachable!()
+                    };
                     for &t in ids {
                         let s = st.sig[t as usize];
                         if s.trailing_zeros() as usize == i {
@@ -278,29 +311,32 @@ impl<'m> ExactEvaluator<'m> {
         let mut next = vec![0.0f64; size];
         let mut outcomes: Vec<(u32, f64)> = Vec::new();
         let reps = cl.representatives();
-        let apply = |outcomes: &[(u32, f64)], times: usize, state: &mut Vec<f64>, next: &mut Vec<f64>| {
-            let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
-            for _ in 0..times {
-                next.iter_mut().for_each(|x| *x = 0.0);
-                for b in 0..size {
-                    let v = state[b];
-                    if v == 0.0 {
-                        continue;
+        let apply =
+            |outcomes: &[(u32, f64)], times: usize, state: &mut Vec<f64>, next: &mut Vec<f64>| {
+                let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
+                for _ in 0..times {
+                    next.iter_mut().for_each(|x| *x = 0.0);
+                    for b in 0..size {
+                        let v = state[b];
+                        if v == 0.0 {
+                            continue;
+                        }
+                        next[b] += v * none;
+                        for &(mask, p) in outcomes {
+                            next[b | mask as usize] += v * p;
+                        }
                     }
-                    next[b] += v * none;
-                    for &(mask, p) in outcomes {
-                        next[b | mask as usize] += v * p;
-                    }
+                    std::mem::swap(state, next);
                 }
-                std::mem::swap(state, next);
-            }
-        };
+            };
         match self.model {
             TrapModel::Variable(v) => {
                 // Mask of classes meeting each shape that any path meets.
                 let mut entries: Vec<(u32, u32)> = Vec::new();
                 for (c, &i) in reps.iter().enumerate() {
-                    let Forbid::Variable(shapes) = &*self.forbids[i] else { unreachable!() };
+                    let Forbid::Variable(shapes) = &*self.forbids[i] else {
+                        unreachable!()
+                    };
                     entries.extend(shapes.iter().map(|&s| (s, 1u32 << c)));
                 }
                 entries.sort_unstable();
@@ -324,7 +360,8 @@ impl<'m> ExactEvaluator<'m> {
                         i += 1;
                     }
                     outcomes.sort_by_key(|o| o.0);
-                    let key: Vec<(u32, u64)> = outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
+                    let key: Vec<(u32, u64)> =
+                        outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
                     let e = groups.entry(key.clone()).or_insert(0);
                     if *e == 0 {
                         order.push(key);
@@ -332,7 +369,8 @@ impl<'m> ExactEvaluator<'m> {
                     *e += 1;
                 }
                 for key in &order {
-                    let outs: Vec<(u32, f64)> = key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
+                    let outs: Vec<(u32, f64)> =
+                        key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
                     apply(&outs, groups[key], &mut state, &mut next);
                 }
             }
@@ -348,7 +386,13 @@ impl<'m> ExactEvaluator<'m> {
                 let mut order: Vec<(u32, u32)> = Vec::with_capacity(m);
                 for c in 0..centres {
                     order.clear();
-                    order.extend(jmins.iter().enumerate().filter(|(_, j)| !j.is_empty()).map(|(k, j)| (j[c], 1u32 << k)));
+                    order.extend(
+                        jmins
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, j)| !j.is_empty())
+                            .map(|(k, j)| (j[c], 1u32 << k)),
+                    );
                     if order.is_empty() {
                         continue;
                     }
@@ -362,7 +406,11 @@ impl<'m> ExactEvaluator<'m> {
                             mask |= order[idx].1;
                             idx += 1;
                         }
-                        let upper = if idx < order.len() { vd.tail(order[idx].0) } else { 0.0 };
+                        let upper = if idx < order.len() {
+                            vd.tail(order[idx].0)
+                        } else {
+                            0.0
+                        };
                         outcomes.push((mask, vd.p * (vd.tail(j) - upper)));
                     }
                     apply(&outcomes, 1, &mut state, &mut next);
@@ -424,7 +472,10 @@ impl Classes {
         let mut d = vec![0.0; n + 1];
         for (t, &x) in h.iter().enumerate() {
             let j = if self.collapsed {
-                (0..self.mult.len()).filter(|&c| t >> c & 1 == 1).map(|c| self.mult[c]).sum()
+                (0..self.mult.len())
+                    .filter(|&c| t >> c & 1 == 1)
+                    .map(|c| self.mult[c])
+                    .sum()
             } else {
                 t.count_ones() as usize
             };

@@ -19,20 +19,31 @@ fn binomial(n: usize, k: usize) -> u128 {
     if k > n {
         return 0;
     }
-    (0..k.min(n - k)).fold(1u128, |acc, i| acc.checked_mul((n - i) as u128).map_or(u128::MAX, |x| x / (i as u128 + 1)))
+    (0..k.min(n - k)).fold(1u128, |acc, i| {
+        acc.checked_mul((n - i) as u128)
+            .map_or(u128::MAX, |x| x / (i as u128 + 1))
+    })
 }
 
 /// Number of terms needed for the whole distribution of `n` paths.
 pub fn terms(n: usize) -> u128 {
-    (1..=n).map(|k| {
-        let c = binomial(n, k);
-        if c >= 127 { u128::MAX / 2 } else { (1u128 << c) - 1 }
-    }).fold(0u128, |a, b| a.saturating_add(b))
+    (1..=n)
+        .map(|k| {
+            let c = binomial(n, k);
+            if c >= 127 {
+                u128::MAX / 2
+            } else {
+                (1u128 << c) - 1
+            }
+        })
+        .fold(0u128, |a, b| a.saturating_add(b))
 }
 
 /// `Pr(every path in mask survives)`, from the union of the forbidden sets.
 fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
-    let chosen = (0..fs.len()).filter(|&i| mask >> i & 1 == 1).map(|i| &*fs[i]);
+    let chosen = (0..fs.len())
+        .filter(|&i| mask >> i & 1 == 1)
+        .map(|i| &*fs[i]);
     let union = match model {
         TrapModel::Fixed(_) | TrapModel::Variable(_) => {
             let mut ids: Vec<u32> = chosen
@@ -43,12 +54,18 @@ fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
                 .collect();
             ids.sort_unstable();
             ids.dedup();
-            if matches!(model, TrapModel::Fixed(_)) { Forbid::Fixed(ids) } else { Forbid::Variable(ids) }
+            if matches!(model, TrapModel::Fixed(_)) {
+                Forbid::Fixed(ids)
+            } else {
+                Forbid::Variable(ids)
+            }
         }
         TrapModel::VariableDisc(_) => {
             let mut min: Vec<u32> = Vec::new();
             for f in chosen {
-                let Forbid::VariableDisc(j) = f else { unreachable!() };
+                let Forbid::VariableDisc(j) = f else {
+                    unreachable!()
+                };
                 if min.is_empty() {
                     min = j.clone();
                 } else {
@@ -90,7 +107,9 @@ pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64>
             "inclusion-exclusion for n = {n}, k = {k} needs 2^{c} terms (more than 2^24); use --method exact"
         )));
     }
-    let combs: Vec<u64> = (0u64..1 << n).filter(|m| m.count_ones() as usize == k).collect();
+    let combs: Vec<u64> = (0u64..1 << n)
+        .filter(|m| m.count_ones() as usize == k)
+        .collect();
     let mut cache = vec![f64::NAN; 1 << n];
     let mut sum = 0.0;
     let mut comp = 0.0; // Kahan compensation
@@ -123,9 +142,15 @@ pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
     if t > MAX_TERMS {
         return Err(Error::Limit(format!(
             "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use --method exact",
-            if t >= u128::MAX / 4 { "astronomically many".to_string() } else { t.to_string() }
+            if t >= u128::MAX / 4 {
+                "astronomically many".to_string()
+            } else {
+                t.to_string()
+            }
         )));
     }
-    let s: Vec<f64> = (0..=n + 1).map(|k| survive_k(model, fs, k)).collect::<Result<_>>()?;
+    let s: Vec<f64> = (0..=n + 1)
+        .map(|k| survive_k(model, fs, k))
+        .collect::<Result<_>>()?;
     Ok((0..=n).map(|j| (s[j] - s[j + 1]).clamp(0.0, 1.0)).collect())
 }

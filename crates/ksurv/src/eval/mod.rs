@@ -64,7 +64,10 @@ pub fn survive_k(distribution: &[f64], k: usize) -> f64 {
 /// Forbidden sets of many paths (each computed once).
 pub fn forbids(model: &TrapModel, graph: &Graph, paths: &[Vec<VertexId>]) -> Vec<Arc<Forbid>> {
     let mut scratch = ForbidScratch::default();
-    paths.iter().map(|p| Arc::new(model.forbid(graph, p, &mut scratch))).collect()
+    paths
+        .iter()
+        .map(|p| Arc::new(model.forbid(graph, p, &mut scratch)))
+        .collect()
 }
 
 /// Evaluates paths under a model. `k` is used by Monte Carlo for its interval.
@@ -77,7 +80,13 @@ pub fn forbids(model: &TrapModel, graph: &Graph, paths: &[Vec<VertexId>]) -> Vec
 /// let e = evaluate(&model, &g, &[vec![0, 1], vec![0, 1]], 1, Method::Exact).unwrap();
 /// assert_eq!(e.distribution, vec![0.25, 0.0, 0.75]);
 /// ```
-pub fn evaluate(model: &TrapModel, graph: &Graph, paths: &[Vec<VertexId>], k: usize, method: Method) -> Result<Evaluation> {
+pub fn evaluate(
+    model: &TrapModel,
+    graph: &Graph,
+    paths: &[Vec<VertexId>],
+    k: usize,
+    method: Method,
+) -> Result<Evaluation> {
     let fs = forbids(model, graph, paths);
     let survival = fs.iter().map(|f| model.survival(f)).collect();
     let (distribution, confidence_interval) = match method {
@@ -95,5 +104,9 @@ pub fn evaluate(model: &TrapModel, graph: &Graph, paths: &[Vec<VertexId>], k: us
             (est.distribution(), Some(ci))
         }
     };
-    Ok(Evaluation { distribution, survival, confidence_interval })
+    Ok(Evaluation {
+        distribution,
+        survival,
+        confidence_interval,
+    })
 }

@@ -26,7 +26,10 @@ pub struct Estimate {
 impl Estimate {
     /// Estimated distribution.
     pub fn distribution(&self) -> Vec<f64> {
-        self.counts.iter().map(|&c| c as f64 / self.samples as f64).collect()
+        self.counts
+            .iter()
+            .map(|&c| c as f64 / self.samples as f64)
+            .collect()
     }
 
     /// 95% Wilson score interval for `Survive_k`.
@@ -55,7 +58,10 @@ pub fn wilson(x: u64, n: u64) -> [f64; 2] {
 /// What one sample needs: each relevant trap's outcomes as (cumulative probability, mask).
 enum Sampler {
     /// Independent traps, each `(p, mask)`; `uniform` enables geometric skipping.
-    Fixed { traps: Vec<(f64, u32)>, uniform: Option<f64> },
+    Fixed {
+        traps: Vec<(f64, u32)>,
+        uniform: Option<f64>,
+    },
     /// Variable traps, each a list of `(cumulative p, mask)`.
     Variable { traps: Vec<Vec<(f64, u32)>> },
     /// Variable discs: per centre the per-path `jmin`; any centre can block.
@@ -63,13 +69,20 @@ enum Sampler {
 }
 
 /// Estimates the survivor distribution with `samples` realisations from `seed`.
-pub fn estimate(model: &TrapModel, fs: &[Arc<Forbid>], samples: u64, seed: u64) -> Result<Estimate> {
+pub fn estimate(
+    model: &TrapModel,
+    fs: &[Arc<Forbid>],
+    samples: u64,
+    seed: u64,
+) -> Result<Estimate> {
     let n = fs.len();
     if samples == 0 {
         return Err(Error::input("<flags>", "--samples", "must be at least 1"));
     }
     if n > 32 {
-        return Err(Error::Limit(format!("monte-carlo supports at most 32 paths, got {n}")));
+        return Err(Error::Limit(format!(
+            "monte-carlo supports at most 32 paths, got {n}"
+        )));
     }
     let sampler = build(model, fs);
     let chunks = samples.div_ceil(CHUNK);
@@ -99,18 +112,25 @@ fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
         TrapModel::Fixed(f) => {
             let mut sig: std::collections::BTreeMap<u32, u32> = Default::default();
             for (i, fb) in fs.iter().enumerate() {
-                let Forbid::Fixed(ids) = &**fb else { unreachable!() };
+                let Forbid::Fixed(ids) = &**fb else {
+                    unreachable!()
+                };
                 for &t in ids {
                     *sig.entry(t).or_default() |= 1 << i;
                 }
             }
             let uniform = f.uniform_p();
-            Sampler::Fixed { traps: sig.into_iter().map(|(t, m)| (f.p[t as usize], m)).collect(), uniform }
+            Sampler::Fixed {
+                traps: sig.into_iter().map(|(t, m)| (f.p[t as usize], m)).collect(),
+                uniform,
+            }
         }
         TrapModel::Variable(v) => {
             let mut mask: std::collections::BTreeMap<u32, u32> = Default::default();
             for (i, fb) in fs.iter().enumerate() {
-                let Forbid::Variable(ids) = &**fb else { unreachable!() };
+                let Forbid::Variable(ids) = &**fb else {
+                    unreachable!()
+                };
                 for &s in ids {
                     *mask.entry(s).or_default() |= 1 << i;
                 }
@@ -124,16 +144,38 @@ fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
                 .into_values()
                 .map(|outs| {
                     let mut acc = 0.0;
-                    outs.into_iter().map(|(p, m)| { acc += p; (acc, m) }).collect()
+                    outs.into_iter()
+                        .map(|(p, m)| {
+                            acc += p;
+                            (acc, m)
+                        })
+                        .collect()
                 })
                 .collect();
             Sampler::Variable { traps }
         }
         TrapModel::VariableDisc(vd) => {
-            let per_path: Vec<&Vec<u32>> = fs.iter().map(|f| match &**f { Forbid::VariableDisc(j) => j, _ => unreachable!() }).collect();
+            let per_path: Vec<&Vec<u32>> = fs
+                .iter()
+                .map(|f| match &**f {
+                    Forbid::VariableDisc(j) => j,
+                    _ => unreachable!(),
+                })
+                .collect();
             let centres = per_path.iter().map(|j| j.len()).max().unwrap_or(0);
-            let jmin = (0..centres).map(|c| per_path.iter().map(|j| j.get(c).copied().unwrap_or(u32::MAX)).collect()).collect();
-            Sampler::VariableDisc { p: vd.p, q: vd.q(), jmin }
+            let jmin = (0..centres)
+                .map(|c| {
+                    per_path
+                        .iter()
+                        .map(|j| j.get(c).copied().unwrap_or(u32::MAX))
+                        .collect()
+                })
+                .collect();
+            Sampler::VariableDisc {
+                p: vd.p,
+                q: vd.q(),
+                jmin,
+            }
         }
     }
 }
@@ -148,20 +190,30 @@ fn skip<R: Rng>(p: f64, rng: &mut R) -> u64 {
     }
     let u: f64 = 1.0 - rng.random::<f64>();
     let s = (u.ln() / (-p).ln_1p()).floor();
-    if s >= u64::MAX as f64 { u64::MAX } else { s as u64 }
+    if s >= u64::MAX as f64 {
+        u64::MAX
+    } else {
+        s as u64
+    }
 }
 
 fn sample<R: Rng>(s: &Sampler, rng: &mut R) -> u32 {
     let mut blocked = 0u32;
     match s {
-        Sampler::Fixed { traps, uniform: Some(p) } => {
+        Sampler::Fixed {
+            traps,
+            uniform: Some(p),
+        } => {
             let mut i = skip(*p, rng);
             while i < traps.len() as u64 {
                 blocked |= traps[i as usize].1;
                 i = i.saturating_add(1).saturating_add(skip(*p, rng));
             }
         }
-        Sampler::Fixed { traps, uniform: None } => {
+        Sampler::Fixed {
+            traps,
+            uniform: None,
+        } => {
             for &(p, m) in traps {
                 if rng.random::<f64>() < p {
                     blocked |= m;

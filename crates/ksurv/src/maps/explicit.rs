@@ -27,14 +27,26 @@ pub struct GraphSpec {
 pub fn build(spec: &GraphSpec, file: &str) -> Result<Map> {
     let n = spec.vertices.len();
     if n == 0 {
-        return Err(Error::input(file, "map.graph.vertices", "the graph has no vertices"));
+        return Err(Error::input(
+            file,
+            "map.graph.vertices",
+            "the graph has no vertices",
+        ));
     }
     if n > MAX_VERTICES {
-        return Err(Error::input(file, "map.graph.vertices", format!("{n} vertices exceed the limit of {MAX_VERTICES}")));
+        return Err(Error::input(
+            file,
+            "map.graph.vertices",
+            format!("{n} vertices exceed the limit of {MAX_VERTICES}"),
+        ));
     }
     for (i, c) in spec.vertices.iter().enumerate() {
         if !c[0].is_finite() || !c[1].is_finite() {
-            return Err(Error::input(file, format!("map.graph.vertices[{i}]"), "coordinates must be finite numbers"));
+            return Err(Error::input(
+                file,
+                format!("map.graph.vertices[{i}]"),
+                "coordinates must be finite numbers",
+            ));
         }
     }
     let mut edges = Vec::with_capacity(spec.edges.len());
@@ -42,18 +54,29 @@ pub fn build(spec: &GraphSpec, file: &str) -> Result<Map> {
         let field = format!("map.graph.edges[{i}]");
         for x in [u, v] {
             if x as usize >= n {
-                return Err(Error::input(file, &field, format!("vertex id {x} is out of range (the graph has {n} vertices)")));
+                return Err(Error::input(
+                    file,
+                    &field,
+                    format!("vertex id {x} is out of range (the graph has {n} vertices)"),
+                ));
             }
         }
         let (a, b) = (spec.vertices[u as usize], spec.vertices[v as usize]);
         let len = match w {
             Some(w) if !(w.is_finite() && w >= 0.0) => {
-                return Err(Error::input(file, &field, format!("length {w} must be a finite non-negative number")))
+                return Err(Error::input(
+                    file,
+                    &field,
+                    format!("length {w} must be a finite non-negative number"),
+                ))
             }
             Some(w) => w,
             None => ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt(),
         };
         edges.push((u as VertexId, v as VertexId, len));
     }
-    Ok(Map { graph: Graph::from_edges(spec.vertices.clone(), &edges), kind: MapKind::Explicit })
+    Ok(Map {
+        graph: Graph::from_edges(spec.vertices.clone(), &edges),
+        kind: MapKind::Explicit,
+    })
 }

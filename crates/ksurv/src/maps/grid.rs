@@ -64,28 +64,41 @@ impl GridInfo {
     pub fn cell_coord(&self, x: usize, y: usize) -> [f64; 2] {
         match self.frame {
             GridFrame::Cells => [x as f64, y as f64],
-            GridFrame::World { resolution, origin } => {
-                [origin[0] + resolution * (x as f64 + 0.5), origin[1] + resolution * ((self.height - y) as f64 - 0.5)]
-            }
+            GridFrame::World { resolution, origin } => [
+                origin[0] + resolution * (x as f64 + 0.5),
+                origin[1] + resolution * ((self.height - y) as f64 - 0.5),
+            ],
         }
     }
 
-    pub(crate) fn resolve(&self, xy: [f64; 2], graph: &Graph) -> std::result::Result<VertexId, String> {
+    pub(crate) fn resolve(
+        &self,
+        xy: [f64; 2],
+        graph: &Graph,
+    ) -> std::result::Result<VertexId, String> {
         match self.frame {
             GridFrame::Cells => {
                 if xy[0].fract() != 0.0 || xy[1].fract() != 0.0 || xy[0] < 0.0 || xy[1] < 0.0 {
-                    return Err(format!("cell [{}, {}] is not a pair of non-negative integers", xy[0], xy[1]));
+                    return Err(format!(
+                        "cell [{}, {}] is not a pair of non-negative integers",
+                        xy[0], xy[1]
+                    ));
                 }
                 let (x, y) = (xy[0] as usize, xy[1] as usize);
                 if x >= self.width || y >= self.height {
-                    return Err(format!("cell [{x}, {y}] is outside the {}x{} grid", self.width, self.height));
+                    return Err(format!(
+                        "cell [{x}, {y}] is outside the {}x{} grid",
+                        self.width, self.height
+                    ));
                 }
                 if !self.passable(x, y) {
                     return Err(format!("cell [{x}, {y}] is blocked, not a free vertex"));
                 }
                 Ok(self.vertex_of_cell[y * self.width + x])
             }
-            GridFrame::World { .. } => super::nearest_vertex(graph, xy).ok_or_else(|| "the map has no free cell".into()),
+            GridFrame::World { .. } => {
+                super::nearest_vertex(graph, xy).ok_or_else(|| "the map has no free cell".into())
+            }
         }
     }
 }
@@ -100,7 +113,13 @@ impl GridInfo {
 /// assert_eq!(map.graph.num_vertices(), 3);
 /// assert_eq!(map.graph.num_edges(), 2); // no diagonal: it would cut the blocked corner
 /// ```
-pub fn build(width: usize, height: usize, passable: &[bool], neighborhood: u8, frame: GridFrame) -> Map {
+pub fn build(
+    width: usize,
+    height: usize,
+    passable: &[bool],
+    neighborhood: u8,
+    frame: GridFrame,
+) -> Map {
     let mut vertex_of_cell = vec![u32::MAX; width * height];
     let mut cell_of_vertex = Vec::new();
     for (c, &p) in passable.iter().enumerate() {
@@ -109,10 +128,20 @@ pub fn build(width: usize, height: usize, passable: &[bool], neighborhood: u8, f
             cell_of_vertex.push(c as u32);
         }
     }
-    let mut info = GridInfo { width, height, vertex_of_cell, cell_of_vertex, neighborhood, frame };
+    let mut info = GridInfo {
+        width,
+        height,
+        vertex_of_cell,
+        cell_of_vertex,
+        neighborhood,
+        frame,
+    };
     let unit = info.cell_size();
-    let coords: Vec<[f64; 2]> =
-        info.cell_of_vertex.iter().map(|&c| info.cell_coord(c as usize % width, c as usize / width)).collect();
+    let coords: Vec<[f64; 2]> = info
+        .cell_of_vertex
+        .iter()
+        .map(|&c| info.cell_coord(c as usize % width, c as usize / width))
+        .collect();
     let mut edges = Vec::new();
     for (v, &c) in info.cell_of_vertex.iter().enumerate() {
         let (x, y) = (c as usize % width, c as usize / width);
@@ -126,16 +155,27 @@ pub fn build(width: usize, height: usize, passable: &[bool], neighborhood: u8, f
         }
         if neighborhood == 8 && y + 1 < height {
             let diag = unit * std::f64::consts::SQRT_2;
-            if x + 1 < width && at(x + 1, y + 1) != u32::MAX && at(x + 1, y) != u32::MAX && at(x, y + 1) != u32::MAX {
+            if x + 1 < width
+                && at(x + 1, y + 1) != u32::MAX
+                && at(x + 1, y) != u32::MAX
+                && at(x, y + 1) != u32::MAX
+            {
                 edges.push((v, at(x + 1, y + 1), diag));
             }
-            if x > 0 && at(x - 1, y + 1) != u32::MAX && at(x - 1, y) != u32::MAX && at(x, y + 1) != u32::MAX {
+            if x > 0
+                && at(x - 1, y + 1) != u32::MAX
+                && at(x - 1, y) != u32::MAX
+                && at(x, y + 1) != u32::MAX
+            {
                 edges.push((v, at(x - 1, y + 1), diag));
             }
         }
     }
     info.neighborhood = neighborhood;
-    Map { graph: Graph::from_edges(coords, &edges), kind: MapKind::Grid(info) }
+    Map {
+        graph: Graph::from_edges(coords, &edges),
+        kind: MapKind::Grid(info),
+    }
 }
 
 /// Is this MovingAI character passable?
@@ -156,16 +196,30 @@ pub fn from_rows(rows: &[String], neighborhood: u8, file: &str, field: &str) -> 
         return Err(Error::input(file, field, "the grid is empty"));
     }
     if width.saturating_mul(height) > MAX_CELLS {
-        return Err(Error::input(file, field, format!("{width}x{height} cells exceed the limit of {MAX_CELLS}")));
+        return Err(Error::input(
+            file,
+            field,
+            format!("{width}x{height} cells exceed the limit of {MAX_CELLS}"),
+        ));
     }
     let mut passable = Vec::with_capacity(width * height);
     for (y, row) in rows.iter().enumerate() {
         if row.len() != width {
-            return Err(Error::input(file, format!("{field}[{y}]"), format!("row has {} cells, row 0 has {width}", row.len())));
+            return Err(Error::input(
+                file,
+                format!("{field}[{y}]"),
+                format!("row has {} cells, row 0 has {width}", row.len()),
+            ));
         }
         passable.extend(row.bytes().map(is_passable));
     }
-    Ok(build(width, height, &passable, neighborhood, GridFrame::Cells))
+    Ok(build(
+        width,
+        height,
+        &passable,
+        neighborhood,
+        GridFrame::Cells,
+    ))
 }
 
 /// Loads a MovingAI `.map` file (`type octile`, `height H`, `width W`, `map`, then H rows).
@@ -186,11 +240,16 @@ pub fn load_movingai(path: &Path, neighborhood: u8) -> Result<Map> {
 /// assert!(ksurv::maps::grid::parse_movingai(b"type octile\nheight 2000000000\nwidth 3\nmap\n", 4, "t.map").is_err());
 /// ```
 pub fn parse_movingai(bytes: &[u8], neighborhood: u8, label: &str) -> Result<Map> {
-    let mut lines = bytes.split(|&b| b == b'\n').map(|l| l.strip_suffix(b"\r").unwrap_or(l)).enumerate();
+    let mut lines = bytes
+        .split(|&b| b == b'\n')
+        .map(|l| l.strip_suffix(b"\r").unwrap_or(l))
+        .enumerate();
     let (mut height, mut width) = (None, None);
     let mut saw_map = false;
     for (i, line) in lines.by_ref() {
-        let text = std::str::from_utf8(line).map_err(|_| Error::input(label, format!("line {}", i + 1), "header is not UTF-8 text"))?;
+        let text = std::str::from_utf8(line).map_err(|_| {
+            Error::input(label, format!("line {}", i + 1), "header is not UTF-8 text")
+        })?;
         let mut words = text.split_whitespace();
         match (words.next(), words.next(), words.next()) {
             (None, _, _) => continue,
@@ -201,27 +260,62 @@ pub fn parse_movingai(bytes: &[u8], neighborhood: u8, label: &str) -> Result<Map
             (Some("type"), Some(_), None) => {}
             (Some(key @ ("height" | "width")), Some(val), None) => {
                 let v: usize = val.parse().map_err(|_| {
-                    Error::input(label, format!("line {}", i + 1), format!("{key} `{val}` is not a positive integer"))
+                    Error::input(
+                        label,
+                        format!("line {}", i + 1),
+                        format!("{key} `{val}` is not a positive integer"),
+                    )
                 })?;
                 if v == 0 {
-                    return Err(Error::input(label, format!("line {}", i + 1), format!("{key} is 0: the map is empty")));
+                    return Err(Error::input(
+                        label,
+                        format!("line {}", i + 1),
+                        format!("{key} is 0: the map is empty"),
+                    ));
                 }
-                if key == "height" { height = Some(v) } else { width = Some(v) }
+                if key == "height" {
+                    height = Some(v)
+                } else {
+                    width = Some(v)
+                }
             }
-            _ => return Err(Error::input(label, format!("line {}", i + 1), format!("unexpected header line `{}`", text.trim()))),
+            _ => {
+                return Err(Error::input(
+                    label,
+                    format!("line {}", i + 1),
+                    format!("unexpected header line `{}`", text.trim()),
+                ))
+            }
         }
     }
     let (Some(height), Some(width)) = (height, width) else {
-        return Err(Error::input(label, "header", "missing `height` or `width` line"));
+        return Err(Error::input(
+            label,
+            "header",
+            "missing `height` or `width` line",
+        ));
     };
     if !saw_map {
         return Err(Error::input(label, "header", "missing `map` line"));
     }
     if width.saturating_mul(height) > MAX_CELLS {
-        return Err(Error::input(label, "header", format!("{width}x{height} cells exceed the limit of {MAX_CELLS}: too large to be a map")));
+        return Err(Error::input(
+            label,
+            "header",
+            format!(
+                "{width}x{height} cells exceed the limit of {MAX_CELLS}: too large to be a map"
+            ),
+        ));
     }
     if width.saturating_mul(height) > bytes.len() {
-        return Err(Error::input(label, "header", format!("header says {width}x{height} cells but the file has only {} bytes", bytes.len())));
+        return Err(Error::input(
+            label,
+            "header",
+            format!(
+                "header says {width}x{height} cells but the file has only {} bytes",
+                bytes.len()
+            ),
+        ));
     }
     let mut passable = Vec::with_capacity(width * height);
     let mut rows = 0;
@@ -230,16 +324,34 @@ pub fn parse_movingai(bytes: &[u8], neighborhood: u8, label: &str) -> Result<Map
             continue;
         }
         if rows == height {
-            return Err(Error::input(label, format!("line {}", i + 1), format!("more rows than the header's height {height}")));
+            return Err(Error::input(
+                label,
+                format!("line {}", i + 1),
+                format!("more rows than the header's height {height}"),
+            ));
         }
         if line.len() != width {
-            return Err(Error::input(label, format!("line {}", i + 1), format!("row has {} cells, header says width {width}", line.len())));
+            return Err(Error::input(
+                label,
+                format!("line {}", i + 1),
+                format!("row has {} cells, header says width {width}", line.len()),
+            ));
         }
         passable.extend(line.iter().map(|&c| is_passable(c)));
         rows += 1;
     }
     if rows != height {
-        return Err(Error::input(label, "map", format!("file has {rows} rows, header says height {height}")));
+        return Err(Error::input(
+            label,
+            "map",
+            format!("file has {rows} rows, header says height {height}"),
+        ));
     }
-    Ok(build(width, height, &passable, neighborhood, GridFrame::Cells))
+    Ok(build(
+        width,
+        height,
+        &passable,
+        neighborhood,
+        GridFrame::Cells,
+    ))
 }

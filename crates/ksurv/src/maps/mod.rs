@@ -65,13 +65,19 @@ impl GeoInfo {
     /// ```
     pub fn project(&self, lonlat: [f64; 2]) -> [f64; 2] {
         let k = EARTH_RADIUS_M * std::f64::consts::PI / 180.0;
-        [(lonlat[0] - self.lon0) * k * self.lat0.to_radians().cos(), (lonlat[1] - self.lat0) * k]
+        [
+            (lonlat[0] - self.lon0) * k * self.lat0.to_radians().cos(),
+            (lonlat[1] - self.lat0) * k,
+        ]
     }
 
     /// Inverse of [`GeoInfo::project`].
     pub fn unproject(&self, xy: [f64; 2]) -> [f64; 2] {
         let k = EARTH_RADIUS_M * std::f64::consts::PI / 180.0;
-        [self.lon0 + xy[0] / (k * self.lat0.to_radians().cos()), self.lat0 + xy[1] / k]
+        [
+            self.lon0 + xy[0] / (k * self.lat0.to_radians().cos()),
+            self.lat0 + xy[1] / k,
+        ]
     }
 }
 
@@ -128,7 +134,9 @@ pub enum MapSource {
 pub fn load(source: &MapSource, file: &str) -> Result<Map> {
     match source {
         MapSource::MovingAi { path, neighborhood } => grid::load_movingai(path, *neighborhood),
-        MapSource::Grid { rows, neighborhood } => grid::from_rows(rows, *neighborhood, file, "map.grid"),
+        MapSource::Grid { rows, neighborhood } => {
+            grid::from_rows(rows, *neighborhood, file, "map.grid")
+        }
         MapSource::Ros { path, neighborhood } => ros::load_ros(path, *neighborhood),
         MapSource::Osm { path, spacing } => osm::load_osm(path, *spacing),
         MapSource::Graph(spec) => explicit::build(spec, file),
@@ -155,7 +163,9 @@ impl Map {
             return if (id as usize) < n {
                 Ok(id as VertexId)
             } else {
-                Err(format!("vertex id {id} is out of range (the map has {n} vertices)"))
+                Err(format!(
+                    "vertex id {id} is out of range (the map has {n} vertices)"
+                ))
             };
         }
         if v.is_number() {
@@ -213,7 +223,14 @@ pub(crate) fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>> {
     let label = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| Error::io(&label, e))?;
     if meta.len() > limit {
-        return Err(Error::input(&label, "", format!("file of {} bytes is too large to be a map (limit {limit})", meta.len())));
+        return Err(Error::input(
+            &label,
+            "",
+            format!(
+                "file of {} bytes is too large to be a map (limit {limit})",
+                meta.len()
+            ),
+        ));
     }
     std::fs::read(path).map_err(|e| Error::io(&label, e))
 }

@@ -81,7 +81,12 @@ impl ExactOutcome {
 /// assert!((out.survivability - 0.75).abs() < 1e-12); // one robot on each route
 /// assert_eq!(out.upper_bound, out.survivability);
 /// ```
-pub fn solve(problem: &Problem, k: usize, opts: &ExactOptions, incumbent: Option<&[Vec<VertexId>]>) -> Result<ExactOutcome> {
+pub fn solve(
+    problem: &Problem,
+    k: usize,
+    opts: &ExactOptions,
+    incumbent: Option<&[Vec<VertexId>]>,
+) -> Result<ExactOutcome> {
     solve_with(problem, k, opts, incumbent, Strategy::Shortest)
 }
 
@@ -95,7 +100,11 @@ pub(crate) fn solve_with(
     let started = Instant::now();
     let n = problem.n();
     if k < 1 || k > n {
-        return Err(Error::input(&problem.file, "k", format!("k = {k} is outside 1..{n} (n = {n})")));
+        return Err(Error::input(
+            &problem.file,
+            "k",
+            format!("k = {k} is outside 1..{n} (n = {n})"),
+        ));
     }
     if n > MAX_SEARCH_PATHS {
         return Err(Error::Limit(format!(
@@ -108,23 +117,38 @@ pub(crate) fn solve_with(
         None => None,
         Some(paths) => {
             if paths.len() != n {
-                return Err(Error::input("<incumbent>", "paths", format!("has {} paths, the problem has {n} robots", paths.len())));
+                return Err(Error::input(
+                    "<incumbent>",
+                    "paths",
+                    format!("has {} paths, the problem has {n} robots", paths.len()),
+                ));
             }
             for (i, p) in paths.iter().enumerate() {
-                problem.check_path(i, p).map_err(|m| Error::input("<incumbent>", format!("paths[{i}]"), m))?;
+                problem
+                    .check_path(i, p)
+                    .map_err(|m| Error::input("<incumbent>", format!("paths[{i}]"), m))?;
             }
             let value = evaluate(problem, paths, k)?;
             Some((paths.to_vec(), value))
         }
     };
     let units = units::Units::new(model, graph)?;
-    let robots: Vec<(VertexId, VertexId)> = problem.robots.iter().map(|r| (r.start, r.goal)).collect();
-    let settings = Settings { time_limit: opts.time_limit, node_limit: opts.node_limit, progress: opts.progress, strategy };
+    let robots: Vec<(VertexId, VertexId)> =
+        problem.robots.iter().map(|r| (r.start, r.goal)).collect();
+    let settings = Settings {
+        time_limit: opts.time_limit,
+        node_limit: opts.node_limit,
+        progress: opts.progress,
+        strategy,
+    };
     let found = Search::new(model, graph, &units, &robots, k, incumbent, settings)?.run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),
         None => {
-            let p: Vec<Vec<VertexId>> = robots.iter().map(|&(s, g)| shortest_path(graph, s, g)).collect();
+            let p: Vec<Vec<VertexId>> = robots
+                .iter()
+                .map(|&(s, g)| shortest_path(graph, s, g))
+                .collect();
             let v = evaluate(problem, &p, k)?;
             (p, v)
         }
@@ -133,7 +157,14 @@ pub(crate) fn solve_with(
         None => (survivability, true),
         Some(open) => (open.max(survivability).min(1.0), false),
     };
-    Ok(ExactOutcome { paths, survivability, upper_bound, optimal, nodes: found.nodes, elapsed: started.elapsed() })
+    Ok(ExactOutcome {
+        paths,
+        survivability,
+        upper_bound,
+        optimal,
+        nodes: found.nodes,
+        elapsed: started.elapsed(),
+    })
 }
 
 fn evaluate(problem: &Problem, paths: &[Vec<VertexId>], k: usize) -> Result<f64> {

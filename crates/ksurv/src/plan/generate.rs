@@ -48,7 +48,14 @@ impl Generator {
 /// let ps = generate(&map.graph, 0, 7, 5, Generator::Penalty { factor: 2.0 }, &mut rng);
 /// assert!(ps.len() >= 2 && ps.iter().all(|p| p[0] == 0 && *p.last().unwrap() == 7));
 /// ```
-pub fn generate<R: Rng>(g: &Graph, s: VertexId, t: VertexId, w: usize, gen: Generator, rng: &mut R) -> Vec<Vec<VertexId>> {
+pub fn generate<R: Rng>(
+    g: &Graph,
+    s: VertexId,
+    t: VertexId,
+    w: usize,
+    gen: Generator,
+    rng: &mut R,
+) -> Vec<Vec<VertexId>> {
     let w = w.max(1);
     if s == t {
         return vec![vec![s]];
@@ -81,7 +88,9 @@ fn penalty(g: &Graph, s: VertexId, t: VertexId, w: usize, factor: f64) -> Vec<Ve
     let mut out = Vec::new();
     let mut misses = 0;
     while out.len() < w && misses < 3 * w + 10 {
-        let Some(p) = shortest_path(g, &weights, s, t) else { break };
+        let Some(p) = shortest_path(g, &weights, s, t) else {
+            break;
+        };
         for e in p.windows(2) {
             for (a, b) in [(e[0], e[1]), (e[1], e[0])] {
                 if let Some(arc) = g.arc(a, b) {
@@ -126,7 +135,9 @@ pub fn loop_erased_walk<R: Rng>(g: &Graph, s: VertexId, t: VertexId, rng: &mut R
 /// Complexity: `O(w · L · Dijkstra)` for paths of `L` vertices.
 pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> {
     let base = g.arc_lengths();
-    let Some(first) = shortest_path(g, base, s, t) else { return Vec::new() };
+    let Some(first) = shortest_path(g, base, s, t) else {
+        return Vec::new();
+    };
     let mut out: Vec<Vec<VertexId>> = vec![first];
     let mut pool: Vec<(f64, Vec<VertexId>)> = Vec::new();
     let mut in_pool: HashSet<Vec<VertexId>> = HashSet::new();
@@ -158,7 +169,9 @@ pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> 
             if !tree.dist[t as usize].is_finite() {
                 continue;
             }
-            let Some(tail) = tree.path_to(t) else { continue };
+            let Some(tail) = tree.path_to(t) else {
+                continue;
+            };
             let mut cand = root[..i].to_vec();
             cand.extend(tail);
             if !in_pool.contains(&cand) && !out.contains(&cand) {
@@ -172,7 +185,12 @@ pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> 
         }
         // Shortest first; ties by vertex sequence, for determinism.
         let best = (0..pool.len())
-            .min_by(|&a, &b| pool[a].0.total_cmp(&pool[b].0).then_with(|| pool[a].1.cmp(&pool[b].1)))
+            .min_by(|&a, &b| {
+                pool[a]
+                    .0
+                    .total_cmp(&pool[b].0)
+                    .then_with(|| pool[a].1.cmp(&pool[b].1))
+            })
             .expect("non-empty");
         let (_, p) = pool.swap_remove(best);
         out.push(p);

@@ -71,14 +71,24 @@ fn ms(t: Instant) -> f64 {
 
 /// Forbidden sets as trap-id lists for survivability selection (variable-disc uses a fixed disc
 /// of its mean radius).
-fn selection_forbids(problem: &Problem, paths: &[Vec<VertexId>], forbids: &[Arc<Forbid>]) -> (Vec<Vec<u32>>, usize) {
+fn selection_forbids(
+    problem: &Problem,
+    paths: &[Vec<VertexId>],
+    forbids: &[Arc<Forbid>],
+) -> (Vec<Vec<u32>>, usize) {
     match &problem.traps {
         TrapModel::Fixed(f) => (forbids.iter().map(|f| ids(f).to_vec()).collect(), f.p.len()),
-        TrapModel::Variable(v) => (forbids.iter().map(|f| ids(f).to_vec()).collect(), v.shape_p.len()),
+        TrapModel::Variable(v) => (
+            forbids.iter().map(|f| ids(f).to_vec()).collect(),
+            v.shape_p.len(),
+        ),
         TrapModel::VariableDisc(vd) => {
             let model = TrapModel::Fixed(build_disc(&problem.map, vd.mean_radius, vd.p));
             let mut scratch = ForbidScratch::default();
-            let fs = paths.iter().map(|p| ids(&model.forbid(&problem.map.graph, p, &mut scratch)).to_vec()).collect();
+            let fs = paths
+                .iter()
+                .map(|p| ids(&model.forbid(&problem.map.graph, p, &mut scratch)).to_vec())
+                .collect();
             (fs, problem.map.graph.num_vertices())
         }
     }
@@ -134,7 +144,11 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
         rng.set_stream(1 + pi as u64);
         let paths = generate(g, r.start, r.goal, opts.candidates, opts.generate, &mut rng);
         if paths.is_empty() {
-            return Err(Error::input(&problem.file, "robots", format!("goal {} is unreachable from start {}", r.goal, r.start)));
+            return Err(Error::input(
+                &problem.file,
+                "robots",
+                format!("goal {} is unreachable from start {}", r.goal, r.start),
+            ));
         }
         candidates.push(
             paths
@@ -163,14 +177,31 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
             (Vec::new(), 0)
         };
         let refs: Vec<&[u32]> = sel_ids.iter().map(Vec::as_slice).collect();
-        let chosen = select(opts.select, g, &paths, &refs, num, slots.len(), &mut rng, None);
+        let chosen = select(
+            opts.select,
+            g,
+            &paths,
+            &refs,
+            num,
+            slots.len(),
+            &mut rng,
+            None,
+        );
         for (slot, c) in slots.into_iter().zip(chosen) {
             initial[slot] = paths[c].clone();
         }
     }
     let sel_ms = ms(t1);
 
-    let mut improver = Improver::new(g, &problem.traps, k, initial, &pair_of, candidates, opts.window)?;
+    let mut improver = Improver::new(
+        g,
+        &problem.traps,
+        k,
+        initial,
+        &pair_of,
+        candidates,
+        opts.window,
+    )?;
     let sel_value = improver.value();
 
     // Replacement.
@@ -188,10 +219,31 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
 
     let evaluation = evaluate(&problem.traps, g, &paths, k, Method::Exact)?;
     let phases = vec![
-        Phase { name: "generation".into(), ms: gen_ms, survivability: None },
-        Phase { name: "selection".into(), ms: sel_ms, survivability: Some(sel_value) },
-        Phase { name: "replacement".into(), ms: rep_ms, survivability: Some(rep_value) },
-        Phase { name: "improvement".into(), ms: imp_ms, survivability: Some(evaluation.survive_k(k)) },
+        Phase {
+            name: "generation".into(),
+            ms: gen_ms,
+            survivability: None,
+        },
+        Phase {
+            name: "selection".into(),
+            ms: sel_ms,
+            survivability: Some(sel_value),
+        },
+        Phase {
+            name: "replacement".into(),
+            ms: rep_ms,
+            survivability: Some(rep_value),
+        },
+        Phase {
+            name: "improvement".into(),
+            ms: imp_ms,
+            survivability: Some(evaluation.survive_k(k)),
+        },
     ];
-    Ok(PlanOutcome { paths, evaluation, phases, evaluations: improver.evaluations })
+    Ok(PlanOutcome {
+        paths,
+        evaluation,
+        phases,
+        evaluations: improver.evaluations,
+    })
 }

@@ -83,7 +83,10 @@ struct LocalTree {
 
 impl LocalTree {
     fn get(&self, v: VertexId) -> Option<(f64, VertexId)> {
-        self.nodes.binary_search_by_key(&v, |n| n.0).ok().map(|i| (self.nodes[i].1, self.nodes[i].2))
+        self.nodes
+            .binary_search_by_key(&v, |n| n.0)
+            .ok()
+            .map(|i| (self.nodes[i].1, self.nodes[i].2))
     }
     fn path(&self, source: VertexId, t: VertexId) -> Vec<VertexId> {
         let mut p = vec![t];
@@ -146,7 +149,11 @@ impl<'a> Improver<'a> {
         for (i, p) in paths.into_iter().enumerate() {
             let f = Arc::new(model.forbid(g, &p, &mut scratch));
             ev.set_path(i, f);
-            let mut slot = Slot { pair: pair_of[i], path: p, hits: vec![0; num_traps] };
+            let mut slot = Slot {
+                pair: pair_of[i],
+                path: p,
+                hits: vec![0; num_traps],
+            };
             add_hits(model, &mut slot, 1);
             slots.push(slot);
         }
@@ -192,7 +199,10 @@ impl<'a> Improver<'a> {
     fn units(&self, mode: Mode) -> Vec<Vec<usize>> {
         let mut groups: Vec<Vec<usize>> = Vec::new();
         for i in 0..self.slots.len() {
-            match groups.iter_mut().find(|g| self.slots[g[0]].path == self.slots[i].path) {
+            match groups
+                .iter_mut()
+                .find(|g| self.slots[g[0]].path == self.slots[i].path)
+            {
                 Some(g) => g.push(i),
                 None => groups.push(vec![i]),
             }
@@ -260,8 +270,14 @@ impl<'a> Improver<'a> {
         let forbid = match &m.change {
             Change::Full(f) => f.clone(),
             Change::Delta { added, removed } => {
-                let Forbid::Fixed(cur) = &**self.ev.forbid(unit[0]) else { unreachable!() };
-                let mut ids: Vec<u32> = cur.iter().copied().filter(|t| removed.binary_search(t).is_err()).collect();
+                let Forbid::Fixed(cur) = &**self.ev.forbid(unit[0]) else {
+                    unreachable!()
+                };
+                let mut ids: Vec<u32> = cur
+                    .iter()
+                    .copied()
+                    .filter(|t| removed.binary_search(t).is_err())
+                    .collect();
                 ids.extend_from_slice(added);
                 ids.sort_unstable();
                 Arc::new(Forbid::Fixed(ids))
@@ -280,7 +296,10 @@ impl<'a> Improver<'a> {
                 return t.clone();
             }
         }
-        let limit = self.trees.get(&v).map_or(limit, |t| limit.max(t.limit * 2.0));
+        let limit = self
+            .trees
+            .get(&v)
+            .map_or(limit, |t| limit.max(t.limit * 2.0));
         let g = self.g;
         let n = g.num_vertices();
         if self.dist_buf.len() < n {
@@ -317,7 +336,10 @@ impl<'a> Improver<'a> {
         }
         self.heap = heap;
         settled.sort_unstable_by_key(|n| n.0);
-        let t = Arc::new(LocalTree { limit, nodes: settled });
+        let t = Arc::new(LocalTree {
+            limit,
+            nodes: settled,
+        });
         self.trees.insert(v, t.clone());
         t
     }
@@ -340,11 +362,19 @@ impl<'a> Improver<'a> {
             let tree = self.tree(path[a], limit);
             for b in a + 2..=hi {
                 let sublen = prefix[b] - prefix[a];
-                let Some((d, _)) = tree.get(path[b]) else { continue };
+                let Some((d, _)) = tree.get(path[b]) else {
+                    continue;
+                };
                 if d < sublen - 1e-9 {
                     let sub = tree.path(path[a], path[b]);
                     let change = self.change_of(s, &path, a, b, &sub);
-                    out.push(SubMove { a, b, sub, gain: sublen - d, change });
+                    out.push(SubMove {
+                        a,
+                        b,
+                        sub,
+                        gain: sublen - d,
+                        change,
+                    });
                 }
             }
         }
@@ -356,14 +386,23 @@ impl<'a> Improver<'a> {
         out
     }
 
-    fn change_of(&mut self, s: usize, path: &[VertexId], a: usize, b: usize, sub: &[VertexId]) -> Change {
+    fn change_of(
+        &mut self,
+        s: usize,
+        path: &[VertexId],
+        a: usize,
+        b: usize,
+        sub: &[VertexId],
+    ) -> Change {
         if !self.delta_mode() {
             let mut p = path[..a].to_vec();
             p.extend_from_slice(sub);
             p.extend_from_slice(&path[b + 1..]);
             return Change::Full(Arc::new(self.model.forbid(self.g, &p, &mut self.scratch)));
         }
-        let TrapModel::Fixed(f) = self.model else { unreachable!() };
+        let TrapModel::Fixed(f) = self.model else {
+            unreachable!()
+        };
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
             self.stamp.iter_mut().for_each(|x| *x = 0);
@@ -371,14 +410,21 @@ impl<'a> Improver<'a> {
         }
         self.touched.clear();
         let hits = &mut self.slots[s].hits;
-        for (verts, up) in [(&path[a + 1..b], false), (&sub[1..(sub.len() - 1).max(1)], true)] {
+        for (verts, up) in [
+            (&path[a + 1..b], false),
+            (&sub[1..(sub.len() - 1).max(1)], true),
+        ] {
             for &v in verts {
                 for &t in f.incidence.row(v as usize) {
                     if self.stamp[t as usize] != self.epoch {
                         self.stamp[t as usize] = self.epoch;
                         self.touched.push((t, hits[t as usize]));
                     }
-                    if up { hits[t as usize] += 1 } else { hits[t as usize] -= 1 }
+                    if up {
+                        hits[t as usize] += 1
+                    } else {
+                        hits[t as usize] -= 1
+                    }
                 }
             }
         }
@@ -414,7 +460,9 @@ impl<'a> Improver<'a> {
                 let gain = m.gain * unit.len() as f64;
                 let better = match best {
                     None => true,
-                    Some((bv, bg, _, _)) => improves(v, bv) || (!improves(bv, v) && gain > bg + 1e-9),
+                    Some((bv, bg, _, _)) => {
+                        improves(v, bv) || (!improves(bv, v) && gain > bg + 1e-9)
+                    }
                 };
                 if better {
                     best = Some((v, gain, ui, mi));
@@ -422,7 +470,9 @@ impl<'a> Improver<'a> {
             }
             unit_moves.push(moves);
         }
-        let Some((_, _, ui, mi)) = best else { return false };
+        let Some((_, _, ui, mi)) = best else {
+            return false;
+        };
         let m = unit_moves[ui][mi].clone();
         self.commit_sub(&units[ui], &m);
         self.value = self.eval();
@@ -448,7 +498,9 @@ impl<'a> Improver<'a> {
             }
             if mode == Mode::Joint {
                 for other in 0..self.slots.len() {
-                    if self.slots[other].pair != pair || self.slots[other].path == self.slots[unit[0]].path {
+                    if self.slots[other].pair != pair
+                        || self.slots[other].path == self.slots[unit[0]].path
+                    {
                         continue;
                     }
                     let f = self.ev.forbid(other).clone();
@@ -459,7 +511,9 @@ impl<'a> Improver<'a> {
                 }
             }
         }
-        let Some((_, ui, ci, from)) = best else { return false };
+        let Some((_, ui, ci, from)) = best else {
+            return false;
+        };
         let unit = &units[ui];
         let (path, forbid) = match from {
             Some(o) => (self.slots[o].path.clone(), self.ev.forbid(o).clone()),
@@ -499,9 +553,12 @@ impl<'a> Improver<'a> {
             Mode::Paper => units.iter().collect(),
             Mode::Joint => {
                 let groups: Vec<&Vec<usize>> = units.iter().filter(|u| u.len() > 1).collect();
-                let singles: Vec<&Vec<usize>> = units.iter().filter(|u| {
-                    u.len() == 1 && !units.iter().any(|g| g.len() > 1 && g.contains(&u[0]))
-                }).collect();
+                let singles: Vec<&Vec<usize>> = units
+                    .iter()
+                    .filter(|u| {
+                        u.len() == 1 && !units.iter().any(|g| g.len() > 1 && g.contains(&u[0]))
+                    })
+                    .collect();
                 groups.into_iter().chain(singles).collect()
             }
         };
@@ -518,7 +575,12 @@ impl<'a> Improver<'a> {
         let near = nearby(self.g, mid, hops);
         let x = near[rng.random_range(0..near.len())];
         let w = self.g.arc_lengths();
-        let (Some(p1), Some(p2)) = (shortest_path(self.g, w, path[a], x), shortest_path(self.g, w, x, path[b])) else { return };
+        let (Some(p1), Some(p2)) = (
+            shortest_path(self.g, w, path[a], x),
+            shortest_path(self.g, w, x, path[b]),
+        ) else {
+            return;
+        };
         let mut new_path = path[..a].to_vec();
         new_path.extend_from_slice(&p1);
         new_path.extend_from_slice(&p2[1..]);
@@ -532,7 +594,12 @@ impl<'a> Improver<'a> {
 
     /// Algorithm 1's loop: shorten to a local maximum, record it, escape; after `t` local maxima
     /// return the best recorded paths and their value.
-    pub fn improve<R: Rng>(&mut self, mode: Mode, t: usize, rng: &mut R) -> (Vec<Vec<VertexId>>, f64) {
+    pub fn improve<R: Rng>(
+        &mut self,
+        mode: Mode,
+        t: usize,
+        rng: &mut R,
+    ) -> (Vec<Vec<VertexId>>, f64) {
         let mut best: Option<(f64, Vec<Vec<VertexId>>)> = None;
         for i in 0..t.max(1) {
             self.local_search(mode);
@@ -577,7 +644,11 @@ fn add_hits(model: &TrapModel, slot: &mut Slot, sign: i32) {
     let TrapModel::Fixed(f) = model else { return };
     for &v in &slot.path {
         for &t in f.incidence.row(v as usize) {
-            if sign > 0 { slot.hits[t as usize] += 1 } else { slot.hits[t as usize] -= 1 }
+            if sign > 0 {
+                slot.hits[t as usize] += 1
+            } else {
+                slot.hits[t as usize] -= 1
+            }
         }
     }
 }

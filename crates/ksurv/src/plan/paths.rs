@@ -85,7 +85,11 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
             }
         }
     }
-    Tree { source, dist, parent }
+    Tree {
+        source,
+        dist,
+        parent,
+    }
 }
 
 /// The shortest path from `s` to `t` under arc weights `w`, or `None` if unreachable.

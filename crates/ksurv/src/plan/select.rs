@@ -79,9 +79,25 @@ pub fn frechet(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
 
 /// The symmetric matrix of pairwise Fréchet distances (row-major, `m × m`), in parallel.
 pub fn distance_matrix(g: &Graph, paths: &[Vec<VertexId>]) -> Vec<f64> {
-    let pts: Vec<Vec<[f64; 2]>> = paths.iter().map(|p| p.iter().map(|&v| g.coord(v)).collect()).collect();
+    let pts: Vec<Vec<[f64; 2]>> = paths
+        .iter()
+        .map(|p| p.iter().map(|&v| g.coord(v)).collect())
+        .collect();
     let m = paths.len();
-    let rows: Vec<Vec<f64>> = (0..m).into_par_iter().map(|i| (0..m).map(|j| if j > i { frechet(&pts[i], &pts[j]) } else { 0.0 }).collect()).collect();
+    let rows: Vec<Vec<f64>> = (0..m)
+        .into_par_iter()
+        .map(|i| {
+            (0..m)
+                .map(|j| {
+                    if j > i {
+                        frechet(&pts[i], &pts[j])
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
     let mut d = vec![0.0; m * m];
     for i in 0..m {
         for j in i + 1..m {
@@ -111,11 +127,20 @@ fn objective(sel: Selector, d: &[f64], m: usize, set: &[usize]) -> f64 {
                     s = s.min(d[i * m + j]);
                 }
             }
-            if s.is_finite() { s } else { 0.0 }
+            if s.is_finite() {
+                s
+            } else {
+                0.0
+            }
         }
         _ => set
             .iter()
-            .map(|&i| set.iter().filter(|&&j| j != i).map(|&j| d[i * m + j]).fold(f64::INFINITY, f64::min))
+            .map(|&i| {
+                set.iter()
+                    .filter(|&&j| j != i)
+                    .map(|&j| d[i * m + j])
+                    .fold(f64::INFINITY, f64::min)
+            })
             .map(|x| if x.is_finite() { x } else { 0.0 })
             .sum(),
     }
@@ -187,7 +212,9 @@ fn remote(sel: Selector, d: &[f64], m: usize, n: usize) -> Vec<usize> {
 /// Greedy Erickson–LaValle survivability selection over forbidden sets (sorted trap ids).
 fn survivability(forbids: &[&[u32]], n: usize, num_traps: usize) -> Vec<usize> {
     let m = forbids.len();
-    let first = (0..m).min_by_key(|&i| (forbids[i].len(), i)).expect("candidates");
+    let first = (0..m)
+        .min_by_key(|&i| (forbids[i].len(), i))
+        .expect("candidates");
     let mut set = vec![first];
     let mut count = vec![0u32; num_traps];
     let mut union = 0usize;
@@ -212,7 +239,11 @@ fn survivability(forbids: &[&[u32]], n: usize, num_traps: usize) -> Vec<usize> {
                     new_inter += 1;
                 }
             }
-            let score = if new_union == 0 { 0.0 } else { 1.0 - new_inter as f64 / new_union as f64 };
+            let score = if new_union == 0 {
+                0.0
+            } else {
+                1.0 - new_inter as f64 / new_union as f64
+            };
             if best.is_none_or(|(bs, bl, _)| score > bs || (score == bs && forbids[c].len() < bl)) {
                 best = Some((score, forbids[c].len(), c));
             }

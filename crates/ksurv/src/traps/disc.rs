@@ -26,7 +26,10 @@ pub fn build_disc(map: &Map, radius: f64, p: f64) -> FixedTraps {
     let members = match &map.kind {
         MapKind::Grid(info) => {
             let cs = info.cell_size();
-            let reach = (radius / cs).floor() as i64 + 1;
+            // Offsets past the grid's extent never land on a cell: clamping keeps a huge radius
+            // (1e308) from overflowing `reach` and from looping over empty offsets.
+            let extent = info.width.max(info.height) as f64;
+            let reach = (radius / cs).floor().min(extent) as i64 + 1;
             let mut offsets = Vec::new();
             for dy in -reach..=reach {
                 for dx in -reach..=reach {
@@ -126,18 +129,38 @@ impl SpatialHash {
         let ny = ((max[1] - min[1]) / cell) as usize + 1;
         let mut rows = vec![Vec::new(); nx * ny];
         for (i, p) in points.iter().enumerate() {
-            let (bx, by) = (((p[0] - min[0]) / cell) as usize, ((p[1] - min[1]) / cell) as usize);
+            let (bx, by) = (
+                ((p[0] - min[0]) / cell) as usize,
+                ((p[1] - min[1]) / cell) as usize,
+            );
             rows[by.min(ny - 1) * nx + bx.min(nx - 1)].push(i as u32);
         }
-        SpatialHash { min, cell, nx, ny, buckets: Csr::from_rows(rows) }
+        SpatialHash {
+            min,
+            cell,
+            nx,
+            ny,
+            buckets: Csr::from_rows(rows),
+        }
     }
 
     /// Calls `f` for every point within distance `r` of `xy`.
-    pub fn for_each_within(&self, points: &[[f64; 2]], xy: [f64; 2], r: f64, mut f: impl FnMut(u32)) {
+    pub fn for_each_within(
+        &self,
+        points: &[[f64; 2]],
+        xy: [f64; 2],
+        r: f64,
+        mut f: impl FnMut(u32),
+    ) {
         let lo = |v: f64, m: f64| (((v - r - m) / self.cell).floor().max(0.0)) as usize;
-        let hi = |v: f64, m: f64, n: usize| ((((v + r - m) / self.cell).floor()).max(-1.0) as i64).min(n as i64 - 1);
+        let hi = |v: f64, m: f64, n: usize| {
+            ((((v + r - m) / self.cell).floor()).max(-1.0) as i64).min(n as i64 - 1)
+        };
         let (x0, y0) = (lo(xy[0], self.min[0]), lo(xy[1], self.min[1]));
-        let (x1, y1) = (hi(xy[0], self.min[0], self.nx), hi(xy[1], self.min[1], self.ny));
+        let (x1, y1) = (
+            hi(xy[0], self.min[0], self.nx),
+            hi(xy[1], self.min[1], self.ny),
+        );
         let r2 = r * r;
         for by in y0 as i64..=y1 {
             for bx in x0 as i64..=x1 {
@@ -211,7 +234,11 @@ pub fn min_radii(graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) 
             }
         }
     }
-    scratch.dist2.iter().map(|&d2| (d2.sqrt() - DISC_TOLERANCE).ceil().max(0.0) as u32).collect()
+    scratch
+        .dist2
+        .iter()
+        .map(|&d2| (d2.sqrt() - DISC_TOLERANCE).ceil().max(0.0) as u32)
+        .collect()
 }
 
 /// Samples a geometric radius with mean `mean_radius`.

@@ -35,7 +35,10 @@ impl Csr {
     /// assert_eq!(c.len(), 3);
     /// ```
     pub fn from_rows<I: IntoIterator<Item = Vec<u32>>>(rows: I) -> Csr {
-        let mut c = Csr { offsets: vec![0], items: Vec::new() };
+        let mut c = Csr {
+            offsets: vec![0],
+            items: Vec::new(),
+        };
         for r in rows {
             c.push_row(&r);
         }
@@ -83,7 +86,10 @@ impl Csr {
                 fill[j as usize] += 1;
             }
         }
-        Csr { offsets: counts, items }
+        Csr {
+            offsets: counts,
+            items,
+        }
     }
 }
 
@@ -117,7 +123,13 @@ impl FixedTraps {
             v
         }));
         let incidence = members.transpose(num_vertices);
-        FixedTraps { log_q: p.iter().map(|&p| (-p).ln_1p()).collect(), p, members, incidence, disc: None }
+        FixedTraps {
+            log_q: p.iter().map(|&p| (-p).ln_1p()).collect(),
+            p,
+            members,
+            incidence,
+            disc: None,
+        }
     }
 
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
@@ -164,7 +176,13 @@ impl VariableTraps {
         }
         let members = Csr::from_rows(rows);
         let incidence = members.transpose(num_vertices);
-        VariableTraps { shape_range, shape_p, shape_trap, members, incidence }
+        VariableTraps {
+            shape_range,
+            shape_p,
+            shape_trap,
+            members,
+            incidence,
+        }
     }
 
     /// Number of variable traps.
@@ -262,7 +280,12 @@ impl ForbidScratch {
     }
 }
 
-fn union_of_rows(index: &Csr, path: &[VertexId], width: usize, scratch: &mut ForbidScratch) -> Vec<u32> {
+fn union_of_rows(
+    index: &Csr,
+    path: &[VertexId],
+    width: usize,
+    scratch: &mut ForbidScratch,
+) -> Vec<u32> {
     let epoch = scratch.next_epoch(width);
     let mut out = Vec::new();
     for &v in path {
@@ -291,16 +314,24 @@ impl TrapModel {
     /// ```
     pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
         match self {
-            TrapModel::Fixed(f) => Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch)),
-            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch)),
-            TrapModel::VariableDisc(_) => Forbid::VariableDisc(disc::min_radii(graph, path, scratch)),
+            TrapModel::Fixed(f) => {
+                Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch))
+            }
+            TrapModel::Variable(v) => {
+                Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch))
+            }
+            TrapModel::VariableDisc(_) => {
+                Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
+            }
         }
     }
 
     /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
     pub fn survival(&self, forbid: &Forbid) -> f64 {
         match (self, forbid) {
-            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp(),
+            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => {
+                ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp()
+            }
             (TrapModel::Variable(v), Forbid::Variable(shapes)) => {
                 let mut log = 0.0;
                 let mut i = 0;
@@ -315,9 +346,11 @@ impl TrapModel {
                 }
                 log.exp()
             }
-            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => {
-                jmin.iter().map(|&j| (-(m.p * m.tail(j))).ln_1p()).sum::<f64>().exp()
-            }
+            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => jmin
+                .iter()
+                .map(|&j| (-(m.p * m.tail(j))).ln_1p())
+                .sum::<f64>()
+                .exp(),
             _ => panic!("forbidden set of another model"),
         }
     }
@@ -330,7 +363,10 @@ impl TrapModel {
                 for (i, &p) in f.p.iter().enumerate() {
                     if rng.random::<f64>() < p {
                         let disc = f.disc.as_ref().map(|(c, r)| (graph.coord(c[i]), *r));
-                        out.push(ActiveTrap { disc, vertices: f.members.row(i).to_vec() });
+                        out.push(ActiveTrap {
+                            disc,
+                            vertices: f.members.row(i).to_vec(),
+                        });
                     }
                 }
             }
@@ -341,7 +377,10 @@ impl TrapModel {
                     for s in v.shape_range[t]..v.shape_range[t + 1] {
                         acc += v.shape_p[s as usize];
                         if u < acc {
-                            out.push(ActiveTrap { disc: None, vertices: v.members.row(s as usize).to_vec() });
+                            out.push(ActiveTrap {
+                                disc: None,
+                                vertices: v.members.row(s as usize).to_vec(),
+                            });
                             break;
                         }
                     }
@@ -352,7 +391,10 @@ impl TrapModel {
                     if rng.random::<f64>() < m.p {
                         let radius = disc::sample_radius(m, rng);
                         let vertices = disc::disc_members_scan(graph, graph.coord(c), radius);
-                        out.push(ActiveTrap { disc: Some((graph.coord(c), radius)), vertices });
+                        out.push(ActiveTrap {
+                            disc: Some((graph.coord(c), radius)),
+                            vertices,
+                        });
                     }
                 }
             }

@@ -11,18 +11,34 @@ use crate::eval::exact::{mobius_supersets, zeta_subsets};
 pub(crate) enum Joint {
     /// Fixed traps: total weight per signature (restored exactly on undo from a log) and the
     /// number of certain (`p = 1`) traps per signature.
-    Fixed { w: Vec<f64>, certain: Vec<i64>, log: Vec<(u32, f64)> },
+    Fixed {
+        w: Vec<f64>,
+        certain: Vec<i64>,
+        log: Vec<(u32, f64)>,
+    },
     /// Variable traps: the groups met by some path, as a stack (changes are undone in reverse),
     /// and the number of met units per group.
-    Variable { touched: Vec<u32>, count: Vec<u32>, hit: Vec<f64> },
+    Variable {
+        touched: Vec<u32>,
+        count: Vec<u32>,
+        hit: Vec<f64>,
+    },
 }
 
 impl Joint {
     pub fn new(units: &Units, n: usize) -> Joint {
         let size = 1usize << n;
         match &units.group_range {
-            None => Joint::Fixed { w: vec![0.0; size], certain: vec![0; size], log: Vec::new() },
-            Some(r) => Joint::Variable { touched: Vec::new(), count: vec![0; r.len() - 1], hit: vec![0.0; size] },
+            None => Joint::Fixed {
+                w: vec![0.0; size],
+                certain: vec![0; size],
+                log: Vec::new(),
+            },
+            Some(r) => Joint::Variable {
+                touched: Vec::new(),
+                count: vec![0; r.len() - 1],
+                hit: vec![0.0; size],
+            },
         }
     }
 
@@ -84,7 +100,14 @@ impl Joint {
     }
 
     /// Writes `f[T] = Pr(every prefix in T survives)` for all `T ⊆ [n]`.
-    pub fn all_survive(&mut self, units: &Units, sig: &[u32], n: usize, f: &mut [f64], tmp: &mut Vec<f64>) {
+    pub fn all_survive(
+        &mut self,
+        units: &Units,
+        sig: &[u32],
+        n: usize,
+        f: &mut [f64],
+        tmp: &mut Vec<f64>,
+    ) {
         let size = 1usize << n;
         let full = size - 1;
         match self {
@@ -100,7 +123,11 @@ impl Joint {
                 zeta_subsets(&mut c, n);
                 for (t, ft) in f.iter_mut().enumerate().take(size) {
                     let comp = full & !t;
-                    *ft = if ctotal - c[comp] > 0 { 0.0 } else { (-(total - tmp[comp]).max(0.0)).exp() };
+                    *ft = if ctotal - c[comp] > 0 {
+                        0.0
+                    } else {
+                        (-(total - tmp[comp]).max(0.0)).exp()
+                    };
                 }
                 f[0] = 1.0;
             }
@@ -160,7 +187,11 @@ impl Dual {
     /// `{0, 1/k, 1}^n` for `n ≤ 5`; for larger `n` the constant vectors and, for each `i`, the
     /// vectors that differ from a constant one only at `i`.
     pub fn new(n: usize, k: usize, monotone: bool) -> Dual {
-        let levels: Vec<f64> = if k == 1 { vec![0.0, 1.0] } else { vec![0.0, 1.0 / k as f64, 1.0] };
+        let levels: Vec<f64> = if k == 1 {
+            vec![0.0, 1.0]
+        } else {
+            vec![0.0, 1.0 / k as f64, 1.0]
+        };
         let mut family: Vec<Vec<f64>> = Vec::new();
         if n <= 5 {
             let m = levels.len();
@@ -200,7 +231,12 @@ impl Dual {
                     g.push(0.0);
                     continue;
                 }
-                let sk: f64 = order.iter().filter(|&&i| y >> i & 1 == 1).take(k).map(|&i| v[i]).sum();
+                let sk: f64 = order
+                    .iter()
+                    .filter(|&&i| y >> i & 1 == 1)
+                    .take(k)
+                    .map(|&i| v[i])
+                    .sum();
                 g.push((1.0 - sk).max(0.0));
             }
         }
@@ -210,7 +246,13 @@ impl Dual {
             family.clear();
             g.clear();
         }
-        Dual { n, size, harris, v: family.concat(), g }
+        Dual {
+            n,
+            size,
+            harris,
+            v: family.concat(),
+            g,
+        }
     }
 
     /// `Pr_A(all paths of I blocked) = Σ_{y ⊆ I} Pr(Y = y)` for every `I`, in `z`.
@@ -224,7 +266,10 @@ impl Dual {
     fn harris_bound(&self, z: &[f64], hhat: &[f64]) -> f64 {
         let mut best = f64::INFINITY;
         for (set, &zi) in z.iter().enumerate() {
-            let prod: f64 = (0..self.n).filter(|&i| set >> i & 1 == 1).map(|i| 1.0 - hhat[i]).product();
+            let prod: f64 = (0..self.n)
+                .filter(|&i| set >> i & 1 == 1)
+                .map(|i| 1.0 - hhat[i])
+                .product();
             best = best.min(1.0 - prod * zi.min(1.0));
         }
         best.max(0.0)
@@ -239,7 +284,10 @@ impl Dual {
         let v = &self.v[m * self.n..(m + 1) * self.n];
         let g = &self.g[m * self.size..(m + 1) * self.size];
         let e: f64 = p_sets.iter().zip(g).map(|(p, g)| p * g).sum();
-        let lin: f64 = (0..self.n).filter(|&j| j != skip).map(|j| v[j] * hhat[j]).sum();
+        let lin: f64 = (0..self.n)
+            .filter(|&j| j != skip)
+            .map(|j| v[j] * hhat[j])
+            .sum();
         (e, lin, if skip < self.n { v[skip] } else { 0.0 })
     }
 
@@ -264,7 +312,11 @@ impl Dual {
         if self.harris {
             self.blocked(p_sets, z);
             for (set, &zi) in z.iter().enumerate() {
-                let rest: f64 = (0..self.n).filter(|&j| j != i && set >> j & 1 == 1).map(|j| 1.0 - hhat[j]).product::<f64>() * zi.min(1.0);
+                let rest: f64 = (0..self.n)
+                    .filter(|&j| j != i && set >> j & 1 == 1)
+                    .map(|j| 1.0 - hhat[j])
+                    .product::<f64>()
+                    * zi.min(1.0);
                 if set >> i & 1 == 0 {
                     if 1.0 - rest <= best {
                         return f64::NEG_INFINITY;

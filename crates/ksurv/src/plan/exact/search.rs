@@ -291,7 +291,13 @@ impl<'a> Search<'a> {
     /// `Σ w_u` over the units at path `i`'s goal that it has not met yet.
     fn goal_part(&self, i: usize) -> f64 {
         let g = self.goals[i] as usize;
-        self.units.incidence.row(g).iter().filter(|&&u| self.hits[i][u as usize] == 0).map(|&u| self.units.w[u as usize]).sum()
+        self.units
+            .incidence
+            .row(g)
+            .iter()
+            .filter(|&&u| self.hits[i][u as usize] == 0)
+            .map(|&u| self.units.w[u as usize])
+            .sum()
     }
 
     fn charge(&self, i: usize, v: VertexId) -> f64 {
@@ -354,7 +360,8 @@ impl<'a> Search<'a> {
 
     /// `f[T]` (all-survive) then survivor-set probabilities in `self.f`, and `ĥ` of every path.
     fn refresh(&mut self) {
-        self.joint.all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
+        self.joint
+            .all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
         for i in 0..self.n {
             let single = self.f[1 << i];
             self.hhat[i] = (-self.lb[i]).exp().min(single);
@@ -373,7 +380,8 @@ impl<'a> Search<'a> {
     fn evaluate_child(&mut self, i: usize, parent_lb: f64) -> Option<Child> {
         let v = *self.paths[i].last().expect("non-empty");
         // Preliminary bound with the parent's bound and the exact prefix + goal traps.
-        self.joint.all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
+        self.joint
+            .all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
         let base = self.single_log(i) + self.goal_part(i);
         self.lb[i] = parent_lb.max(base);
         for j in 0..self.n {
@@ -382,7 +390,10 @@ impl<'a> Search<'a> {
         exact_sets(&mut self.f, self.n);
         if (0..self.n).all(|j| self.complete(j)) {
             // A goal state: the prefixes are the paths, and Σ_{|y| ≥ k} Pr(Y = y) is its value.
-            let value: f64 = (0..self.f.len()).filter(|&y| (y as u32).count_ones() as usize >= self.k).map(|y| self.f[y]).sum();
+            let value: f64 = (0..self.f.len())
+                .filter(|&y| (y as u32).count_ones() as usize >= self.k)
+                .map(|y| self.f[y])
+                .sum();
             if value > self.best {
                 let value = self.evaluate_current();
                 if value > self.best {
@@ -396,7 +407,13 @@ impl<'a> Search<'a> {
         if pre <= self.best {
             return None;
         }
-        let cap = if self.best > 0.0 { self.dual.cap(&self.f, &self.hhat, i, self.best, &mut self.tmp) - base } else { f64::INFINITY };
+        let cap = if self.best > 0.0 {
+            self.dual
+                .cap(&self.f, &self.hhat, i, self.best, &mut self.tmp)
+                - base
+        } else {
+            f64::INFINITY
+        };
         let rest = match self.rest(i, cap) {
             Rest::Dead => return None,
             Rest::Lb(d) => d,
@@ -407,12 +424,19 @@ impl<'a> Search<'a> {
         if bound <= self.best {
             return None;
         }
-        Some(Child { vertex: v, lb: self.lb[i], bound })
+        Some(Child {
+            vertex: v,
+            lb: self.lb[i],
+            bound,
+        })
     }
 
     fn evaluate_current(&mut self) -> f64 {
         for i in 0..self.n {
-            let f = Arc::new(self.model.forbid(self.graph, &self.paths[i], &mut self.scratch));
+            let f = Arc::new(
+                self.model
+                    .forbid(self.graph, &self.paths[i], &mut self.scratch),
+            );
             self.evaluator.set_path(i, f);
         }
         self.evaluator.survive_k(self.k)
@@ -443,7 +467,14 @@ impl<'a> Search<'a> {
         let i = self.choose().expect("expand is called on non-goal states");
         let tip = *self.paths[i].last().expect("non-empty");
         let parent_lb = self.lb[i];
-        let mut frame = Frame { path: i, children: Vec::new(), next: 0, entered, bound: own_bound, interrupted: false };
+        let mut frame = Frame {
+            path: i,
+            children: Vec::new(),
+            next: 0,
+            entered,
+            bound: own_bound,
+            interrupted: false,
+        };
         let neighbors: Vec<VertexId> = self.graph.neighbors(tip).to_vec();
         for v in neighbors {
             if self.on[i][v as usize] || self.cover[i][v as usize] != 1 || !self.canonical(i, v) {
@@ -461,7 +492,12 @@ impl<'a> Search<'a> {
             self.pop(i);
             self.lb[i] = parent_lb;
         }
-        frame.children.sort_by(|a, b| b.bound.total_cmp(&a.bound).then(a.lb.total_cmp(&b.lb)).then(a.vertex.cmp(&b.vertex)));
+        frame.children.sort_by(|a, b| {
+            b.bound
+                .total_cmp(&a.bound)
+                .then(a.lb.total_cmp(&b.lb))
+                .then(a.vertex.cmp(&b.vertex))
+        });
         frame
     }
 
@@ -558,13 +594,18 @@ impl<'a> Search<'a> {
             let frame = self.expand(Some((i, old)), c.bound);
             stack.push(frame);
         }
-        let open = if stack.is_empty() { None } else { Some(self.open_bound(&stack)) };
+        let open = if stack.is_empty() {
+            None
+        } else {
+            Some(self.open_bound(&stack))
+        };
         self.report_progress(&stack, true);
         self.found(open)
     }
 
     fn refresh_root(&mut self) {
-        self.joint.all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
+        self.joint
+            .all_survive(self.units, &self.sig, self.n, &mut self.f, &mut self.tmp);
         for i in 0..self.n {
             let base = self.single_log(i) + self.goal_part(i);
             self.lb[i] = match self.rest(i, f64::INFINITY) {
@@ -575,6 +616,11 @@ impl<'a> Search<'a> {
     }
 
     fn found(self, open: Option<f64>) -> Found {
-        Found { paths: self.best_paths, value: self.best, open_bound: open, nodes: self.nodes }
+        Found {
+            paths: self.best_paths,
+            value: self.best,
+            open_bound: open,
+            nodes: self.nodes,
+        }
     }
 }

@@ -48,12 +48,24 @@ impl Units {
         match model {
             TrapModel::Fixed(f) => {
                 let w: Vec<f64> = f.p.iter().map(|&p| weight(p)).collect();
-                let charge = (0..w.len()).map(|u| charge_of(w[u], f.members.row(u).len())).collect();
-                Ok(Units { p: f.p.clone(), w, charge, incidence: f.incidence.clone(), group_range: None, group_of: Vec::new(), monotone: true })
+                let charge = (0..w.len())
+                    .map(|u| charge_of(w[u], f.members.row(u).len()))
+                    .collect();
+                Ok(Units {
+                    p: f.p.clone(),
+                    w,
+                    charge,
+                    incidence: f.incidence.clone(),
+                    group_range: None,
+                    group_of: Vec::new(),
+                    monotone: true,
+                })
             }
             TrapModel::Variable(v) => {
                 let w: Vec<f64> = v.shape_p.iter().map(|&p| weight(p)).collect();
-                let charge = (0..w.len()).map(|u| charge_of(w[u], v.members.row(u).len())).collect();
+                let charge = (0..w.len())
+                    .map(|u| charge_of(w[u], v.members.row(u).len()))
+                    .collect();
                 Ok(Units {
                     p: v.shape_p.clone(),
                     w,
@@ -71,7 +83,9 @@ impl Units {
 
 /// Are the shapes of variable trap `t` a chain under inclusion?
 fn nested(v: &VariableTraps, t: usize) -> bool {
-    let mut shapes: Vec<&[u32]> = (v.shape_range[t]..v.shape_range[t + 1]).map(|s| v.members.row(s as usize)).collect();
+    let mut shapes: Vec<&[u32]> = (v.shape_range[t]..v.shape_range[t + 1])
+        .map(|s| v.members.row(s as usize))
+        .collect();
     shapes.sort_by_key(|s| s.len());
     shapes.windows(2).all(|w| {
         let big: std::collections::HashSet<&u32> = w[1].iter().collect();
@@ -107,7 +121,9 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     }
     let jmin = |u: usize, c: usize| -> u32 {
         let (a, b) = (coords[u], coords[c]);
-        (((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() - DISC_TOLERANCE).ceil().max(0.0) as u32
+        (((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() - DISC_TOLERANCE)
+            .ceil()
+            .max(0.0) as u32
     };
     // First pass: count memberships without allocating them.
     let mut total = 0usize;
@@ -115,7 +131,9 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     for c in 0..nv {
         let jm = (0..nv).map(|u| jmin(u, c)).max().unwrap_or(0);
         jmax[c] = jm;
-        total += (0..nv).map(|u| (jm - jmin(u, c)) as usize + 1).sum::<usize>();
+        total += (0..nv)
+            .map(|u| (jm - jmin(u, c)) as usize + 1)
+            .sum::<usize>();
         if total > MAX_VARIABLE_DISC_MEMBERSHIPS {
             return Err(limit_err(format!("this map needs more than {total}")));
         }
@@ -143,6 +161,18 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
         group_range.push(prob.len() as u32);
     }
     let w: Vec<f64> = prob.iter().map(|&q: &f64| -(-q).ln_1p()).collect();
-    let charge = w.iter().zip(&sizes).map(|(&w, &s)| charge_of(w, s)).collect();
-    Ok(Units { p: prob, w, charge, incidence: Csr::from_rows(rows), group_range: Some(group_range), group_of, monotone: true })
+    let charge = w
+        .iter()
+        .zip(&sizes)
+        .map(|(&w, &s)| charge_of(w, s))
+        .collect();
+    Ok(Units {
+        p: prob,
+        w,
+        charge,
+        incidence: Csr::from_rows(rows),
+        group_range: Some(group_range),
+        group_of,
+        monotone: true,
+    })
 }
