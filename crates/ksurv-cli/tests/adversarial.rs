@@ -173,14 +173,6 @@ fn vertex0_problem(dir: &Path, map: &str) -> (String, String) {
     )
 }
 
-fn file_name(p: &str) -> String {
-    Path::new(p)
-        .file_name()
-        .unwrap()
-        .to_string_lossy()
-        .into_owned()
-}
-
 /// Copies `src` into `dir` truncated to `len` bytes, runs `ksurv eval` on a problem whose map is
 /// `map_json(copied path)`, and expects an input error naming the copied file.
 fn truncated_map_case(
