@@ -52,7 +52,12 @@ impl Graph {
         }
         let targets = arcs.iter().map(|a| a.1).collect();
         let lengths = arcs.iter().map(|a| a.2).collect();
-        Graph { coords, offsets, targets, lengths }
+        Graph {
+            coords,
+            offsets,
+            targets,
+            lengths,
+        }
     }
 
     /// Number of vertices `|V|`.
