@@ -172,6 +172,41 @@ fn add_risk_aware(
 /// assert!(out.evaluation.survive_k(1) > 0.5);
 /// ```
 pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<PlanOutcome> {
+    let prepared = prepare(problem, opts)?;
+    plan_prepared(problem, k, opts, prepared, None)
+}
+
+/// The generation phase on its own: every robot pair's candidates with their forbidden sets,
+/// and how long they took.
+///
+/// It depends only on the problem's map, traps and robots, `opts.generate`, `opts.candidates`,
+/// `opts.seed` and whether `opts.improve` is [`Mode::Joint`] (which adds risk-aware
+/// candidates), never on `k` or the selection, so one [`Prepared`] can serve many plans.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// Distinct (start, goal) pairs, in order of first robot.
+    pub pairs: Vec<Robot>,
+    /// Each robot's pair index.
+    pub pair_of: Vec<usize>,
+    /// Each pair's candidates.
+    pub candidates: Vec<Vec<Candidate>>,
+    /// Wall-clock milliseconds of the generation (reported as the `generation` phase).
+    pub ms: f64,
+}
+
+/// Runs the generation phase of [`plan`] (same seeding, same candidates).
+///
+/// Errors when `n` exceeds the exact evaluator's limit or a goal is unreachable.
+///
+/// ```
+/// use ksurv::plan::heuristic::{plan, plan_prepared, prepare, HeuristicOptions};
+/// let problem = ksurv::paper::environment(1, 3, 1);
+/// let opts = HeuristicOptions { candidates: 10, ..Default::default() };
+/// let prepared = prepare(&problem, &opts).unwrap();
+/// let a = plan_prepared(&problem, 1, &opts, prepared.clone(), None).unwrap();
+/// assert_eq!(a.paths, plan(&problem, 1, &opts).unwrap().paths);
+/// ```
+pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
     let n = problem.n();
     if n > crate::eval::MAX_EXACT_PATHS {
         return Err(Error::Limit(format!(
@@ -221,7 +256,56 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
     if opts.improve == Mode::Joint {
         add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
     }
-    let gen_ms = ms(t0);
+    Ok(Prepared {
+        pairs,
+        pair_of,
+        candidates,
+        ms: ms(t0),
+    })
+}
+
+/// Selection, replacement and improvement of [`plan`] on candidates from [`prepare`] (called
+/// with the same problem and options; `opts.generate` and `opts.candidates` are not used here).
+///
+/// `matrices`, when given, holds each pair's precomputed
+/// [`distance_matrix`](super::select::distance_matrix) of its candidates (in `prepared` order)
+/// for the remote-* selections, together with the milliseconds it took, which are added to the
+/// reported selection time so the phase timings stay those of a full run (it is ignored when it
+/// does not match the candidates or the selection does not use it). The `generation` phase
+/// reports `prepared.ms`.
+pub fn plan_prepared(
+    problem: &Problem,
+    k: usize,
+    opts: &HeuristicOptions,
+    prepared: Prepared,
+    matrices: Option<(&[Vec<f64>], f64)>,
+) -> Result<PlanOutcome> {
+    let n = problem.n();
+    let g = &problem.map.graph;
+    let Prepared {
+        pair_of,
+        candidates,
+        ms: gen_ms,
+        ..
+    } = prepared;
+    if pair_of.len() != n || pair_of.iter().any(|&p| p >= candidates.len()) {
+        return Err(Error::input(
+            &problem.file,
+            "robots",
+            "the prepared candidates do not match the problem's robots",
+        ));
+    }
+    let remote = matches!(
+        opts.select,
+        Selector::RemoteClique | Selector::RemoteEdge | Selector::RemotePseudoforest
+    );
+    let matrices = matrices.filter(|(m, _)| {
+        remote
+            && m.len() == candidates.len()
+            && m.iter()
+                .zip(&candidates)
+                .all(|(d, c)| d.len() == c.len() * c.len())
+    });
 
     // Selection.
     let t1 = Instant::now();
@@ -246,13 +330,13 @@ pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<Plan
             num,
             slots.len(),
             &mut rng,
-            None,
+            matrices.map(|(m, _)| m[pi].as_slice()),
         );
         for (slot, c) in slots.into_iter().zip(chosen) {
             initial[slot] = paths[c].clone();
         }
     }
-    let sel_ms = ms(t1);
+    let sel_ms = ms(t1) + matrices.map_or(0.0, |(_, t)| t);
 
     let mut improver = Improver::new(
         g,
