@@ -15,6 +15,7 @@
 
 pub mod error;
 pub mod eval;
+pub mod experiment;
 pub mod graph;
 pub mod maps;
 pub mod paper;

@@ -1,0 +1,463 @@
+//! The paper's experiment (section VI, SPEC section 5) as a library, for `ksurv bench paper`.
+//!
+//! It exists so that the paper's Table I and Figure 6 can be recomputed with ksurv's own code in
+//! one call, and ksurv's default planner compared with the paper's method rows on the same
+//! environments.
+//!
+//! # Seeding
+//! Repetition `r` (0-based) of a run with seed `s` uses the environment
+//! [`paper::environment(s + r, 5, k)`](crate::paper::environment) (its layout and traps do not
+//! depend on `k`) and the planner seed `s + r` for every row and every `k`. Nothing else is
+//! random, so the `Survive_k` columns are the same on every machine and for any thread count.
+//!
+//! # Sharing generation (and honest timings)
+//! Generation depends only on the environment, the generator, `w`, the seed and whether the
+//! local search is joint (which adds risk-aware candidates), so it is run once per (repetition,
+//! generator, joint) with [`prepare`] and the candidates are reused by every row and `k` with
+//! that key; likewise the pairwise Fréchet matrix of the remote-* rows is computed once per
+//! (repetition, generator). The *measured* wall time of the generation is
+//! reported as the generation phase of every row that uses it, and the measured time of the
+//! matrix is added to the selection phase of every remote-* row, so each row's phase times are
+//! those a standalone [`plan`](crate::plan::heuristic::plan) would report. Tasks run in parallel
+//! with rayon, and results are collected by index.
+
+use crate::eval::survive_k;
+use crate::graph::VertexId;
+use crate::paper;
+use crate::plan::generate::Generator;
+use crate::plan::heuristic::{plan_prepared, prepare, HeuristicOptions, Prepared};
+use crate::plan::improve::Mode;
+use crate::plan::select::{distance_matrix, Selector};
+use crate::Result;
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// Number of robots of the paper's experiment.
+pub const N: usize = 5;
+/// The values of `k` of the paper's experiment.
+pub const KS: [usize; 4] = [1, 2, 3, 4];
+/// Names of the timed phases, in order.
+pub const PHASES: [&str; 4] = ["generation", "selection", "replacement", "improvement"];
+
+/// One method row: generator, selection and local search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// Candidate generator.
+    pub generator: Generator,
+    /// Initial selection.
+    pub selector: Selector,
+    /// Local search.
+    pub mode: Mode,
+    /// `true` for ksurv's own default, `false` for the paper's rows.
+    pub ours: bool,
+}
+
+impl Row {
+    /// A name such as `penalty + first-n`, with ` + joint (ksurv default)` for ours (never a comma,
+    /// so it is a plain CSV field).
+    ///
+    /// ```
+    /// let rows = ksurv::experiment::rows();
+    /// assert_eq!(rows[0].name(), "random-tree + random");
+    /// assert_eq!(rows[11].name(), "penalty + first-n + joint (ksurv default)");
+    /// ```
+    pub fn name(&self) -> String {
+        let base = format!("{} + {}", self.generator.name(), self.selector.name());
+        if self.ours {
+            format!("{base} + joint (ksurv default)")
+        } else {
+            base
+        }
+    }
+
+    /// The planner options of this row for a seed: `w = 100`, `T = 3`.
+    pub fn options(&self, seed: u64) -> HeuristicOptions {
+        if self.ours {
+            HeuristicOptions {
+                seed,
+                ..Default::default()
+            }
+        } else {
+            HeuristicOptions {
+                generate: self.generator,
+                select: self.selector,
+                improve: self.mode,
+                seed,
+                ..Default::default()
+            }
+        }
+    }
+}
+
+/// The 12 rows: the paper's 11 (random-tree × {random, remote-clique, remote-edge,
+/// remote-pseudoforest, survivability}, penalty × {the same five, first-n}, all with
+/// [`Mode::Paper`]) and ksurv's default ([`HeuristicOptions::default`]) last.
+///
+/// ```
+/// let rows = ksurv::experiment::rows();
+/// assert_eq!(rows.len(), 12);
+/// assert_eq!(rows.iter().filter(|r| r.ours).count(), 1);
+/// ```
+pub fn rows() -> Vec<Row> {
+    let five = [
+        Selector::Random,
+        Selector::RemoteClique,
+        Selector::RemoteEdge,
+        Selector::RemotePseudoforest,
+        Selector::Survivability,
+    ];
+    let penalty = HeuristicOptions::default().generate;
+    let mut out: Vec<Row> = five
+        .iter()
+        .map(|&s| Row {
+            generator: Generator::RandomTree,
+            selector: s,
+            mode: Mode::Paper,
+            ours: false,
+        })
+        .collect();
+    out.extend(five.iter().map(|&s| Row {
+        generator: penalty,
+        selector: s,
+        mode: Mode::Paper,
+        ours: false,
+    }));
+    out.push(Row {
+        generator: penalty,
+        selector: Selector::FirstN,
+        mode: Mode::Paper,
+        ours: false,
+    });
+    let d = HeuristicOptions::default();
+    out.push(Row {
+        generator: d.generate,
+        selector: d.select,
+        mode: d.improve,
+        ours: true,
+    });
+    out
+}
+
+/// The paper's Table I (k = 1, Java, 2010 laptop): milliseconds of generation, selection,
+/// replacement, improvement and total, for the first 11 of [`rows`] in the same order.
+pub const PAPER_TABLE1: [[f64; 5]; 11] = [
+    [37.3, 0.0, 2124.3, 17360.9, 19533.3],
+    [31.0, 2894.6, 1577.1, 17329.0, 21841.0],
+    [29.3, 2505.0, 1788.5, 16791.9, 21125.8],
+    [28.6, 2649.5, 1854.2, 16441.6, 20986.7],
+    [27.2, 48686.9, 1613.3, 18391.3, 68733.7],
+    [430.0, 0.0, 2475.7, 15752.9, 18676.3],
+    [381.9, 4344.8, 3300.1, 18795.2, 26841.3],
+    [384.7, 3550.3, 3017.6, 17998.5, 24972.5],
+    [379.9, 4112.4, 2673.5, 18782.7, 25970.8],
+    [380.0, 56769.0, 1991.2, 15978.2, 75144.8],
+    [375.3, 0.0, 2968.9, 18934.4, 22305.3],
+];
+
+/// One plan of the experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// Repetition index (0-based).
+    pub rep: usize,
+    /// Index into [`rows`].
+    pub row: usize,
+    /// Survivability parameter.
+    pub k: usize,
+    /// Milliseconds of the phases [`PHASES`].
+    pub ms: [f64; 4],
+    /// `Survive_k` after selection, replacement and improvement.
+    pub survive: [f64; 3],
+    /// The final paths.
+    pub paths: Vec<Vec<VertexId>>,
+}
+
+/// Settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setup {
+    /// Number of repetitions.
+    pub reps: usize,
+    /// Base seed: repetition `r` uses `seed + r`.
+    pub seed: u64,
+    /// Candidates `w` (the paper: 100).
+    pub candidates: usize,
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            reps: 10,
+            seed: 1,
+            candidates: 100,
+        }
+    }
+}
+
+/// Runs the experiment: every repetition, row and `k`. `progress(done, total)` is called after
+/// each plan (from worker threads). Trials are returned ordered by (repetition, row, k).
+///
+/// ```
+/// use ksurv::experiment::{run, Setup};
+/// let trials = run(&Setup { reps: 1, seed: 1, candidates: 4 }, &|_, _| {}).unwrap();
+/// assert_eq!(trials.len(), 12 * 4);
+/// assert!(trials.iter().all(|t| t.survive[2] >= t.survive[1] - 1e-12));
+/// ```
+pub fn run(setup: &Setup, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Vec<Trial>> {
+    let rows = rows();
+    // Generation keys: the generator, and whether joint mode adds risk-aware candidates.
+    let key = |r: &Row| (r.generator, r.mode == Mode::Joint);
+    let gens: Vec<(Generator, bool)> = {
+        let mut g: Vec<(Generator, bool)> = Vec::new();
+        for r in &rows {
+            if !g.contains(&key(r)) {
+                g.push(key(r));
+            }
+        }
+        g
+    };
+    let seed_of = |rep: usize| setup.seed.wrapping_add(rep as u64);
+    let problems: Vec<_> = (0..setup.reps)
+        .map(|r| paper::environment(seed_of(r), N, 1))
+        .collect();
+
+    // Generation and distance matrices, once per (repetition, generator).
+    struct Shared {
+        prepared: Prepared,
+        matrices: Vec<Vec<f64>>,
+        matrix_ms: f64,
+    }
+    let shared: Vec<Shared> = (0..setup.reps * gens.len())
+        .into_par_iter()
+        .map(|i| {
+            let (rep, gi) = (i / gens.len(), i % gens.len());
+            let (generate, joint) = gens[gi];
+            let improve = if joint { Mode::Joint } else { Mode::Paper };
+            let opts = HeuristicOptions {
+                generate,
+                improve,
+                candidates: setup.candidates,
+                seed: seed_of(rep),
+                ..Default::default()
+            };
+            let problem = &problems[rep];
+            let prepared = prepare(problem, &opts)?;
+            let needs_matrix = rows.iter().any(|r| {
+                key(r) == gens[gi]
+                    && matches!(
+                        r.selector,
+                        Selector::RemoteClique
+                            | Selector::RemoteEdge
+                            | Selector::RemotePseudoforest
+                    )
+            });
+            let t = Instant::now();
+            let matrices = if needs_matrix {
+                prepared
+                    .candidates
+                    .iter()
+                    .map(|c| {
+                        distance_matrix(
+                            &problem.map.graph,
+                            &c.iter().map(|c| c.path.clone()).collect::<Vec<_>>(),
+                        )
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let matrix_ms = (t.elapsed().as_secs_f64() * 1e6).round() / 1e3;
+            Ok(Shared {
+                prepared,
+                matrices,
+                matrix_ms,
+            })
+        })
+        .collect::<Result<_>>()?;
+
+    // Plans, one task per (repetition, row, k).
+    let total = setup.reps * rows.len() * KS.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    (0..total)
+        .into_par_iter()
+        .map(|i| {
+            let rep = i / (rows.len() * KS.len());
+            let row = (i / KS.len()) % rows.len();
+            let k = KS[i % KS.len()];
+            let r = rows[row];
+            let gi = gens.iter().position(|g| *g == key(&r)).expect("listed");
+            let sh = &shared[rep * gens.len() + gi];
+            let opts = HeuristicOptions {
+                candidates: setup.candidates,
+                ..r.options(seed_of(rep))
+            };
+            let problem = &problems[rep];
+            let matrices =
+                (!sh.matrices.is_empty()).then_some((sh.matrices.as_slice(), sh.matrix_ms));
+            let out = plan_prepared(problem, k, &opts, sh.prepared.clone(), matrices)?;
+            let ms = [
+                out.phases[0].ms,
+                out.phases[1].ms,
+                out.phases[2].ms,
+                out.phases[3].ms,
+            ];
+            let s = |j: usize| out.phases[j].survivability.unwrap_or(f64::NAN);
+            let survive = [s(1), s(2), survive_k(&out.evaluation.distribution, k)];
+            progress(
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                total,
+            );
+            Ok(Trial {
+                rep,
+                row,
+                k,
+                ms,
+                survive,
+                paths: out.paths,
+            })
+        })
+        .collect()
+}
+
+/// Means of one (row, k) over the repetitions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Index into [`rows`].
+    pub row: usize,
+    /// Survivability parameter.
+    pub k: usize,
+    /// Number of repetitions averaged.
+    pub reps: usize,
+    /// Mean milliseconds of [`PHASES`], then of the total.
+    pub ms: [f64; 5],
+    /// Mean `Survive_k` after selection, replacement and improvement.
+    pub survive: [f64; 3],
+}
+
+/// Averages trials per (row, k), summing in repetition order; ordered by k, then row.
+pub fn summarise(trials: &[Trial]) -> Vec<Summary> {
+    let mut out = Vec::new();
+    for &k in &KS {
+        for row in 0..rows().len() {
+            let mut ts: Vec<&Trial> = trials.iter().filter(|t| t.k == k && t.row == row).collect();
+            if ts.is_empty() {
+                continue;
+            }
+            ts.sort_by_key(|t| t.rep);
+            let m = ts.len() as f64;
+            let mut ms = [0.0; 5];
+            let mut survive = [0.0; 3];
+            for t in &ts {
+                for j in 0..4 {
+                    ms[j] += t.ms[j];
+                }
+                ms[4] += t.ms.iter().sum::<f64>();
+                for j in 0..3 {
+                    survive[j] += t.survive[j];
+                }
+            }
+            ms.iter_mut().for_each(|x| *x /= m);
+            survive.iter_mut().for_each(|x| *x /= m);
+            out.push(Summary {
+                row,
+                k,
+                reps: ts.len(),
+                ms,
+                survive,
+            });
+        }
+    }
+    out
+}
+
+/// The CSV header of [`table_csv`].
+pub const CSV_HEADER: &str = "k,method,generator,selector,mode,ours,reps,generation_ms,selection_ms,replacement_ms,improvement_ms,total_ms,survive_selection,survive_replacement,survive_improvement";
+
+/// `table1.csv`: a header and one line per (k, row).
+///
+/// ```
+/// use ksurv::experiment::{run, summarise, table_csv, Setup};
+/// let s = summarise(&run(&Setup { reps: 1, seed: 1, candidates: 4 }, &|_, _| {}).unwrap());
+/// assert_eq!(table_csv(&s).lines().count(), 1 + 48);
+/// ```
+pub fn table_csv(summaries: &[Summary]) -> String {
+    let rows = rows();
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for x in summaries {
+        let r = rows[x.row];
+        let mode = match r.mode {
+            Mode::Paper => "paper",
+            Mode::Joint => "joint",
+        };
+        let _ = write!(
+            s,
+            "{},{},{},{},{},{},{}",
+            x.k,
+            r.name(),
+            r.generator.name(),
+            r.selector.name(),
+            mode,
+            r.ours,
+            x.reps
+        );
+        for v in x.ms {
+            let _ = write!(s, ",{v:.3}");
+        }
+        for v in x.survive {
+            let _ = write!(s, ",{v:.6}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `table1.md`: per k, mean milliseconds per phase and mean `Survive_k` after each phase; for
+/// k = 1 the paper's Table I beside ours. `header` is printed first (command, machine, …).
+pub fn table_md(summaries: &[Summary], header: &str) -> String {
+    let rows = rows();
+    let mut s = String::from(header);
+    if !s.is_empty() && !s.ends_with("\n\n") {
+        s.push_str(if s.ends_with('\n') { "\n" } else { "\n\n" });
+    }
+    for &k in &KS {
+        let xs: Vec<&Summary> = summaries.iter().filter(|x| x.k == k).collect();
+        if xs.is_empty() {
+            continue;
+        }
+        let _ = writeln!(s, "### k = {k}\n");
+        if k == 1 {
+            s.push_str("| method | gen ms | sel ms | rep ms | imp ms | total ms | paper gen | paper sel | paper rep | paper imp | paper total | S sel | S rep | S imp |\n");
+            s.push_str("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+        } else {
+            s.push_str("| method | gen ms | sel ms | rep ms | imp ms | total ms | S sel | S rep | S imp |\n");
+            s.push_str("|---|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+        }
+        for x in xs {
+            let r = rows[x.row];
+            let name = if r.ours {
+                format!("**{}**", r.name())
+            } else {
+                r.name()
+            };
+            let _ = write!(s, "| {name} |");
+            for v in x.ms {
+                let _ = write!(s, " {v:.1} |");
+            }
+            if k == 1 {
+                match PAPER_TABLE1.get(x.row).filter(|_| !r.ours) {
+                    Some(p) => p.iter().for_each(|v| {
+                        let _ = write!(s, " {v:.1} |");
+                    }),
+                    None => s.push_str(" – | – | – | – | – |"),
+                }
+            }
+            for v in x.survive {
+                let _ = write!(s, " {v:.4} |");
+            }
+            s.push('\n');
+        }
+        s.push('\n');
+    }
+    s.push_str("gen/sel/rep/imp: mean wall-clock ms of generation, selection, replacement and improvement (shortening with escapes); S sel/rep/imp: mean Survive_k after selection, replacement and improvement. \"paper\": Table I of Lu, Balkcom and Quattrini Li (Java, 2010 MacBook Pro, k = 1 only).\n");
+    s
+}
