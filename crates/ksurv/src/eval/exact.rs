@@ -121,7 +121,9 @@ impl<'m> ExactEvaluator<'m> {
             for (ids, set) in [(old, false), (new, true)] {
                 let moved = |s: u32| if set { s | bit } else { s & !bit };
                 match &mut st.counts {
-                    None => ids.iter().for_each(|&t| st.sig[t as usize] = moved(st.sig[t as usize])),
+                    None => ids
+                        .iter()
+                        .for_each(|&t| st.sig[t as usize] = moved(st.sig[t as usize])),
                     Some(counts) => {
                         // Neighbouring traps mostly share a signature: move the counts once per
                         // run of equal signatures, not once per trap.
@@ -184,8 +186,16 @@ impl<'m> ExactEvaluator<'m> {
     /// Uniform fixed models: `Survive_k` with each candidate forbidden set (sorted trap ids) put
     /// in every slot of `unit`, without changing the evaluator. The unit's own traps are lifted
     /// out once; each candidate then costs `O(|candidate| + 2^n)` plus one distribution.
-    pub fn score_replacements(&mut self, unit: &[usize], candidates: &[&[u32]], k: usize) -> Vec<f64> {
-        assert!(self.supports_delta(), "score_replacements needs a uniform fixed trap model");
+    pub fn score_replacements(
+        &mut self,
+        unit: &[usize],
+        candidates: &[&[u32]],
+        k: usize,
+    ) -> Vec<f64> {
+        assert!(
+            self.supports_delta(),
+            "score_replacements needs a uniform fixed trap model"
+        );
         let current: Vec<Vec<u32>> = unit
             .iter()
             .map(|&s| match &*self.forbids[s] {
@@ -290,7 +300,8 @@ impl<'m> ExactEvaluator<'m> {
                     && clean(j)
                     && *c == usize::MAX
                     && self.hashes[j] == self.hashes[i]
-                    && (Arc::ptr_eq(&self.forbids[j], &self.forbids[i]) || self.forbids[j] == self.forbids[i])
+                    && (Arc::ptr_eq(&self.forbids[j], &self.forbids[i])
+                        || self.forbids[j] == self.forbids[i])
                 {
                     *c = mult.len();
                     m += 1;
@@ -562,7 +573,9 @@ fn hash_forbid(f: &Forbid) -> u64 {
         Forbid::VariableDisc(v) => (3, v),
     };
     let sum = ids.iter().fold(0u64, |a, &x| a.wrapping_add(x as u64));
-    let squares = ids.iter().fold(0u64, |a, &x| a.wrapping_add(x as u64 * x as u64));
+    let squares = ids
+        .iter()
+        .fold(0u64, |a, &x| a.wrapping_add(x as u64 * x as u64));
     let mut h = (tag << 32 | ids.len() as u64).wrapping_mul(K);
     for x in [sum, squares] {
         h = (h.rotate_left(5) ^ x).wrapping_mul(K);

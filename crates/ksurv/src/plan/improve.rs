@@ -223,7 +223,9 @@ impl<'a> Improver<'a> {
     /// model only the symmetric difference with the unit's current set is applied.
     fn score_replace(&mut self, unit: &[usize], forbid: &Arc<Forbid>) -> f64 {
         if self.delta_mode() {
-            if let (Forbid::Fixed(cur), Forbid::Fixed(new)) = (&**self.ev.forbid(unit[0]), &**forbid) {
+            if let (Forbid::Fixed(cur), Forbid::Fixed(new)) =
+                (&**self.ev.forbid(unit[0]), &**forbid)
+            {
                 let (added, removed) = sorted_difference(new, cur);
                 return self.score_change(unit, &Change::Delta { added, removed });
             }
@@ -499,9 +501,14 @@ impl<'a> Improver<'a> {
         for (ui, unit) in units.iter().enumerate() {
             let pair = self.slots[unit[0]].pair;
             let cur = self.slots[unit[0]].path.clone();
-            let idx: Vec<usize> = (0..self.candidates[pair].len()).filter(|&ci| self.candidates[pair][ci].path != cur).collect();
+            let idx: Vec<usize> = (0..self.candidates[pair].len())
+                .filter(|&ci| self.candidates[pair][ci].path != cur)
+                .collect();
             let values: Vec<f64> = if self.delta_mode() {
-                let cands: Vec<Arc<Forbid>> = idx.iter().map(|&ci| self.candidates[pair][ci].forbid.clone()).collect();
+                let cands: Vec<Arc<Forbid>> = idx
+                    .iter()
+                    .map(|&ci| self.candidates[pair][ci].forbid.clone())
+                    .collect();
                 let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
                 self.evaluations += lists.len() as u64;
                 self.ev.score_replacements(unit, &lists, self.k)

@@ -35,7 +35,10 @@ impl Csr {
     /// assert_eq!(c.len(), 3);
     /// ```
     pub fn from_rows<I: IntoIterator<Item = Vec<u32>>>(rows: I) -> Csr {
-        let mut c = Csr { offsets: vec![0], items: Vec::new() };
+        let mut c = Csr {
+            offsets: vec![0],
+            items: Vec::new(),
+        };
         for r in rows {
             c.push_row(&r);
         }
@@ -83,7 +86,10 @@ impl Csr {
                 fill[j as usize] += 1;
             }
         }
-        Csr { offsets: counts, items }
+        Csr {
+            offsets: counts,
+            items,
+        }
     }
 }
 
@@ -117,7 +123,13 @@ impl FixedTraps {
             v
         }));
         let incidence = members.transpose(num_vertices);
-        FixedTraps { log_q: p.iter().map(|&p| (-p).ln_1p()).collect(), p, members, incidence, disc: None }
+        FixedTraps {
+            log_q: p.iter().map(|&p| (-p).ln_1p()).collect(),
+            p,
+            members,
+            incidence,
+            disc: None,
+        }
     }
 
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
@@ -127,7 +139,10 @@ impl FixedTraps {
         // once per construction, on every trap of the map). A −0.0 among 0.0 counts as different,
         // which only selects the general path.
         let bits = first.to_bits();
-        self.p.iter().fold(true, |same, x| same & (x.to_bits() == bits)).then_some(first)
+        self.p
+            .iter()
+            .fold(true, |same, x| same & (x.to_bits() == bits))
+            .then_some(first)
     }
 }
 
@@ -168,7 +183,13 @@ impl VariableTraps {
         }
         let members = Csr::from_rows(rows);
         let incidence = members.transpose(num_vertices);
-        VariableTraps { shape_range, shape_p, shape_trap, members, incidence }
+        VariableTraps {
+            shape_range,
+            shape_p,
+            shape_trap,
+            members,
+            incidence,
+        }
     }
 
     /// Number of variable traps.
@@ -255,7 +276,12 @@ pub struct ForbidScratch {
 /// The union of the rows of `path`'s vertices, sorted: the ids are set in a bitset and read back
 /// in order, which needs no sort. Only the words between the smallest and the largest id met are
 /// read (and cleared for the next call).
-fn union_of_rows(index: &Csr, path: &[VertexId], width: usize, scratch: &mut ForbidScratch) -> Vec<u32> {
+fn union_of_rows(
+    index: &Csr,
+    path: &[VertexId],
+    width: usize,
+    scratch: &mut ForbidScratch,
+) -> Vec<u32> {
     let words = width.div_ceil(64);
     if scratch.bits.len() < words {
         scratch.bits.resize(words, 0);
@@ -313,16 +339,24 @@ impl TrapModel {
     /// ```
     pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
         match self {
-            TrapModel::Fixed(f) => Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch)),
-            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch)),
-            TrapModel::VariableDisc(_) => Forbid::VariableDisc(disc::min_radii(graph, path, scratch)),
+            TrapModel::Fixed(f) => {
+                Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch))
+            }
+            TrapModel::Variable(v) => {
+                Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch))
+            }
+            TrapModel::VariableDisc(_) => {
+                Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
+            }
         }
     }
 
     /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
     pub fn survival(&self, forbid: &Forbid) -> f64 {
         match (self, forbid) {
-            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp(),
+            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => {
+                ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp()
+            }
             (TrapModel::Variable(v), Forbid::Variable(shapes)) => {
                 let mut log = 0.0;
                 let mut i = 0;
@@ -337,9 +371,11 @@ impl TrapModel {
                 }
                 log.exp()
             }
-            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => {
-                jmin.iter().map(|&j| (-(m.p * m.tail(j))).ln_1p()).sum::<f64>().exp()
-            }
+            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => jmin
+                .iter()
+                .map(|&j| (-(m.p * m.tail(j))).ln_1p())
+                .sum::<f64>()
+                .exp(),
             _ => panic!("forbidden set of another model"),
         }
     }
@@ -352,7 +388,10 @@ impl TrapModel {
                 for (i, &p) in f.p.iter().enumerate() {
                     if rng.random::<f64>() < p {
                         let disc = f.disc.as_ref().map(|(c, r)| (graph.coord(c[i]), *r));
-                        out.push(ActiveTrap { disc, vertices: f.members.row(i).to_vec() });
+                        out.push(ActiveTrap {
+                            disc,
+                            vertices: f.members.row(i).to_vec(),
+                        });
                     }
                 }
             }
@@ -363,7 +402,10 @@ impl TrapModel {
                     for s in v.shape_range[t]..v.shape_range[t + 1] {
                         acc += v.shape_p[s as usize];
                         if u < acc {
-                            out.push(ActiveTrap { disc: None, vertices: v.members.row(s as usize).to_vec() });
+                            out.push(ActiveTrap {
+                                disc: None,
+                                vertices: v.members.row(s as usize).to_vec(),
+                            });
                             break;
                         }
                     }
@@ -374,7 +416,10 @@ impl TrapModel {
                     if rng.random::<f64>() < m.p {
                         let radius = disc::sample_radius(m, rng);
                         let vertices = disc::disc_members_scan(graph, graph.coord(c), radius);
-                        out.push(ActiveTrap { disc: Some((graph.coord(c), radius)), vertices });
+                        out.push(ActiveTrap {
+                            disc: Some((graph.coord(c), radius)),
+                            vertices,
+                        });
                     }
                 }
             }
