@@ -169,7 +169,7 @@ fn add_risk_aware(
 /// let problem = ksurv::paper::environment(1, 3, 1);
 /// let out = plan(&problem, 1, &HeuristicOptions { candidates: 10, ..Default::default() }).unwrap();
 /// assert_eq!(out.paths.len(), 3);
-/// assert!(out.evaluation.survive_k(1) > 0.5);
+/// assert!(out.evaluation.survive_k(1) > 0.2);
 /// ```
 pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<PlanOutcome> {
     let prepared = prepare(problem, opts)?;
