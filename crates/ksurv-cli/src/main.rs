@@ -31,7 +31,22 @@ enum Command {
 }
 
 fn run() -> anyhow::Result<ExitCode> {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+                e.print()?;
+                return Ok(ExitCode::SUCCESS);
+            }
+            // One line, as for every other invalid input: clap's first line already starts with
+            // `error:`; usage and hints are dropped (`--help` shows them).
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            eprintln!("{}", if first.starts_with("error:") { first.to_string() } else { format!("error: {first}") });
+            return Ok(ExitCode::from(2));
+        }
+    };
     match cli.command {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Plan(a) => cmd::plan::run(*a),
@@ -45,11 +60,20 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            let input = e
-                .chain()
-                .any(|c| c.downcast_ref::<ksurv::Error>().is_some());
-            let msg = e.chain().map(|c| c.to_string()).collect::<Vec<_>>();
-            eprintln!("error: {}", msg.join(": ").replace('\n', " "));
+            let input = e.chain().any(|c| c.downcast_ref::<ksurv::Error>().is_some());
+            // Join the chain, skipping causes that a message already quotes (ksurv's I/O errors
+            // show their source).
+            let mut msg = String::new();
+            for c in e.chain() {
+                let part = c.to_string();
+                if !msg.contains(&part) {
+                    if !msg.is_empty() {
+                        msg.push_str(": ");
+                    }
+                    msg.push_str(&part);
+                }
+            }
+            eprintln!("error: {}", msg.replace('\n', " "));
             ExitCode::from(if input { 2 } else { 1 })
         }
     }

@@ -11,7 +11,15 @@ pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
         Some(p) => std::fs::write(p, text)
             .map_err(|e| Error::io(p.display(), e))
             .context("writing output")?,
-        None => print!("{text}"),
+        None => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            // A closed pipe (`ksurv ... | head`) is the reader's choice, not an error.
+            match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                r => r.map_err(|e| Error::io("<stdout>", e))?,
+            }
+        }
     }
     Ok(())
 }

@@ -51,6 +51,8 @@ pub struct ExactEvaluator<'m> {
     /// Slots whose signatures were changed by [`ExactEvaluator::apply_delta`] without a matching
     /// forbidden set: never merged with other slots.
     dirty: u32,
+    /// Number of robots on each slot's path (1 unless built with [`ExactEvaluator::with_weights`]).
+    weights: Vec<usize>,
 }
 
 #[derive(Debug, Clone)]
@@ -68,6 +70,25 @@ impl<'m> ExactEvaluator<'m> {
     ///
     /// Errors when `n` exceeds [`MAX_EXACT_PATHS`].
     pub fn new(model: &'m TrapModel, n: usize) -> Result<Self> {
+        Self::with_weights(model, vec![1; n])
+    }
+
+    /// An evaluator whose slot `i` stands for `weights[i]` robots on the same path, so that many
+    /// robots on few distinct paths are evaluated exactly: the limit applies to the number of
+    /// slots (distinct paths), and the distribution has `Σ weights + 1` entries.
+    ///
+    /// ```
+    /// use ksurv::eval::exact::ExactEvaluator;
+    /// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
+    /// use std::sync::Arc;
+    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5)], 1));
+    /// let mut ev = ExactEvaluator::with_weights(&model, vec![10_000]).unwrap();
+    /// ev.set_path(0, Arc::new(Forbid::Fixed(vec![0])));
+    /// let d = ev.distribution();
+    /// assert_eq!((d.len(), d[0], d[10_000]), (10_001, 0.5, 0.5));
+    /// ```
+    pub fn with_weights(model: &'m TrapModel, weights: Vec<usize>) -> Result<Self> {
+        let n = weights.len();
         if n > MAX_EXACT_PATHS {
             return Err(Error::Limit(format!(
                 "exact evaluation supports at most {MAX_EXACT_PATHS} paths, got n = {n}; use --method monte-carlo"
@@ -97,7 +118,13 @@ impl<'m> ExactEvaluator<'m> {
             hashes: vec![h; n],
             fixed,
             dirty: 0,
+            weights,
         })
+    }
+
+    /// Number of robots: the sum of the slots' weights.
+    pub fn robots(&self) -> usize {
+        self.weights.iter().sum()
     }
 
     /// Number of path slots.
@@ -293,7 +320,7 @@ impl<'m> ExactEvaluator<'m> {
                 continue;
             }
             class[i] = mult.len();
-            let mut m = 1;
+            let mut m = self.weights[i];
             let clean = |j: usize| self.dirty >> j & 1 == 0;
             for (j, c) in class.iter_mut().enumerate().skip(i + 1) {
                 if clean(i)
@@ -304,16 +331,18 @@ impl<'m> ExactEvaluator<'m> {
                         || self.forbids[j] == self.forbids[i])
                 {
                     *c = mult.len();
-                    m += 1;
+                    m += self.weights[j];
                 }
             }
             mult.push(m);
         }
         let collapsed = mult.len() < self.n;
+        let weighted = collapsed || self.weights.iter().any(|&w| w != 1);
         Classes {
             class,
             mult,
             collapsed,
+            weighted,
         }
     }
 
@@ -376,7 +405,7 @@ impl<'m> ExactEvaluator<'m> {
             }
         }
         mobius_supersets(&mut w, m);
-        cl.by_popcount(&w, self.n)
+        cl.by_popcount(&w, self.robots())
     }
 
     fn variable_distribution(&self, cl: &Classes) -> Vec<f64> {
@@ -500,7 +529,7 @@ impl<'m> ExactEvaluator<'m> {
         for (b, &x) in state.iter().enumerate() {
             surv[full & !b] += x;
         }
-        cl.by_popcount(&surv, self.n)
+        cl.by_popcount(&surv, self.robots())
     }
 }
 
@@ -514,7 +543,10 @@ fn add_outcome(outcomes: &mut Vec<(u32, f64)>, mask: u32, p: f64) {
 struct Classes {
     class: Vec<usize>,
     mult: Vec<usize>,
+    /// Some slots were merged: slot masks must be compressed to class masks.
     collapsed: bool,
+    /// Survivor counts need the multiplicities (merged slots or weighted slots).
+    weighted: bool,
 }
 
 impl Classes {
@@ -547,7 +579,7 @@ impl Classes {
     fn by_popcount(&self, h: &[f64], n: usize) -> Vec<f64> {
         let mut d = vec![0.0; n + 1];
         for (t, &x) in h.iter().enumerate() {
-            let j = if self.collapsed {
+            let j = if self.weighted {
                 (0..self.mult.len())
                     .filter(|&c| t >> c & 1 == 1)
                     .map(|c| self.mult[c])

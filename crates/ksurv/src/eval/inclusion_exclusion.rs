@@ -98,7 +98,7 @@ pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64>
     }
     if n > MAX_EXACT_PATHS {
         return Err(Error::Limit(format!(
-            "inclusion-exclusion supports at most {MAX_EXACT_PATHS} paths (its cache has 2^n entries), got n = {n}; use --method exact"
+            "inclusion-exclusion supports at most {MAX_EXACT_PATHS} paths (its cache has 2^n entries), got n = {n}; use --method monte-carlo"
         )));
     }
     let c = binomial(n, k);
@@ -141,7 +141,7 @@ pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
     let t = terms(n);
     if t > MAX_TERMS {
         return Err(Error::Limit(format!(
-            "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use --method exact",
+            "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use --method exact (up to 24 paths) or monte-carlo",
             if t >= u128::MAX / 4 {
                 "astronomically many".to_string()
             } else {

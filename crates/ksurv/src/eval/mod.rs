@@ -91,8 +91,27 @@ pub fn evaluate(
     let survival = fs.iter().map(|f| model.survival(f)).collect();
     let (distribution, confidence_interval) = match method {
         Method::Exact => {
-            let mut ev = exact::ExactEvaluator::new(model, fs.len())?;
-            for (i, f) in fs.into_iter().enumerate() {
+            // Robots on identical paths become one weighted slot, so many robots on few distinct
+            // paths stay within the exact limit.
+            let mut distinct: Vec<Arc<Forbid>> = Vec::new();
+            let mut weights: Vec<usize> = Vec::new();
+            for f in fs {
+                match distinct.iter().position(|d| **d == *f) {
+                    Some(i) => weights[i] += 1,
+                    None if distinct.len() == MAX_EXACT_PATHS => {
+                        return Err(crate::Error::Limit(format!(
+                            "exact evaluation supports at most {MAX_EXACT_PATHS} distinct paths, got more among n = {}; use --method monte-carlo",
+                            paths.len()
+                        )))
+                    }
+                    None => {
+                        distinct.push(f);
+                        weights.push(1);
+                    }
+                }
+            }
+            let mut ev = exact::ExactEvaluator::with_weights(model, weights)?;
+            for (i, f) in distinct.into_iter().enumerate() {
                 ev.set_path(i, f);
             }
             (ev.distribution(), None)

@@ -14,6 +14,10 @@ use std::sync::Arc;
 
 const CHUNK: u64 = 1 << 14;
 
+/// Most distinct paths Monte Carlo samples (its blocked sets are 64-bit masks); any number of
+/// robots may share them.
+pub const MAX_DISTINCT_PATHS: usize = 64;
+
 /// Survivor counts over the samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Estimate {
@@ -59,11 +63,11 @@ pub fn wilson(x: u64, n: u64) -> [f64; 2] {
 enum Sampler {
     /// Independent traps, each `(p, mask)`; `uniform` enables geometric skipping.
     Fixed {
-        traps: Vec<(f64, u32)>,
+        traps: Vec<(f64, u64)>,
         uniform: Option<f64>,
     },
     /// Variable traps, each a list of `(cumulative p, mask)`.
-    Variable { traps: Vec<Vec<(f64, u32)>> },
+    Variable { traps: Vec<Vec<(f64, u64)>> },
     /// Variable discs: per centre the per-path `jmin`; any centre can block.
     VariableDisc { p: f64, q: f64, jmin: Vec<Vec<u32>> },
 }
@@ -79,12 +83,24 @@ pub fn estimate(
     if samples == 0 {
         return Err(Error::input("<flags>", "--samples", "must be at least 1"));
     }
-    if n > 32 {
-        return Err(Error::Limit(format!(
-            "monte-carlo supports at most 32 paths, got {n}"
-        )));
+    // Robots on identical paths are sampled as one path with a weight.
+    let mut distinct: Vec<Arc<Forbid>> = Vec::new();
+    let mut weight: Vec<usize> = Vec::new();
+    for f in fs {
+        match distinct.iter().position(|d| **d == **f) {
+            Some(i) => weight[i] += 1,
+            None if distinct.len() == MAX_DISTINCT_PATHS => {
+                return Err(Error::Limit(format!(
+                    "monte-carlo supports at most {MAX_DISTINCT_PATHS} distinct paths, got more among n = {n}"
+                )))
+            }
+            None => {
+                distinct.push(f.clone());
+                weight.push(1);
+            }
+        }
     }
-    let sampler = build(model, fs);
+    let sampler = build(model, &distinct);
     let chunks = samples.div_ceil(CHUNK);
     let partial: Vec<Vec<u64>> = (0..chunks)
         .into_par_iter()
@@ -94,8 +110,13 @@ pub fn estimate(
             let count = CHUNK.min(samples - c * CHUNK);
             let mut counts = vec![0u64; n + 1];
             for _ in 0..count {
-                let blocked = sample(&sampler, &mut rng);
-                counts[n - blocked.count_ones() as usize] += 1;
+                let mut blocked = sample(&sampler, &mut rng);
+                let mut lost = 0;
+                while blocked != 0 {
+                    lost += weight[blocked.trailing_zeros() as usize];
+                    blocked &= blocked - 1;
+                }
+                counts[n - lost] += 1;
             }
             counts
         })
@@ -110,13 +131,13 @@ pub fn estimate(
 fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
     match model {
         TrapModel::Fixed(f) => {
-            let mut sig: std::collections::BTreeMap<u32, u32> = Default::default();
+            let mut sig: std::collections::BTreeMap<u32, u64> = Default::default();
             for (i, fb) in fs.iter().enumerate() {
                 let Forbid::Fixed(ids) = &**fb else {
                     unreachable!()
                 };
                 for &t in ids {
-                    *sig.entry(t).or_default() |= 1 << i;
+                    *sig.entry(t).or_default() |= 1u64 << i;
                 }
             }
             let uniform = f.uniform_p();
@@ -126,16 +147,16 @@ fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
             }
         }
         TrapModel::Variable(v) => {
-            let mut mask: std::collections::BTreeMap<u32, u32> = Default::default();
+            let mut mask: std::collections::BTreeMap<u32, u64> = Default::default();
             for (i, fb) in fs.iter().enumerate() {
                 let Forbid::Variable(ids) = &**fb else {
                     unreachable!()
                 };
                 for &s in ids {
-                    *mask.entry(s).or_default() |= 1 << i;
+                    *mask.entry(s).or_default() |= 1u64 << i;
                 }
             }
-            let mut traps: std::collections::BTreeMap<u32, Vec<(f64, u32)>> = Default::default();
+            let mut traps: std::collections::BTreeMap<u32, Vec<(f64, u64)>> = Default::default();
             for (&s, &m) in &mask {
                 let t = v.shape_trap[s as usize];
                 traps.entry(t).or_default().push((v.shape_p[s as usize], m));
@@ -197,8 +218,8 @@ fn skip<R: Rng>(p: f64, rng: &mut R) -> u64 {
     }
 }
 
-fn sample<R: Rng>(s: &Sampler, rng: &mut R) -> u32 {
-    let mut blocked = 0u32;
+fn sample<R: Rng>(s: &Sampler, rng: &mut R) -> u64 {
+    let mut blocked = 0u64;
     match s {
         Sampler::Fixed {
             traps,
@@ -238,7 +259,7 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R) -> u32 {
                 };
                 for (i, &j) in jmin[c as usize].iter().enumerate() {
                     if (j as f64) <= radius {
-                        blocked |= 1 << i;
+                        blocked |= 1u64 << i;
                     }
                 }
                 c = c.saturating_add(1).saturating_add(skip(*p, rng));
