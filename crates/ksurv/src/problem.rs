@@ -150,6 +150,19 @@ impl Problem {
             }
         }
         validate_traps(&trap_spec, nv, file)?;
+        if let TrapSpec::Disc { radius, .. } = trap_spec {
+            let est = traps::disc::membership_estimate(&map, radius);
+            if est > traps::disc::MAX_DISC_MEMBERSHIPS as f64 {
+                return Err(Error::input(
+                    file,
+                    "traps.radius",
+                    format!(
+                        "radius {radius} makes the discs hold about {est:.3e} vertex memberships in all, over the limit of {}",
+                        traps::disc::MAX_DISC_MEMBERSHIPS
+                    ),
+                ));
+            }
+        }
         let traps = trap_spec.build(&map);
         Ok(Problem {
             map,

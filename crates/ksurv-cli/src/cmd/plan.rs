@@ -94,6 +94,13 @@ impl ProblemFlags {
     /// Builds the problem JSON from flags and loads it with the file parser.
     pub fn load(&self, k: Option<usize>) -> anyhow::Result<Problem> {
         let flags = "<flags>";
+        for (name, v) in [("--radius", self.radius), ("--p", self.p), ("--spacing", self.spacing)] {
+            if let Some(x) = v {
+                if !x.is_finite() {
+                    return Err(Error::input(flags, name, format!("{x} is not a finite number")).into());
+                }
+            }
+        }
         let map = self
             .map
             .as_ref()

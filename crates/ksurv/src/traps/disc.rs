@@ -10,6 +10,39 @@ use crate::graph::{Graph, VertexId};
 use crate::maps::{Map, MapKind};
 use rand::Rng;
 
+/// Most vertex memberships (sum of disc sizes) the `disc` model may hold: 2^28, about 2 GiB
+/// for the member and incidence lists together.
+pub const MAX_DISC_MEMBERSHIPS: usize = 1 << 28;
+
+/// An estimate of the total number of memberships `Σ_c |F_c|` of the r-disc model, without
+/// building it: exact per-offset count on grids (an upper bound), a sample of 64 centres on
+/// other maps.
+pub fn membership_estimate(map: &Map, radius: f64) -> f64 {
+    let n = map.graph.num_vertices();
+    if n == 0 {
+        return 0.0;
+    }
+    match &map.kind {
+        MapKind::Grid(info) => {
+            let r = (radius / info.cell_size()).min((info.width + info.height) as f64);
+            let area = (std::f64::consts::PI * (r + 1.0).powi(2)).min(n as f64);
+            area * n as f64
+        }
+        _ => {
+            let hash = SpatialHash::new(map.graph.coords(), radius.min(1e12));
+            let step = (n / 64).max(1);
+            let (mut total, mut samples) = (0usize, 0usize);
+            for c in (0..n).step_by(step) {
+                let mut count = 0usize;
+                hash.for_each_within(map.graph.coords(), map.graph.coord(c as VertexId), radius + DISC_TOLERANCE, |_| count += 1);
+                total += count;
+                samples += 1;
+            }
+            total as f64 / samples as f64 * n as f64
+        }
+    }
+}
+
 /// Builds the uniform fixed r-disc model: one trap `F_c` per vertex `c`, with probability `p`.
 ///
 /// Complexity: `O(|V| · |disc|)` on grids; `O(|V| · k)` with `k` vertices per 3×3 block of
