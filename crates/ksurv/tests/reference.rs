@@ -577,6 +577,16 @@ fn load(inst: &Instance, dir: &Path) -> (Problem, Vec<Vec<u32>>) {
     (problem, paths)
 }
 
+/// `|a − b|`, infinite when either is NaN (so that `f64::max` cannot drop it).
+fn gap(a: f64, b: f64) -> f64 {
+    let d = (a - b).abs();
+    if d.is_nan() {
+        f64::INFINITY
+    } else {
+        d
+    }
+}
+
 fn survive(d: &[f64], k: usize) -> f64 {
     d[k..].iter().sum()
 }
@@ -634,13 +644,13 @@ fn all_methods_match_brute_force_on_random_instances() {
             }
             let mut err = 0.0f64;
             for j in 0..=n {
-                err = err.max((e.distribution[j] - want[j]).abs());
-                err = err.max((e.survive_k(j) - survive(&want, j)).abs());
+                err = err.max(gap(e.distribution[j], want[j]));
+                err = err.max(gap(e.survive_k(j), survive(&want, j)));
             }
-            for i in 0..n {
-                err = err.max((e.survival[i] - want_survival[i]).abs());
+            for (got, want) in e.survival.iter().zip(&want_survival) {
+                err = err.max(gap(*got, *want));
             }
-            if err > TOL || err.is_nan() {
+            if err > TOL {
                 inst.fail(format!(
                     "{method:?}: error {err:e}\n got {:?} survival {:?}\nwant {want:?} survival {want_survival:?}",
                     e.distribution, e.survival
@@ -658,15 +668,15 @@ fn all_methods_match_brute_force_on_random_instances() {
         for j in 0..=n {
             let (s, got) = (survive(&want, j), e.survive_k(j));
             let se = (s * (1.0 - s) / MC_SAMPLES as f64).max(0.0).sqrt();
-            if (got - s).abs() > MC_SIGMAS * se + 1e-12 {
+            if gap(got, s) > MC_SIGMAS * se + 1e-12 {
                 inst.fail(format!("monte carlo Survive_{j} = {got}, exact {s}: more than {MC_SIGMAS} standard errors ({se:e}) off"));
             }
             if se > 0.0 {
                 worst_sigma = worst_sigma.max((got - s).abs() / se);
             }
         }
-        for i in 0..n {
-            if (e.survival[i] - want_survival[i]).abs() > TOL {
+        for (got, want) in e.survival.iter().zip(&want_survival) {
+            if gap(*got, *want) > TOL {
                 inst.fail("monte carlo: per-path survival must be exact");
             }
         }
