@@ -95,21 +95,27 @@ fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
 fn square(side: usize, obstacles: usize, radius: f64, p: f64, n: usize, k: usize) -> Problem {
     let mut free = vec![true; side * side];
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(side as u64);
+    // Up to `obstacles` blocked cells, each kept only if the corners stay connected (a bounded
+    // number of attempts, so small grids that cannot take them all still terminate).
     let mut placed = 0;
-    while placed < obstacles {
+    for _ in 0..100 * obstacles {
+        if placed == obstacles {
+            break;
+        }
         let c = rng.random_range(0..side * side);
-        if c != 0 && c != side * side - 1 && free[c] {
-            free[c] = false;
-            let map = grid::build(side, side, &free, 4, GridFrame::Cells);
-            let info = map.grid().unwrap();
-            let comp = map.graph.components();
-            if comp[info.vertex_of_cell[0] as usize]
-                != comp[info.vertex_of_cell[side * side - 1] as usize]
-            {
-                free[c] = true;
-                continue;
-            }
+        if c == 0 || c == side * side - 1 || !free[c] {
+            continue;
+        }
+        free[c] = false;
+        let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+        let info = map.grid().unwrap();
+        let comp = map.graph.components();
+        if comp[info.vertex_of_cell[0] as usize]
+            == comp[info.vertex_of_cell[side * side - 1] as usize]
+        {
             placed += 1;
+        } else {
+            free[c] = true;
         }
     }
     let map = grid::build(side, side, &free, 4, GridFrame::Cells);

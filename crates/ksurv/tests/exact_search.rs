@@ -286,7 +286,7 @@ fn tiny_grids_disc_all_n_k() {
         ),
     ];
     for (label, rows, nb, r, p, s, g) in cases {
-        for n in 2..=3 {
+        for n in 1..=3 {
             for k in 1..=n {
                 let pr = problem(grid_json(
                     rows,

@@ -43,7 +43,8 @@
 //!   forest* of `G` (disjoint paths with no edge between them), and every such set is charged at
 //!   most `w_t` when `α_{t,v} = w_t / M_v`, with `M_v` the size of the largest linear forest of
 //!   `G[F_t]` through `v`. Each `α_v` is then raised greedily by its least slack, and the result
-//!   checked against every maximal forest (for traps of at most 16 vertices; larger ones get
+//!   checked against every maximal forest (for traps of at most 16 vertices, within an
+//!   enumeration budget; the others get
 //!   `w_t / (|F_t| − c)` with `c` vertex-disjoint cycles of `G[F_t]`, since each cycle keeps one
 //!   vertex out of any forest). On a 4-connected grid a radius-1 disc gets `w/2` at its centre and
 //!   `w/4` on its arms: `1.5 w` per vertex instead of the paper's `w`;
@@ -106,6 +107,16 @@
 //!
 //! `nodes` counts generated states (each has its bound computed); the root is always evaluated;
 //! the time limit is checked every 32 nodes.
+//!
+//! # Reach
+//!
+//! Measured with `cargo run --release -p ksurv --example exact_gap -- scan` (square open
+//! 4-connected grids, corner to corner, disc traps with `p = 0.1`, on a shared 2-core machine):
+//! n = 2, k = 1 proves 9×9 within 10 s for radius 1 (1.4 M nodes) and for radius 2 (3.8 M nodes),
+//! and 10×10 for radius 1 in 22 s (7.5 M nodes). n = 3 proves 6×6 for k = 1 and k = 2, and 8×8
+//! for k = 3. On the paper's 50×50 environment (n = 5), 60 s certifies only loose gaps
+//! (upper bounds 0.70–0.88): the per-path bound is the paper's `LB'`, about an order of magnitude
+//! below the real weight of the traps a path needs there.
 //!
 //! ```
 //! use ksurv::plan::exact::{solve, ExactOptions};

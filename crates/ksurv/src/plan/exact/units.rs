@@ -85,7 +85,8 @@ impl<'a> Units<'a> {
         match model {
             TrapModel::Fixed(f) => {
                 let w: Vec<f64> = f.p.iter().map(|&p| weight(p)).collect();
-                let (charge_off, charge_val) = shaped_charges(graph, &f.members, &w);
+                let (charge_off, charge_val) =
+                    shaped_charges(graph, &f.members, &w, SHAPE_ENUM_BUDGET);
                 Ok(Units {
                     p: f.p.clone(),
                     w,
@@ -100,7 +101,8 @@ impl<'a> Units<'a> {
             }
             TrapModel::Variable(v) => {
                 let w: Vec<f64> = v.shape_p.iter().map(|&p| weight(p)).collect();
-                let (charge_off, charge_val) = shaped_charges(graph, &v.members, &w);
+                let (charge_off, charge_val) =
+                    shaped_charges(graph, &v.members, &w, SHAPE_ENUM_BUDGET);
                 Ok(Units {
                     p: v.shape_p.clone(),
                     w,
@@ -143,16 +145,25 @@ fn fixed_point(x: f64) -> u64 {
 
 /// Largest unit for which [`forest_charges`] enumerates the subsets of its vertices.
 pub(crate) const SHAPE_ENUM_MAX: usize = 16;
+/// Total subsets [`forest_charges`] may enumerate over all distinct unit shapes of a model (a
+/// fraction of a second); past it, units get the uniform charge.
+pub(crate) const SHAPE_ENUM_BUDGET: u64 = 1 << 25;
 
 /// The charges `α_{u,v}` of every unit (module doc of [`super`], "per-path bound").
 ///
 /// A chordless path `P` meets `F_u` in a set `S` that induces a *linear forest* of `G`
 /// (disjoint paths, no edge between them), so any `α ≥ 0` with `Σ_{v ∈ S} α_v ≤ w_u` for every
 /// such `S` charges no path more than `w_u` for unit `u`. Units of at most [`SHAPE_ENUM_MAX`]
-/// vertices get [`forest_charges`] (cached per induced subgraph); larger ones get the uniform
+/// vertices get [`forest_charges`] (cached per induced subgraph, within [`SHAPE_ENUM_BUDGET`]);
+/// the others get the uniform
 /// `w_u / (|F_u| − c)`, where `c` vertex-disjoint cycles of `G[F_u]` (found greedily) each keep
 /// one vertex out of any linear forest. Returns `(offsets, values)` aligned with `members`.
-fn shaped_charges(graph: &Graph, members: &Csr, w: &[f64]) -> (Vec<u32>, Vec<u64>) {
+fn shaped_charges(
+    graph: &Graph,
+    members: &Csr,
+    w: &[f64],
+    mut budget: u64,
+) -> (Vec<u32>, Vec<u64>) {
     let nv = graph.num_vertices();
     let mut pos = vec![u32::MAX; nv];
     let mut cache: HashMap<Vec<u32>, Vec<f64>> = HashMap::new();
@@ -166,9 +177,8 @@ fn shaped_charges(graph: &Graph, members: &Csr, w: &[f64]) -> (Vec<u32>, Vec<u64
             for (j, &x) in row.iter().enumerate() {
                 pos[x as usize] = j as u32;
             }
-            if m <= SHAPE_ENUM_MAX {
-                let adj: Vec<u32> = row
-                    .iter()
+            let adj: Option<Vec<u32>> = (m <= SHAPE_ENUM_MAX).then(|| {
+                row.iter()
                     .map(|&x| {
                         graph
                             .neighbors(x)
@@ -176,14 +186,26 @@ fn shaped_charges(graph: &Graph, members: &Csr, w: &[f64]) -> (Vec<u32>, Vec<u64
                             .filter(|&&y| pos[y as usize] != u32::MAX)
                             .fold(0u32, |a, &y| a | 1 << pos[y as usize])
                     })
-                    .collect();
-                let alpha = cache
-                    .entry(adj)
-                    .or_insert_with_key(|adj| forest_charges(adj));
-                val.extend(alpha.iter().map(|&a| fixed_point(wu * a)));
-            } else {
-                let cycles = disjoint_cycles(graph, row, &pos);
-                val.push(fixed_point(wu / (m - cycles).max(1) as f64));
+                    .collect()
+            });
+            let alpha = match adj {
+                Some(adj) if cache.contains_key(&adj) => cache.get(&adj),
+                Some(adj) if budget >= 1 << m => {
+                    budget -= 1 << m;
+                    Some(
+                        &*cache
+                            .entry(adj)
+                            .or_insert_with_key(|adj| forest_charges(adj)),
+                    )
+                }
+                _ => None,
+            };
+            match alpha {
+                Some(alpha) => val.extend(alpha.iter().map(|&a| fixed_point(wu * a))),
+                None => {
+                    let cycles = disjoint_cycles(graph, row, &pos);
+                    val.push(fixed_point(wu / (m - cycles).max(1) as f64));
+                }
             }
             for &x in row {
                 pos[x as usize] = u32::MAX;
@@ -371,7 +393,7 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
     let w: Vec<f64> = prob.iter().map(|&q: &f64| -(-q).ln_1p()).collect();
     let incidence = Csr::from_rows(rows);
     let members = incidence.transpose(prob.len());
-    let (charge_off, charge_val) = shaped_charges(graph, &members, &w);
+    let (charge_off, charge_val) = shaped_charges(graph, &members, &w, SHAPE_ENUM_BUDGET);
     Ok(Units {
         p: prob,
         w,
@@ -396,6 +418,31 @@ mod tests {
             a[y] |= 1 << x;
         }
         a
+    }
+
+    /// With no enumeration budget every unit gets one uniform charge; with it, interior
+    /// radius-1 discs of a grid get `w/2` at the centre and `w/4` on the arms.
+    #[test]
+    fn budget_falls_back_to_uniform_charges() {
+        let rows: Vec<String> = vec!["....".into(); 4];
+        let map = crate::maps::grid::from_rows(&rows, 4, "t", "grid").unwrap();
+        let f = crate::traps::disc::build_disc(&map, 1.0, 0.5);
+        let w: Vec<f64> = f.p.iter().map(|p| -(-p).ln_1p()).collect();
+        let (off, val) = shaped_charges(&map.graph, &f.members, &w, 0);
+        assert!((0..w.len()).all(|u| off[u + 1] - off[u] == 1));
+        let (off, val2) = shaped_charges(&map.graph, &f.members, &w, SHAPE_ENUM_BUDGET);
+        let interior = 5; // cell (1, 1): members 1, 4, 5, 6, 9
+        let c = &val2[off[interior] as usize..off[interior + 1] as usize];
+        let unit = w[interior] * CHARGE_SCALE;
+        assert_eq!(c.len(), 5);
+        assert!((c[2] as f64 / unit - 0.5).abs() < 1e-9, "{c:?}");
+        assert!(
+            [0, 1, 3, 4]
+                .iter()
+                .all(|&j| (c[j] as f64 / unit - 0.25).abs() < 1e-9),
+            "{c:?}"
+        );
+        assert!(val.iter().all(|&x| x > 0));
     }
 
     #[test]
