@@ -115,8 +115,10 @@
 //! n = 2, k = 1 proves 9×9 within 10 s for radius 1 (1.4 M nodes) and for radius 2 (3.8 M nodes),
 //! and 10×10 for radius 1 in 22 s (7.5 M nodes). n = 3 proves 6×6 for k = 1 and k = 2, and 8×8
 //! for k = 3. On the paper's 50×50 environment (n = 5), 60 s certifies only loose gaps
-//! (upper bounds 0.70–0.88): the per-path bound is the paper's `LB'`, about an order of magnitude
-//! below the real weight of the traps a path needs there.
+//! (upper bounds 0.70–0.88). The per-path bound is the weak part there: for n = 1 it certifies
+//! 0.50 after 10 s against a best path of 0.083, i.e. it credits a path with under a third of
+//! the trap weight (`−ln`) it needs, and five such optimistic paths leave room for almost
+//! anything.
 //!
 //! ```
 //! use ksurv::plan::exact::{solve, ExactOptions};
