@@ -359,6 +359,30 @@ fn explicit_graphs_mixed_pairs() {
 /// Two disjoint routes whose vertex ids are not in the same order along them (route a = 0-1-5-3
 /// is lexicographically first, yet its third vertex is larger than route b = 0-2-4-3's): the
 /// canonical order of identical robots must compare paths lexicographically, not elementwise.
+/// Certain traps (`p = 1`, infinite weight) and harmless ones (`p = 0`): routes through a certain
+/// trap never survive, yet they still count for `k < n` when nothing better exists.
+#[test]
+fn certain_and_harmless_traps() {
+    let graph = json!({
+        "vertices": [[0, 0], [1, 1], [1, 0], [1, -1], [2, 0]],
+        "edges": [[0, 1], [1, 4], [0, 2], [2, 4], [0, 3], [3, 4]]
+    });
+    for traps in [
+        json!({"model": "fixed", "traps": [{"vertices": [1], "p": 1.0}, {"vertices": [2], "p": 0.0}, {"vertices": [3], "p": 0.4}]}),
+        json!({"model": "fixed", "traps": [{"vertices": [1], "p": 1.0}, {"vertices": [2, 3], "p": 1.0}]}),
+        json!({"model": "fixed", "traps": [{"vertices": [0], "p": 1.0}]}),
+    ] {
+        for n in 1..=3 {
+            for k in 1..=n {
+                let pr = problem(
+                    json!({"map": {"graph": graph}, "traps": traps, "robots": {"count": n, "start": 0, "goal": 4}, "k": k}),
+                );
+                check_optimal(&format!("certain traps {traps} n={n}"), &pr, k, None);
+            }
+        }
+    }
+}
+
 #[test]
 fn canonical_order_is_lexicographic() {
     let graph = json!({
