@@ -119,18 +119,28 @@ impl<'m> ExactEvaluator<'m> {
             (&mut self.fixed, &*self.forbids[i], &*forbid)
         {
             for (ids, set) in [(old, false), (new, true)] {
-                for &t in ids {
-                    let s = &mut st.sig[t as usize];
-                    if let Some(c) = &mut st.counts {
-                        c[*s as usize] -= 1;
-                    }
-                    if set {
-                        *s |= bit
-                    } else {
-                        *s &= !bit
-                    }
-                    if let Some(c) = &mut st.counts {
-                        c[*s as usize] += 1;
+                let moved = |s: u32| if set { s | bit } else { s & !bit };
+                match &mut st.counts {
+                    None => ids
+                        .iter()
+                        .for_each(|&t| st.sig[t as usize] = moved(st.sig[t as usize])),
+                    Some(counts) => {
+                        // Neighbouring traps mostly share a signature: move the counts once per
+                        // run of equal signatures, not once per trap.
+                        let mut run = (0u32, 0i64);
+                        for &t in ids {
+                            let s = st.sig[t as usize];
+                            st.sig[t as usize] = moved(s);
+                            if s == run.0 {
+                                run.1 += 1;
+                            } else {
+                                counts[run.0 as usize] -= run.1;
+                                counts[moved(run.0) as usize] += run.1;
+                                run = (s, 1);
+                            }
+                        }
+                        counts[run.0 as usize] -= run.1;
+                        counts[moved(run.0) as usize] += run.1;
                     }
                 }
             }
@@ -171,6 +181,66 @@ impl<'m> ExactEvaluator<'m> {
             }
         }
         self.dirty |= bit;
+    }
+
+    /// Uniform fixed models: `Survive_k` with each candidate forbidden set (sorted trap ids) put
+    /// in every slot of `unit`, without changing the evaluator. The unit's own traps are lifted
+    /// out once; each candidate then costs `O(|candidate| + 2^n)` plus one distribution.
+    pub fn score_replacements(
+        &mut self,
+        unit: &[usize],
+        candidates: &[&[u32]],
+        k: usize,
+    ) -> Vec<f64> {
+        assert!(
+            self.supports_delta(),
+            "score_replacements needs a uniform fixed trap model"
+        );
+        let current: Vec<Vec<u32>> = unit
+            .iter()
+            .map(|&s| match &*self.forbids[s] {
+                Forbid::Fixed(v) => v.clone(),
+                _ => unreachable!(),
+            })
+            .collect();
+        for (&s, cur) in unit.iter().zip(&current) {
+            self.apply_delta(s, &[], cur);
+        }
+        let mask: u32 = unit.iter().map(|&s| 1u32 << s).fold(0, |a, b| a | b);
+        let mut hist: Vec<i64> = vec![0; 1 << self.n];
+        let mut touched: Vec<u32> = Vec::new();
+        let mut out = Vec::with_capacity(candidates.len());
+        for cand in candidates {
+            let st = self.fixed.as_mut().expect("fixed state");
+            for &t in *cand {
+                let s = st.sig[t as usize];
+                if hist[s as usize] == 0 {
+                    touched.push(s);
+                }
+                hist[s as usize] += 1;
+            }
+            let counts = st.counts.as_mut().expect("counts");
+            for &s in &touched {
+                let h = hist[s as usize];
+                counts[s as usize] -= h;
+                counts[(s | mask) as usize] += h;
+            }
+            out.push(super::survive_k(&self.distribution(), k));
+            let st = self.fixed.as_mut().expect("fixed state");
+            let counts = st.counts.as_mut().expect("counts");
+            for &s in &touched {
+                let h = hist[s as usize];
+                counts[s as usize] += h;
+                counts[(s | mask) as usize] -= h;
+                hist[s as usize] = 0;
+            }
+            touched.clear();
+        }
+        for (&s, cur) in unit.iter().zip(&current) {
+            self.apply_delta(s, cur, &[]);
+            self.clear_dirty(s);
+        }
+        out
     }
 
     /// Marks slot `i` clean again after a delta was undone.
@@ -225,14 +295,15 @@ impl<'m> ExactEvaluator<'m> {
             class[i] = mult.len();
             let mut m = 1;
             let clean = |j: usize| self.dirty >> j & 1 == 0;
-            for j in i + 1..self.n {
+            for (j, c) in class.iter_mut().enumerate().skip(i + 1) {
                 if clean(i)
                     && clean(j)
-                    && class[j] == usize::MAX
+                    && *c == usize::MAX
                     && self.hashes[j] == self.hashes[i]
-                    && self.forbids[j] == self.forbids[i]
+                    && (Arc::ptr_eq(&self.forbids[j], &self.forbids[i])
+                        || self.forbids[j] == self.forbids[i])
                 {
-                    class[j] = mult.len();
+                    *c = mult.len();
                     m += 1;
                 }
             }
@@ -490,9 +561,10 @@ impl Classes {
     }
 }
 
-/// A fast hash of a forbidden set (FxHash-style, two ids per step). It only pre-filters the
-/// equality test of the path classes, so it need not resist collisions; SipHash cost
-/// a quarter of the time of building an evaluator.
+/// A cheap fingerprint of a forbidden set: its model, length, and the sums of its ids and of
+/// their squares, mixed. It only pre-filters the equality test of the path classes (a collision
+/// costs one comparison), and its sums vectorise: hashing had cost more than the signature
+/// updates of `set_path`.
 fn hash_forbid(f: &Forbid) -> u64 {
     const K: u64 = 0x517c_c1b7_2722_0a95;
     let (tag, ids) = match f {
@@ -500,13 +572,13 @@ fn hash_forbid(f: &Forbid) -> u64 {
         Forbid::Variable(v) => (2, v),
         Forbid::VariableDisc(v) => (3, v),
     };
+    let sum = ids.iter().fold(0u64, |a, &x| a.wrapping_add(x as u64));
+    let squares = ids
+        .iter()
+        .fold(0u64, |a, &x| a.wrapping_add(x as u64 * x as u64));
     let mut h = (tag << 32 | ids.len() as u64).wrapping_mul(K);
-    let mut pairs = ids.chunks_exact(2);
-    for p in &mut pairs {
-        h = (h.rotate_left(5) ^ (p[0] as u64 | (p[1] as u64) << 32)).wrapping_mul(K);
-    }
-    if let [x] = pairs.remainder() {
-        h = (h.rotate_left(5) ^ *x as u64).wrapping_mul(K);
+    for x in [sum, squares] {
+        h = (h.rotate_left(5) ^ x).wrapping_mul(K);
     }
     h
 }

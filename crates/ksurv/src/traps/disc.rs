@@ -26,7 +26,10 @@ pub fn build_disc(map: &Map, radius: f64, p: f64) -> FixedTraps {
     let members = match &map.kind {
         MapKind::Grid(info) => {
             let cs = info.cell_size();
-            let reach = (radius / cs).floor() as i64 + 1;
+            // Offsets past the grid's extent never land on a cell: clamping keeps a huge radius
+            // (1e308) from overflowing `reach` and from looping over empty offsets.
+            let extent = info.width.max(info.height) as f64;
+            let reach = (radius / cs).floor().min(extent) as i64 + 1;
             let mut offsets = Vec::new();
             for dy in -reach..=reach {
                 for dx in -reach..=reach {
