@@ -255,8 +255,24 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 fn bounds(problem: &Problem) -> ([f64; 2], [f64; 2]) {
     if let Some(g) = problem.map.grid() {
         if g.width > 0 && g.height > 0 {
-            let a = g.cell_coord(0, 0);
-            let b = g.cell_coord(g.width - 1, g.height - 1);
+            // Crop to the free cells (plus a margin) when they fill little of the grid, as on
+            // ROS maps that are mostly unknown space; otherwise show the whole grid.
+            let (mut x0, mut y0, mut x1, mut y1) = (0, 0, g.width - 1, g.height - 1);
+            if !g.cell_of_vertex.is_empty() {
+                let (mut lx, mut ly, mut hx, mut hy) = (usize::MAX, usize::MAX, 0, 0);
+                for &c in &g.cell_of_vertex {
+                    let (x, y) = (c as usize % g.width, c as usize / g.width);
+                    (lx, ly, hx, hy) = (lx.min(x), ly.min(y), hx.max(x), hy.max(y));
+                }
+                let used = ((hx - lx + 1) * (hy - ly + 1)) as f64;
+                if used < 0.6 * (g.width * g.height) as f64 {
+                    let m = 3;
+                    (x0, y0) = (lx.saturating_sub(m), ly.saturating_sub(m));
+                    (x1, y1) = ((hx + m).min(g.width - 1), (hy + m).min(g.height - 1));
+                }
+            }
+            let a = g.cell_coord(x0, y0);
+            let b = g.cell_coord(x1, y1);
             let h = g.cell_size() / 2.0;
             return (
                 [a[0].min(b[0]) - h, a[1].min(b[1]) - h],
@@ -389,7 +405,7 @@ fn draw_grid(out: &mut String, g: &GridInfo, view: &View) {
     if !d.0.is_empty() {
         let _ = writeln!(
             out,
-            r#"<path id="obstacles" fill="{OBSTACLE_COLOUR}" d="{}"/>"#,
+            r#"<path id="obstacles" clip-path="url(#mapclip)" fill="{OBSTACLE_COLOUR}" d="{}"/>"#,
             d.0
         );
     }
