@@ -35,7 +35,12 @@ fn run() -> anyhow::Result<ExitCode> {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
                 e.print()?;
                 return Ok(ExitCode::SUCCESS);
             }
@@ -43,7 +48,14 @@ fn run() -> anyhow::Result<ExitCode> {
             // `error:`; usage and hints are dropped (`--help` shows them).
             let text = e.render().to_string();
             let first = text.lines().next().unwrap_or("error: invalid arguments");
-            eprintln!("{}", if first.starts_with("error:") { first.to_string() } else { format!("error: {first}") });
+            eprintln!(
+                "{}",
+                if first.starts_with("error:") {
+                    first.to_string()
+                } else {
+                    format!("error: {first}")
+                }
+            );
             return Ok(ExitCode::from(2));
         }
     };
@@ -60,7 +72,9 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            let input = e.chain().any(|c| c.downcast_ref::<ksurv::Error>().is_some());
+            let input = e
+                .chain()
+                .any(|c| c.downcast_ref::<ksurv::Error>().is_some());
             // Join the chain, skipping causes that a message already quotes (ksurv's I/O errors
             // show their source).
             let mut msg = String::new();

@@ -10,7 +10,10 @@ use ksurv::plan::heuristic::{plan, HeuristicOptions};
 use rand::SeedableRng;
 
 fn main() -> Result<(), ksurv::Error> {
-    let seeds: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(10);
+    let seeds: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10);
     println!("seed k  default   yen-first-n penalty-first-n  ratio-to-best-baseline");
     let mut worst = f64::INFINITY;
     for seed in 1..=seeds {
@@ -24,9 +27,32 @@ fn main() -> Result<(), ksurv::Error> {
                 }
                 Ok(evaluate(&problem.traps, g, &p[..5], k, Method::Exact)?.survive_k(k))
             };
-            let yen = value(generate(g, r.start, r.goal, 5, Generator::KShortest, &mut rng))?;
-            let pen = value(generate(g, r.start, r.goal, 5, Generator::Penalty { factor: 2.0 }, &mut rng))?;
-            let ours = plan(&problem, k, &HeuristicOptions { seed, ..Default::default() })?.evaluation.survive_k(k);
+            let yen = value(generate(
+                g,
+                r.start,
+                r.goal,
+                5,
+                Generator::KShortest,
+                &mut rng,
+            ))?;
+            let pen = value(generate(
+                g,
+                r.start,
+                r.goal,
+                5,
+                Generator::Penalty { factor: 2.0 },
+                &mut rng,
+            ))?;
+            let ours = plan(
+                &problem,
+                k,
+                &HeuristicOptions {
+                    seed,
+                    ..Default::default()
+                },
+            )?
+            .evaluation
+            .survive_k(k);
             let ratio = ours / yen.max(pen);
             worst = worst.min(ratio);
             println!("{seed:4} {k}  {ours:.5}   {yen:.5}     {pen:.5}          {ratio:.3}");

@@ -94,10 +94,16 @@ impl ProblemFlags {
     /// Builds the problem JSON from flags and loads it with the file parser.
     pub fn load(&self, k: Option<usize>) -> anyhow::Result<Problem> {
         let flags = "<flags>";
-        for (name, v) in [("--radius", self.radius), ("--p", self.p), ("--spacing", self.spacing)] {
+        for (name, v) in [
+            ("--radius", self.radius),
+            ("--p", self.p),
+            ("--spacing", self.spacing),
+        ] {
             if let Some(x) = v {
                 if !x.is_finite() {
-                    return Err(Error::input(flags, name, format!("{x} is not a finite number")).into());
+                    return Err(
+                        Error::input(flags, name, format!("{x} is not a finite number")).into(),
+                    );
                 }
             }
         }
@@ -202,7 +208,8 @@ pub struct PlanArgs {
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub pictures: super::pictures::PictureArgs,
-    /// Exact method: stop after this many seconds (the plan then carries a certified gap).
+    /// Stop after this many seconds and return the best plan so far (exact method: with a
+    /// certified gap).
     #[arg(long)]
     pub time_limit: Option<f64>,
     /// Exact method: stop after this many search nodes.
@@ -251,6 +258,18 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
         },
         seed: a.seed,
         window: a.window,
+        time_limit: match a.time_limit {
+            Some(t) if !(t.is_finite() && t > 0.0) => {
+                return Err(Error::input(
+                    flags,
+                    "--time-limit",
+                    format!("{t} must be a positive number of seconds"),
+                )
+                .into())
+            }
+            Some(t) => Some(std::time::Duration::from_secs_f64(t)),
+            None => None,
+        },
     })
 }
 
@@ -275,7 +294,12 @@ pub fn method_json(o: &HeuristicOptions) -> serde_json::Value {
 pub fn plan_report(problem: &Problem, k: usize, opts: &HeuristicOptions) -> anyhow::Result<Report> {
     let out = plan(problem, k, opts)?;
     let mut report = Report::new(problem, k, &out.paths, &out.evaluation);
-    report.method = Some(method_json(opts));
+    let mut method = method_json(opts);
+    if let Some(t) = opts.time_limit {
+        method["time_limit"] = json!(t.as_secs_f64());
+        method["stopped_early"] = json!(out.stopped_early);
+    }
+    report.method = Some(method);
     report.phases = Some(out.phases);
     Ok(report)
 }
@@ -318,7 +342,15 @@ fn exact_report(
     };
     let k = problem.k;
     let start = std::time::Instant::now();
-    let heuristic = plan(problem, k, opts)?;
+    // The time limit is the search's; the incumbent is bounded by its own w and T.
+    let heuristic = plan(
+        problem,
+        k,
+        &HeuristicOptions {
+            time_limit: None,
+            ..*opts
+        },
+    )?;
     let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let eo = ExactOptions {

@@ -56,18 +56,32 @@ pub fn generate<R: Rng>(
     gen: Generator,
     rng: &mut R,
 ) -> Vec<Vec<VertexId>> {
+    generate_until(g, s, t, w, gen, rng, None)
+}
+
+/// [`generate`], stopping at `deadline` with the paths found so far (at least one).
+pub fn generate_until<R: Rng>(
+    g: &Graph,
+    s: VertexId,
+    t: VertexId,
+    w: usize,
+    gen: Generator,
+    rng: &mut R,
+    deadline: Option<std::time::Instant>,
+) -> Vec<Vec<VertexId>> {
+    let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
     let w = w.max(1);
     if s == t {
         return vec![vec![s]];
     }
     match gen {
-        Generator::Penalty { factor } => penalty(g, s, t, w, factor),
+        Generator::Penalty { factor } => penalty(g, s, t, w, factor, &expired),
         Generator::RandomTree => {
             let mut seen = HashSet::new();
             let mut out = Vec::new();
             // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
             let mut misses = 0;
-            while out.len() < w && misses < 20 * w {
+            while out.len() < w && misses < 20 * w && !(expired() && !out.is_empty()) {
                 let p = loop_erased_walk(g, s, t, rng);
                 if seen.insert(p.clone()) {
                     out.push(p);
@@ -78,16 +92,23 @@ pub fn generate<R: Rng>(
             }
             out
         }
-        Generator::KShortest => yen(g, s, t, w),
+        Generator::KShortest => yen_until(g, s, t, w, &expired),
     }
 }
 
-fn penalty(g: &Graph, s: VertexId, t: VertexId, w: usize, factor: f64) -> Vec<Vec<VertexId>> {
+fn penalty(
+    g: &Graph,
+    s: VertexId,
+    t: VertexId,
+    w: usize,
+    factor: f64,
+    expired: &dyn Fn() -> bool,
+) -> Vec<Vec<VertexId>> {
     let mut weights = g.arc_lengths().to_vec();
     let mut seen = HashSet::new();
     let mut out = Vec::new();
     let mut misses = 0;
-    while out.len() < w && misses < 3 * w + 10 {
+    while out.len() < w && misses < 3 * w + 10 && !(expired() && !out.is_empty()) {
         let Some(p) = shortest_path(g, &weights, s, t) else {
             break;
         };
@@ -134,6 +155,16 @@ pub fn loop_erased_walk<R: Rng>(g: &Graph, s: VertexId, t: VertexId, rng: &mut R
 ///
 /// Complexity: `O(w · L · Dijkstra)` for paths of `L` vertices.
 pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> {
+    yen_until(g, s, t, w, &|| false)
+}
+
+fn yen_until(
+    g: &Graph,
+    s: VertexId,
+    t: VertexId,
+    w: usize,
+    expired: &dyn Fn() -> bool,
+) -> Vec<Vec<VertexId>> {
     let base = g.arc_lengths();
     let Some(first) = shortest_path(g, base, s, t) else {
         return Vec::new();
@@ -142,7 +173,7 @@ pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> 
     let mut pool: Vec<(f64, Vec<VertexId>)> = Vec::new();
     let mut in_pool: HashSet<Vec<VertexId>> = HashSet::new();
     let mut weights = base.to_vec();
-    while out.len() < w {
+    while out.len() < w && !expired() {
         let last = out.last().expect("non-empty").clone();
         for i in 0..last.len() - 1 {
             let spur = last[i];

@@ -5,7 +5,7 @@
 //! of its own pair. Every random choice comes from ChaCha8 streams of the seed, so the same seed
 //! gives the same plan, bit for bit.
 
-use super::generate::{generate, Generator};
+use super::generate::{generate_until, Generator};
 use super::improve::{Candidate, Improver, Mode, DEFAULT_WINDOW};
 use super::select::{select, Selector};
 use crate::eval::{evaluate, Evaluation, Method};
@@ -36,6 +36,9 @@ pub struct HeuristicOptions {
     pub seed: u64,
     /// Longest subpath (in vertices) that shortening replaces.
     pub window: usize,
+    /// Stop generating and improving after this long and return the best plan so far
+    /// (`--time-limit`). A plan cut short depends on the machine's speed.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl Default for HeuristicOptions {
@@ -48,6 +51,7 @@ impl Default for HeuristicOptions {
             improve: Mode::Joint,
             seed: 1,
             window: DEFAULT_WINDOW,
+            time_limit: None,
         }
     }
 }
@@ -63,6 +67,8 @@ pub struct PlanOutcome {
     pub phases: Vec<Phase>,
     /// Number of `Survive_k` evaluations during local search.
     pub evaluations: u64,
+    /// Did `time_limit` cut the plan short?
+    pub stopped_early: bool,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -192,6 +198,10 @@ pub struct Prepared {
     pub candidates: Vec<Vec<Candidate>>,
     /// Wall-clock milliseconds of the generation (reported as the `generation` phase).
     pub ms: f64,
+    /// When the whole plan must stop (`opts.time_limit` from the start of generation).
+    pub deadline: Option<Instant>,
+    /// Did the deadline cut generation short?
+    pub stopped_early: bool,
 }
 
 /// Runs the generation phase of [`plan`] (same seeding, same candidates).
@@ -230,12 +240,21 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
 
     // Generation.
     let t0 = Instant::now();
+    let deadline = opts.time_limit.map(|d| t0 + d);
     let mut scratch = ForbidScratch::default();
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(pairs.len());
     for (pi, r) in pairs.iter().enumerate() {
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 + pi as u64);
-        let paths = generate(g, r.start, r.goal, opts.candidates, opts.generate, &mut rng);
+        let paths = generate_until(
+            g,
+            r.start,
+            r.goal,
+            opts.candidates,
+            opts.generate,
+            &mut rng,
+            deadline,
+        );
         if paths.is_empty() {
             return Err(Error::input(
                 &problem.file,
@@ -256,11 +275,14 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
     if opts.improve == Mode::Joint {
         add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
     }
+    let stopped_early = deadline.is_some_and(|d| Instant::now() >= d);
     Ok(Prepared {
         pairs,
         pair_of,
         candidates,
         ms: ms(t0),
+        deadline,
+        stopped_early,
     })
 }
 
@@ -286,6 +308,8 @@ pub fn plan_prepared(
         pair_of,
         candidates,
         ms: gen_ms,
+        deadline,
+        stopped_early: gen_stopped,
         ..
     } = prepared;
     if pair_of.len() != n || pair_of.iter().any(|&p| p >= candidates.len()) {
@@ -348,6 +372,7 @@ pub fn plan_prepared(
         opts.window,
     )?;
     let sel_value = improver.value();
+    improver.set_deadline(deadline);
 
     // Replacement.
     let t2 = Instant::now();
@@ -390,5 +415,6 @@ pub fn plan_prepared(
         evaluation,
         phases,
         evaluations: improver.evaluations,
+        stopped_early: gen_stopped || improver.stopped_early(),
     })
 }

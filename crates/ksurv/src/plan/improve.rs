@@ -121,6 +121,8 @@ pub struct Improver<'a> {
     value: f64,
     /// Number of `Survive_k` evaluations so far.
     pub evaluations: u64,
+    deadline: Option<std::time::Instant>,
+    stopped: bool,
 }
 
 fn improves(new: f64, cur: f64) -> bool {
@@ -177,7 +179,30 @@ impl<'a> Improver<'a> {
             epoch: 0,
             value,
             evaluations: 1,
+            deadline: None,
+            stopped: false,
         })
+    }
+
+    /// Stops every further move at `deadline` (the best state so far is kept).
+    pub fn set_deadline(&mut self, deadline: Option<std::time::Instant>) {
+        self.deadline = deadline;
+    }
+
+    /// Did the deadline stop the search?
+    pub fn stopped_early(&self) -> bool {
+        self.stopped
+    }
+
+    fn expired(&mut self) -> bool {
+        if !self.stopped
+            && self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+        {
+            self.stopped = true;
+        }
+        self.stopped
     }
 
     /// Current `Survive_k`.
@@ -459,6 +484,9 @@ impl<'a> Improver<'a> {
 
     /// One best-improvement shortening step over `units`. Returns `true` if a move was made.
     fn shorten_step(&mut self, mode: Mode) -> bool {
+        if self.expired() {
+            return false;
+        }
         let units = self.units(mode);
         // Best by value; among moves that do not raise it, by length gained. Never worse.
         let mut best: Option<(f64, f64, usize, usize)> = None; // (value, gain, unit, move)
@@ -496,6 +524,9 @@ impl<'a> Improver<'a> {
     /// One best-improvement replacement step. In joint mode the current routes are candidates
     /// too. Returns `true` if a move was made.
     fn replace_step(&mut self, mode: Mode) -> bool {
+        if self.expired() {
+            return false;
+        }
         let units = self.units(mode);
         let mut best: Option<(f64, usize, usize, Option<usize>)> = None; // value, unit, cand, from-slot
         for (ui, unit) in units.iter().enumerate() {
@@ -636,6 +667,9 @@ impl<'a> Improver<'a> {
                 best = Some((self.value, self.paths()));
             }
             if i + 1 < t.max(1) {
+                if self.expired() {
+                    break;
+                }
                 self.escape(mode, rng);
             }
         }

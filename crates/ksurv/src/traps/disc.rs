@@ -34,7 +34,12 @@ pub fn membership_estimate(map: &Map, radius: f64) -> f64 {
             let (mut total, mut samples) = (0usize, 0usize);
             for c in (0..n).step_by(step) {
                 let mut count = 0usize;
-                hash.for_each_within(map.graph.coords(), map.graph.coord(c as VertexId), radius + DISC_TOLERANCE, |_| count += 1);
+                hash.for_each_within(
+                    map.graph.coords(),
+                    map.graph.coord(c as VertexId),
+                    radius + DISC_TOLERANCE,
+                    |_| count += 1,
+                );
                 total += count;
                 samples += 1;
             }
