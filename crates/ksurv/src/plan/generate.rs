@@ -81,7 +81,7 @@ pub fn generate_until<R: Rng>(
             let mut out = Vec::new();
             // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
             let mut misses = 0;
-            while out.len() < w && misses < 20 * w && !(expired() && !out.is_empty()) {
+            while out.len() < w && misses < 20 * w && (out.is_empty() || !expired()) {
                 let p = loop_erased_walk(g, s, t, rng);
                 if seen.insert(p.clone()) {
                     out.push(p);
@@ -108,7 +108,7 @@ fn penalty(
     let mut seen = HashSet::new();
     let mut out = Vec::new();
     let mut misses = 0;
-    while out.len() < w && misses < 3 * w + 10 && !(expired() && !out.is_empty()) {
+    while out.len() < w && misses < 3 * w + 10 && (out.is_empty() || !expired()) {
         let Some(p) = shortest_path(g, &weights, s, t) else {
             break;
         };
