@@ -77,20 +77,13 @@ pub fn generate_until<R: Rng>(
     match gen {
         Generator::Penalty { factor } => penalty(g, s, t, w, factor, &expired),
         Generator::RandomTree => {
-            let mut seen = HashSet::new();
-            let mut out = Vec::new();
             // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
-            let mut misses = 0;
-            while out.len() < w && misses < 20 * w && (out.is_empty() || !expired()) {
-                let p = loop_erased_walk(g, s, t, rng);
-                if seen.insert(p.clone()) {
-                    out.push(p);
-                    misses = 0;
-                } else {
-                    misses += 1;
-                }
+            let mut out = Distinct::default();
+            while out.paths.len() < w && out.misses < 20 * w && (out.paths.is_empty() || !expired())
+            {
+                out.offer(loop_erased_walk(g, s, t, rng));
             }
-            out
+            out.paths
         }
         Generator::KShortest => yen_until(g, s, t, w, &expired),
     }
@@ -105,10 +98,8 @@ fn penalty(
     expired: &dyn Fn() -> bool,
 ) -> Vec<Vec<VertexId>> {
     let mut weights = g.arc_lengths().to_vec();
-    let mut seen = HashSet::new();
-    let mut out = Vec::new();
-    let mut misses = 0;
-    while out.len() < w && misses < 3 * w + 10 && (out.is_empty() || !expired()) {
+    let mut out = Distinct::default();
+    while out.paths.len() < w && out.misses < 3 * w + 10 && (out.paths.is_empty() || !expired()) {
         let Some(p) = shortest_path(g, &weights, s, t) else {
             break;
         };
@@ -119,14 +110,28 @@ fn penalty(
                 }
             }
         }
-        if seen.insert(p.clone()) {
-            out.push(p);
-            misses = 0;
+        out.offer(p);
+    }
+    out.paths
+}
+
+/// Generated paths without duplicates, counting the duplicates offered in a row.
+#[derive(Default)]
+struct Distinct {
+    seen: HashSet<Vec<VertexId>>,
+    paths: Vec<Vec<VertexId>>,
+    misses: usize,
+}
+
+impl Distinct {
+    fn offer(&mut self, p: Vec<VertexId>) {
+        if self.seen.insert(p.clone()) {
+            self.paths.push(p);
+            self.misses = 0;
         } else {
-            misses += 1;
+            self.misses += 1;
         }
     }
-    out
 }
 
 /// A loop-erased random walk from `s` until it hits `t` (uniform over neighbours).
