@@ -1013,11 +1013,10 @@ fn n_25_is_refused_by_the_exact_methods() {
     expect_error(
         "eval exact n = 25",
         &["eval", &problem, &paths, "--method", "exact"],
-        "at most 24 paths",
+        "at most 24 distinct paths",
         &["n = 25", "--method monte-carlo"],
     );
-    // FINDING (reported, not fixed here): this message says "use --method exact", which refuses
-    // n = 25 as well; monte-carlo is the method that works.
+    // Its message points to monte-carlo, the method that works here.
     expect_error(
         "eval inclusion-exclusion n = 25",
         &["eval", &problem, &paths, "--method", "inclusion-exclusion"],
@@ -1075,22 +1074,21 @@ fn ten_thousand_robots() {
         "many-paths.json",
         format!(r#"{{"paths": [{}]}}"#, vec![one; 10000].join(", ")),
     );
-    expect_error(
-        "eval exact 10 000 robots",
-        &["eval", &problem, &paths],
-        "at most 24 paths",
-        &["n = 10000", "--method monte-carlo"],
-    );
+    // All 10 000 robots share one path: exact evaluation collapses them into one weighted slot.
+    // The path meets every disc centre of the 3x2 grid, so Survive_5000 = 0.9^6.
+    let want = 0.9f64.powi(6);
+    let ev = expect_ok("eval exact 10 000 robots", &["eval", &problem, &paths]);
+    let got = ev["survivability"].as_f64().unwrap();
+    assert!((got - want).abs() < 1e-12, "exact: {got} vs {want}");
+    assert_eq!(ev["distribution"].as_array().unwrap().len(), 10_001);
     expect_error(
         "plan 10 000 robots",
         &["plan", &problem],
         "at most 24 robots",
         &["10000"],
     );
-    // FINDING (reported, not fixed here): the exact evaluator's message sends the user to
-    // `--method monte-carlo`, but Monte Carlo refuses more than 32 paths, so 10 000 robots have
-    // no method at all: every evaluation method and the planner exit 2.
-    expect_error(
+    // Monte Carlo samples the one distinct path with weight 10 000.
+    let ev = expect_ok(
         "eval monte-carlo 10 000 robots",
         &[
             "eval",
@@ -1099,10 +1097,13 @@ fn ten_thousand_robots() {
             "--method",
             "monte-carlo",
             "--samples",
-            "2000",
+            "20000",
         ],
-        "at most 32 paths",
-        &["10000"],
+    );
+    let ci = ev["confidence_interval"].as_array().unwrap();
+    assert!(
+        ci[0].as_f64().unwrap() <= want && want <= ci[1].as_f64().unwrap(),
+        "0.9^6 = {want} outside the 95% interval {ci:?}"
     );
     expect_error(
         "eval inclusion-exclusion 10 000 robots",

@@ -927,19 +927,21 @@ fn twenty_four_paths_work_and_twenty_five_are_refused() {
         );
         let mut paths25 = paths.clone();
         paths25.push(detours[0].to_vec());
-        let err = evaluate(
+        // 25 robots on a few distinct routes: robots on identical paths share one weighted slot,
+        // so this is still exact; only more than 24 *distinct* paths are refused.
+        let e = evaluate(
             &problem.traps,
             &problem.map.graph,
             &paths25,
             12,
             Method::Exact,
         )
-        .unwrap_err();
-        assert!(
-            matches!(err, Error::Limit(_)),
-            "n = 25 must be Error::Limit, got {err:?}"
+        .unwrap();
+        assert_close(
+            &e.distribution,
+            &brute_force_of(&problem, &paths25),
+            &format!("n = 25 on few routes, {traps}"),
         );
-        assert!(err.to_string().contains("24"), "{err}");
         assert!(matches!(
             ExactEvaluator::new(&problem.traps, MAX_EXACT_PATHS + 1),
             Err(Error::Limit(_))
