@@ -458,6 +458,6 @@ pub fn table_md(summaries: &[Summary], header: &str) -> String {
         }
         s.push('\n');
     }
-    s.push_str("gen/sel/rep/imp: mean wall-clock ms of generation, selection, replacement and improvement (shortening with escapes); S sel/rep/imp: mean Survive_k after selection, replacement and improvement. \"paper\": Table I of Lu, Balkcom and Quattrini Li (Java, 2010 MacBook Pro, k = 1 only).\n");
+    s.push_str("gen/sel/rep/imp: mean wall-clock ms of generation, selection, replacement and improvement (shortening with escapes); S sel/rep/imp: mean Survive_k after selection, replacement and improvement. \"paper\": Table I of the paper (Java, 2010 MacBook Pro, k = 1 only).\n");
     s
 }

@@ -1,8 +1,8 @@
 //! # ksurv
 //!
 //! Plans paths for `n` expendable robots through terrain with randomly placed traps, maximising
-//! **k-survivability**: the probability that at least `k` robots arrive (Lu, Balkcom and
-//! Quattrini Li, "k-survivability: Diversity and survival of expendable robots").
+//! **k-survivability**: the probability that at least `k` robots arrive (the paper
+//! "k-survivability: Diversity and survival of expendable robots").
 //!
 //! The crate reads like the paper: [`graph`] is the free space `G`, [`maps`] reads real map
 //! formats into it, [`traps`] holds the trap models `M` and their forbidden sets, [`eval`]
