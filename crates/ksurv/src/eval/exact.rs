@@ -65,6 +65,37 @@ struct FixedState {
     unit: f64,
 }
 
+impl FixedState {
+    /// Sets (`set`) or clears `bit` in the signatures of traps `ids`, keeping the per-signature
+    /// counts in step.
+    fn move_traps(&mut self, ids: &[u32], bit: u32, set: bool) {
+        let moved = |s: u32| if set { s | bit } else { s & !bit };
+        match &mut self.counts {
+            None => ids
+                .iter()
+                .for_each(|&t| self.sig[t as usize] = moved(self.sig[t as usize])),
+            Some(counts) => {
+                // Neighbouring traps mostly share a signature: move the counts once per run of
+                // equal signatures, not once per trap.
+                let mut run = (0u32, 0i64);
+                for &t in ids {
+                    let s = self.sig[t as usize];
+                    self.sig[t as usize] = moved(s);
+                    if s == run.0 {
+                        run.1 += 1;
+                    } else {
+                        counts[run.0 as usize] -= run.1;
+                        counts[moved(run.0) as usize] += run.1;
+                        run = (s, 1);
+                    }
+                }
+                counts[run.0 as usize] -= run.1;
+                counts[moved(run.0) as usize] += run.1;
+            }
+        }
+    }
+}
+
 impl<'m> ExactEvaluator<'m> {
     /// An evaluator for `n` paths, all initially empty (meeting no trap).
     ///
@@ -145,32 +176,8 @@ impl<'m> ExactEvaluator<'m> {
         if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) =
             (&mut self.fixed, &*self.forbids[i], &*forbid)
         {
-            for (ids, set) in [(old, false), (new, true)] {
-                let moved = |s: u32| if set { s | bit } else { s & !bit };
-                match &mut st.counts {
-                    None => ids
-                        .iter()
-                        .for_each(|&t| st.sig[t as usize] = moved(st.sig[t as usize])),
-                    Some(counts) => {
-                        // Neighbouring traps mostly share a signature: move the counts once per
-                        // run of equal signatures, not once per trap.
-                        let mut run = (0u32, 0i64);
-                        for &t in ids {
-                            let s = st.sig[t as usize];
-                            st.sig[t as usize] = moved(s);
-                            if s == run.0 {
-                                run.1 += 1;
-                            } else {
-                                counts[run.0 as usize] -= run.1;
-                                counts[moved(run.0) as usize] += run.1;
-                                run = (s, 1);
-                            }
-                        }
-                        counts[run.0 as usize] -= run.1;
-                        counts[moved(run.0) as usize] += run.1;
-                    }
-                }
-            }
+            st.move_traps(old, bit, false);
+            st.move_traps(new, bit, true);
         }
         self.hashes[i] = hash_forbid(&forbid);
         self.forbids[i] = forbid;
@@ -191,22 +198,8 @@ impl<'m> ExactEvaluator<'m> {
             "apply_delta needs a uniform fixed trap model"
         );
         let st = self.fixed.as_mut().expect("fixed state");
-        for (ids, set) in [(removed, false), (added, true)] {
-            for &t in ids {
-                let s = &mut st.sig[t as usize];
-                if let Some(c) = &mut st.counts {
-                    c[*s as usize] -= 1;
-                }
-                if set {
-                    *s |= bit
-                } else {
-                    *s &= !bit
-                }
-                if let Some(c) = &mut st.counts {
-                    c[*s as usize] += 1;
-                }
-            }
-        }
+        st.move_traps(removed, bit, false);
+        st.move_traps(added, bit, true);
         self.dirty |= bit;
     }
 

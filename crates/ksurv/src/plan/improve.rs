@@ -266,10 +266,6 @@ impl<'a> Improver<'a> {
         v
     }
 
-    fn score_sub(&mut self, unit: &[usize], m: &SubMove) -> f64 {
-        self.score_change(unit, &m.change)
-    }
-
     /// Scores a change of forbidden set applied to every slot of `unit`; restores the slots.
     fn score_change(&mut self, unit: &[usize], change: &Change) -> f64 {
         match change {
@@ -494,7 +490,7 @@ impl<'a> Improver<'a> {
         for (ui, unit) in units.iter().enumerate() {
             let moves = self.sub_moves(unit[0]);
             for (mi, m) in moves.iter().enumerate() {
-                let v = self.score_sub(unit, m);
+                let v = self.score_change(unit, &m.change);
                 // Equal within rounding counts as equal: shorter then wins.
                 if improves(self.value, v) {
                     continue;
