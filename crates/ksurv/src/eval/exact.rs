@@ -158,6 +158,17 @@ impl<'m> ExactEvaluator<'m> {
         self.weights.iter().sum()
     }
 
+    /// Sets the number of robots on slot `i`'s path (0 leaves the slot unused: its path then
+    /// counts for no robot). The distribution's length follows the new total.
+    pub fn set_weight(&mut self, i: usize, weight: usize) {
+        self.weights[i] = weight;
+    }
+
+    /// The number of robots on each slot's path.
+    pub fn weights(&self) -> &[usize] {
+        &self.weights
+    }
+
     /// Number of path slots.
     pub fn n(&self) -> usize {
         self.n

@@ -4,10 +4,12 @@
 //!   [`heuristic`] runs them in order.
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`paths`]: shortest-path utilities shared by all of them.
+//! * [`score`]: fast exact scoring of local moves (uniform fixed traps).
 
 pub mod exact;
 pub mod generate;
 pub mod heuristic;
 pub mod improve;
 pub mod paths;
+pub mod score;
 pub mod select;
