@@ -5,7 +5,7 @@ use super::common;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use ksurv::plan::generate::Generator;
-use ksurv::plan::heuristic::{plan, HeuristicOptions};
+use ksurv::plan::heuristic::{plan, HeuristicOptions, DEFAULT_MAX_ROUTES};
 use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
 use ksurv::plan::select::Selector;
 use ksurv::problem::Problem;
@@ -215,6 +215,10 @@ pub struct PlanArgs {
     /// Exact method: stop after this many search nodes.
     #[arg(long)]
     pub node_limit: Option<u64>,
+    /// Most distinct routes the plan uses (1..=24). Up to this many robots every robot has its
+    /// own slot; past it robots share routes, and local search moves robots between routes.
+    #[arg(long, default_value_t = DEFAULT_MAX_ROUTES)]
+    pub max_routes: usize,
 }
 
 /// Heuristic options from the flags, validated.
@@ -258,6 +262,7 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
         },
         seed: a.seed,
         window: a.window,
+        max_routes: a.max_routes,
         time_limit: match a.time_limit {
             Some(t) if !(t.is_finite() && t > 0.0) => {
                 return Err(Error::input(
@@ -283,6 +288,7 @@ pub fn method_json(o: &HeuristicOptions) -> serde_json::Value {
         "local_maxima": o.local_maxima,
         "improve": match o.improve { Mode::Joint => "joint", Mode::Paper => "paper" },
         "seed": o.seed,
+        "max_routes": o.max_routes,
     });
     if let Generator::Penalty { factor } = o.generate {
         m["penalty_factor"] = json!(factor);

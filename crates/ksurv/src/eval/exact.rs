@@ -582,15 +582,18 @@ impl Classes {
     /// `d[j] = Σ_{T : Σ_{c∈T} mult(c) = j} h[T]`.
     fn by_popcount(&self, h: &[f64], n: usize) -> Vec<f64> {
         let mut d = vec![0.0; n + 1];
-        for (t, &x) in h.iter().enumerate() {
-            let j = if self.weighted {
-                (0..self.mult.len())
-                    .filter(|&c| t >> c & 1 == 1)
-                    .map(|c| self.mult[c])
-                    .sum()
-            } else {
-                t.count_ones() as usize
-            };
+        if !self.weighted {
+            for (t, &x) in h.iter().enumerate() {
+                d[t.count_ones() as usize] += x;
+            }
+            return d;
+        }
+        // Weighted popcounts by a DP over masks: w[t] = w[t minus its lowest bit] + mult[low].
+        let mut w = vec![0usize; h.len()];
+        for t in 1..h.len() {
+            w[t] = w[t & (t - 1)] + self.mult[t.trailing_zeros() as usize];
+        }
+        for (&j, &x) in w.iter().zip(h) {
             d[j] += x;
         }
         d

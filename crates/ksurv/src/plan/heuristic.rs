@@ -39,7 +39,18 @@ pub struct HeuristicOptions {
     /// Stop generating and improving after this long and return the best plan so far
     /// (`--time-limit`). A plan cut short depends on the machine's speed.
     pub time_limit: Option<std::time::Duration>,
+    /// Most distinct routes the plan may use (`--max-routes`). Up to this many robots, each
+    /// robot has a slot of its own (the paper's setting); past it, robots share weighted routes
+    /// and local search also moves robots between routes, so that the cost of a move does not
+    /// grow with `n`. At most [`MAX_EXACT_PATHS`](crate::eval::MAX_EXACT_PATHS).
+    pub max_routes: usize,
 }
+
+/// Default of [`HeuristicOptions::max_routes`].
+pub const DEFAULT_MAX_ROUTES: usize = 12;
+
+/// The team sizes whose plans seed larger teams: `5 · 2^j`.
+const LADDER_BASE: usize = 5;
 
 impl Default for HeuristicOptions {
     fn default() -> Self {
@@ -52,6 +63,7 @@ impl Default for HeuristicOptions {
             seed: 1,
             window: DEFAULT_WINDOW,
             time_limit: None,
+            max_routes: DEFAULT_MAX_ROUTES,
         }
     }
 }
@@ -218,10 +230,17 @@ pub struct Prepared {
 /// ```
 pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
     let n = problem.n();
-    if n > crate::eval::MAX_EXACT_PATHS {
+    let max = crate::eval::MAX_EXACT_PATHS;
+    if opts.max_routes == 0 || opts.max_routes > max {
+        return Err(Error::input(
+            &problem.file,
+            "max_routes",
+            format!("{} is outside 1..={max}", opts.max_routes),
+        ));
+    }
+    if opts.improve == Mode::Paper && n > max {
         return Err(Error::Limit(format!(
-            "the planner evaluates exactly and supports at most {} robots, got {n}",
-            crate::eval::MAX_EXACT_PATHS
+            "the paper's local search moves one robot at a time and supports at most {max} robots, got {n}; use the joint local search"
         )));
     }
     let g = &problem.map.graph;
@@ -274,6 +293,13 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
     }
     if opts.improve == Mode::Joint {
         add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
+    }
+    if n > opts.max_routes && pairs.len() > opts.max_routes {
+        return Err(Error::Limit(format!(
+            "{n} robots with {} distinct (start, goal) pairs need more than {} routes (max_routes)",
+            pairs.len(),
+            opts.max_routes
+        )));
     }
     let stopped_early = deadline.is_some_and(|d| Instant::now() >= d);
     Ok(Prepared {
@@ -330,64 +356,35 @@ pub fn plan_prepared(
                 .zip(&candidates)
                 .all(|(d, c)| d.len() == c.len() * c.len())
     });
-
-    // Selection.
-    let t1 = Instant::now();
-    let mut initial: Vec<Vec<VertexId>> = vec![Vec::new(); n];
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    rng.set_stream(1 << 32);
-    for (pi, cands) in candidates.iter().enumerate() {
-        let slots: Vec<usize> = (0..n).filter(|&i| pair_of[i] == pi).collect();
-        let paths: Vec<Vec<VertexId>> = cands.iter().map(|c| c.path.clone()).collect();
-        let fs: Vec<Arc<Forbid>> = cands.iter().map(|c| c.forbid.clone()).collect();
-        let (sel_ids, num) = if opts.select == Selector::Survivability {
-            selection_forbids(problem, &paths, &fs)
-        } else {
-            (Vec::new(), 0)
-        };
-        let refs: Vec<&[u32]> = sel_ids.iter().map(Vec::as_slice).collect();
-        let chosen = select(
-            opts.select,
-            g,
-            &paths,
-            &refs,
-            num,
-            slots.len(),
-            &mut rng,
-            matrices.map(|(m, _)| m[pi].as_slice()),
-        );
-        for (slot, c) in slots.into_iter().zip(chosen) {
-            initial[slot] = paths[c].clone();
-        }
-    }
-    let sel_ms = ms(t1) + matrices.map_or(0.0, |(_, t)| t);
-
-    let mut improver = Improver::new(
-        g,
-        &problem.traps,
+    let team = Team {
+        problem,
         k,
-        initial,
-        &pair_of,
-        candidates,
-        opts.window,
-    )?;
-    let sel_value = improver.value();
-    improver.set_deadline(deadline);
+        opts,
+        candidates: &candidates,
+        matrices: matrices.map(|(m, _)| m),
+        deadline,
+    };
 
-    // Replacement.
-    let t2 = Instant::now();
-    improver.replacement(opts.improve);
-    let rep_value = improver.value();
-    let rep_ms = ms(t2);
-
-    // Improvement: shortening and escapes, T local maxima.
-    let t3 = Instant::now();
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    rng.set_stream(2 << 32);
-    let (paths, _) = improver.improve(opts.improve, opts.local_maxima, &mut rng);
-    let imp_ms = ms(t3);
-
-    let evaluation = evaluate(&problem.traps, g, &paths, k, Method::Exact)?;
+    // The ladder: plans for the first 5, 10, 20, … robots (those of at least k robots), each
+    // seeding the next, so that a larger team's plan is never worse than a smaller one's.
+    let t1 = Instant::now();
+    let mut seed: Option<Vec<Vec<VertexId>>> = None;
+    let mut evaluations = 0;
+    let mut stopped = false;
+    let mut size = LADDER_BASE;
+    while size < n && opts.improve == Mode::Joint {
+        if size >= k && !stopped {
+            let run = team.run(&pair_of[..size], seed.as_deref())?;
+            evaluations += run.evaluations;
+            stopped |= run.stopped_early;
+            seed = Some(run.paths);
+        }
+        size *= 2;
+    }
+    let ladder_ms = ms(t1);
+    let run = team.run(&pair_of, seed.as_deref())?;
+    let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
+    let evaluation = evaluate(&problem.traps, g, &run.paths, k, Method::Exact)?;
     let phases = vec![
         Phase {
             name: "generation".into(),
@@ -397,24 +394,247 @@ pub fn plan_prepared(
         Phase {
             name: "selection".into(),
             ms: sel_ms,
-            survivability: Some(sel_value),
+            survivability: Some(run.sel_value),
         },
         Phase {
             name: "replacement".into(),
-            ms: rep_ms,
-            survivability: Some(rep_value),
+            ms: run.rep_ms,
+            survivability: Some(run.rep_value),
         },
         Phase {
             name: "improvement".into(),
-            ms: imp_ms,
+            ms: run.imp_ms,
             survivability: Some(evaluation.survive_k(k)),
         },
     ];
     Ok(PlanOutcome {
-        paths,
+        paths: run.paths,
         evaluation,
         phases,
-        evaluations: improver.evaluations,
-        stopped_early: gen_stopped || improver.stopped_early(),
+        evaluations: evaluations + run.evaluations,
+        stopped_early: gen_stopped || stopped || run.stopped_early,
     })
+}
+
+/// What one team's selection and local search share.
+struct Team<'a> {
+    problem: &'a Problem,
+    k: usize,
+    opts: &'a HeuristicOptions,
+    candidates: &'a [Vec<Candidate>],
+    matrices: Option<&'a [Vec<f64>]>,
+    deadline: Option<Instant>,
+}
+
+/// One team's plan and its phases.
+struct TeamRun {
+    paths: Vec<Vec<VertexId>>,
+    sel_ms: f64,
+    sel_value: f64,
+    rep_ms: f64,
+    rep_value: f64,
+    imp_ms: f64,
+    evaluations: u64,
+    stopped_early: bool,
+}
+
+impl Team<'_> {
+    /// Selection, replacement and improvement for the robots `pair_of` (each robot's pair).
+    /// `seed`, a plan for the first robots of the team, extended to the whole team (each extra
+    /// robot on its pair's most used route, or its pair's first candidate), replaces the
+    /// selection when it scores higher.
+    fn run(&self, pair_of: &[usize], seed: Option<&[Vec<VertexId>]>) -> Result<TeamRun> {
+        let (problem, opts, k) = (self.problem, self.opts, self.k);
+        let g = &problem.map.graph;
+        let n = pair_of.len();
+        let t1 = Instant::now();
+        let weighted = n > opts.max_routes;
+        let routes = route_shares(pair_of, self.candidates.len(), opts.max_routes);
+        let mut slots: Vec<(usize, usize, Vec<VertexId>)> = Vec::new();
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+        rng.set_stream(1 << 32);
+        for (pi, cands) in self.candidates.iter().enumerate() {
+            let robots = pair_of.iter().filter(|&&p| p == pi).count();
+            if robots == 0 {
+                continue;
+            }
+            let take = if weighted { routes[pi] } else { robots };
+            let paths: Vec<Vec<VertexId>> = cands.iter().map(|c| c.path.clone()).collect();
+            let fs: Vec<Arc<Forbid>> = cands.iter().map(|c| c.forbid.clone()).collect();
+            let (sel_ids, num) = if opts.select == Selector::Survivability {
+                selection_forbids(problem, &paths, &fs)
+            } else {
+                (Vec::new(), 0)
+            };
+            let refs: Vec<&[u32]> = sel_ids.iter().map(Vec::as_slice).collect();
+            let chosen = select(
+                opts.select,
+                g,
+                &paths,
+                &refs,
+                num,
+                take,
+                &mut rng,
+                self.matrices.map(|m| m[pi].as_slice()),
+            );
+            // Robots dealt round robin over the chosen routes.
+            for (i, c) in chosen.into_iter().enumerate() {
+                let w = robots / take + usize::from(i < robots % take);
+                slots.push((pi, if weighted { w } else { 1 }, paths[c].clone()));
+            }
+        }
+        if !weighted {
+            // One slot per robot, in robot order.
+            let mut next = vec![0usize; self.candidates.len()];
+            let by_pair: Vec<Vec<Vec<VertexId>>> = (0..self.candidates.len())
+                .map(|pi| {
+                    slots
+                        .iter()
+                        .filter(|s| s.0 == pi)
+                        .map(|s| s.2.clone())
+                        .collect()
+                })
+                .collect();
+            slots = pair_of
+                .iter()
+                .map(|&pi| {
+                    next[pi] += 1;
+                    (pi, 1, by_pair[pi][next[pi] - 1].clone())
+                })
+                .collect();
+        }
+        let mut improver = Improver::weighted(
+            g,
+            &problem.traps,
+            k,
+            slots,
+            pair_of,
+            self.candidates.to_vec(),
+            opts.window,
+        )?;
+        let seed_slots = seed
+            .map(|seed| seed_slots(&extend(seed, pair_of, self.candidates), pair_of, weighted))
+            .filter(|s| !weighted || s.len() <= opts.max_routes);
+        if let Some(mut seed_slots) = seed_slots {
+            // Free slots, for split moves.
+            while weighted && seed_slots.len() < opts.max_routes {
+                let (pi, _, p) = seed_slots[0].clone();
+                seed_slots.push((pi, 0, p));
+            }
+            let seeded = Improver::weighted(
+                g,
+                &problem.traps,
+                k,
+                seed_slots,
+                pair_of,
+                self.candidates.to_vec(),
+                opts.window,
+            )?;
+            if seeded.value() > improver.value() {
+                improver = seeded;
+            }
+        }
+        let sel_ms = ms(t1);
+        let sel_value = improver.value();
+        improver.set_deadline(self.deadline);
+
+        // Replacement.
+        let t2 = Instant::now();
+        improver.replacement(opts.improve);
+        let rep_value = improver.value();
+        let rep_ms = ms(t2);
+
+        // Improvement: shortening and escapes, T local maxima.
+        let t3 = Instant::now();
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+        rng.set_stream(2 << 32);
+        let (paths, _) = improver.improve(opts.improve, opts.local_maxima, &mut rng);
+        Ok(TeamRun {
+            paths,
+            sel_ms,
+            sel_value,
+            rep_ms,
+            rep_value,
+            imp_ms: ms(t3),
+            evaluations: improver.evaluations,
+            stopped_early: improver.stopped_early(),
+        })
+    }
+}
+
+/// Routes per pair for `max` routes in all: at least one per pair with robots, the rest in
+/// proportion to the robots (largest remainders first, ties to the earlier pair), never more
+/// than a pair's robots.
+fn route_shares(pair_of: &[usize], pairs: usize, max: usize) -> Vec<usize> {
+    let mut robots = vec![0usize; pairs];
+    pair_of.iter().for_each(|&p| robots[p] += 1);
+    let mut share: Vec<usize> = robots.iter().map(|&r| r.min(1)).collect();
+    let mut left = max.saturating_sub(share.iter().sum());
+    while left > 0 {
+        // The pair with the most robots per route that can still take one.
+        let best = (0..pairs)
+            .filter(|&p| share[p] < robots[p])
+            .max_by(|&a, &b| {
+                (robots[a] * share[b])
+                    .cmp(&(robots[b] * share[a]))
+                    .then(b.cmp(&a))
+            });
+        let Some(p) = best else { break };
+        share[p] += 1;
+        left -= 1;
+    }
+    share
+}
+
+/// `seed` (paths of the first robots) extended to every robot of `pair_of`: an extra robot
+/// takes its pair's most used route in the seed, or its pair's first candidate.
+fn extend(
+    seed: &[Vec<VertexId>],
+    pair_of: &[usize],
+    candidates: &[Vec<Candidate>],
+) -> Vec<Vec<VertexId>> {
+    let mut out: Vec<Vec<VertexId>> = seed.to_vec();
+    for &pi in &pair_of[seed.len()..] {
+        let mut counts: Vec<(&Vec<VertexId>, usize)> = Vec::new();
+        for (p, &q) in seed.iter().zip(pair_of) {
+            if q != pi {
+                continue;
+            }
+            match counts.iter_mut().find(|c| c.0 == p) {
+                Some(c) => c.1 += 1,
+                None => counts.push((p, 1)),
+            }
+        }
+        let route = counts
+            .iter()
+            .rev()
+            .max_by_key(|c| c.1)
+            .map_or_else(|| candidates[pi][0].path.clone(), |c| c.0.clone());
+        out.push(route);
+    }
+    out
+}
+
+/// Slots of a plan given per robot: one per robot, or (weighted) one per distinct route of each
+/// pair with its number of robots.
+fn seed_slots(
+    paths: &[Vec<VertexId>],
+    pair_of: &[usize],
+    weighted: bool,
+) -> Vec<(usize, usize, Vec<VertexId>)> {
+    if !weighted {
+        return paths
+            .iter()
+            .zip(pair_of)
+            .map(|(p, &pi)| (pi, 1, p.clone()))
+            .collect();
+    }
+    let mut slots: Vec<(usize, usize, Vec<VertexId>)> = Vec::new();
+    for (p, &pi) in paths.iter().zip(pair_of) {
+        match slots.iter_mut().find(|s| s.0 == pi && &s.2 == p) {
+            Some(s) => s.1 += 1,
+            None => slots.push((pi, 1, p.clone())),
+        }
+    }
+    slots
 }

@@ -21,6 +21,7 @@
 //! cached for the whole run and shared by every subpath starting there.
 
 use super::paths::shortest_path;
+use super::score::ClassScorer;
 use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
 use crate::traps::{Forbid, ForbidScratch, TrapModel};
@@ -53,6 +54,8 @@ pub struct Candidate {
 #[derive(Debug, Clone)]
 struct Slot {
     pair: usize,
+    /// Robots on this slot's route (weighted mode; 0 = a free slot, its path unused).
+    weight: usize,
     path: Vec<VertexId>,
     /// Fixed models: number of path vertices inside each trap.
     hits: Vec<u32>,
@@ -123,14 +126,28 @@ pub struct Improver<'a> {
     pub evaluations: u64,
     deadline: Option<std::time::Instant>,
     stopped: bool,
+    /// Each robot's pair, in robot order (robots are dealt to their pair's slots by weight).
+    robot_pair: Vec<usize>,
+    /// Slots stand for several robots: transfer and split moves are on.
+    weighted: bool,
+    /// Fast exact scorer of whole-class moves (uniform fixed models), rebuilt on each commit.
+    scorer: Option<ClassScorer>,
+    /// Class of each slot in `scorer` (`usize::MAX` for free slots), and slots per class.
+    class_of: Vec<usize>,
+    class_slots: Vec<usize>,
 }
+
+/// Largest number of route classes for which the fast scorer is built (its tables have
+/// `2^classes` entries).
+const MAX_SCORER_CLASSES: usize = 20;
 
 fn improves(new: f64, cur: f64) -> bool {
     new > cur && new - cur > 1e-12 * cur
 }
 
 impl<'a> Improver<'a> {
-    /// Starts from `paths` (slot `i` belongs to pair `pair_of[i]`), with each pair's candidates.
+    /// Starts from `paths` (slot `i` belongs to pair `pair_of[i]`, one robot per slot), with
+    /// each pair's candidates.
     pub fn new(
         g: &'a Graph,
         model: &'a TrapModel,
@@ -140,32 +157,56 @@ impl<'a> Improver<'a> {
         candidates: Vec<Vec<Candidate>>,
         window: usize,
     ) -> Result<Self> {
-        let n = paths.len();
-        let mut ev = ExactEvaluator::new(model, n)?;
+        let slots = paths
+            .into_iter()
+            .zip(pair_of)
+            .map(|(p, &pair)| (pair, 1, p))
+            .collect();
+        Self::weighted(g, model, k, slots, pair_of, candidates, window)
+    }
+
+    /// Starts from weighted slots `(pair, robots, path)`: each slot's route carries that many
+    /// robots of its pair, and `robot_pair` lists every robot's pair in robot order (the
+    /// weights of a pair's slots must add up to its robots). With any weight other than 1 the
+    /// local search also moves robots between routes (transfers) and onto new routes (splits).
+    #[allow(clippy::too_many_arguments)]
+    pub fn weighted(
+        g: &'a Graph,
+        model: &'a TrapModel,
+        k: usize,
+        slots: Vec<(usize, usize, Vec<VertexId>)>,
+        robot_pair: &[usize],
+        candidates: Vec<Vec<Candidate>>,
+        window: usize,
+    ) -> Result<Self> {
+        let weighted = slots.iter().any(|s| s.1 != 1);
+        let weights: Vec<usize> = slots.iter().map(|s| s.1).collect();
+        let mut ev = ExactEvaluator::with_weights(model, weights)?;
         let num_traps = match model {
             TrapModel::Fixed(f) if ev.supports_delta() => f.p.len(),
             _ => 0,
         };
         let mut scratch = ForbidScratch::default();
-        let mut slots = Vec::with_capacity(n);
-        for (i, p) in paths.into_iter().enumerate() {
+        let mut out = Vec::with_capacity(slots.len());
+        for (i, (pair, weight, p)) in slots.into_iter().enumerate() {
             let f = Arc::new(model.forbid(g, &p, &mut scratch));
             ev.set_path(i, f);
             let mut slot = Slot {
-                pair: pair_of[i],
+                pair,
+                weight,
                 path: p,
                 hits: vec![0; num_traps],
             };
             add_hits(model, &mut slot, 1);
-            slots.push(slot);
+            out.push(slot);
         }
         let value = ev.survive_k(k);
-        Ok(Improver {
+        let mut imp = Improver {
             g,
             model,
             k,
             ev,
-            slots,
+            slots: out,
             candidates,
             trees: HashMap::new(),
             moves: HashMap::new(),
@@ -181,7 +222,17 @@ impl<'a> Improver<'a> {
             evaluations: 1,
             deadline: None,
             stopped: false,
-        })
+            robot_pair: robot_pair.to_vec(),
+            weighted,
+            scorer: None,
+            class_of: Vec::new(),
+            class_slots: Vec::new(),
+        };
+        if weighted {
+            imp.merge_equal_routes();
+        }
+        imp.rebuild_scorer();
+        Ok(imp)
     }
 
     /// Stops every further move at `deadline` (the best state so far is kept).
@@ -210,9 +261,135 @@ impl<'a> Improver<'a> {
         self.value
     }
 
-    /// Current paths.
+    /// Current paths, one per robot in robot order: each pair's robots are dealt to its slots
+    /// in slot order, as many to a slot as its weight.
     pub fn paths(&self) -> Vec<Vec<VertexId>> {
-        self.slots.iter().map(|s| s.path.clone()).collect()
+        let mut next: Vec<(usize, usize)> = vec![(0, 0); self.candidates.len()]; // (slot, used)
+        self.robot_pair
+            .iter()
+            .map(|&pair| {
+                let (mut s, mut used) = next[pair];
+                while self.slots[s].pair != pair || used >= self.slots[s].weight {
+                    s += 1;
+                    used = 0;
+                }
+                next[pair] = (s, used + 1);
+                self.slots[s].path.clone()
+            })
+            .collect()
+    }
+
+    /// Number of distinct routes in use.
+    pub fn routes(&self) -> usize {
+        let mut r: Vec<&Vec<VertexId>> = self
+            .slots
+            .iter()
+            .filter(|s| s.weight > 0)
+            .map(|s| &s.path)
+            .collect();
+        r.sort();
+        r.dedup();
+        r.len()
+    }
+
+    /// Rebuilds the fast scorer from the current slots (uniform fixed models only).
+    fn rebuild_scorer(&mut self) {
+        self.scorer = None;
+        if !self.delta_mode() {
+            return;
+        }
+        let TrapModel::Fixed(f) = self.model else {
+            return;
+        };
+        let Some(p) = f.uniform_p() else { return };
+        let n = self.slots.len();
+        self.class_of = vec![usize::MAX; n];
+        self.class_slots.clear();
+        let mut reps: Vec<usize> = Vec::new();
+        let mut mult: Vec<usize> = Vec::new();
+        for s in 0..n {
+            if self.slots[s].weight == 0 {
+                continue;
+            }
+            let fs = self.ev.forbid(s);
+            match reps
+                .iter()
+                .position(|&r| Arc::ptr_eq(self.ev.forbid(r), fs) || **self.ev.forbid(r) == **fs)
+            {
+                Some(c) => {
+                    self.class_of[s] = c;
+                    self.class_slots[c] += 1;
+                    mult[c] += self.slots[s].weight;
+                }
+                None => {
+                    self.class_of[s] = reps.len();
+                    reps.push(s);
+                    self.class_slots.push(1);
+                    mult.push(self.slots[s].weight);
+                }
+            }
+        }
+        if reps.len() > MAX_SCORER_CLASSES || reps.is_empty() {
+            return;
+        }
+        let lists: Vec<&[u32]> = reps.iter().map(|&r| ids_of(self.ev.forbid(r))).collect();
+        self.scorer = Some(ClassScorer::new(p, f.p.len(), &lists, &mult, self.k));
+    }
+
+    /// The scorer's class of `unit` when the unit is exactly that class's slots.
+    fn whole_class(&self, unit: &[usize]) -> Option<usize> {
+        self.scorer.as_ref()?;
+        let c = *self.class_of.get(unit[0])?;
+        (c != usize::MAX
+            && self.class_slots[c] == unit.len()
+            && unit.iter().all(|&s| self.class_of[s] == c))
+        .then_some(c)
+    }
+
+    /// After a committed move: the exact value, and the scorer of the new state.
+    fn committed(&mut self) {
+        if self.weighted {
+            self.merge_equal_routes();
+        }
+        self.value = self.eval();
+        self.rebuild_scorer();
+    }
+
+    /// Weighted mode: slots of one pair on the same route become one (the others are freed, and
+    /// take the route so that they add no class to the evaluation).
+    fn merge_equal_routes(&mut self) {
+        let n = self.slots.len();
+        for a in 0..n {
+            if self.slots[a].weight == 0 {
+                continue;
+            }
+            for b in a + 1..n {
+                if self.slots[b].weight > 0
+                    && self.slots[b].pair == self.slots[a].pair
+                    && self.slots[b].path == self.slots[a].path
+                {
+                    let w = self.slots[a].weight + self.slots[b].weight;
+                    self.set_weight(a, w);
+                    self.set_weight(b, 0);
+                }
+            }
+        }
+        // Free slots share a route in use, so that their classes collapse.
+        let Some(used) = (0..n).find(|&s| self.slots[s].weight > 0) else {
+            return;
+        };
+        for s in 0..n {
+            if self.slots[s].weight == 0 && self.slots[s].path != self.slots[used].path {
+                let (path, forbid) = (self.slots[used].path.clone(), self.ev.forbid(used).clone());
+                self.slots[s].pair = self.slots[used].pair;
+                self.set_slot_path(s, path, forbid);
+            }
+        }
+    }
+
+    fn set_weight(&mut self, s: usize, w: usize) {
+        self.slots[s].weight = w;
+        self.ev.set_weight(s, w);
     }
 
     fn delta_mode(&self) -> bool {
@@ -224,6 +401,9 @@ impl<'a> Improver<'a> {
     fn units(&self, mode: Mode) -> Vec<Vec<usize>> {
         let mut groups: Vec<Vec<usize>> = Vec::new();
         for i in 0..self.slots.len() {
+            if self.slots[i].weight == 0 {
+                continue;
+            }
             match groups
                 .iter_mut()
                 .find(|g| self.slots[g[0]].path == self.slots[i].path)
@@ -272,6 +452,11 @@ impl<'a> Improver<'a> {
             Change::Delta { added, removed } => {
                 if added.is_empty() && removed.is_empty() {
                     return self.value;
+                }
+                if let Some(c) = self.whole_class(unit) {
+                    self.evaluations += 1;
+                    let scorer = self.scorer.as_ref().expect("whole_class has a scorer");
+                    return scorer.score_delta(c, added, removed);
                 }
                 for &s in unit {
                     self.ev.apply_delta(s, added, removed);
@@ -513,7 +698,7 @@ impl<'a> Improver<'a> {
         };
         let m = unit_moves[ui][mi].clone();
         self.commit_sub(&units[ui], &m);
-        self.value = self.eval();
+        self.committed();
         true
     }
 
@@ -531,7 +716,18 @@ impl<'a> Improver<'a> {
             let idx: Vec<usize> = (0..self.candidates[pair].len())
                 .filter(|&ci| self.candidates[pair][ci].path != cur)
                 .collect();
-            let values: Vec<f64> = if self.delta_mode() {
+            let values: Vec<f64> = if let Some(c) = self.whole_class(unit) {
+                let scorer = self.scorer.as_ref().expect("whole_class has a scorer");
+                let cur = ids_of(self.ev.forbid(unit[0]));
+                self.evaluations += idx.len() as u64;
+                idx.iter()
+                    .map(|&ci| {
+                        let new = ids_of(&self.candidates[pair][ci].forbid);
+                        let (added, removed) = sorted_difference(new, cur);
+                        scorer.score_delta(c, &added, &removed)
+                    })
+                    .collect()
+            } else if self.delta_mode() {
                 let cands: Vec<Arc<Forbid>> = idx
                     .iter()
                     .map(|&ci| self.candidates[pair][ci].forbid.clone())
@@ -581,7 +777,7 @@ impl<'a> Improver<'a> {
         for &s in unit {
             self.set_slot_path(s, path.clone(), forbid.clone());
         }
-        self.value = self.eval();
+        self.committed();
         true
     }
 
@@ -595,10 +791,153 @@ impl<'a> Improver<'a> {
     pub fn local_search(&mut self, mode: Mode) {
         loop {
             while self.shorten_step(mode) {}
-            if mode == Mode::Paper || !self.replace_step(mode) {
+            if mode == Mode::Paper {
+                break;
+            }
+            let mut moved = self.replace_step(mode);
+            if self.weighted {
+                moved |= self.transfer_step();
+                moved |= self.split_step();
+            }
+            if !moved {
                 break;
             }
         }
+    }
+
+    /// Weighted mode: the best move of `j` robots from one route to another route of their pair
+    /// (`j` in [`amounts`]); a route whose robots all leave frees its slot. Returns `true` if a
+    /// move was made.
+    fn transfer_step(&mut self) -> bool {
+        if self.expired() {
+            return false;
+        }
+        let n = self.slots.len();
+        let mut best: Option<(f64, usize, usize, usize)> = None;
+        for a in 0..n {
+            let wa = self.slots[a].weight;
+            for b in 0..n {
+                if a == b
+                    || wa == 0
+                    || self.slots[b].weight == 0
+                    || self.slots[b].pair != self.slots[a].pair
+                    || self.slots[b].path == self.slots[a].path
+                {
+                    continue;
+                }
+                for j in amounts(wa, true) {
+                    let v = self.score_transfer(a, b, j);
+                    if improves(v, best.map_or(self.value, |x| x.0)) {
+                        best = Some((v, a, b, j));
+                    }
+                }
+            }
+        }
+        let Some((_, a, b, j)) = best else {
+            return false;
+        };
+        let (wa, wb) = (self.slots[a].weight, self.slots[b].weight);
+        self.set_weight(a, wa - j);
+        self.set_weight(b, wb + j);
+        self.committed();
+        true
+    }
+
+    /// `Survive_k` after moving `j` robots from slot `a` to slot `b`; restores the weights.
+    fn score_transfer(&mut self, a: usize, b: usize, j: usize) -> f64 {
+        self.evaluations += 1;
+        if let Some(sc) = &self.scorer {
+            let (ca, cb) = (self.class_of[a], self.class_of[b]);
+            if ca != usize::MAX && cb != usize::MAX {
+                let mut mult = sc.mult().to_vec();
+                mult[ca] -= j;
+                mult[cb] += j;
+                return sc.score_mult(&mult);
+            }
+        }
+        let (wa, wb) = (self.slots[a].weight, self.slots[b].weight);
+        self.ev.set_weight(a, wa - j);
+        self.ev.set_weight(b, wb + j);
+        let v = self.ev.survive_k(self.k);
+        self.ev.set_weight(a, wa);
+        self.ev.set_weight(b, wb);
+        v
+    }
+
+    /// Weighted mode, with a free slot: the best move of `j` robots from one route onto a
+    /// candidate route of their pair that no slot uses. Returns `true` if a move was made.
+    fn split_step(&mut self) -> bool {
+        if self.expired() {
+            return false;
+        }
+        let n = self.slots.len();
+        let Some(free) = (0..n).find(|&s| self.slots[s].weight == 0) else {
+            return false;
+        };
+        let mut best: Option<(f64, usize, usize, usize)> = None; // value, from, j, candidate
+        for a in 0..n {
+            let wa = self.slots[a].weight;
+            if wa < 2 {
+                continue;
+            }
+            let pair = self.slots[a].pair;
+            let idx: Vec<usize> = (0..self.candidates[pair].len())
+                .filter(|&ci| {
+                    let p = &self.candidates[pair][ci].path;
+                    !self
+                        .slots
+                        .iter()
+                        .any(|s| s.weight > 0 && s.pair == pair && &s.path == p)
+                })
+                .collect();
+            if idx.is_empty() {
+                continue;
+            }
+            for j in amounts(wa, false) {
+                self.ev.set_weight(a, wa - j);
+                self.ev.set_weight(free, j);
+                let values: Vec<f64> = if self.delta_mode() {
+                    let cands: Vec<Arc<Forbid>> = idx
+                        .iter()
+                        .map(|&ci| self.candidates[pair][ci].forbid.clone())
+                        .collect();
+                    let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
+                    self.evaluations += lists.len() as u64;
+                    self.ev.score_replacements(&[free], &lists, self.k)
+                } else {
+                    let old = self.ev.forbid(free).clone();
+                    let vs = idx
+                        .iter()
+                        .map(|&ci| {
+                            self.ev
+                                .set_path(free, self.candidates[pair][ci].forbid.clone());
+                            self.eval()
+                        })
+                        .collect();
+                    self.ev.set_path(free, old);
+                    vs
+                };
+                self.ev.set_weight(a, wa);
+                self.ev.set_weight(free, 0);
+                for (&ci, &v) in idx.iter().zip(&values) {
+                    if improves(v, best.map_or(self.value, |x| x.0)) {
+                        best = Some((v, a, j, ci));
+                    }
+                }
+            }
+        }
+        let Some((_, a, j, ci)) = best else {
+            return false;
+        };
+        let pair = self.slots[a].pair;
+        let c = self.candidates[pair][ci].clone();
+        self.slots[free].pair = pair;
+        self.set_slot_path(free, c.path, c.forbid);
+        let wa = self.slots[a].weight;
+        self.set_weight(a, wa - j);
+        self.set_weight(free, j);
+        self.committed();
+        true
     }
 
     /// The escape move: reroute a random subpath of a random path (joint: of a random group)
@@ -645,7 +984,7 @@ impl<'a> Improver<'a> {
         for &s in &unit {
             self.set_slot_path(s, new_path.clone(), forbid.clone());
         }
-        self.value = self.eval();
+        self.committed();
     }
 
     /// Algorithm 1's loop: shorten to a local maximum, record it, escape; after `t` local maxima
@@ -672,6 +1011,20 @@ impl<'a> Improver<'a> {
         let (v, p) = best.expect("at least one local maximum");
         (p, v)
     }
+}
+
+/// Numbers of robots a transfer or split moves off a route of `w` robots: 1, 2, 4, … and half
+/// of them, and (`all`) every one of them.
+fn amounts(w: usize, all: bool) -> Vec<usize> {
+    let mut v: Vec<usize> = std::iter::successors(Some(1usize), |&j| Some(j * 2))
+        .take_while(|&j| j < w)
+        .chain([w / 2])
+        .chain(all.then_some(w))
+        .filter(|&j| j >= 1 && (j < w || all))
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
 }
 
 fn ids_of(f: &Forbid) -> &[u32] {

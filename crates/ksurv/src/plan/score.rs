@@ -52,7 +52,12 @@ pub struct ClassScorer {
     /// `Σ_{S ∌ c} f(S) ĝ(S)` for each class `c`.
     base: Vec<f64>,
     value: f64,
+    /// `pow[POW_HALF + x] = (1 − p)^x` for `|x| ≤ POW_HALF`.
+    pow: Vec<f64>,
 }
+
+/// Half-width of the power table: deltas of more traps than this use `powi`.
+const POW_HALF: i32 = 2048;
 
 impl ClassScorer {
     /// Builds the scorer of `m = forbids.len()` classes: class `c` meets the sorted trap ids
@@ -104,7 +109,9 @@ impl ClassScorer {
         mobius_supersets(&mut f, m);
         let h = f;
         let value = sum_if(&h, &popw, k);
+        let pow = (-POW_HALF..=POW_HALF).map(|x| q.powi(x)).collect();
         ClassScorer {
+            pow,
             m,
             q,
             k,
@@ -146,32 +153,40 @@ impl ClassScorer {
             push(squeeze(self.sig[t as usize] & !(1 << c)), -1);
         }
         delta.retain(|e| e.1 != 0);
-        let lo = -(removed.len() as i32);
-        let pow: Vec<f64> = (lo..=added.len() as i32).map(|x| self.q.powi(x)).collect();
+        let own;
+        let (pow, lo): (&[f64], i32) =
+            if removed.len() as i32 <= POW_HALF && added.len() as i32 <= POW_HALF {
+                (&self.pow, -POW_HALF)
+            } else {
+                let lo = -(removed.len() as i32);
+                own = (lo..=added.len() as i32)
+                    .map(|x| self.q.powi(x))
+                    .collect::<Vec<f64>>();
+                (&own, lo)
+            };
         let half = 1usize << m1;
         let bit = 1usize << c;
         let expand = |r: usize| (r & low as usize) | ((r & !(low as usize)) << 1) | bit;
         let mut sum = self.base[c];
+        // cnt[r] = Δ(S) for S = expand(r): one vectorisable pass per signature, or a zeta
+        // transform when there are many.
+        let mut cnt = vec![0i32; half];
         if delta.len() <= m1.max(1) {
-            for r in 0..half {
-                let mut d = 0i32;
-                for &(s, x) in &delta {
-                    if s as usize & r == 0 {
-                        d += x;
-                    }
-                }
-                sum += self.fg[expand(r)] * pow[(d - lo) as usize];
+            for &(s, x) in &delta {
+                let s = s as usize;
+                cnt.iter_mut()
+                    .enumerate()
+                    .for_each(|(r, c)| *c += if s & r == 0 { x } else { 0 });
             }
         } else {
-            let mut a = vec![0i32; half];
             for &(s, x) in &delta {
-                a[s as usize] += x;
+                cnt[(half - 1) & !(s as usize)] += x;
             }
-            zeta_subsets(&mut a, m1);
-            for r in 0..half {
-                let d = a[(half - 1) & !r];
-                sum += self.fg[expand(r)] * pow[(d - lo) as usize];
-            }
+            // cnt[r] = Σ_{σ ∩ r = ∅} a[σ] = Σ_{¬σ ⊇ r} a[σ]: a superset sum over ¬σ.
+            zeta_supersets(&mut cnt, m1);
+        }
+        for (r, &d) in cnt.iter().enumerate() {
+            sum += self.fg[expand(r)] * pow[(d - lo) as usize];
         }
         sum.clamp(0.0, 1.0)
     }
@@ -207,6 +222,18 @@ fn sum_if(h: &[f64], w: &[usize], k: usize) -> f64 {
         .map(|(x, _)| x.max(0.0))
         .sum::<f64>()
         .min(1.0)
+}
+
+/// In place: `a[S] ← Σ_{T ⊇ S} a[T]` over `m` bits.
+fn zeta_supersets(a: &mut [i32], m: usize) {
+    for i in 0..m {
+        let bit = 1 << i;
+        for s in 0..a.len() {
+            if s & bit == 0 {
+                a[s] += a[s | bit];
+            }
+        }
+    }
 }
 
 /// In place: `a[S] ← Σ_{T ⊆ S} (−1)^{|S∖T|} a[T]`.
