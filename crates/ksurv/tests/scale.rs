@@ -1,0 +1,199 @@
+//! The planner past the per-robot regime (issue H): weighted routes against exhaustive optima on
+//! tiny graphs, the ladder's guarantee that more robots never plan worse, and large teams.
+
+use ksurv::eval::{evaluate, Method};
+use ksurv::graph::{Graph, VertexId};
+use ksurv::plan::heuristic::{plan, HeuristicOptions};
+use ksurv::plan::improve::Mode;
+use ksurv::problem::Problem;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+/// Every simple s–t path (depth-first), for tiny graphs only.
+fn simple_paths(g: &Graph, s: VertexId, t: VertexId) -> Vec<Vec<VertexId>> {
+    fn dfs(g: &Graph, t: VertexId, path: &mut Vec<VertexId>, out: &mut Vec<Vec<VertexId>>) {
+        let u = *path.last().unwrap();
+        if u == t {
+            out.push(path.clone());
+            return;
+        }
+        for &v in g.neighbors(u) {
+            if !path.contains(&v) {
+                path.push(v);
+                dfs(g, t, path, out);
+                path.pop();
+            }
+        }
+    }
+    let mut out = Vec::new();
+    dfs(g, t, &mut vec![s], &mut out);
+    out
+}
+
+/// The best Survive_k over every multiset of n simple paths with at most `routes` distinct
+/// paths: for each set of at most `routes` paths, every way of dealing the n robots over them.
+fn optimum(problem: &Problem, k: usize, routes: usize) -> f64 {
+    let r = problem.robots[0];
+    let all = simple_paths(&problem.map.graph, r.start, r.goal);
+    let n = problem.n();
+    let mut best = 0.0f64;
+    let mut idx = vec![0usize; n];
+    loop {
+        let mut distinct = idx.clone();
+        distinct.dedup();
+        if distinct.len() <= routes {
+            let paths: Vec<Vec<VertexId>> = idx.iter().map(|&i| all[i].clone()).collect();
+            let v = evaluate(&problem.traps, &problem.map.graph, &paths, k, Method::Exact)
+                .unwrap()
+                .survive_k(k);
+            best = best.max(v);
+        }
+        // Next non-decreasing index tuple (multisets).
+        let mut i = n;
+        loop {
+            if i == 0 {
+                return best;
+            }
+            i -= 1;
+            if idx[i] + 1 < all.len() {
+                idx[i] += 1;
+                for j in i + 1..n {
+                    idx[j] = idx[i];
+                }
+                break;
+            }
+        }
+    }
+}
+
+fn tiny_instance(seed: u64) -> serde_json::Value {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (w, h) = (rng.random_range(3..=4usize), rng.random_range(3..=4usize));
+    let mut rows: Vec<Vec<char>> = vec![vec!['.'; w]; h];
+    for _ in 0..rng.random_range(0..=2) {
+        let (x, y) = (rng.random_range(0..w), rng.random_range(0..h));
+        if (x, y) != (0, 0) && (x, y) != (w - 1, h - 1) {
+            rows[y][x] = '@';
+        }
+    }
+    let rows: Vec<String> = rows.into_iter().map(|r| r.into_iter().collect()).collect();
+    let n = rng.random_range(3..=5usize);
+    let k = rng.random_range(1..=n);
+    let traps = serde_json::json!({"model": "disc", "radius": rng.random_range(0..=1) as f64, "p": rng.random_range(0.05..0.4)});
+    serde_json::json!({"map": {"grid": rows}, "traps": traps, "robots": {"count": n, "start": [0, 0], "goal": [w - 1, h - 1]}, "k": k})
+}
+
+#[test]
+fn weighted_routes_are_near_optimal_on_tiny_graphs() {
+    let mut ratios = Vec::new();
+    for seed in 0..30u64 {
+        let json = tiny_instance(seed);
+        let Ok(problem) = Problem::from_json(&json, Path::new("."), "tiny") else {
+            continue;
+        };
+        let k = problem.k;
+        let routes = 2;
+        let best = optimum(&problem, k, routes);
+        let opts = HeuristicOptions {
+            candidates: 30,
+            max_routes: routes,
+            ..Default::default()
+        };
+        let out = plan(&problem, k, &opts).unwrap();
+        let got = out.evaluation.survive_k(k);
+        let mut used = out.paths.clone();
+        used.sort();
+        used.dedup();
+        assert!(
+            used.len() <= routes,
+            "{} routes used, max {routes}: {json}",
+            used.len()
+        );
+        assert!(got <= best + 1e-12, "plan beats the optimum?! {json}");
+        for (i, p) in out.paths.iter().enumerate() {
+            problem
+                .check_path(i, p)
+                .unwrap_or_else(|m| panic!("invalid path {i}: {m} on {json}"));
+        }
+        let ratio = if best > 0.0 { got / best } else { 1.0 };
+        assert!(ratio >= 0.95, "ratio {ratio:.4} (got {got}, optimum {best}) on {json}");
+        ratios.push(ratio);
+    }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    let worst = ratios.iter().cloned().fold(1.0, f64::min);
+    println!("{} instances: mean ratio {mean:.5}, worst {worst:.5}", ratios.len());
+    assert!(ratios.len() >= 20);
+    assert!(mean >= 0.99, "mean ratio {mean}");
+}
+
+#[test]
+fn more_robots_never_plan_worse() {
+    for k in [1, 5] {
+        let mut last = 0.0;
+        for n in [5, 10, 20, 40] {
+            let problem = ksurv::paper::environment(1, n, k);
+            let opts = HeuristicOptions {
+                candidates: 30,
+                ..Default::default()
+            };
+            let v = plan(&problem, k, &opts).unwrap().evaluation.survive_k(k);
+            println!("k = {k}, n = {n}: {v:.5}");
+            assert!(v >= last - 1e-12, "k = {k}: n = {n} gives {v} < {last}");
+            last = v;
+        }
+    }
+}
+
+#[test]
+fn a_large_team_plans_valid_paths_and_reports_their_figure() {
+    let n = 300;
+    let problem = ksurv::paper::environment(2, n, 150);
+    let out = plan(
+        &problem,
+        150,
+        &HeuristicOptions {
+            candidates: 30,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(out.paths.len(), n);
+    for (i, p) in out.paths.iter().enumerate() {
+        problem.check_path(i, p).unwrap();
+    }
+    let again = evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &out.paths,
+        150,
+        Method::Exact,
+    )
+    .unwrap();
+    assert_eq!(again.distribution, out.evaluation.distribution);
+    assert_eq!(out.evaluation.distribution.len(), n + 1);
+    let mut used = out.paths.clone();
+    used.sort();
+    used.dedup();
+    assert!(used.len() <= HeuristicOptions::default().max_routes);
+}
+
+#[test]
+fn the_paper_local_search_refuses_large_teams_and_max_routes_is_checked() {
+    let problem = ksurv::paper::environment(1, 30, 1);
+    let paper = HeuristicOptions {
+        improve: Mode::Paper,
+        ..Default::default()
+    };
+    assert!(matches!(
+        plan(&problem, 1, &paper),
+        Err(ksurv::Error::Limit(_))
+    ));
+    for max_routes in [0, 25] {
+        let opts = HeuristicOptions {
+            max_routes,
+            ..Default::default()
+        };
+        assert!(plan(&problem, 1, &opts).is_err(), "max_routes {max_routes}");
+    }
+}
