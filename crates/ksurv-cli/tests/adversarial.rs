@@ -1005,28 +1005,30 @@ fn exact_evaluation_at_its_limit_of_24_paths() {
 }
 
 #[test]
-fn n_25_is_refused_by_the_exact_methods() {
+fn n_25_distinct_paths_evaluate_exactly_by_the_window_sweep() {
     let dir = temp_dir("n25");
     let (problem, paths) = star_problem(&dir, 25, 25);
-    // The limit errors (`ksurv::Error::Limit`) name no file: the request, not a file, is at
-    // fault. They must point the user to the method that works.
-    expect_error(
+    // Each trap blocks one path: the window sweep evaluates 25 distinct paths exactly.
+    let ev = expect_ok(
         "eval exact n = 25",
         &["eval", &problem, &paths, "--method", "exact"],
-        "at most 24 distinct paths",
-        &["n = 25", "--method monte-carlo"],
     );
-    // Its message points to monte-carlo, the method that works here.
+    let want = 0.9f64.powi(25);
+    assert!((ev["survivability"].as_f64().unwrap() - want).abs() < 1e-12);
+    assert_eq!(ev["exact"], serde_json::json!(true));
+    assert_eq!(ev["evaluator"], serde_json::json!("window-sweep"));
+    // The paper's formula has 2^25 terms: refused, pointing to the methods that work.
     expect_error(
         "eval inclusion-exclusion n = 25",
         &["eval", &problem, &paths, "--method", "inclusion-exclusion"],
         "inclusion-exclusion",
         &["n = 25"],
     );
+    // 25 robots with 25 different (start, goal) pairs need 25 routes.
     expect_error(
         "plan n = 25",
         &["plan", &problem],
-        "at most 24 robots",
+        "at most 24 distinct (start, goal) pairs",
         &["25"],
     );
     // Monte Carlo has no such limit.
@@ -1081,12 +1083,11 @@ fn ten_thousand_robots() {
     let got = ev["survivability"].as_f64().unwrap();
     assert!((got - want).abs() < 1e-12, "exact: {got} vs {want}");
     assert_eq!(ev["distribution"].as_array().unwrap().len(), 10_001);
-    expect_error(
-        "plan 10 000 robots",
-        &["plan", &problem],
-        "at most 24 robots",
-        &["10000"],
-    );
+    // The planner shares routes between robots: 10 000 robots plan.
+    let plan = expect_ok("plan 10 000 robots", &["plan", &problem]);
+    assert_eq!(plan["paths"].as_array().unwrap().len(), 10_000);
+    assert!(plan["survivability"].as_f64().unwrap() >= want - 1e-12);
+    assert_eq!(plan["exact"], serde_json::json!(true));
     // Monte Carlo samples the one distinct path with weight 10 000.
     let ev = expect_ok(
         "eval monte-carlo 10 000 robots",

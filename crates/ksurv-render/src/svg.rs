@@ -101,7 +101,7 @@ impl RenderOptions {
     /// ```
     /// let p = ksurv::paper::environment(1, 1, 1);
     /// let paths = vec![vec![p.robots[0].start]];
-    /// let eval = ksurv::eval::Evaluation { distribution: vec![0.25, 0.75], survival: vec![0.75], confidence_interval: None };
+    /// let eval = ksurv::eval::Evaluation { distribution: vec![0.25, 0.75], survival: vec![0.75], confidence_interval: None, evaluator: ksurv::eval::Evaluator::SubsetTransform };
     /// let report = ksurv::report::Report::new(&p, 1, &paths, &eval);
     /// let opts = ksurv_render::RenderOptions::for_report(&report);
     /// assert_eq!((opts.k, opts.survivability), (Some(1), Some(0.75)));

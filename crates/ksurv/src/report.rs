@@ -61,6 +61,12 @@ pub struct Report {
     /// Complete method only: proven upper bound on the optimum.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub upper_bound: Option<f64>,
+    /// Are `survivability` and `distribution` exact? (`false`: a Monte Carlo estimate, with its
+    /// `confidence_interval`.)
+    pub exact: bool,
+    /// The evaluator that produced them: `subset-transform`, `window-sweep`,
+    /// `inclusion-exclusion` or `monte-carlo`.
+    pub evaluator: &'static str,
 }
 
 impl Report {
@@ -88,6 +94,8 @@ impl Report {
             phases: None,
             optimal: false,
             upper_bound: None,
+            exact: eval.evaluator.is_exact(),
+            evaluator: eval.evaluator.name(),
         }
     }
 

@@ -117,12 +117,18 @@ fn weighted_routes_are_near_optimal_on_tiny_graphs() {
                 .unwrap_or_else(|m| panic!("invalid path {i}: {m} on {json}"));
         }
         let ratio = if best > 0.0 { got / best } else { 1.0 };
-        assert!(ratio >= 0.95, "ratio {ratio:.4} (got {got}, optimum {best}) on {json}");
+        assert!(
+            ratio >= 0.95,
+            "ratio {ratio:.4} (got {got}, optimum {best}) on {json}"
+        );
         ratios.push(ratio);
     }
     let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
     let worst = ratios.iter().cloned().fold(1.0, f64::min);
-    println!("{} instances: mean ratio {mean:.5}, worst {worst:.5}", ratios.len());
+    println!(
+        "{} instances: mean ratio {mean:.5}, worst {worst:.5}",
+        ratios.len()
+    );
     assert!(ratios.len() >= 20);
     assert!(mean >= 0.99, "mean ratio {mean}");
 }

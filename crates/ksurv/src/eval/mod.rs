@@ -4,11 +4,17 @@
 //! * [`exact`]: signatures + zeta/Möbius transform (fixed traps) or a DP over blocked masks
 //!   (variable traps); incremental, for the planner. Up to [`MAX_EXACT_PATHS`] paths.
 //! * [`inclusion_exclusion`]: the paper's formula, literally, for fidelity and cross-checks.
+//! * [`window`]: exact along a sweep of the paths, for many distinct paths whose traps each
+//!   reach few of them.
 //! * [`monte_carlo`]: seeded sampling of trap realisations, with a Wilson interval.
+//!
+//! [`Method::Exact`] picks the cheaper of the subset transform and the window sweep, and falls
+//! back to Monte Carlo (flagged `exact = false`, with its interval) when neither fits the limits.
 
 pub mod exact;
 pub mod inclusion_exclusion;
 pub mod monte_carlo;
+pub mod window;
 
 use crate::graph::{Graph, VertexId};
 use crate::traps::{Forbid, ForbidScratch, TrapModel};
@@ -34,6 +40,57 @@ pub enum Method {
     },
 }
 
+/// Up to this many distinct paths, exact evaluation always uses the subset transform.
+pub const SUBSET_ALWAYS: usize = 16;
+
+/// Most work (estimated elementary operations) exact evaluation may take before falling back to
+/// Monte Carlo: about ten seconds on one core.
+pub const MAX_EXACT_WORK: f64 = 2e10;
+
+/// Most table entries (8 bytes each) the window sweep may hold: 2^27, 1 GiB.
+pub const MAX_WINDOW_ENTRIES: f64 = (1u64 << 27) as f64;
+
+/// Samples of the Monte Carlo fallback (seed [`FALLBACK_SEED`]).
+pub const FALLBACK_SAMPLES: u64 = 1_000_000;
+
+/// Seed of the Monte Carlo fallback.
+pub const FALLBACK_SEED: u64 = 1;
+
+/// Which evaluator produced an [`Evaluation`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Evaluator {
+    /// Signatures and the zeta/Möbius (subset) transform, or the DP over blocked sets for
+    /// variable traps: `O(m · 2^m)` for `m` distinct paths.
+    SubsetTransform,
+    /// The window sweep of [`window`].
+    WindowSweep,
+    /// The paper's inclusion–exclusion formula.
+    InclusionExclusion,
+    /// Monte Carlo sampling (not exact).
+    MonteCarlo,
+}
+
+impl Evaluator {
+    /// The name used in outputs.
+    ///
+    /// ```
+    /// assert_eq!(ksurv::eval::Evaluator::WindowSweep.name(), "window-sweep");
+    /// ```
+    pub fn name(&self) -> &'static str {
+        match self {
+            Evaluator::SubsetTransform => "subset-transform",
+            Evaluator::WindowSweep => "window-sweep",
+            Evaluator::InclusionExclusion => "inclusion-exclusion",
+            Evaluator::MonteCarlo => "monte-carlo",
+        }
+    }
+
+    /// Is the figure exact?
+    pub fn is_exact(&self) -> bool {
+        *self != Evaluator::MonteCarlo
+    }
+}
+
 /// The result of an evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
@@ -43,6 +100,9 @@ pub struct Evaluation {
     pub survival: Vec<f64>,
     /// For Monte Carlo: the 95% Wilson interval of `Survive_k`.
     pub confidence_interval: Option<[f64; 2]>,
+    /// The evaluator that produced the figures ([`Evaluator::is_exact`] says whether they are
+    /// exact).
+    pub evaluator: Evaluator,
 }
 
 impl Evaluation {
@@ -89,43 +149,95 @@ pub fn evaluate(
 ) -> Result<Evaluation> {
     let fs = forbids(model, graph, paths);
     let survival = fs.iter().map(|f| model.survival(f)).collect();
-    let (distribution, confidence_interval) = match method {
-        Method::Exact => {
-            // Robots on identical paths become one weighted slot, so many robots on few distinct
-            // paths stay within the exact limit.
-            let mut distinct: Vec<Arc<Forbid>> = Vec::new();
-            let mut weights: Vec<usize> = Vec::new();
-            for f in fs {
-                match distinct.iter().position(|d| **d == *f) {
-                    Some(i) => weights[i] += 1,
-                    None if distinct.len() == MAX_EXACT_PATHS => {
-                        return Err(crate::Error::Limit(format!(
-                            "exact evaluation supports at most {MAX_EXACT_PATHS} distinct paths, got more among n = {}; use --method monte-carlo",
-                            paths.len()
-                        )))
-                    }
-                    None => {
-                        distinct.push(f);
-                        weights.push(1);
-                    }
-                }
-            }
-            let mut ev = exact::ExactEvaluator::with_weights(model, weights)?;
-            for (i, f) in distinct.into_iter().enumerate() {
-                ev.set_path(i, f);
-            }
-            (ev.distribution(), None)
-        }
-        Method::InclusionExclusion => (inclusion_exclusion::distribution(model, &fs)?, None),
+    let (distribution, confidence_interval, evaluator) = match method {
+        Method::Exact => exact_auto(model, graph, paths, &fs, k)?,
+        Method::InclusionExclusion => (
+            inclusion_exclusion::distribution(model, &fs)?,
+            None,
+            Evaluator::InclusionExclusion,
+        ),
         Method::MonteCarlo { samples, seed } => {
             let est = monte_carlo::estimate(model, &fs, samples, seed)?;
             let ci = est.wilson(k);
-            (est.distribution(), Some(ci))
+            (est.distribution(), Some(ci), Evaluator::MonteCarlo)
         }
     };
     Ok(Evaluation {
         distribution,
         survival,
         confidence_interval,
+        evaluator,
     })
+}
+
+/// The exact method that fits, or the Monte Carlo fallback.
+fn exact_auto(
+    model: &TrapModel,
+    graph: &Graph,
+    paths: &[Vec<VertexId>],
+    fs: &[Arc<Forbid>],
+    k: usize,
+) -> Result<(Vec<f64>, Option<[f64; 2]>, Evaluator)> {
+    // Robots on identical paths become one weighted class.
+    let mut distinct: Vec<Arc<Forbid>> = Vec::new();
+    let mut weights: Vec<usize> = Vec::new();
+    let mut first: Vec<usize> = Vec::new();
+    let mut index: std::collections::HashMap<&Forbid, usize> = Default::default();
+    for (i, f) in fs.iter().enumerate() {
+        match index.get(&**f) {
+            Some(&c) => weights[c] += 1,
+            None => {
+                index.insert(f, distinct.len());
+                distinct.push(f.clone());
+                weights.push(1);
+                first.push(i);
+            }
+        }
+    }
+    let m = distinct.len();
+    let n = fs.len();
+    let subset = |distinct: Vec<Arc<Forbid>>, weights: Vec<usize>| -> Result<Vec<f64>> {
+        let mut ev = exact::ExactEvaluator::with_weights(model, weights)?;
+        for (i, f) in distinct.into_iter().enumerate() {
+            ev.set_path(i, f);
+        }
+        Ok(ev.distribution())
+    };
+    if m <= SUBSET_ALWAYS {
+        return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
+    }
+    let subset_work = if m <= MAX_EXACT_PATHS {
+        m as f64 * 2f64.powi(m as i32) * 4.0
+    } else {
+        f64::INFINITY
+    };
+    let classes: Vec<&Forbid> = distinct.iter().map(|f| &**f).collect();
+    let centroids: Vec<[f64; 2]> = first
+        .iter()
+        .map(|&i| {
+            let p = &paths[i];
+            let s = p.iter().fold([0.0, 0.0], |a, &v| {
+                let c = graph.coord(v);
+                [a[0] + c[0], a[1] + c[1]]
+            });
+            let l = p.len().max(1) as f64;
+            [s[0] / l, s[1] / l]
+        })
+        .collect();
+    let sweep = window::plan_sweep(model, &classes, &weights, Some(&centroids)).filter(|s| {
+        s.width < 40 && 2f64.powi(s.width as i32) * (n + 1) as f64 <= MAX_WINDOW_ENTRIES
+    });
+    let window_work = sweep.as_ref().map_or(f64::INFINITY, |s| s.cost);
+    if subset_work.min(window_work) <= MAX_EXACT_WORK {
+        if subset_work <= window_work {
+            return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
+        }
+        let sweep = sweep.expect("finite work has a sweep");
+        let d = window::distribution(model, &classes, &weights, &sweep)
+            .expect("a planned sweep evaluates");
+        return Ok((d, None, Evaluator::WindowSweep));
+    }
+    let est = monte_carlo::estimate(model, fs, FALLBACK_SAMPLES, FALLBACK_SEED)?;
+    let ci = est.wilson(k);
+    Ok((est.distribution(), Some(ci), Evaluator::MonteCarlo))
 }

@@ -14,9 +14,40 @@ use std::sync::Arc;
 
 const CHUNK: u64 = 1 << 14;
 
-/// Most distinct paths Monte Carlo samples (its blocked sets are 64-bit masks); any number of
-/// robots may share them.
-pub const MAX_DISTINCT_PATHS: usize = 64;
+/// Most distinct paths Monte Carlo samples (its blocked sets are bitsets of this many bits, and
+/// each trap met stores one); any number of robots may share them.
+pub const MAX_DISTINCT_PATHS: usize = 4096;
+
+/// Bitsets over the distinct paths, one per trap (or shape) met, stored flat.
+#[derive(Debug, Clone, Default)]
+struct Masks {
+    words: usize,
+    data: Vec<u64>,
+}
+
+impl Masks {
+    fn new(words: usize) -> Masks {
+        Masks {
+            words,
+            data: Vec::new(),
+        }
+    }
+    /// Appends an empty mask and returns its index.
+    fn push(&mut self) -> usize {
+        self.data.extend(std::iter::repeat_n(0, self.words));
+        self.data.len() / self.words - 1
+    }
+    fn set(&mut self, i: usize, bit: usize) {
+        self.data[i * self.words + bit / 64] |= 1u64 << (bit % 64);
+    }
+    fn get(&self, i: usize) -> &[u64] {
+        &self.data[i * self.words..(i + 1) * self.words]
+    }
+}
+
+fn or_into(acc: &mut [u64], m: &[u64]) {
+    acc.iter_mut().zip(m).for_each(|(a, b)| *a |= b);
+}
 
 /// Survivor counts over the samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,13 +92,17 @@ pub fn wilson(x: u64, n: u64) -> [f64; 2] {
 
 /// What one sample needs: each relevant trap's outcomes as (cumulative probability, mask).
 enum Sampler {
-    /// Independent traps, each `(p, mask)`; `uniform` enables geometric skipping.
+    /// Independent traps, each `(p, mask index)`; `uniform` enables geometric skipping.
     Fixed {
-        traps: Vec<(f64, u64)>,
+        traps: Vec<(f64, usize)>,
+        masks: Masks,
         uniform: Option<f64>,
     },
-    /// Variable traps, each a list of `(cumulative p, mask)`.
-    Variable { traps: Vec<Vec<(f64, u64)>> },
+    /// Variable traps, each a list of `(cumulative p, mask index)`.
+    Variable {
+        traps: Vec<Vec<(f64, usize)>>,
+        masks: Masks,
+    },
     /// Variable discs: per centre the per-path `jmin`; any centre can block.
     VariableDisc { p: f64, q: f64, jmin: Vec<Vec<u32>> },
 }
@@ -101,6 +136,7 @@ pub fn estimate(
         }
     }
     let sampler = build(model, &distinct);
+    let words = distinct.len().div_ceil(64).max(1);
     let chunks = samples.div_ceil(CHUNK);
     let partial: Vec<Vec<u64>> = (0..chunks)
         .into_par_iter()
@@ -109,12 +145,17 @@ pub fn estimate(
             rng.set_stream(c);
             let count = CHUNK.min(samples - c * CHUNK);
             let mut counts = vec![0u64; n + 1];
+            let mut blocked = vec![0u64; words];
             for _ in 0..count {
-                let mut blocked = sample(&sampler, &mut rng);
+                blocked.iter_mut().for_each(|w| *w = 0);
+                sample(&sampler, &mut rng, &mut blocked);
                 let mut lost = 0;
-                while blocked != 0 {
-                    lost += weight[blocked.trailing_zeros() as usize];
-                    blocked &= blocked - 1;
+                for (wi, &word) in blocked.iter().enumerate() {
+                    let mut x = word;
+                    while x != 0 {
+                        lost += weight[wi * 64 + x.trailing_zeros() as usize];
+                        x &= x - 1;
+                    }
                 }
                 counts[n - lost] += 1;
             }
@@ -129,34 +170,40 @@ pub fn estimate(
 }
 
 fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
+    let words = fs.len().div_ceil(64).max(1);
     match model {
         TrapModel::Fixed(f) => {
-            let mut sig: std::collections::BTreeMap<u32, u64> = Default::default();
+            let mut masks = Masks::new(words);
+            let mut sig: std::collections::BTreeMap<u32, usize> = Default::default();
             for (i, fb) in fs.iter().enumerate() {
                 let Forbid::Fixed(ids) = &**fb else {
                     unreachable!()
                 };
                 for &t in ids {
-                    *sig.entry(t).or_default() |= 1u64 << i;
+                    let m = *sig.entry(t).or_insert_with(|| masks.push());
+                    masks.set(m, i);
                 }
             }
             let uniform = f.uniform_p();
             Sampler::Fixed {
                 traps: sig.into_iter().map(|(t, m)| (f.p[t as usize], m)).collect(),
+                masks,
                 uniform,
             }
         }
         TrapModel::Variable(v) => {
-            let mut mask: std::collections::BTreeMap<u32, u64> = Default::default();
+            let mut masks = Masks::new(words);
+            let mut mask: std::collections::BTreeMap<u32, usize> = Default::default();
             for (i, fb) in fs.iter().enumerate() {
                 let Forbid::Variable(ids) = &**fb else {
                     unreachable!()
                 };
                 for &s in ids {
-                    *mask.entry(s).or_default() |= 1u64 << i;
+                    let m = *mask.entry(s).or_insert_with(|| masks.push());
+                    masks.set(m, i);
                 }
             }
-            let mut traps: std::collections::BTreeMap<u32, Vec<(f64, u64)>> = Default::default();
+            let mut traps: std::collections::BTreeMap<u32, Vec<(f64, usize)>> = Default::default();
             for (&s, &m) in &mask {
                 let t = v.shape_trap[s as usize];
                 traps.entry(t).or_default().push((v.shape_p[s as usize], m));
@@ -173,7 +220,7 @@ fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
                         .collect()
                 })
                 .collect();
-            Sampler::Variable { traps }
+            Sampler::Variable { traps, masks }
         }
         TrapModel::VariableDisc(vd) => {
             let per_path: Vec<&Vec<u32>> = fs
@@ -218,34 +265,35 @@ fn skip<R: Rng>(p: f64, rng: &mut R) -> u64 {
     }
 }
 
-fn sample<R: Rng>(s: &Sampler, rng: &mut R) -> u64 {
-    let mut blocked = 0u64;
+fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64]) {
     match s {
         Sampler::Fixed {
             traps,
+            masks,
             uniform: Some(p),
         } => {
             let mut i = skip(*p, rng);
             while i < traps.len() as u64 {
-                blocked |= traps[i as usize].1;
+                or_into(blocked, masks.get(traps[i as usize].1));
                 i = i.saturating_add(1).saturating_add(skip(*p, rng));
             }
         }
         Sampler::Fixed {
             traps,
+            masks,
             uniform: None,
         } => {
             for &(p, m) in traps {
                 if rng.random::<f64>() < p {
-                    blocked |= m;
+                    or_into(blocked, masks.get(m));
                 }
             }
         }
-        Sampler::Variable { traps } => {
+        Sampler::Variable { traps, masks } => {
             for outs in traps {
                 let u: f64 = rng.random();
                 if let Some(&(_, m)) = outs.iter().find(|o| u < o.0) {
-                    blocked |= m;
+                    or_into(blocked, masks.get(m));
                 }
             }
         }
@@ -259,12 +307,11 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R) -> u64 {
                 };
                 for (i, &j) in jmin[c as usize].iter().enumerate() {
                     if (j as f64) <= radius {
-                        blocked |= 1u64 << i;
+                        blocked[i / 64] |= 1u64 << (i % 64);
                     }
                 }
                 c = c.saturating_add(1).saturating_add(skip(*p, rng));
             }
         }
     }
-    blocked
 }

@@ -42,7 +42,8 @@ pub struct HeuristicOptions {
     /// Most distinct routes the plan may use (`--max-routes`). Up to this many robots, each
     /// robot has a slot of its own (the paper's setting); past it, robots share weighted routes
     /// and local search also moves robots between routes, so that the cost of a move does not
-    /// grow with `n`. At most [`MAX_EXACT_PATHS`](crate::eval::MAX_EXACT_PATHS).
+    /// grow with `n`. At most [`MAX_EXACT_PATHS`](crate::eval::MAX_EXACT_PATHS); raised to the
+    /// number of distinct (start, goal) pairs when there are more, as each needs a route.
     pub max_routes: usize,
 }
 
@@ -294,11 +295,10 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
     if opts.improve == Mode::Joint {
         add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
     }
-    if n > opts.max_routes && pairs.len() > opts.max_routes {
+    if n > max && pairs.len() > max {
         return Err(Error::Limit(format!(
-            "{n} robots with {} distinct (start, goal) pairs need more than {} routes (max_routes)",
-            pairs.len(),
-            opts.max_routes
+            "the planner supports at most {max} distinct (start, goal) pairs, got {} among n = {n} robots",
+            pairs.len()
         )));
     }
     let stopped_early = deadline.is_some_and(|d| Instant::now() >= d);
@@ -448,8 +448,16 @@ impl Team<'_> {
         let g = &problem.map.graph;
         let n = pair_of.len();
         let t1 = Instant::now();
-        let weighted = n > opts.max_routes;
-        let routes = route_shares(pair_of, self.candidates.len(), opts.max_routes);
+        // Every pair needs a route of its own.
+        let pairs = {
+            let mut p = pair_of.to_vec();
+            p.sort_unstable();
+            p.dedup();
+            p.len()
+        };
+        let max_routes = opts.max_routes.max(pairs);
+        let weighted = n > max_routes;
+        let routes = route_shares(pair_of, self.candidates.len(), max_routes);
         let mut slots: Vec<(usize, usize, Vec<VertexId>)> = Vec::new();
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 << 32);
@@ -514,10 +522,10 @@ impl Team<'_> {
         )?;
         let seed_slots = seed
             .map(|seed| seed_slots(&extend(seed, pair_of, self.candidates), pair_of, weighted))
-            .filter(|s| !weighted || s.len() <= opts.max_routes);
+            .filter(|s| !weighted || s.len() <= max_routes);
         if let Some(mut seed_slots) = seed_slots {
             // Free slots, for split moves.
-            while weighted && seed_slots.len() < opts.max_routes {
+            while weighted && seed_slots.len() < max_routes {
                 let (pi, _, p) = seed_slots[0].clone();
                 seed_slots.push((pi, 0, p));
             }

@@ -73,7 +73,10 @@ impl ClassScorer {
         k: usize,
     ) -> ClassScorer {
         let m = forbids.len();
-        assert!(m <= 24 && mult.len() == m, "at most 24 classes, one multiplicity each");
+        assert!(
+            m <= 24 && mult.len() == m,
+            "at most 24 classes, one multiplicity each"
+        );
         let size = 1usize << m;
         let mut sig = vec![0u32; num_traps];
         for (c, f) in forbids.iter().enumerate() {
