@@ -5,7 +5,7 @@
 //! map's own notation and resolved through [`Map::resolve_vertex`].
 
 use crate::graph::VertexId;
-use crate::maps::{self, explicit::GraphSpec, grid::GridFrame, Map, MapKind, MapSource};
+use crate::maps::{self, explicit::GraphSpec, grid::GridFrame, Map, MapKind, MapSource, Snapper};
 use crate::traps::{self, FixedTraps, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
 use serde_json::{Map as JsonMap, Value};
@@ -23,6 +23,18 @@ pub struct Robot {
     pub start: VertexId,
     /// Goal vertex.
     pub goal: VertexId,
+}
+
+/// How far snapping moved one robot's endpoints, in metres (OSM: great-circle; ROS: world).
+/// `None` for an endpoint that was not snapped (given as a vertex id).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Snap {
+    /// Distance from the given start to the start vertex.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_m: Option<f64>,
+    /// Distance from the given goal to the goal vertex.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal_m: Option<f64>,
 }
 
 /// The trap model as written in the problem file (before it is bound to the map).
@@ -90,6 +102,11 @@ pub struct Problem {
     pub k: usize,
     /// Where the problem came from, for error messages.
     pub file: String,
+    /// Per robot, how far its endpoints were snapped (empty unless coordinates were snapped on
+    /// an OSM or ROS map).
+    pub snaps: Vec<Snap>,
+    /// The map's snap tolerance ([`maps::snap_tolerance`]), on maps that snap.
+    pub snap_tolerance: Option<f64>,
 }
 
 impl Problem {
@@ -171,6 +188,8 @@ impl Problem {
             robots,
             k,
             file: file.to_string(),
+            snaps: Vec::new(),
+            snap_tolerance: None,
         })
     }
 
@@ -201,9 +220,20 @@ impl Problem {
         let source = parse_map_source(map_v, base, file)?;
         let map = maps::load(&source, file)?;
         let trap_spec = parse_traps(required(top, "traps", file, "")?, &map, file)?;
-        let robots = parse_robots(required(top, "robots", file, "")?, &map, file)?;
+        let tolerance = maps::snap_tolerance(&source, &map);
+        let snapper = map.snapper(tolerance.unwrap_or(0.0));
+        let (robots, snaps) = parse_robots(required(top, "robots", file, "")?, &snapper, file)?;
+        drop(snapper);
         let k = as_index(required(top, "k", file, "")?, file, "k")?;
-        Problem::new(map, trap_spec, robots, k, file)
+        let mut p = Problem::new(map, trap_spec, robots, k, file)?;
+        if snaps
+            .iter()
+            .any(|s| s.start_m.is_some() || s.goal_m.is_some())
+        {
+            p.snaps = snaps;
+        }
+        p.snap_tolerance = tolerance;
+        Ok(p)
     }
 
     /// Number of robots `n`.
@@ -480,6 +510,7 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
             "graph",
             "neighborhood",
             "spacing",
+            "min_component",
         ],
         file,
         "map",
@@ -517,12 +548,14 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
             }
         },
     };
-    if o.contains_key("spacing") && kind != "osm" {
-        return Err(Error::input(
-            file,
-            "map.spacing",
-            "only OSM maps take a spacing",
-        ));
+    for key in ["spacing", "min_component"] {
+        if o.contains_key(key) && kind != "osm" {
+            return Err(Error::input(
+                file,
+                format!("map.{key}"),
+                format!("only OSM maps take a {key}"),
+            ));
+        }
     }
     let path_of = |key: &str| -> Result<PathBuf> {
         let s = o[key]
@@ -554,9 +587,14 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
                     Some(x)
                 }
             };
+            let min_component = match o.get("min_component") {
+                None => maps::osm::DEFAULT_MIN_COMPONENT,
+                Some(m) => as_index(m, file, "map.min_component")?,
+            };
             MapSource::Osm {
                 path: path_of("osm")?,
                 spacing,
+                min_component,
             }
         }
         "grid" => {
@@ -739,10 +777,26 @@ fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
     Ok(spec)
 }
 
-fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
-    let vertex = |x: &Value, field: &str| {
-        map.resolve_vertex(x)
-            .map_err(|m| Error::input(file, field, m))
+fn parse_robots(v: &Value, snapper: &Snapper, file: &str) -> Result<(Vec<Robot>, Vec<Snap>)> {
+    let pair = |o: &JsonMap<String, Value>, field: &str| -> Result<(Robot, Snap)> {
+        let (start, goal) = (
+            required(o, "start", file, field)?,
+            required(o, "goal", file, field)?,
+        );
+        let [s, g] = snapper
+            .pair(start, goal)
+            .map_err(|(i, m)| Error::input(file, join(field, ["start", "goal"][i]), m))?;
+        let mm = |d: Option<f64>| d.map(|d| (d * 1e3).round() / 1e3);
+        Ok((
+            Robot {
+                start: s.vertex,
+                goal: g.vertex,
+            },
+            Snap {
+                start_m: mm(s.moved),
+                goal_m: mm(g.moved),
+            },
+        ))
     };
     match v {
         Value::Array(list) => {
@@ -759,13 +813,7 @@ fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
                     let field = format!("robots[{i}]");
                     let o = object(r, file, &field)?;
                     allow_keys(o, &["start", "goal"], file, &field)?;
-                    Ok(Robot {
-                        start: vertex(
-                            required(o, "start", file, &field)?,
-                            &format!("{field}.start"),
-                        )?,
-                        goal: vertex(required(o, "goal", file, &field)?, &format!("{field}.goal"))?,
-                    })
+                    pair(o, &field)
                 })
                 .collect()
         }
@@ -779,11 +827,8 @@ fn parse_robots(v: &Value, map: &Map, file: &str) -> Result<Vec<Robot>> {
                     format!("{count} is outside 1..{MAX_ROBOTS}"),
                 ));
             }
-            let r = Robot {
-                start: vertex(required(o, "start", file, "robots")?, "robots.start")?,
-                goal: vertex(required(o, "goal", file, "robots")?, "robots.goal")?,
-            };
-            Ok(vec![r; count])
+            let (r, s) = pair(o, "robots")?;
+            Ok((vec![r; count], vec![s; count]))
         }
         _ => Err(Error::input(
             file,

@@ -5,7 +5,7 @@
 
 use crate::eval::Evaluation;
 use crate::graph::VertexId;
-use crate::problem::Problem;
+use crate::problem::{Problem, Snap};
 use serde::Serialize;
 
 /// One path of a report.
@@ -21,6 +21,9 @@ pub struct PathReport {
     pub length: f64,
     /// `Pr(P)`: probability that this path alone is not blocked.
     pub survival: f64,
+    /// How far the robot's start and goal coordinates were snapped (OSM and ROS maps only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snap: Option<Snap>,
 }
 
 /// One phase of a planner run.
@@ -75,6 +78,7 @@ impl Report {
                 coords: p.iter().map(|&v| problem.map.vertex_notation(v)).collect(),
                 length: problem.map.graph.walk_length(p).unwrap_or(f64::NAN),
                 survival: eval.survival[i],
+                snap: problem.snaps.get(i).copied(),
             })
             .collect();
         Report {

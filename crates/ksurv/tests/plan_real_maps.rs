@@ -56,6 +56,7 @@ fn a_plan_on_every_shared_map_is_valid() {
         sources.push(MapSource::Osm {
             path: data().join(osm),
             spacing: Some(25.0),
+            min_component: ksurv::maps::osm::DEFAULT_MIN_COMPONENT,
         });
     }
     assert_eq!(sources.len(), 16);

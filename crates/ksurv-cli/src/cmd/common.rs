@@ -1,8 +1,9 @@
 //! Shared by the subcommands: loading the problem (from a file or from flags) and writing output.
 
 use anyhow::Context;
-use ksurv::problem::Problem;
+use ksurv::problem::{read_json, Problem};
 use ksurv::Error;
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// Writes `text` to `out`, or to stdout when `out` is `None`.
@@ -26,7 +27,23 @@ pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
 
 /// Loads a problem file, with `k` overridden when given.
 pub fn load_problem(path: &Path, k: Option<usize>) -> anyhow::Result<Problem> {
-    let mut p = Problem::from_file(path)?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    problem_from_json(read_json(path)?, &base, &path.display().to_string(), k)
+}
+
+/// Parses a problem (relative paths against `base`), with `k` overridden when given, and notes
+/// on stderr an endpoint that snapping moved farther than the map's snap tolerance.
+pub fn problem_from_json(
+    mut value: Value,
+    base: &Path,
+    label: &str,
+    k: Option<usize>,
+) -> anyhow::Result<Problem> {
+    if let (Some(_), Some(top)) = (k, value.as_object_mut()) {
+        // A valid placeholder: the given k is checked below, against the robots' count.
+        top.insert("k".into(), 1.into());
+    }
+    let mut p = Problem::from_json(&value, base, label)?;
     if let Some(k) = k {
         if k < 1 || k > p.n() {
             return Err(
@@ -35,7 +52,31 @@ pub fn load_problem(path: &Path, k: Option<usize>) -> anyhow::Result<Problem> {
         }
         p.k = k;
     }
+    note_far_snaps(&p);
     Ok(p)
+}
+
+/// One `note:` line on stderr when an endpoint was snapped farther than the snap tolerance.
+fn note_far_snaps(p: &Problem) {
+    let Some(tol) = p.snap_tolerance else { return };
+    let far: Vec<(usize, &str, f64)> = p
+        .snaps
+        .iter()
+        .enumerate()
+        .flat_map(|(i, s)| [(i, "start", s.start_m), (i, "goal", s.goal_m)])
+        .filter_map(|(i, end, d)| d.filter(|&d| d > tol).map(|d| (i, end, d)))
+        .collect();
+    if let Some(&(i, end, d)) = far.iter().max_by(|a, b| a.2.total_cmp(&b.2)) {
+        let robots = {
+            let mut r: Vec<usize> = far.iter().map(|f| f.0).collect();
+            r.dedup();
+            r.len()
+        };
+        eprintln!(
+            "note: {}: robot {i}'s {end} is {d} m from the vertex it snapped to, more than the snap tolerance of {tol} m ({robots} robot(s) affected; check the coordinates)",
+            p.file
+        );
+    }
 }
 
 /// Path helper for optional outputs.

@@ -8,11 +8,11 @@ use ksurv::plan::generate::Generator;
 use ksurv::plan::heuristic::{plan, HeuristicOptions};
 use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
 use ksurv::plan::select::Selector;
-use ksurv::problem::Problem;
+use ksurv::problem::{read_json, Problem};
 use ksurv::report::Report;
 use ksurv::Error;
-use serde_json::json;
-use std::path::PathBuf;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Candidate generators.
@@ -61,58 +61,126 @@ pub enum PlanMethod {
     Exact,
 }
 
-/// The problem given by flags instead of a file.
+/// The problem given by flags instead of a file, or flags overriding a problem file's values.
 #[derive(Args, Debug, Default)]
 pub struct ProblemFlags {
     /// Map file (MovingAI `.map`, ROS `.yaml`, OSM `.osm`/`.osm.gz`/`.osm.pbf`), instead of PROBLEM.
     #[arg(long)]
     pub map: Option<PathBuf>,
-    /// Start vertex: `x,y` (grid cell, ROS metres, OSM lon,lat) or a vertex id.
+    /// Start vertex: `x,y` (grid cell, ROS metres, OSM lon,lat) or a vertex id. With PROBLEM:
+    /// replaces every robot's start.
     #[arg(long, allow_hyphen_values = true)]
     pub start: Option<String>,
-    /// Goal vertex, as `--start`.
+    /// Goal vertex, as `--start`. With PROBLEM: replaces every robot's goal.
     #[arg(long, allow_hyphen_values = true)]
     pub goal: Option<String>,
-    /// Number of robots (all with the same start and goal).
-    #[arg(long, default_value_t = 5)]
-    pub robots: usize,
-    /// Disc trap radius (map units).
+    /// Number of robots, all with the same start and goal [default with --map: 5]. With
+    /// PROBLEM: N robots with the file's start and goal, which must be one pair for all its
+    /// robots unless --start and --goal are given.
+    #[arg(long)]
+    pub robots: Option<usize>,
+    /// Disc trap radius in map units [default with --map: 5]. With PROBLEM: overrides
+    /// `traps.radius` (`traps.mean_radius` of variable-disc); refused for explicit trap lists.
     #[arg(long)]
     pub radius: Option<f64>,
-    /// Disc trap probability.
+    /// Disc trap probability [default with --map: 0.004]. With PROBLEM: overrides `traps.p`;
+    /// refused for explicit trap lists.
     #[arg(long)]
     pub p: Option<f64>,
-    /// Grid neighbourhood, 4 or 8.
+    /// Grid neighbourhood, 4 or 8 [default: 4] (MovingAI, inline and ROS grids only). With
+    /// PROBLEM: overrides `map.neighborhood`.
     #[arg(long)]
     pub neighborhood: Option<u8>,
-    /// OSM densification spacing in metres.
+    /// OSM densification spacing in metres (OSM maps only). With PROBLEM: overrides
+    /// `map.spacing`.
     #[arg(long)]
     pub spacing: Option<f64>,
+    /// OSM maps only: drop the road network's components of fewer OSM nodes than this, except
+    /// the largest [default: 200; 0 or 1 keeps all]. With PROBLEM: overrides
+    /// `map.min_component`.
+    #[arg(long)]
+    pub min_component: Option<usize>,
 }
 
+const FLAGS: &str = "<flags>";
+
 impl ProblemFlags {
-    /// Builds the problem JSON from flags and loads it with the file parser.
-    pub fn load(&self, k: Option<usize>) -> anyhow::Result<Problem> {
-        let flags = "<flags>";
-        for (name, v) in [
-            ("--radius", self.radius),
-            ("--p", self.p),
-            ("--spacing", self.spacing),
+    /// Loads the problem: the file `problem` with these flags overriding its values, or the
+    /// flags alone. The flags edit the problem's JSON, which the library then parses.
+    pub fn load(&self, problem: Option<&Path>, k: Option<usize>) -> anyhow::Result<Problem> {
+        self.validate()?;
+        let (mut value, base, label) = match problem {
+            Some(path) => {
+                if self.map.is_some() {
+                    return Err(Error::input(
+                        FLAGS,
+                        "--map",
+                        "give a PROBLEM file or --map, not both",
+                    )
+                    .into());
+                }
+                let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+                (read_json(path)?, base, path.display().to_string())
+            }
+            None => {
+                let cwd = std::env::current_dir().context("current directory")?;
+                (self.skeleton()?, cwd, FLAGS.to_string())
+            }
+        };
+        self.apply(&mut value, &label, problem.is_some())?;
+        common::problem_from_json(value, &base, &label, k)
+    }
+
+    fn validate(&self) -> anyhow::Result<()> {
+        for (name, v, ok, want) in [
+            (
+                "--radius",
+                self.radius,
+                self.radius.is_none_or(|r| r >= 0.0),
+                "non-negative",
+            ),
+            (
+                "--p",
+                self.p,
+                self.p.is_none_or(|p| (0.0..=1.0).contains(&p)),
+                "in [0, 1]",
+            ),
+            (
+                "--spacing",
+                self.spacing,
+                self.spacing.is_none_or(|s| s > 0.0),
+                "positive",
+            ),
         ] {
             if let Some(x) = v {
                 if !x.is_finite() {
                     return Err(
-                        Error::input(flags, name, format!("{x} is not a finite number")).into(),
+                        Error::input(FLAGS, name, format!("{x} is not a finite number")).into(),
                     );
+                }
+                if !ok {
+                    return Err(Error::input(FLAGS, name, format!("{x} must be {want}")).into());
                 }
             }
         }
+        if self.robots == Some(0) {
+            return Err(Error::input(FLAGS, "--robots", "must be at least 1").into());
+        }
+        Ok(())
+    }
+
+    /// The problem of `--map` with the defaults; [`ProblemFlags::apply`] fills in the rest.
+    fn skeleton(&self) -> anyhow::Result<Value> {
         let map = self
             .map
             .as_ref()
-            .ok_or_else(|| Error::input(flags, "--map", "give a PROBLEM file or --map"))?;
+            .ok_or_else(|| Error::input(FLAGS, "--map", "give a PROBLEM file or --map"))?;
+        for (flag, v) in [("--start", &self.start), ("--goal", &self.goal)] {
+            if v.is_none() {
+                return Err(Error::input(FLAGS, flag, "is required with --map").into());
+            }
+        }
         let name = map.to_string_lossy().to_lowercase();
-        let mut m = serde_json::Map::new();
         let key = if name.ends_with(".yaml") || name.ends_with(".yml") {
             "ros"
         } else if name.ends_with(".osm") || name.ends_with(".osm.gz") || name.ends_with(".pbf") {
@@ -120,60 +188,192 @@ impl ProblemFlags {
         } else {
             "movingai"
         };
-        m.insert(key.into(), json!(map.to_string_lossy()));
-        if let Some(nb) = self.neighborhood {
-            m.insert("neighborhood".into(), json!(nb));
-        }
-        if let Some(s) = self.spacing {
-            m.insert("spacing".into(), json!(s));
-        }
-        let vertex = |s: &Option<String>, flag: &str| -> anyhow::Result<serde_json::Value> {
-            let s = s
-                .as_ref()
-                .ok_or_else(|| Error::input(flags, flag, "is required with --map"))?;
-            let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-            let nums: Vec<f64> = parts
-                .iter()
-                .map(|p| p.parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| {
-                    Error::input(flags, flag, format!("`{s}` is not `x,y` or a vertex id"))
-                })?;
-            Ok(match nums.as_slice() {
-                [id] if id.fract() == 0.0 && *id >= 0.0 => json!(*id as u64),
-                [x, y] if x.fract() == 0.0 && y.fract() == 0.0 && key == "movingai" => {
-                    json!([*x as i64, *y as i64])
-                }
-                [x, y] => json!([x, y]),
-                _ => {
-                    return Err(Error::input(
-                        flags,
-                        flag,
-                        format!("`{s}` is not `x,y` or a vertex id"),
-                    )
-                    .into())
-                }
-            })
-        };
-        let problem = json!({
-            "map": m,
-            "traps": {"model": "disc", "radius": self.radius.unwrap_or(5.0), "p": self.p.unwrap_or(0.004)},
-            "robots": {"count": self.robots, "start": vertex(&self.start, "--start")?, "goal": vertex(&self.goal, "--goal")?},
-            "k": k.unwrap_or(1),
-        });
-        let cwd = std::env::current_dir().context("current directory")?;
-        Ok(Problem::from_json(&problem, &cwd, flags)?)
+        Ok(json!({
+            "map": {key: map.to_string_lossy()},
+            "traps": {"model": "disc", "radius": 5.0, "p": 0.004},
+            "robots": {"count": 5, "start": null, "goal": null},
+            "k": 1,
+        }))
     }
+
+    /// Writes the flags into the problem JSON; a flag that cannot apply to it is an error.
+    fn apply(&self, value: &mut Value, label: &str, problem_file: bool) -> anyhow::Result<()> {
+        let Some(top) = value.as_object_mut() else {
+            return Ok(()); // the parser reports it
+        };
+        let kind = top
+            .get("map")
+            .and_then(Value::as_object)
+            .and_then(|m| {
+                ["movingai", "grid", "ros", "osm", "graph"]
+                    .into_iter()
+                    .find(|k| m.contains_key(*k))
+            })
+            .unwrap_or("");
+        let target = if problem_file {
+            label
+        } else {
+            "the --map file"
+        };
+        let cannot = |flag: &str, why: String| -> anyhow::Error {
+            Error::input(FLAGS, flag, format!("cannot apply to {target}: {why}")).into()
+        };
+        let kind_name = match kind {
+            "movingai" => "a MovingAI grid",
+            "grid" => "an inline grid",
+            "ros" => "a ROS map",
+            "osm" => "an OSM map",
+            "graph" => "an explicit graph",
+            _ => "no map",
+        };
+        const GRIDS: &[&str] = &["movingai", "grid", "ros"];
+        let map_flags = [
+            (
+                "--neighborhood",
+                "neighborhood",
+                self.neighborhood.map(|n| json!(n)),
+                GRIDS,
+                "only grid maps (MovingAI, inline grid, ROS) take a neighborhood",
+            ),
+            (
+                "--spacing",
+                "spacing",
+                self.spacing.map(|s| json!(s)),
+                &["osm"],
+                "only OSM maps take a spacing",
+            ),
+            (
+                "--min-component",
+                "min_component",
+                self.min_component.map(|m| json!(m)),
+                &["osm"],
+                "only OSM maps take a minimum component size",
+            ),
+        ];
+        for (flag, key, v, kinds, why) in map_flags {
+            let Some(v) = v else { continue };
+            if !kinds.contains(&kind) {
+                return Err(cannot(flag, format!("{why}, and its map is {kind_name}")));
+            }
+            top["map"][key] = v;
+        }
+        if let Some(traps) = top.get_mut("traps").and_then(Value::as_object_mut) {
+            let model = traps
+                .get("model")
+                .and_then(Value::as_str)
+                .unwrap_or("")
+                .to_string();
+            for (flag, v, key) in [
+                (
+                    "--radius",
+                    self.radius,
+                    if model == "variable-disc" {
+                        "mean_radius"
+                    } else {
+                        "radius"
+                    },
+                ),
+                ("--p", self.p, "p"),
+            ] {
+                let Some(v) = v else { continue };
+                if model != "disc" && model != "variable-disc" {
+                    return Err(cannot(
+                        flag,
+                        format!("its traps are an explicit `{model}` list, not a disc model"),
+                    ));
+                }
+                traps.insert(key.into(), json!(v));
+            }
+        }
+        let cells = matches!(kind, "movingai" | "grid");
+        let start = self
+            .start
+            .as_deref()
+            .map(|s| vertex(s, "--start", cells))
+            .transpose()?;
+        let goal = self
+            .goal
+            .as_deref()
+            .map(|s| vertex(s, "--goal", cells))
+            .transpose()?;
+        let Some(robots) = top.get_mut("robots") else {
+            return Ok(());
+        };
+        if let (Some(n), Value::Array(list)) = (self.robots, &*robots) {
+            // One (start, goal) pair for all: the flags' or the file's robots'.
+            let pair = |r: &Value, key: &str, flag: &Option<Value>| {
+                flag.clone()
+                    .unwrap_or_else(|| r.get(key).cloned().unwrap_or(Value::Null))
+            };
+            let pairs: Vec<(Value, Value)> = list
+                .iter()
+                .map(|r| (pair(r, "start", &start), pair(r, "goal", &goal)))
+                .collect();
+            let first = match (pairs.first(), &start, &goal) {
+                (Some(p), _, _) => p.clone(),
+                (None, Some(s), Some(g)) => (s.clone(), g.clone()),
+                (None, _, _) => {
+                    return Err(Error::input(label, "robots", format!("--robots {n} needs a start and goal: the file lists no robot (give --start and --goal)")).into())
+                }
+            };
+            if let Some(i) = pairs.iter().position(|p| *p != first) {
+                return Err(Error::input(
+                    label,
+                    "robots",
+                    format!("--robots {n} needs every robot to share one start and goal, but robots[0] and robots[{i}] differ (give --start and --goal to replace them)"),
+                )
+                .into());
+            }
+            *robots = json!({"count": n, "start": first.0, "goal": first.1});
+            return Ok(());
+        }
+        let set = |r: &mut Value| {
+            if let Some(o) = r.as_object_mut() {
+                for (key, v) in [("start", &start), ("goal", &goal)] {
+                    if let Some(v) = v {
+                        o.insert(key.into(), v.clone());
+                    }
+                }
+            }
+        };
+        match robots {
+            Value::Array(list) => list.iter_mut().for_each(set),
+            r => {
+                set(r);
+                if let (Some(n), Some(o)) = (self.robots, r.as_object_mut()) {
+                    o.insert("count".into(), json!(n));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A `--start` / `--goal` value as problem JSON: a vertex id, or `x,y` (integers on cell grids).
+fn vertex(s: &str, flag: &str, cells: bool) -> anyhow::Result<Value> {
+    let bad = || Error::input(FLAGS, flag, format!("`{s}` is not `x,y` or a vertex id"));
+    let nums: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    Ok(match nums.as_slice() {
+        [id] if id.fract() == 0.0 && *id >= 0.0 => json!(*id as u64),
+        [x, y] if cells && x.fract() == 0.0 && y.fract() == 0.0 => json!([*x as i64, *y as i64]),
+        [x, y] => json!([x, y]),
+        _ => return Err(bad().into()),
+    })
 }
 
 /// Arguments of `ksurv plan`.
 #[derive(Args, Debug)]
 pub struct PlanArgs {
-    /// Problem file (JSON); or give the problem with --map, --start, --goal, ...
+    /// Problem file (JSON); or give the problem with --map, --start, --goal, ... The problem
+    /// flags below override the file's values.
     pub problem: Option<PathBuf>,
     #[command(flatten)]
     pub flags: ProblemFlags,
-    /// Overrides the problem's k.
+    /// Overrides the problem's k [default with --map: 1].
     #[arg(long, short = 'k')]
     pub k: Option<usize>,
     /// Planning method.
@@ -306,10 +506,7 @@ pub fn plan_report(problem: &Problem, k: usize, opts: &HeuristicOptions) -> anyh
 
 /// Runs `ksurv plan`.
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
-    let problem = match &a.problem {
-        Some(p) => common::load_problem(p, a.k)?,
-        None => a.flags.load(a.k)?,
-    };
+    let problem = a.flags.load(a.problem.as_deref(), a.k)?;
     let opts = heuristic_options(&a)?;
     let report = match a.method {
         PlanMethod::Heuristic => plan_report(&problem, problem.k, &opts)?,

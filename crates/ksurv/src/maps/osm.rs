@@ -20,6 +20,14 @@
 //!   nodes on either side of a missing node are not joined, since the way ran outside the
 //!   extract between them. A way whose present nodes are all cut apart still contributes them as
 //!   vertices, possibly isolated.
+//! * **Fragments**: [`load_osm_with`] (which problem files use) then drops the small pieces of
+//!   the network that an extract leaves, such as a flight of steps mapped on its own, a
+//!   clipped service road or a lone node: it keeps the largest connected component, plus every
+//!   component of at least `min_component` vertices, counted in OSM nodes before spacing
+//!   ([`DEFAULT_MIN_COMPONENT`] = 200, like GraphHopper's `min_network_size`; 0 or 1 keeps every
+//!   component). The kept vertices are renumbered `0..` in the same order, so ids, coordinates,
+//!   pictures and GeoJSON all refer to the kept graph. [`load_osm`] and [`read_osm`] keep every
+//!   component.
 //! * **Spacing**: with `spacing = Some(s)`, every edge of length `L > s` is divided into
 //!   `m = ⌈L / s⌉` equal pieces of length `L / m ≤ s` by `m − 1` new vertices placed along the
 //!   great circle, so that trap discs see a uniform discretisation (the paper's Fig. 1). The new
@@ -46,6 +54,10 @@ pub const MAX_OSM_NODES: usize = 1 << 27;
 /// Most node references of highway ways a file may have.
 pub const MAX_WAY_REFS: usize = 1 << 28;
 
+/// Default of `min_component` ([`load_osm_with`], the problem file's `map.min_component`): a
+/// component of fewer OSM nodes than this is dropped unless it is the largest one.
+pub const DEFAULT_MIN_COMPONENT: usize = 200;
+
 /// The encodings of an OSM file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OsmFormat {
@@ -69,6 +81,12 @@ pub enum OsmFormat {
 /// assert!(map.graph.edges().all(|(_, _, len)| len <= 25.0));
 /// ```
 pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
+    load_osm_with(path, spacing, 0)
+}
+
+/// [`load_osm`], then keeps only the largest connected component and the components of at least
+/// `min_component` OSM nodes (0 or 1 keeps them all); see the module documentation.
+pub fn load_osm_with(path: &Path, spacing: Option<f64>, min_component: usize) -> Result<Map> {
     let label = path.display().to_string();
     check_spacing(spacing, &label)?;
     let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
@@ -93,7 +111,7 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
             format!("the name says {want} but the content is not ({found} at best)"),
         ));
     }
-    read_as(reader, format, spacing, &label)
+    read_as(reader, format, spacing, min_component, &label)
 }
 
 /// Reads OSM data of any supported format from `reader` (format by magic bytes); `label` names
@@ -113,20 +131,44 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
 /// let dense = ksurv::maps::osm::read_osm(xml.as_bytes(), Some(25.0), "inline.osm").unwrap();
 /// assert_eq!(dense.graph.num_vertices(), 3 + 4 + 2); // 111 m -> 5 pieces, 70 m -> 3 pieces
 /// ```
-pub fn read_osm<R: BufRead + Send>(
+pub fn read_osm<R: BufRead + Send>(reader: R, spacing: Option<f64>, label: &str) -> Result<Map> {
+    read_osm_with(reader, spacing, 0, label)
+}
+
+/// [`read_osm`] keeping only the largest component and those of at least `min_component` OSM
+/// nodes, as [`load_osm_with`].
+///
+/// ```
+/// // A 3-node road and, 1 km away, a lone 2-node footway.
+/// let xml = r#"<osm version="0.6">
+///   <node id="1" lat="51.0" lon="14.0"/><node id="2" lat="51.001" lon="14.0"/>
+///   <node id="3" lat="51.002" lon="14.0"/>
+///   <node id="4" lat="51.0" lon="14.01"/><node id="5" lat="51.0" lon="14.011"/>
+///   <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/><tag k="highway" v="primary"/></way>
+///   <way id="11"><nd ref="4"/><nd ref="5"/><tag k="highway" v="footway"/></way>
+/// </osm>"#;
+/// use ksurv::maps::osm::read_osm_with;
+/// assert_eq!(read_osm_with(xml.as_bytes(), None, 0, "x").unwrap().graph.num_vertices(), 5);
+/// assert_eq!(read_osm_with(xml.as_bytes(), None, 3, "x").unwrap().graph.num_vertices(), 3);
+/// // The largest component is always kept.
+/// assert_eq!(read_osm_with(xml.as_bytes(), None, 200, "x").unwrap().graph.num_vertices(), 3);
+/// ```
+pub fn read_osm_with<R: BufRead + Send>(
     mut reader: R,
     spacing: Option<f64>,
+    min_component: usize,
     label: &str,
 ) -> Result<Map> {
     check_spacing(spacing, label)?;
     let format = detect_format(reader.fill_buf().map_err(|e| Error::io(label, e))?);
-    read_as(reader, format, spacing, label)
+    read_as(reader, format, spacing, min_component, label)
 }
 
 fn read_as<R: BufRead + Send>(
     reader: R,
     format: OsmFormat,
     spacing: Option<f64>,
+    min_component: usize,
     label: &str,
 ) -> Result<Map> {
     let raw = match format {
@@ -137,7 +179,7 @@ fn read_as<R: BufRead + Send>(
         )?,
         OsmFormat::Pbf => pbf::read(reader, label)?,
     };
-    build(raw, spacing, label)
+    build(raw, spacing, min_component, label)
 }
 
 fn describe(f: OsmFormat) -> &'static str {
@@ -243,7 +285,7 @@ fn keep_way(highway: Option<&[u8]>, area_yes: bool) -> bool {
 }
 
 /// Builds the graph from collected data; see the module documentation.
-fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
+fn build(mut raw: RawOsm, spacing: Option<f64>, min_component: usize, label: &str) -> Result<Map> {
     raw.nodes.sort_by_key(|n| n.0);
     let mut duplicate = None;
     raw.nodes.dedup_by(|later, earlier| {
@@ -311,6 +353,9 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
     }
     pairs.sort_unstable();
     pairs.dedup();
+    if min_component > 1 {
+        (lonlat, pairs) = drop_fragments(lonlat, &pairs, min_component);
+    }
 
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in &lonlat {
@@ -369,6 +414,37 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, label: &str) -> Result<Map> {
         graph: Graph::from_edges(coords, &edges),
         kind: MapKind::Geo(geo),
     })
+}
+
+/// Keeps the largest component (the first one on ties) and those of at least `min_component`
+/// vertices, renumbering the kept vertices in order; `pairs` are sorted `(min, max)` edges.
+fn drop_fragments(
+    lonlat: Vec<[f64; 2]>,
+    pairs: &[(VertexId, VertexId)],
+    min_component: usize,
+) -> (Vec<[f64; 2]>, Vec<(VertexId, VertexId)>) {
+    let edges: Vec<_> = pairs.iter().map(|&(a, b)| (a, b, 0.0)).collect();
+    let comp = Graph::from_edges(vec![[0.0; 2]; lonlat.len()], &edges).components();
+    let mut size = vec![0usize; comp.iter().map(|&c| c as usize + 1).max().unwrap_or(0)];
+    for &c in &comp {
+        size[c as usize] += 1;
+    }
+    let largest = (0..size.len()).rev().max_by_key(|&c| size[c]).unwrap_or(0);
+    let keep = |c: u32| c as usize == largest || size[c as usize] >= min_component;
+    let mut new_id = vec![VertexId::MAX; lonlat.len()];
+    let mut kept = Vec::new();
+    for (v, &c) in comp.iter().enumerate() {
+        if keep(c) {
+            new_id[v] = kept.len() as VertexId;
+            kept.push(lonlat[v]);
+        }
+    }
+    let pairs = pairs
+        .iter()
+        .filter(|&&(a, _)| keep(comp[a as usize]))
+        .map(|&(a, b)| (new_id[a as usize], new_id[b as usize]))
+        .collect();
+    (kept, pairs)
 }
 
 /// The point a fraction `t` of the way from `a` to `b` along their great circle (`[lon, lat]`).
