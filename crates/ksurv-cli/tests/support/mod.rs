@@ -1,0 +1,112 @@
+//! Running the built `ksurv` binary, shared by `problem_flags.rs` and `osm_snapping.rs`.
+#![allow(dead_code)] // each test file uses its own part
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A fresh, empty temporary directory for one test.
+pub fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ksurv-flags-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// Writes `text` to `dir/name` and returns the path.
+pub fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write");
+    p.display().to_string()
+}
+
+/// Runs `ksurv args` in the workspace root.
+pub fn ksurv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ksurv"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run ksurv")
+}
+
+/// Runs `ksurv args`, which must succeed; returns the JSON on stdout and the stderr text.
+pub fn ok_with_stderr(args: &[&str]) -> (Value, String) {
+    let out = ksurv(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        out.status.success(),
+        "ksurv {args:?} failed ({:?}): {stderr}",
+        out.status
+    );
+    let v = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("ksurv {args:?}: stdout is not JSON ({e})"));
+    (v, stderr)
+}
+
+/// Runs `ksurv args`, which must succeed with nothing on stderr; returns the JSON on stdout.
+pub fn ok(args: &[&str]) -> Value {
+    let (v, stderr) = ok_with_stderr(args);
+    assert!(
+        stderr.is_empty(),
+        "ksurv {args:?}: unexpected stderr {stderr}"
+    );
+    v
+}
+
+/// Runs `ksurv args`, which must be refused: exit 2 and exactly one `error:` line on stderr,
+/// containing every needle. Returns the line.
+pub fn refused(args: &[&str], needles: &[&str]) -> String {
+    let out = ksurv(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "ksurv {args:?}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert!(
+        lines.len() == 1 && lines[0].starts_with("error: "),
+        "ksurv {args:?}: stderr is not one error line: {stderr}"
+    );
+    for n in needles {
+        assert!(
+            lines[0].contains(n),
+            "ksurv {args:?}: `{n}` not in {stderr}"
+        );
+    }
+    assert!(out.stdout.is_empty(), "ksurv {args:?} printed a plan");
+    lines[0].to_string()
+}
+
+/// The vertex ids of every path of a plan.
+pub fn paths(plan: &Value) -> Vec<Vec<u64>> {
+    plan["paths"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            p["vertices"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_u64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+/// The coordinates of robot `i`'s path.
+pub fn coords(plan: &Value, i: usize) -> Vec<[f64; 2]> {
+    plan["paths"][i]["coords"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| [c[0].as_f64().unwrap(), c[1].as_f64().unwrap()])
+        .collect()
+}
+
+/// The plan's `survivability`.
+pub fn survivability(plan: &Value) -> f64 {
+    plan["survivability"].as_f64().unwrap()
+}
