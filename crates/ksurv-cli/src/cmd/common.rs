@@ -66,7 +66,10 @@ fn note_far_snaps(p: &Problem) {
         .flat_map(|(i, s)| [(i, "start", s.start_m), (i, "goal", s.goal_m)])
         .filter_map(|(i, end, d)| d.filter(|&d| d > tol).map(|d| (i, end, d)))
         .collect();
-    if let Some(&(i, end, d)) = far.iter().max_by(|a, b| a.2.total_cmp(&b.2)) {
+    if let Some(&(i, end, d)) = far
+        .iter()
+        .max_by(|a, b| a.2.total_cmp(&b.2).then(b.0.cmp(&a.0)))
+    {
         let robots = {
             let mut r: Vec<usize> = far.iter().map(|f| f.0).collect();
             r.dedup();
