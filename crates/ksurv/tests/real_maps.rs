@@ -943,6 +943,7 @@ fn problem_file_on_a_ros_map_snaps_world_metres() {
 fn problem_file_on_an_osm_map_snaps_lon_lat() {
     let pbf = data("osm/andorra.osm.pbf");
     let map = osm::load_osm(&pbf, Some(25.0)).unwrap();
+    // min_component 0: the problem keeps every component, so ids are load_osm's.
     let comp = map.graph.components();
     let s: VertexId = 100;
     let g = (0..map.graph.num_vertices() as VertexId)
@@ -955,7 +956,7 @@ fn problem_file_on_an_osm_map_snaps_lon_lat() {
     // An off-road point 80 m north-east of the goal.
     let off = [lg[0] + 0.0007, lg[1] + 0.0005];
     let text = format!(
-        r#"{{"map": {{"osm": {}, "spacing": 25}},
+        r#"{{"map": {{"osm": {}, "spacing": 25, "min_component": 0}},
             "traps": {{"model": "disc", "radius": 30, "p": 0.001}},
             "robots": {{"count": 3, "start": [{}, {}], "goal": [{}, {}]}},
             "k": 2}}"#,
@@ -987,7 +988,7 @@ fn problem_file_on_an_osm_map_snaps_lon_lat() {
         .unwrap();
     let lo = map.vertex_notation(other);
     let text = format!(
-        r#"{{"map": {{"osm": {}, "spacing": 25}}, "traps": {{"model": "disc", "radius": 30, "p": 0.001}},
+        r#"{{"map": {{"osm": {}, "spacing": 25, "min_component": 0}}, "traps": {{"model": "disc", "radius": 30, "p": 0.001}},
             "robots": [{{"start": [{}, {}], "goal": [{}, {}]}}], "k": 1}}"#,
         json_path(&pbf),
         ls[0],
