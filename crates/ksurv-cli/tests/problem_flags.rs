@@ -31,6 +31,16 @@ fn grid_problem(dir: &Path, name: &str, traps: Value, robots: Value) -> String {
     )
 }
 
+/// [`grid_problem`] with two robots from `[0, 0]` to `[5, 5]`.
+fn two_robots(dir: &Path, name: &str, traps: Value) -> String {
+    grid_problem(
+        dir,
+        name,
+        traps,
+        json!({"count": 2, "start": [0, 0], "goal": [5, 5]}),
+    )
+}
+
 /// A straight 6-node road along latitude 51 (about 70 m between nodes), as OSM XML.
 const ROAD_OSM: &str = r#"<osm version="0.6">
   <node id="1" lat="51.0" lon="14.000"/><node id="2" lat="51.0" lon="14.001"/>
@@ -177,11 +187,10 @@ fn radius_and_p_override_the_disc_model() {
 #[test]
 fn radius_sets_the_mean_radius_of_variable_discs() {
     let dir = temp_dir("vdisc");
-    let file = grid_problem(
+    let file = two_robots(
         &dir,
         "v.json",
         json!({"model": "variable-disc", "mean_radius": 0.5, "p": 0.01}),
-        json!({"count": 2, "start": [0, 0], "goal": [5, 5]}),
     );
     let run = |extra: &[&str]| {
         let mut args = vec!["plan", &file, "--candidates", "10"];
@@ -197,11 +206,10 @@ fn radius_sets_the_mean_radius_of_variable_discs() {
 #[test]
 fn radius_and_p_are_refused_for_explicit_trap_lists() {
     let dir = temp_dir("fixed");
-    let fixed = grid_problem(
+    let fixed = two_robots(
         &dir,
         "fixed.json",
         json!({"model": "fixed", "traps": [{"vertices": [[2, 2]], "p": 0.5}]}),
-        json!({"count": 2, "start": [0, 0], "goal": [5, 5]}),
     );
     ok(&["plan", &fixed, "--candidates", "10"]);
     for flag in ["--radius", "--p"] {
@@ -210,11 +218,10 @@ fn radius_and_p_are_refused_for_explicit_trap_lists() {
             &["<flags>", flag, &fixed, "explicit `fixed` list"],
         );
     }
-    let variable = grid_problem(
+    let variable = two_robots(
         &dir,
         "variable.json",
         json!({"model": "variable", "traps": [{"shapes": [{"vertices": [[2, 2]], "p": 0.5}]}]}),
-        json!({"count": 2, "start": [0, 0], "goal": [5, 5]}),
     );
     refused(&["plan", &variable, "--radius", "1"], &["`variable` list"]);
 }
