@@ -20,12 +20,18 @@
 //! matrix is added to the selection phase of every remote-* row, so each row's phase times are
 //! those a standalone [`plan`](crate::plan::heuristic::plan) would report. Tasks run in parallel
 //! with rayon, and results are collected by index.
+//!
+//! # Units (splitting a sweep)
+//! One (repetition, generation key) is a [`Unit`]: it holds everything that unit's rows compute,
+//! and depends on nothing outside it. [`run_units`] runs any subset of the units (for
+//! `ksurv bench paper --shard I/N`), and the tables are [`summarise`]d from the trials of all
+//! units, whichever machine or process ran them.
 
 use crate::eval::survive_k;
 use crate::graph::VertexId;
 use crate::paper;
 use crate::plan::generate::Generator;
-use crate::plan::heuristic::{plan_prepared, prepare, HeuristicOptions, Prepared};
+use crate::plan::heuristic::{plan_prepared, prepare, HeuristicOptions};
 use crate::plan::improve::Mode;
 use crate::plan::select::{distance_matrix, Selector};
 use crate::Result;
@@ -193,65 +199,106 @@ impl Default for Setup {
     }
 }
 
-/// Runs the experiment: every repetition, row and `k`. `progress(done, total)` is called after
-/// each plan (from worker threads). Trials are returned ordered by (repetition, row, k).
+/// The generation keys: (generator, joint local search), in the order of the first row of
+/// [`rows`] that uses each. Joint mode adds risk-aware candidates, so ksurv's default row has a
+/// key of its own: `[(random-tree, false), (penalty, false), (penalty, true)]`.
+pub fn generation_keys() -> Vec<(Generator, bool)> {
+    let mut g: Vec<(Generator, bool)> = Vec::new();
+    for r in &rows() {
+        if !g.contains(&key(r)) {
+            g.push(key(r));
+        }
+    }
+    g
+}
+
+fn key(r: &Row) -> (Generator, bool) {
+    (r.generator, r.mode == Mode::Joint)
+}
+
+/// Number of units of a run with `reps` repetitions: one per (repetition, generation key).
 ///
 /// ```
-/// use ksurv::experiment::{run, Setup};
-/// let trials = run(&Setup { reps: 1, seed: 1, candidates: 4 }, &|_, _| {}).unwrap();
-/// assert_eq!(trials.len(), 12 * 4);
-/// assert!(trials.iter().all(|t| t.survive[2] >= t.survive[1] - 1e-12));
+/// assert_eq!(ksurv::experiment::unit_count(10), 30);
 /// ```
-pub fn run(setup: &Setup, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Vec<Trial>> {
-    let rows = rows();
-    // Generation keys: the generator, and whether joint mode adds risk-aware candidates.
-    let key = |r: &Row| (r.generator, r.mode == Mode::Joint);
-    let gens: Vec<(Generator, bool)> = {
-        let mut g: Vec<(Generator, bool)> = Vec::new();
-        for r in &rows {
-            if !g.contains(&key(r)) {
-                g.push(key(r));
-            }
-        }
-        g
-    };
-    let seed_of = |rep: usize| setup.seed.wrapping_add(rep as u64);
-    let problems: Vec<_> = (0..setup.reps)
-        .map(|r| paper::environment(seed_of(r), N, 1))
-        .collect();
+pub fn unit_count(reps: usize) -> usize {
+    reps * generation_keys().len()
+}
 
-    // Generation and distance matrices, once per (repetition, generator).
-    struct Shared {
-        prepared: Prepared,
-        matrices: Vec<Vec<f64>>,
-        matrix_ms: f64,
-    }
-    let shared: Vec<Shared> = (0..setup.reps * gens.len())
+/// One unit of work: one repetition × one generation key (see [`generation_keys`]), that is the
+/// generation (and distance matrix) shared by the rows with that key, and their plans for every
+/// `k`. Unit `index` is repetition `index / G`, key `index % G` (`G` keys): the order of an
+/// unsplit run, and the numbering of `ksurv bench paper --shard`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unit {
+    /// Index in the run's order.
+    pub index: usize,
+    /// Repetition (0-based).
+    pub rep: usize,
+    /// The generator of this unit's rows.
+    pub generator: Generator,
+    /// Whether the rows use the joint local search (and so risk-aware candidates).
+    pub joint: bool,
+    /// Wall-clock milliseconds of the whole unit.
+    pub ms: f64,
+    /// The plans, ordered by (row, k).
+    pub trials: Vec<Trial>,
+}
+
+/// The (row, k) pairs of unit `index`, ordered by row then k: the trials that unit must hold.
+pub fn unit_plans(index: usize) -> Vec<(usize, usize)> {
+    let keys = generation_keys();
+    let want = keys[index % keys.len()];
+    rows()
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| key(r) == want)
+        .flat_map(|(row, _)| KS.iter().map(move |&k| (row, k)))
+        .collect()
+}
+
+/// Runs the units whose index `select` accepts (of [`unit_count`]`(setup.reps)`), in parallel.
+/// `progress(done, total)` is called after each plan and `on_unit` after each unit (both from
+/// worker threads, `on_unit` in completion order); an error from `on_unit` stops the run. Units
+/// are returned ordered by index. A unit's results depend only on `setup` and its index, never
+/// on which other units run or on the thread count (timings aside).
+pub fn run_units(
+    setup: &Setup,
+    select: &(dyn Fn(usize) -> bool + Sync),
+    progress: &(dyn Fn(usize, usize) + Sync),
+    on_unit: &(dyn Fn(&Unit) -> Result<()> + Sync),
+) -> Result<Vec<Unit>> {
+    let rows = rows();
+    let keys = generation_keys();
+    let selected: Vec<usize> = (0..unit_count(setup.reps)).filter(|&u| select(u)).collect();
+    let total: usize = selected.iter().map(|&u| unit_plans(u).len()).sum();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let seed_of = |rep: usize| setup.seed.wrapping_add(rep as u64);
+    selected
         .into_par_iter()
-        .map(|i| {
-            let (rep, gi) = (i / gens.len(), i % gens.len());
-            let (generate, joint) = gens[gi];
-            let improve = if joint { Mode::Joint } else { Mode::Paper };
+        .map(|index| {
+            let start = Instant::now();
+            let (rep, (generate, joint)) = (index / keys.len(), keys[index % keys.len()]);
+            let problem = paper::environment(seed_of(rep), N, 1);
+            let plans = unit_plans(index);
+
+            // Generation and distance matrices, once for the unit.
             let opts = HeuristicOptions {
                 generate,
-                improve,
+                improve: if joint { Mode::Joint } else { Mode::Paper },
                 candidates: setup.candidates,
                 seed: seed_of(rep),
                 ..Default::default()
             };
-            let problem = &problems[rep];
-            let prepared = prepare(problem, &opts)?;
-            let needs_matrix = rows.iter().any(|r| {
-                key(r) == gens[gi]
-                    && matches!(
-                        r.selector,
-                        Selector::RemoteClique
-                            | Selector::RemoteEdge
-                            | Selector::RemotePseudoforest
-                    )
+            let prepared = prepare(&problem, &opts)?;
+            let needs_matrix = plans.iter().any(|&(row, _)| {
+                matches!(
+                    rows[row].selector,
+                    Selector::RemoteClique | Selector::RemoteEdge | Selector::RemotePseudoforest
+                )
             });
             let t = Instant::now();
-            let matrices = if needs_matrix {
+            let matrices: Vec<Vec<f64>> = if needs_matrix {
                 prepared
                     .candidates
                     .iter()
@@ -266,56 +313,68 @@ pub fn run(setup: &Setup, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Ve
                 Vec::new()
             };
             let matrix_ms = (t.elapsed().as_secs_f64() * 1e6).round() / 1e3;
-            Ok(Shared {
-                prepared,
-                matrices,
-                matrix_ms,
-            })
-        })
-        .collect::<Result<_>>()?;
 
-    // Plans, one task per (repetition, row, k).
-    let total = setup.reps * rows.len() * KS.len();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    (0..total)
-        .into_par_iter()
-        .map(|i| {
-            let rep = i / (rows.len() * KS.len());
-            let row = (i / KS.len()) % rows.len();
-            let k = KS[i % KS.len()];
-            let r = rows[row];
-            let gi = gens.iter().position(|g| *g == key(&r)).expect("listed");
-            let sh = &shared[rep * gens.len() + gi];
-            let opts = HeuristicOptions {
-                candidates: setup.candidates,
-                ..r.options(seed_of(rep))
-            };
-            let problem = &problems[rep];
-            let matrices =
-                (!sh.matrices.is_empty()).then_some((sh.matrices.as_slice(), sh.matrix_ms));
-            let out = plan_prepared(problem, k, &opts, sh.prepared.clone(), matrices)?;
-            let ms = [
-                out.phases[0].ms,
-                out.phases[1].ms,
-                out.phases[2].ms,
-                out.phases[3].ms,
-            ];
-            let s = |j: usize| out.phases[j].survivability.unwrap_or(f64::NAN);
-            let survive = [s(1), s(2), survive_k(&out.evaluation.distribution, k)];
-            progress(
-                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                total,
-            );
-            Ok(Trial {
+            // Plans, one task per (row, k).
+            let trials = plans
+                .into_par_iter()
+                .map(|(row, k)| {
+                    let opts = HeuristicOptions {
+                        candidates: setup.candidates,
+                        ..rows[row].options(seed_of(rep))
+                    };
+                    let matrices =
+                        (!matrices.is_empty()).then_some((matrices.as_slice(), matrix_ms));
+                    let out = plan_prepared(&problem, k, &opts, prepared.clone(), matrices)?;
+                    let ms = [
+                        out.phases[0].ms,
+                        out.phases[1].ms,
+                        out.phases[2].ms,
+                        out.phases[3].ms,
+                    ];
+                    let s = |j: usize| out.phases[j].survivability.unwrap_or(f64::NAN);
+                    let survive = [s(1), s(2), survive_k(&out.evaluation.distribution, k)];
+                    progress(
+                        done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                        total,
+                    );
+                    Ok(Trial {
+                        rep,
+                        row,
+                        k,
+                        ms,
+                        survive,
+                        paths: out.paths,
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let unit = Unit {
+                index,
                 rep,
-                row,
-                k,
-                ms,
-                survive,
-                paths: out.paths,
-            })
+                generator: generate,
+                joint,
+                ms: (start.elapsed().as_secs_f64() * 1e6).round() / 1e3,
+                trials,
+            };
+            on_unit(&unit)?;
+            Ok(unit)
         })
         .collect()
+}
+
+/// Runs the experiment: every unit (repetition, row and `k`). `progress(done, total)` is called
+/// after each plan (from worker threads). Trials are returned ordered by (repetition, row, k).
+///
+/// ```
+/// use ksurv::experiment::{run, Setup};
+/// let trials = run(&Setup { reps: 1, seed: 1, candidates: 4 }, &|_, _| {}).unwrap();
+/// assert_eq!(trials.len(), 12 * 4);
+/// assert!(trials.iter().all(|t| t.survive[2] >= t.survive[1] - 1e-12));
+/// ```
+pub fn run(setup: &Setup, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Vec<Trial>> {
+    let units = run_units(setup, &|_| true, progress, &|_| Ok(()))?;
+    let mut trials: Vec<Trial> = units.into_iter().flat_map(|u| u.trials).collect();
+    trials.sort_by_key(|t| (t.rep, t.row, t.k));
+    Ok(trials)
 }
 
 /// Means of one (row, k) over the repetitions.
