@@ -2,7 +2,8 @@
 //! per k with the SPEC's columns, and the `Survive_k` columns do not depend on the thread count.
 //!
 //! The runs use one repetition and the hidden `--candidates 12` (instead of w = 100) so that the
-//! test stays well under a minute in a debug build; the code paths are those of the full run.
+//! test stays well under a minute in a debug build; the code paths are those of the full run. The
+//! shard test runs `--reps 2 --candidates 6` as one unsplit run and three shards, side by side.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -138,4 +139,188 @@ fn bench_paper_rejects_zero_reps() {
         .expect("run ksurv");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).starts_with("error:"));
+}
+
+fn ksurv(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ksurv"));
+    c.args(args).env("RAYON_NUM_THREADS", "1");
+    c
+}
+
+/// `bench paper --reps 2 --candidates 6 --seed 3` with `extra` flags, started, not awaited.
+fn spawn_paper(extra: &[&str]) -> std::process::Child {
+    let mut c = ksurv(&[
+        "bench",
+        "paper",
+        "--reps",
+        "2",
+        "--candidates",
+        "6",
+        "--seed",
+        "3",
+    ]);
+    c.args(extra)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run ksurv")
+}
+
+fn succeeded(out: Output) {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Exit 2 with one `error:` line containing every one of `parts`.
+fn refused(out: Output, parts: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    for p in parts {
+        assert!(err.contains(p), "`{p}` not in: {err}");
+    }
+}
+
+/// `table1.md` and `table1.csv` of `dir` without what depends on the split: the `Timing:` line
+/// and the five ms columns.
+fn untimed(dir: &Path) -> (String, Vec<Vec<String>>) {
+    let md = std::fs::read_to_string(dir.join("table1.md")).expect("table1.md");
+    let md: Vec<String> = md
+        .lines()
+        .filter(|l| !l.starts_with("Timing: "))
+        .map(|l| {
+            if l.starts_with('|') {
+                let cells: Vec<&str> = l.split('|').collect();
+                [&cells[..2], &cells[7..]].concat().join("|")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let csv = csv(dir)
+        .into_iter()
+        .map(|r| [&r[..7], &r[12..]].concat())
+        .collect();
+    (md.join("\n"), csv)
+}
+
+#[test]
+fn bench_shards_merge_into_the_unsplit_tables() {
+    let d = temp_dir("shards");
+    let (a, b, c, s) = (d.join("A"), d.join("B"), d.join("C"), d.join("s"));
+    let p = |x: &Path| x.to_str().expect("utf-8 path").to_string();
+    let shard = |i: usize| s.join(format!("shard-{i}.jsonl"));
+    // The unsplit run (also writing its units) and the three shards, side by side.
+    let all = d.join("all.jsonl");
+    let mut jobs = vec![spawn_paper(&["--out", &p(&a), "--jsonl", &p(&all)])];
+    for i in 0..3 {
+        jobs.push(spawn_paper(&[
+            "--shard",
+            &format!("{i}/3"),
+            "--jsonl",
+            &p(&shard(i)),
+        ]));
+    }
+    for j in jobs {
+        succeeded(j.wait_with_output().expect("wait"));
+    }
+    for i in 0..3 {
+        let text = std::fs::read_to_string(shard(i)).expect("shard file");
+        assert_eq!(text.lines().count(), 2, "6 units, 2 per shard");
+    }
+
+    let merge = |files: &[PathBuf], out: &Path| {
+        let mut c = ksurv(&["bench", "merge"]);
+        c.args(files)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .expect("run ksurv")
+    };
+    succeeded(merge(&[shard(2), shard(0), shard(1)], &b));
+    succeeded(merge(&[all.clone()], &c));
+    let want = untimed(&a);
+    assert_eq!(want.1.len(), 48);
+    assert_eq!(
+        untimed(&b),
+        want,
+        "merged shards differ from the unsplit run"
+    );
+    assert_eq!(
+        untimed(&c),
+        want,
+        "the unsplit run's --jsonl merges to its own tables"
+    );
+    for f in [
+        "figure6.svg",
+        "figure6.png",
+        "figure5-k1.png",
+        "figure5-k2.png",
+        "figure5-k4.png",
+    ] {
+        assert!(
+            std::fs::metadata(b.join(f)).is_ok_and(|m| m.len() > 100),
+            "{f}"
+        );
+    }
+    let timing = std::fs::read_to_string(b.join("table1.md")).unwrap();
+    assert!(timing.contains("Timing: merged by `ksurv bench merge` from 3 files"));
+
+    // Refusals: a missing shard, a shard given twice, another sweep, bad lines.
+    refused(
+        merge(&[shard(0), shard(1)], &c),
+        &["unit", "2 of the 6 units are missing: 2, 5", "shard 2/3"],
+    );
+    refused(
+        merge(&[shard(0), shard(1), shard(0), shard(2)], &c),
+        &[&format!(
+            "{}: line 1: unit: unit 0 is also in {} line 1",
+            p(&shard(0)),
+            p(&shard(0))
+        )],
+    );
+    let edited = |name: &str, f: &dyn Fn(&str) -> String| {
+        let path = d.join(name);
+        std::fs::write(&path, f(&std::fs::read_to_string(shard(2)).unwrap())).unwrap();
+        path
+    };
+    let other = edited("other.jsonl", &|t| t.replace("\"seed\":3", "\"seed\":4"));
+    refused(
+        merge(&[shard(0), shard(1), other.clone()], &c),
+        &[
+            &p(&other),
+            "line 1: sweep.seed: 4 here but 3 in",
+            "different sweeps",
+        ],
+    );
+    let unknown = edited("unknown.jsonl", &|t| {
+        t.replacen("\"ms\":", "\"msec\":1,\"ms\":", 1)
+    });
+    refused(
+        merge(&[unknown.clone()], &c),
+        &[&p(&unknown), "line 1: unknown field `msec`"],
+    );
+    let cut = edited("cut.jsonl", &|t| t[..t.len() - 40].to_string());
+    refused(
+        merge(&[shard(0), shard(1), cut.clone()], &c),
+        &[&p(&cut), "line 2: truncated line"],
+    );
+
+    // Bad --shard values, and a shard without --jsonl.
+    for bad in ["3/3", "0/0", "1", "a/2", "-1/2"] {
+        let out = ksurv(&["bench", "paper", "--reps", "1", "--shard", bad, "--jsonl"])
+            .arg(d.join("x.jsonl"))
+            .output()
+            .unwrap();
+        refused(out, &["<flags>: --shard:"]);
+    }
+    let out = ksurv(&["bench", "paper", "--shard", "0/2"])
+        .output()
+        .unwrap();
+    refused(out, &["--shard", "--jsonl"]);
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -156,7 +156,12 @@ impl At<'_> {
     }
 
     /// `v` as an object with exactly the fields `keys`.
-    fn object<'v>(&self, v: &'v Value, field: &str, keys: &[&str]) -> Result<&'v Map<String, Value>> {
+    fn object<'v>(
+        &self,
+        v: &'v Value,
+        field: &str,
+        keys: &[&str],
+    ) -> Result<&'v Map<String, Value>> {
         let m = v
             .as_object()
             .ok_or_else(|| self.err(field, "expected an object"))?;
@@ -164,7 +169,11 @@ impl At<'_> {
             return Err(self.err(field, format!("unknown field `{k}`")));
         }
         if let Some(k) = keys.iter().find(|k| !m.contains_key(**k)) {
-            let name = if field.is_empty() { k.to_string() } else { format!("{field}.{k}") };
+            let name = if field.is_empty() {
+                k.to_string()
+            } else {
+                format!("{field}.{k}")
+            };
             return Err(self.err(&name, "missing field"));
         }
         Ok(m)
@@ -187,7 +196,12 @@ impl At<'_> {
     fn ms(&self, v: &Value, field: &str) -> Result<f64> {
         v.as_f64()
             .filter(|x| x.is_finite() && *x >= 0.0)
-            .ok_or_else(|| self.err(field, format!("expected milliseconds (a number >= 0), got {v}")))
+            .ok_or_else(|| {
+                self.err(
+                    field,
+                    format!("expected milliseconds (a number >= 0), got {v}"),
+                )
+            })
     }
 
     fn probability(&self, v: &Value, field: &str) -> Result<f64> {
@@ -196,7 +210,12 @@ impl At<'_> {
             _ => v
                 .as_f64()
                 .filter(|x| (0.0..=1.0).contains(x))
-                .ok_or_else(|| self.err(field, format!("expected a probability in [0, 1] or null, got {v}"))),
+                .ok_or_else(|| {
+                    self.err(
+                        field,
+                        format!("expected a probability in [0, 1] or null, got {v}"),
+                    )
+                }),
         }
     }
 
@@ -211,7 +230,10 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
     let at = At { file, line };
     let v: Value = serde_json::from_str(text).map_err(|e| {
         if e.is_eof() {
-            at.err("", format!("truncated line ({e}); was the run interrupted? run its shard again"))
+            at.err(
+                "",
+                format!("truncated line ({e}); was the run interrupted? run its shard again"),
+            )
         } else {
             at.err("", format!("invalid JSON: {e}"))
         }
@@ -219,13 +241,31 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
     let m = at.object(
         &v,
         "",
-        &["format", "sweep", "shard", "unit", "rep", "generator", "joint", "threads", "ms", "trials"],
+        &[
+            "format",
+            "sweep",
+            "shard",
+            "unit",
+            "rep",
+            "generator",
+            "joint",
+            "threads",
+            "ms",
+            "trials",
+        ],
     )?;
     let format = at.uint(&m["format"], "format")?;
     if format != FORMAT {
-        return Err(at.err("format", format!("version {format} is not {FORMAT}, the version this ksurv reads")));
+        return Err(at.err(
+            "format",
+            format!("version {format} is not {FORMAT}, the version this ksurv reads"),
+        ));
     }
-    let sw = at.object(&m["sweep"], "sweep", &["ksurv", "reps", "seed", "candidates"])?;
+    let sw = at.object(
+        &m["sweep"],
+        "sweep",
+        &["ksurv", "reps", "seed", "candidates"],
+    )?;
     let reps = at.index(&sw["reps"], "sweep.reps")?;
     if reps == 0 {
         return Err(at.err("sweep.reps", "must be at least 1"));
@@ -238,27 +278,46 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
             candidates: at.index(&sw["candidates"], "sweep.candidates")?,
         },
     };
-    let shard = super::parse_shard(at.str(&m["shard"], "shard")?).map_err(|e| at.err("shard", e))?;
+    let shard =
+        super::parse_shard(at.str(&m["shard"], "shard")?).map_err(|e| at.err("shard", e))?;
     let index = at.index(&m["unit"], "unit")?;
     let units = experiment::unit_count(reps);
     if index >= units {
-        return Err(at.err("unit", format!("{index} is outside 0..{units} ({reps} repetitions)")));
+        return Err(at.err(
+            "unit",
+            format!("{index} is outside 0..{units} ({reps} repetitions)"),
+        ));
     }
     if index % shard.1 != shard.0 {
-        return Err(at.err("unit", format!("unit {index} is not in shard {}/{}", shard.0, shard.1)));
+        return Err(at.err(
+            "unit",
+            format!("unit {index} is not in shard {}/{}", shard.0, shard.1),
+        ));
     }
     let keys = experiment::generation_keys();
     let (generator, joint) = keys[index % keys.len()];
     let rep = at.index(&m["rep"], "rep")?;
     if rep != index / keys.len() {
-        return Err(at.err("rep", format!("unit {index} is repetition {}, not {rep}", index / keys.len())));
+        return Err(at.err(
+            "rep",
+            format!(
+                "unit {index} is repetition {}, not {rep}",
+                index / keys.len()
+            ),
+        ));
     }
     let name = at.str(&m["generator"], "generator")?;
     if name != generator.name() {
-        return Err(at.err("generator", format!("unit {index} uses `{}`, not `{name}`", generator.name())));
+        return Err(at.err(
+            "generator",
+            format!("unit {index} uses `{}`, not `{name}`", generator.name()),
+        ));
     }
     if m["joint"].as_bool() != Some(joint) {
-        return Err(at.err("joint", format!("unit {index} has joint = {joint}, not {}", m["joint"])));
+        return Err(at.err(
+            "joint",
+            format!("unit {index} has joint = {joint}, not {}", m["joint"]),
+        ));
     }
     at.uint(&m["threads"], "threads")?;
     let ms = at.ms(&m["ms"], "ms")?;
@@ -267,17 +326,30 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
     let want = experiment::unit_plans(index);
     let list = at.array(&m["trials"], "trials")?;
     if list.len() != want.len() {
-        return Err(at.err("trials", format!("unit {index} has {} plans, not {}", want.len(), list.len())));
+        return Err(at.err(
+            "trials",
+            format!("unit {index} has {} plans, not {}", want.len(), list.len()),
+        ));
     }
     let mut trials = Vec::with_capacity(list.len());
     for (j, (t, &(row, k))) in list.iter().zip(&want).enumerate() {
         let f = |name: &str| format!("trials[{j}].{name}");
-        let o = at.object(t, &format!("trials[{j}]"), &["row", "method", "k", "ms", "survive", "paths"])?;
+        let o = at.object(
+            t,
+            &format!("trials[{j}]"),
+            &["row", "method", "k", "ms", "survive", "paths"],
+        )?;
         if at.index(&o["row"], &f("row"))? != row || at.index(&o["k"], &f("k"))? != k {
-            return Err(at.err(&format!("trials[{j}]"), format!("expected row {row}, k = {k} here (plans ordered by row, then k)")));
+            return Err(at.err(
+                &format!("trials[{j}]"),
+                format!("expected row {row}, k = {k} here (plans ordered by row, then k)"),
+            ));
         }
         if at.str(&o["method"], &f("method"))? != rows[row].name() {
-            return Err(at.err(&f("method"), format!("row {row} is `{}`, not {}", rows[row].name(), o["method"])));
+            return Err(at.err(
+                &f("method"),
+                format!("row {row} is `{}`, not {}", rows[row].name(), o["method"]),
+            ));
         }
         let phases = at.object(&o["ms"], &f("ms"), &PHASES)?;
         let mut tms = [0.0; 4];
@@ -291,7 +363,10 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
         }
         let ps = at.array(&o["paths"], &f("paths"))?;
         if ps.len() != experiment::N {
-            return Err(at.err(&f("paths"), format!("expected {} paths, got {}", experiment::N, ps.len())));
+            return Err(at.err(
+                &f("paths"),
+                format!("expected {} paths, got {}", experiment::N, ps.len()),
+            ));
         }
         let mut paths = Vec::with_capacity(ps.len());
         for (i, p) in ps.iter().enumerate() {
@@ -307,12 +382,26 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
                 .collect::<Result<Vec<u32>>>()?;
             paths.push(path);
         }
-        trials.push(Trial { rep, row, k, ms: tms, survive, paths });
+        trials.push(Trial {
+            rep,
+            row,
+            k,
+            ms: tms,
+            survive,
+            paths,
+        });
     }
     Ok(Line {
         sweep,
         shard,
-        unit: Unit { index, rep, generator, joint, ms, trials },
+        unit: Unit {
+            index,
+            rep,
+            generator,
+            joint,
+            ms,
+            trials,
+        },
     })
 }
 
@@ -320,13 +409,21 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
 pub fn read(file: &Path) -> Result<Vec<(usize, Line)>> {
     let bytes = std::fs::read(file).map_err(|e| Error::io(file.display(), e))?;
     let text = String::from_utf8(bytes).map_err(|e| {
-        Error::input(file.display(), "", format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
+        Error::input(
+            file.display(),
+            "",
+            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        )
     })?;
     text.lines()
         .enumerate()
         .map(|(i, l)| {
             if l.trim().is_empty() {
-                Err(Error::input(file.display(), format!("line {}", i + 1), "empty line"))
+                Err(Error::input(
+                    file.display(),
+                    format!("line {}", i + 1),
+                    "empty line",
+                ))
             } else {
                 decode(file, i + 1, l).map(|x| (i + 1, x))
             }
@@ -340,16 +437,34 @@ mod tests {
 
     #[test]
     fn a_unit_reads_back_exactly() {
-        let setup = Setup { reps: 1, seed: 5, candidates: 3 };
-        let units = experiment::run_units(&setup, &|u| u == 1 || u == 2, &|_, _| {}, &|_| Ok(())).unwrap();
-        let sweep = Sweep { ksurv: "x".into(), setup };
+        let setup = Setup {
+            reps: 1,
+            seed: 5,
+            candidates: 3,
+        };
+        let units =
+            experiment::run_units(&setup, &|u| u == 1 || u == 2, &|_, _| {}, &|_| Ok(())).unwrap();
+        let sweep = Sweep {
+            ksurv: "x".into(),
+            setup,
+        };
         for u in units {
             let line = encode(&sweep, (u.index % 2, 2), &u);
             assert!(!line.contains('\n'));
             let back = decode(Path::new("t.jsonl"), 1, &line).unwrap();
-            assert_eq!(back, Line { sweep: sweep.clone(), shard: (u.index % 2, 2), unit: u });
+            assert_eq!(
+                back,
+                Line {
+                    sweep: sweep.clone(),
+                    shard: (u.index % 2, 2),
+                    unit: u
+                }
+            );
             let e = decode(Path::new("t.jsonl"), 7, &line[..line.len() - 3]).unwrap_err();
-            assert!(e.to_string().starts_with("t.jsonl: line 7: truncated line"), "{e}");
+            assert!(
+                e.to_string().starts_with("t.jsonl: line 7: truncated line"),
+                "{e}"
+            );
             let extra = line.replacen("\"format\":1,", "\"format\":1,\"x\":0,", 1);
             let e = decode(Path::new("t.jsonl"), 2, &extra).unwrap_err();
             assert_eq!(e.to_string(), "t.jsonl: line 2: unknown field `x`");

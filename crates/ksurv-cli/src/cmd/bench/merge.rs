@@ -63,7 +63,11 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
                         ("ksurv", l.sweep.ksurv.clone(), s0.ksurv.clone()),
                         ("reps", s.reps.to_string(), t.reps.to_string()),
                         ("seed", s.seed.to_string(), t.seed.to_string()),
-                        ("candidates", s.candidates.to_string(), t.candidates.to_string()),
+                        (
+                            "candidates",
+                            s.candidates.to_string(),
+                            t.candidates.to_string(),
+                        ),
                     ];
                     if let Some((field, here, there)) = differs.iter().find(|d| d.1 != d.2) {
                         return Err(Error::input(
@@ -79,7 +83,10 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
                 return Err(Error::input(
                     &name,
                     at("unit"),
-                    format!("unit {} is also in {f0} line {l0} (a shard given twice?)", l.unit.index),
+                    format!(
+                        "unit {} is also in {f0} line {l0} (a shard given twice?)",
+                        l.unit.index
+                    ),
                 )
                 .into());
             }

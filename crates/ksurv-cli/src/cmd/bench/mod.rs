@@ -60,7 +60,7 @@ pub struct PaperArgs {
     pub candidates: usize,
     /// Run only the units u with u mod N == I (0 <= I < N; 3 units per repetition) and write
     /// them to --jsonl (required) instead of tables; `ksurv bench merge` joins the shards.
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Also write one JSON line per finished unit to FILE (truncated first).
     #[arg(long, value_name = "FILE")]

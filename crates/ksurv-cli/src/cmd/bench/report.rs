@@ -16,7 +16,10 @@ fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 /// the only line of `table1.md`, besides the ms columns, that depends on how the run was split.
 pub fn write(out: &Path, setup: &Setup, units: &[Unit], timing: &str) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out.display(), e))?;
-    let trials: Vec<Trial> = units.iter().flat_map(|u| u.trials.iter().cloned()).collect();
+    let trials: Vec<Trial> = units
+        .iter()
+        .flat_map(|u| u.trials.iter().cloned())
+        .collect();
     let summaries = experiment::summarise(&trials);
 
     let header = format!(
