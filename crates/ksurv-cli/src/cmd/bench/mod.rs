@@ -49,7 +49,7 @@ pub struct PaperArgs {
     /// Repetitions (random environments) to average.
     #[arg(long, default_value_t = 10)]
     pub reps: usize,
-    /// Output directory (created if missing) [default: paper-bench]. Not with --shard.
+    /// Output directory, created if missing (default: paper-bench); not with --shard.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Base seed: repetition r uses environment and planner seed S + r.
