@@ -242,7 +242,7 @@ fn bench_shards_merge_into_the_unsplit_tables() {
             .expect("run ksurv")
     };
     succeeded(merge(&[shard(2), shard(0), shard(1)], &b));
-    succeeded(merge(&[all.clone()], &c));
+    succeeded(merge(std::slice::from_ref(&all), &c));
     let want = untimed(&a);
     assert_eq!(want.1.len(), 48);
     assert_eq!(
@@ -301,7 +301,7 @@ fn bench_shards_merge_into_the_unsplit_tables() {
         t.replacen("\"ms\":", "\"msec\":1,\"ms\":", 1)
     });
     refused(
-        merge(&[unknown.clone()], &c),
+        merge(std::slice::from_ref(&unknown), &c),
         &[&p(&unknown), "line 1: unknown field `msec`"],
     );
     let cut = edited("cut.jsonl", &|t| t[..t.len() - 40].to_string());

@@ -176,15 +176,19 @@ fn paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
         t?
     } else {
         let step = total.div_ceil(10).max(1);
-        let progress = |done: usize, total: usize| {
-            if done % step == 0 || done == total {
-                eprintln!(
-                    "  {done}/{total} plans ({:.1} s)",
-                    start.elapsed().as_secs_f64()
-                );
-            }
-        };
-        experiment::run_units(&setup, &select, &progress, &on_unit)?
+        experiment::run_units(
+            &setup,
+            &select,
+            &|done, total| {
+                if done % step == 0 || done == total {
+                    eprintln!(
+                        "  {done}/{total} plans ({:.1} s)",
+                        start.elapsed().as_secs_f64()
+                    );
+                }
+            },
+            &on_unit,
+        )?
     };
     let wall = start.elapsed().as_secs_f64();
     if let Some(p) = &a.jsonl {
