@@ -16,8 +16,9 @@ use std::time::{Duration, Instant};
 /// Longest a single `ksurv` run may take (debug build, 2 shared cores).
 const DEADLINE: Duration = Duration::from_secs(120);
 
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+/// The maps shipped in the repository's `data/` folder.
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data")
 }
 
 /// A fresh, empty temporary directory for one test.
@@ -182,7 +183,7 @@ fn truncated_map_case(
     len: usize,
     map_json: &dyn Fn(&str) -> String,
 ) {
-    let bytes = std::fs::read(src).expect("shared data");
+    let bytes = std::fs::read(src).expect("map in data/");
     let path = write(dir, name, &bytes[..len.min(bytes.len())]);
     let (problem, paths) = vertex0_problem(dir, &map_json(&path));
     let case = format!("{name} truncated to {len} of {} bytes", bytes.len());
@@ -206,7 +207,7 @@ fn full_map_loads(dir: &Path, map: &str) {
 #[test]
 fn truncated_movingai() {
     let dir = temp_dir("trunc-movingai");
-    let src = shared().join("movingai/maze-32-32-2.map");
+    let src = data().join("movingai/maze-32-32-2.map");
     let len = std::fs::metadata(&src).unwrap().len() as usize;
     let map = |p: &str| format!(r#"{{"movingai": {p:?}}}"#);
     full_map_loads(&dir, &map(&src.display().to_string()));
@@ -219,8 +220,8 @@ fn truncated_movingai() {
 #[test]
 fn truncated_ros_yaml_and_pgm() {
     let dir = temp_dir("trunc-ros");
-    let yaml_src = shared().join("ros/nav2/depot.yaml");
-    let pgm_src = shared().join("ros/nav2/depot.pgm");
+    let yaml_src = data().join("ros/nav2/depot.yaml");
+    let pgm_src = data().join("ros/nav2/depot.pgm");
     let yaml = std::fs::read(&yaml_src).unwrap();
     let pgm = std::fs::read(&pgm_src).unwrap();
     let map = |p: &str| format!(r#"{{"ros": {p:?}}}"#);
@@ -243,7 +244,7 @@ fn truncated_ros_yaml_and_pgm() {
 #[test]
 fn truncated_osm_xml() {
     let dir = temp_dir("trunc-osm");
-    let src = shared().join("osm/bautzen.osm");
+    let src = data().join("osm/bautzen.osm");
     let len = std::fs::metadata(&src).unwrap().len() as usize;
     let map = |p: &str| format!(r#"{{"osm": {p:?}}}"#);
     full_map_loads(&dir, &map(&src.display().to_string()));
@@ -255,7 +256,7 @@ fn truncated_osm_xml() {
 #[test]
 fn truncated_osm_gz() {
     let dir = temp_dir("trunc-gz");
-    let src = shared().join("osm/monaco.osm.gz");
+    let src = data().join("osm/monaco.osm.gz");
     let len = std::fs::metadata(&src).unwrap().len() as usize;
     let map = |p: &str| format!(r#"{{"osm": {p:?}}}"#);
     full_map_loads(&dir, &map(&src.display().to_string()));
@@ -268,7 +269,7 @@ fn truncated_osm_gz() {
 #[test]
 fn truncated_osm_pbf() {
     let dir = temp_dir("trunc-pbf");
-    let src = shared().join("osm/andorra.osm.pbf");
+    let src = data().join("osm/andorra.osm.pbf");
     let len = std::fs::metadata(&src).unwrap().len() as usize;
     let map = |p: &str| format!(r#"{{"osm": {p:?}}}"#);
     full_map_loads(&dir, &map(&src.display().to_string()));
@@ -640,7 +641,7 @@ fn bad_numbers_in_paths_and_flags() {
         );
     }
     // Numeric flags that clap accepts but ksurv must check: NaN and infinities.
-    let map = shared()
+    let map = data()
         .join("movingai/maze-32-32-2.map")
         .display()
         .to_string();

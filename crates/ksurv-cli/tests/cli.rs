@@ -1,13 +1,14 @@
-//! End-to-end tests of the built `ksurv` binary: `ksurv eval` on the shared vectors, the
-//! SPEC's error behaviour (exit 2, one `error:` line naming the file), and reproducible
+//! End-to-end tests of the built `ksurv` binary: `ksurv eval` on the test vectors in
+//! `data/vectors`, the SPEC's error behaviour (exit 2, one `error:` line naming the file), and reproducible
 //! Monte Carlo output.
 
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+/// The repository's `data/` folder (maps and test vectors).
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data")
 }
 
 /// A fresh, empty temporary directory for one test.
@@ -46,17 +47,17 @@ fn eval_ok(args: &[&str]) -> Value {
 }
 
 #[test]
-fn eval_matches_the_shared_vectors() {
+fn eval_matches_the_test_vectors() {
     let dir = temp_dir("vectors");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(shared().join("vectors/eval"))
-        .expect("shared vectors")
+    let mut files: Vec<PathBuf> = std::fs::read_dir(data().join("vectors/eval"))
+        .expect("data/vectors/eval")
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
     files.sort();
     assert!(
         files.len() >= 30,
-        "expected the shared vectors, found {}",
+        "expected the test vectors, found {}",
         files.len()
     );
     let mut worst = 0.0f64;

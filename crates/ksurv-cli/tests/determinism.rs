@@ -10,8 +10,9 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+/// The maps shipped in the repository's `data/` folder.
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data")
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -51,7 +52,7 @@ fn without_timings(stdout: &[u8]) -> Value {
 
 /// A small problem: 3 robots on the 32x32 maze, disc traps.
 fn maze_problem(dir: &Path) -> String {
-    let map = shared().join("movingai/maze-32-32-2.map");
+    let map = data().join("movingai/maze-32-32-2.map");
     let text = format!(
         r#"{{"map": {{"movingai": {:?}}}, "traps": {{"model": "disc", "radius": 2, "p": 0.01}},
             "robots": {{"count": 3, "start": [1, 1], "goal": [29, 29]}}, "k": 2}}"#,

@@ -1,4 +1,4 @@
-//! Map loading times on the real data in `../shared/data`: the OSM target is andorra.osm.pbf
+//! Map loading times on the real data in the repository's `data/` folder: the OSM target is andorra.osm.pbf
 //! with spacing 25 m in at most 1 s (release). Run with `cargo bench --bench load -- --quick`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -8,7 +8,7 @@ use std::time::Duration;
 
 fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
+        .join("../../data")
         .join(rel)
 }
 

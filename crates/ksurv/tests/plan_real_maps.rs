@@ -1,4 +1,4 @@
-//! A plan on every shared map (MovingAI, ROS, OSM XML, gz and PBF) is valid: each path runs on
+//! A plan on every map in `data/` (MovingAI, ROS, OSM XML, gz and PBF) is valid: each path runs on
 //! the map's graph from its robot's start to its goal.
 
 use ksurv::graph::VertexId;
@@ -8,7 +8,7 @@ use ksurv::problem::{Problem, Robot, TrapSpec};
 use std::path::{Path, PathBuf};
 
 fn data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data")
 }
 
 /// The vertex farthest (in hops) from `s` in its component.
@@ -30,7 +30,7 @@ fn farthest(g: &ksurv::graph::Graph, s: VertexId) -> VertexId {
 }
 
 #[test]
-fn a_plan_on_every_shared_map_is_valid() {
+fn a_plan_on_every_shipped_map_is_valid() {
     let mut sources = Vec::new();
     for e in std::fs::read_dir(data().join("movingai")).unwrap() {
         let p = e.unwrap().path();

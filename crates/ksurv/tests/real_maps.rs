@@ -1,4 +1,4 @@
-//! Real maps from `../shared/data`: ROS map_server maps and OpenStreetMap extracts load with
+//! Real maps from the repository's `data/` folder: ROS map_server maps and OpenStreetMap extracts load with
 //! independently derived vertex and edge counts, their different encodings agree, corrupt and
 //! truncated files are refused with a message, and problem files on them snap starts and goals
 //! to sensible vertices. (MovingAI counts are checked in `vectors.rs`.)
@@ -19,12 +19,9 @@ use ksurv::problem::Problem;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-}
-
+/// A file in the repository's `data/` folder.
 fn data(rel: &str) -> PathBuf {
-    shared().join("data").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data").join(rel)
 }
 
 fn temp_dir(name: &str) -> PathBuf {

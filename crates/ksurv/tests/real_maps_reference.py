@@ -2,15 +2,15 @@
 
 Written without looking at ksurv's numbers, from the rules in real_maps.rs's module doc.
 Run: python3 -m venv v && v/bin/pip install osmium numpy pillow && v/bin/python real_maps_reference.py
-(expects the shared data at /work/shared/data; set DATA below otherwise).
+(reads the repository's data/ folder, found relative to this file).
 """
-import gzip, math, sys
+import gzip, math, os, sys
 import xml.etree.ElementTree as ET
 import numpy as np
 import osmium
 
 R = 6371008.8
-DATA = "/work/shared/data"
+DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "data")
 
 def hav(a, b):
     la1, la2 = math.radians(a[1]), math.radians(b[1])

@@ -1,16 +1,17 @@
-//! The independent implementation's expected answers (`../shared/vectors`), for all methods.
+//! The independent implementation's expected answers (`data/vectors` in the repository), for all methods.
 
 use ksurv::eval::{evaluate, Method};
 use ksurv::problem::Problem;
 use std::path::{Path, PathBuf};
 
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+/// The repository's `data/` folder (maps and test vectors).
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data")
 }
 
 #[test]
 fn eval_vectors_match_to_1e9() {
-    let dir = shared().join("vectors/eval");
+    let dir = data().join("vectors/eval");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .expect("vectors dir")
         .map(|e| e.unwrap().path())
@@ -18,7 +19,7 @@ fn eval_vectors_match_to_1e9() {
     files.sort();
     assert!(
         files.len() >= 30,
-        "expected the shared vectors, found {}",
+        "expected the test vectors, found {}",
         files.len()
     );
     let mut models = std::collections::BTreeSet::new();
@@ -69,12 +70,12 @@ fn eval_vectors_match_to_1e9() {
 #[test]
 fn movingai_counts_match() {
     let counts: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(shared().join("vectors/movingai-counts.json")).unwrap(),
+        &std::fs::read_to_string(data().join("vectors/movingai-counts.json")).unwrap(),
     )
     .unwrap();
     for c in counts.as_array().unwrap() {
-        let path = shared()
-            .join("data/movingai")
+        let path = data()
+            .join("movingai")
             .join(c["map"].as_str().unwrap());
         for (nb, key) in [(4u8, "edges_4"), (8, "edges_8")] {
             let map = ksurv::maps::grid::load_movingai(&path, nb).unwrap();
