@@ -1,14 +1,25 @@
-//! Numerical care (issue F): probabilities near 0 and 1 and a million traps stay within 1e-12
-//! of references computed independently (series expansions, not the library's formulas).
+//! Numerical care (issue F): probabilities near 0 and 1 and a million traps keep their
+//! *relative* accuracy against references computed independently (series expansions and
+//! `exp_m1`, not the library's formulas). Every comparison is relative, so a value of 1e-24 is
+//! checked to its own scale, not lost under an absolute tolerance.
 
 use ksurv::eval::exact::ExactEvaluator;
 use ksurv::traps::{FixedTraps, Forbid, TrapModel};
 use std::sync::Arc;
 
-/// `(1 − p)^m` by the series `exp(−m(p + p²/2 + p³/3))`, accurate for tiny p.
-fn survive_all(p: f64, m: usize) -> f64 {
-    let m = m as f64;
-    (-(m * (p + p * p / 2.0 + p * p * p / 3.0))).exp()
+/// Asserts `|got − want| ≤ rel · |want|`.
+fn assert_rel(what: &str, got: f64, want: f64, rel: f64) {
+    let err = (got - want).abs() / want.abs();
+    assert!(
+        err <= rel,
+        "{what} = {got:e}, reference {want:e}: relative error {err:e} > {rel:e}"
+    );
+}
+
+/// `m · (−ln(1 − p))` by its series `m(p + p²/2 + p³/3)`, accurate for tiny p: a path meeting
+/// `m` traps of probability `p` survives with `exp(−hazard(p, m))`.
+fn hazard(p: f64, m: usize) -> f64 {
+    m as f64 * (p + p * p / 2.0 + p * p * p / 3.0)
 }
 
 #[test]
@@ -24,29 +35,26 @@ fn a_million_traps_of_p_1e_12() {
     ev.set_path(0, Arc::new(Forbid::Fixed((0..m as u32).collect())));
     ev.set_path(1, Arc::new(Forbid::Fixed((0..(m / 2) as u32).collect())));
     let d = ev.distribution();
-    let (sa, sb) = (survive_all(p, m), survive_all(p, m / 2));
-    let want = [1.0 - sb, sb - sa, sa];
+    // P(B blocked) = 1 − e^{−h/2} and P(only B survives) = e^{−h/2}(1 − e^{−h/2}), both ≈ 5e-7,
+    // without cancellation; P(both survive) = e^{−h}.
+    let half = -(-hazard(p, m / 2)).exp_m1();
+    let sb = (-hazard(p, m / 2)).exp();
+    let want = [half, sb * half, (-hazard(p, m)).exp()];
+    // The two small terms are differences of numbers near 1 in the library, so they carry about
+    // one unit in the last place of 1 (1.1e-16), i.e. ~2e-10 relative to 5e-7.
+    let rel = [1e-9, 1e-9, 1e-12];
     for j in 0..3 {
-        assert!(
-            (d[j] - want[j]).abs() <= 1e-12,
-            "d[{j}] = {:e}, reference {:e}",
-            d[j],
-            want[j]
-        );
+        assert_rel(&format!("d[{j}]"), d[j], want[j], rel[j]);
     }
-    assert!((d.iter().sum::<f64>() - 1.0).abs() <= 1e-12);
-    // The tiny middle term must keep its relative accuracy too (it is ≈ 5e-7).
-    assert!(
-        ((d[1] - want[1]) / want[1]).abs() < 1e-6,
-        "{:e} vs {:e}",
-        d[1],
-        want[1]
-    );
+    assert_rel("sum of d", d.iter().sum::<f64>(), 1.0, 1e-12);
 }
 
 #[test]
 fn probabilities_one_minus_1e_12() {
     let p = 1.0 - 1e-12;
+    // The trap's miss probability as the library sees it: `1 − p` is exact in f64 (Sterbenz), but
+    // differs from 1e-12 by about 2e-5 relative, since `p` itself was rounded.
+    let q = 1.0 - p;
     let model = TrapModel::Fixed(FixedTraps::new(
         vec![(vec![0], p), (vec![1], p), (vec![0, 1], 1e-12)],
         2,
@@ -55,18 +63,14 @@ fn probabilities_one_minus_1e_12() {
     ev.set_path(0, Arc::new(Forbid::Fixed(vec![0, 2])));
     ev.set_path(1, Arc::new(Forbid::Fixed(vec![1, 2])));
     let d = ev.distribution();
-    let shared = 1.0 - 1e-12;
+    // Both paths also meet the third trap, which both survive with probability 1 − 1e-12.
+    let common = 1.0 - 1e-12;
     let want = [
-        1.0 - (2.0 * 1e-12 - 1e-24) * shared,
-        2.0 * 1e-12 * (1.0 - 1e-12) * shared,
-        1e-24 * shared,
+        1.0 - (2.0 * q - q * q) * common,
+        2.0 * q * (1.0 - q) * common,
+        q * q * common,
     ];
     for j in 0..3 {
-        assert!(
-            (d[j] - want[j]).abs() <= 1e-12,
-            "d[{j}] = {:e}, reference {:e}",
-            d[j],
-            want[j]
-        );
+        assert_rel(&format!("d[{j}]"), d[j], want[j], 1e-12);
     }
 }
