@@ -120,8 +120,7 @@ fn main() {
     );
 
     // (b) A MovingAI city map.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/movingai/Berlin_1_256.map");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/movingai/Berlin_1_256.map");
     let map = ksurv::maps::grid::load_movingai(&root, 8).expect("Berlin map");
     let s = nearest_vertex(&map.graph, [8.0, 8.0]).unwrap();
     let g = nearest_vertex(&map.graph, [248.0, 240.0]).unwrap();

@@ -322,8 +322,7 @@ fn odd_paths_do_not_panic() {
 
 #[test]
 fn movingai_map_renders_small_and_fast() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/movingai/Berlin_1_256.map");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/movingai/Berlin_1_256.map");
     let map = ksurv::maps::grid::load_movingai(&file, 8).unwrap();
     let s = ksurv::maps::nearest_vertex(&map.graph, [8.0, 8.0]).unwrap();
     let g = ksurv::maps::nearest_vertex(&map.graph, [248.0, 240.0]).unwrap();

@@ -21,7 +21,9 @@ use std::path::{Path, PathBuf};
 
 /// A file in the repository's `data/` folder.
 fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data")
+        .join(rel)
 }
 
 fn temp_dir(name: &str) -> PathBuf {

@@ -74,9 +74,7 @@ fn movingai_counts_match() {
     )
     .unwrap();
     for c in counts.as_array().unwrap() {
-        let path = data()
-            .join("movingai")
-            .join(c["map"].as_str().unwrap());
+        let path = data().join("movingai").join(c["map"].as_str().unwrap());
         for (nb, key) in [(4u8, "edges_4"), (8, "edges_8")] {
             let map = ksurv::maps::grid::load_movingai(&path, nb).unwrap();
             assert_eq!(
