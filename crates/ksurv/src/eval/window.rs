@@ -360,7 +360,9 @@ pub fn distribution(
     for c in 0..m {
         leaving[end[c]].push(c);
     }
+    // Two tables: each step reads one and writes the other (rows in parallel).
     let mut g = vec![0.0f64; (n + 1) * size];
+    let mut next = vec![0.0f64; (n + 1) * size];
     g[0] = 1.0;
     let mut slot = vec![usize::MAX; m];
     let mut free: Vec<usize> = (0..w).rev().collect();
@@ -371,15 +373,8 @@ pub fn distribution(
     for (i, &c) in sweep.order.iter().enumerate() {
         let b = free.pop().expect("the sweep's width bounds the window");
         slot[c] = b;
-        let bit = 1usize << b;
-        for row in g.chunks_mut(size).take(done + 1) {
-            for t in 0..size {
-                if t & bit == 0 {
-                    row[t | bit] = row[t];
-                }
-            }
-        }
-        if !at_step[i].is_empty() {
+        let has_factor = !at_step[i].is_empty();
+        if has_factor {
             factor.iter_mut().for_each(|x| *x = 1.0);
             wsum.iter_mut().for_each(|x| *x = 0.0);
             certain.iter_mut().for_each(|x| *x = 0);
@@ -431,11 +426,35 @@ pub fn distribution(
                     };
                 }
             }
-            for row in g.chunks_mut(size).take(done + 1) {
-                row.iter_mut().zip(&factor).for_each(|(x, f)| *x *= f);
-            }
         }
-        for &j in &leaving[i] {
+        // One fused pass: the class enters slot b, the step's traps act, and the first class
+        // to leave is finalised.
+        let first = leaving[i].first().map(|&j| (1usize << slot[j], weights[j]));
+        let step = Step {
+            size,
+            enter: 1 << b,
+            factor: has_factor.then_some(&factor[..]),
+            leave: first,
+        };
+        let rows = done + first.map_or(0, |f| f.1) + 1;
+        let old = &g[..];
+        if rows * size >= 1 << 15 {
+            use rayon::prelude::*;
+            next.par_chunks_mut(size)
+                .take(rows)
+                .enumerate()
+                .for_each(|(r, out)| step.row(r, out, old));
+        } else {
+            next.chunks_mut(size)
+                .take(rows)
+                .enumerate()
+                .for_each(|(r, out)| step.row(r, out, old));
+        }
+        std::mem::swap(&mut g, &mut next);
+        if let Some((_, mu)) = first {
+            done += mu;
+        }
+        for &j in leaving[i].iter().skip(1) {
             let bj = 1usize << slot[j];
             let mu = weights[j];
             // Rows above `done` are zero; row r reads row r − μ, never written in this pass
@@ -455,8 +474,48 @@ pub fn distribution(
                 }
             }
             done += mu;
+        }
+        for &j in &leaving[i] {
             free.push(slot[j]);
         }
     }
     Some(g.chunks(size).map(|row| row[0].clamp(0.0, 1.0)).collect())
+}
+
+/// One step of the sweep, row by row: a class enters the slot `enter`, the step's traps
+/// multiply by `factor`, and the class in slot `leave.0` (of `leave.1` robots) is finalised.
+struct Step<'a> {
+    size: usize,
+    enter: usize,
+    factor: Option<&'a [f64]>,
+    leave: Option<(usize, usize)>,
+}
+
+impl Step<'_> {
+    /// Row `r` of the new table from the old one (rows past the live ones are zero).
+    fn row(&self, r: usize, out: &mut [f64], old: &[f64]) {
+        let size = self.size;
+        let keep = !self.enter;
+        let cur = &old[r * size..(r + 1) * size];
+        let f = |t: usize| self.factor.map_or(1.0, |f| f[t]);
+        match self.leave {
+            None => {
+                for (t, o) in out.iter_mut().enumerate() {
+                    *o = cur[t & keep] * f(t);
+                }
+            }
+            Some((bit, mu)) => {
+                let prev = (r >= mu).then(|| &old[(r - mu) * size..(r - mu + 1) * size]);
+                for (t, o) in out.iter_mut().enumerate() {
+                    *o = if t & bit != 0 {
+                        0.0
+                    } else {
+                        let tb = t | bit;
+                        let shifted = prev.map_or(0.0, |p| p[tb & keep] * f(tb));
+                        cur[t & keep] * f(t) - cur[tb & keep] * f(tb) + shifted
+                    };
+                }
+            }
+        }
+    }
 }
