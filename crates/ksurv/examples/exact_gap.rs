@@ -205,10 +205,20 @@ fn paper(args: &[String]) {
         let inc = penalty_paths(&pr);
         let opts = ExactOptions {
             time_limit: Some(Duration::from_secs_f64(secs)),
-            progress: true,
             ..Default::default()
         };
-        let o = solve(&pr, k, &opts, Some(&inc)).unwrap();
+        // One line of progress on stderr every 250 ms.
+        let sink = |u: &ksurv::progress::Update| {
+            eprint!(
+                "\r\x1b[K{}: best {:.6}, bound {:.6}",
+                u.stage.name(),
+                u.best.unwrap_or(0.0),
+                u.bound.unwrap_or(1.0)
+            );
+            true
+        };
+        let o = ksurv::plan::exact::solve_with_progress(&pr, k, &opts, Some(&inc), &sink).unwrap();
+        eprintln!();
         let inc_v = ksurv::eval::evaluate(
             &pr.traps,
             &pr.map.graph,

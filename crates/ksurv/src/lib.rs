@@ -21,6 +21,7 @@ pub mod maps;
 pub mod paper;
 pub mod plan;
 pub mod problem;
+pub mod progress;
 pub mod report;
 pub mod traps;
 

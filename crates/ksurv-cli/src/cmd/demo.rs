@@ -36,7 +36,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
     for k in [1usize, 2] {
         let problem = ksurv::paper::environment(1, 5, k);
         let opts = HeuristicOptions::default();
-        let report = plan::plan_report(&problem, k, &opts)?;
+        let report = plan::plan_report(&problem, k, &opts, &ksurv::progress::Silent)?;
         let stem = a.out.join(format!("demo-k{k}"));
         let json = stem.with_extension("json");
         std::fs::write(&json, report.to_json()).map_err(|e| Error::io(json.display(), e))?;

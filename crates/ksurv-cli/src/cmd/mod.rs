@@ -6,4 +6,5 @@ pub mod demo;
 pub mod eval;
 pub mod pictures;
 pub mod plan;
+pub mod progress;
 pub mod render;

@@ -5,10 +5,11 @@ use super::common;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use ksurv::plan::generate::Generator;
-use ksurv::plan::heuristic::{plan, HeuristicOptions, DEFAULT_MAX_ROUTES};
+use ksurv::plan::heuristic::{plan_with_progress, HeuristicOptions, DEFAULT_MAX_ROUTES};
 use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
 use ksurv::plan::select::Selector;
 use ksurv::problem::{read_json, Problem};
+use ksurv::progress::Progress;
 use ksurv::report::Report;
 use ksurv::Error;
 use serde_json::{json, Value};
@@ -419,6 +420,10 @@ pub struct PlanArgs {
     /// own slot; past it robots share routes, and local search moves robots between routes.
     #[arg(long, default_value_t = DEFAULT_MAX_ROUTES)]
     pub max_routes: usize,
+    /// Report progress on stderr even when it is not a terminal (one line a second). On a
+    /// terminal a spinner is drawn for any plan that runs over a second.
+    #[arg(long)]
+    pub progress: bool,
 }
 
 /// Heuristic options from the flags, validated.
@@ -434,6 +439,15 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     }
     if a.candidates == 0 {
         return Err(Error::input(flags, "--candidates", "must be at least 1").into());
+    }
+    let max = ksurv::eval::MAX_EXACT_PATHS;
+    if a.max_routes == 0 || a.max_routes > max {
+        return Err(Error::input(
+            flags,
+            "--max-routes",
+            format!("{} is outside 1..={max}", a.max_routes),
+        )
+        .into());
     }
     if a.local_maxima == 0 {
         return Err(Error::input(flags, "--local-maxima", "must be at least 1").into());
@@ -497,8 +511,13 @@ pub fn method_json(o: &HeuristicOptions) -> serde_json::Value {
 }
 
 /// Plans and returns the report (used by `plan` and `demo`).
-pub fn plan_report(problem: &Problem, k: usize, opts: &HeuristicOptions) -> anyhow::Result<Report> {
-    let out = plan(problem, k, opts)?;
+pub fn plan_report(
+    problem: &Problem,
+    k: usize,
+    opts: &HeuristicOptions,
+    progress: &dyn Progress,
+) -> anyhow::Result<Report> {
+    let out = plan_with_progress(problem, k, opts, progress)?;
     let mut report = Report::new(problem, k, &out.paths, &out.evaluation);
     let mut method = method_json(opts);
     if let Some(t) = opts.time_limit {
@@ -514,10 +533,14 @@ pub fn plan_report(problem: &Problem, k: usize, opts: &HeuristicOptions) -> anyh
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let problem = a.flags.load(a.problem.as_deref(), a.k)?;
     let opts = heuristic_options(&a)?;
+    let reporter = super::progress::Reporter::new(a.progress);
+    let sink = |u: &ksurv::progress::Update| reporter.update(u);
     let report = match a.method {
-        PlanMethod::Heuristic => plan_report(&problem, problem.k, &opts)?,
-        PlanMethod::Exact => exact_report(&problem, &opts, &a)?,
+        PlanMethod::Heuristic => plan_report(&problem, problem.k, &opts, &sink),
+        PlanMethod::Exact => exact_report(&problem, &opts, &a, &sink),
     };
+    reporter.finish();
+    let report = report?;
     common::write_output(common::opt_path(&a.out), &report.to_json())?;
     let paths: Vec<Vec<u32>> = report.paths.iter().map(|p| p.vertices.clone()).collect();
     super::pictures::write_all(&a.pictures, &problem, Some(&paths), Some(&report))?;
@@ -529,8 +552,9 @@ fn exact_report(
     problem: &Problem,
     opts: &HeuristicOptions,
     a: &PlanArgs,
+    progress: &dyn Progress,
 ) -> anyhow::Result<Report> {
-    use ksurv::plan::exact::{solve, ExactOptions};
+    use ksurv::plan::exact::{solve_with_progress, ExactOptions};
     let time_limit = match a.time_limit {
         Some(t) if !(t.is_finite() && t > 0.0) => {
             return Err(Error::input(
@@ -545,23 +569,26 @@ fn exact_report(
     };
     let k = problem.k;
     let start = std::time::Instant::now();
-    // The time limit is the search's; the incumbent is bounded by its own w and T.
-    let heuristic = plan(
+    // The time limit covers both: the incumbent's heuristic stops at it, and the search has
+    // what is left (at least a millisecond, so that it bounds the open part).
+    let heuristic = plan_with_progress(
         problem,
         k,
         &HeuristicOptions {
-            time_limit: None,
+            time_limit,
             ..*opts
         },
+        progress,
     )?;
     let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
-    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let eo = ExactOptions {
-        time_limit,
+        time_limit: time_limit.map(|t| {
+            t.saturating_sub(start.elapsed())
+                .max(std::time::Duration::from_millis(1))
+        }),
         node_limit: a.node_limit,
-        progress,
     };
-    let out = solve(problem, k, &eo, Some(&heuristic.paths))?;
+    let out = solve_with_progress(problem, k, &eo, Some(&heuristic.paths), progress)?;
     let ev = ksurv::eval::evaluate(
         &problem.traps,
         &problem.map.graph,

@@ -161,8 +161,6 @@ pub struct ExactOptions {
     pub time_limit: Option<Duration>,
     /// Stop after this many search nodes (the root counts as one and is always evaluated).
     pub node_limit: Option<u64>,
-    /// Keep one updating progress line on stderr, when stderr is a terminal.
-    pub progress: bool,
 }
 
 /// The result of [`solve`].
@@ -222,6 +220,18 @@ pub fn solve(
     opts: &ExactOptions,
     incumbent: Option<&[Vec<VertexId>]>,
 ) -> Result<ExactOutcome> {
+    solve_with_progress(problem, k, opts, incumbent, &crate::progress::Silent)
+}
+
+/// [`solve`], reporting the best value and the open bound to `progress` (at most every
+/// 250 ms); a `false` answer stops the search as a limit does, with a certified gap.
+pub fn solve_with_progress(
+    problem: &Problem,
+    k: usize,
+    opts: &ExactOptions,
+    incumbent: Option<&[Vec<VertexId>]>,
+    progress: &dyn crate::progress::Progress,
+) -> Result<ExactOutcome> {
     let started = Instant::now();
     let n = problem.n();
     if k < 1 || k > n {
@@ -263,10 +273,12 @@ pub fn solve(
     let settings = Settings {
         time_limit: opts.time_limit,
         node_limit: opts.node_limit,
-        progress: opts.progress,
         arena_max: search::ARENA_MAX,
     };
-    let found = Search::new(model, graph, &units, &robots, k, incumbent, settings)?.run();
+    let found = Search::new(
+        model, graph, &units, &robots, k, incumbent, settings, progress,
+    )?
+    .run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),
         None => {

@@ -11,6 +11,7 @@ use super::select::{select, Selector};
 use crate::eval::{evaluate, Evaluation, Method};
 use crate::graph::VertexId;
 use crate::problem::{Problem, Robot};
+use crate::progress::{Progress, Silent, Stage, Update};
 use crate::report::Phase;
 use crate::traps::{disc::build_disc, Forbid, ForbidScratch, TrapModel};
 use crate::{Error, Result};
@@ -191,8 +192,19 @@ fn add_risk_aware(
 /// assert!(out.evaluation.survive_k(1) > 0.2);
 /// ```
 pub fn plan(problem: &Problem, k: usize, opts: &HeuristicOptions) -> Result<PlanOutcome> {
-    let prepared = prepare(problem, opts)?;
-    plan_prepared(problem, k, opts, prepared, None)
+    plan_with_progress(problem, k, opts, &Silent)
+}
+
+/// [`plan`], reporting to `progress`; a `false` answer stops the plan early, like the time
+/// limit: the best plan so far is returned with `stopped_early`.
+pub fn plan_with_progress(
+    problem: &Problem,
+    k: usize,
+    opts: &HeuristicOptions,
+    progress: &dyn Progress,
+) -> Result<PlanOutcome> {
+    let prepared = prepare_with_progress(problem, opts, progress)?;
+    plan_prepared_with_progress(problem, k, opts, prepared, None, progress)
 }
 
 /// The generation phase on its own: every robot pair's candidates with their forbidden sets,
@@ -230,6 +242,15 @@ pub struct Prepared {
 /// assert_eq!(a.paths, plan(&problem, 1, &opts).unwrap().paths);
 /// ```
 pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
+    prepare_with_progress(problem, opts, &Silent)
+}
+
+/// [`prepare`], reporting to `progress` after each (start, goal) pair's candidates.
+pub fn prepare_with_progress(
+    problem: &Problem,
+    opts: &HeuristicOptions,
+    progress: &dyn Progress,
+) -> Result<Prepared> {
     let n = problem.n();
     let max = crate::eval::MAX_EXACT_PATHS;
     if opts.max_routes == 0 || opts.max_routes > max {
@@ -263,18 +284,13 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
     let deadline = opts.time_limit.map(|d| t0 + d);
     let mut scratch = ForbidScratch::default();
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(pairs.len());
+    let mut cancelled = false;
     for (pi, r) in pairs.iter().enumerate() {
+        // A cancelled generation still gives every pair one candidate.
+        let want = if cancelled { 1 } else { opts.candidates };
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 + pi as u64);
-        let paths = generate_until(
-            g,
-            r.start,
-            r.goal,
-            opts.candidates,
-            opts.generate,
-            &mut rng,
-            deadline,
-        );
+        let paths = generate_until(g, r.start, r.goal, want, opts.generate, &mut rng, deadline);
         if paths.is_empty() {
             return Err(Error::input(
                 &problem.file,
@@ -291,6 +307,14 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
                 })
                 .collect(),
         );
+        let update = Update {
+            stage: Stage::Generation,
+            fraction: Some((pi + 1) as f64 / pairs.len() as f64),
+            best: None,
+            bound: None,
+            robots: n,
+        };
+        cancelled |= !progress.update(&update);
     }
     if opts.improve == Mode::Joint {
         add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
@@ -301,7 +325,7 @@ pub fn prepare(problem: &Problem, opts: &HeuristicOptions) -> Result<Prepared> {
             pairs.len()
         )));
     }
-    let stopped_early = deadline.is_some_and(|d| Instant::now() >= d);
+    let stopped_early = cancelled || deadline.is_some_and(|d| Instant::now() >= d);
     Ok(Prepared {
         pairs,
         pair_of,
@@ -327,6 +351,18 @@ pub fn plan_prepared(
     opts: &HeuristicOptions,
     prepared: Prepared,
     matrices: Option<(&[Vec<f64>], f64)>,
+) -> Result<PlanOutcome> {
+    plan_prepared_with_progress(problem, k, opts, prepared, matrices, &Silent)
+}
+
+/// [`plan_prepared`], reporting to `progress` (see [`plan_with_progress`]).
+pub fn plan_prepared_with_progress(
+    problem: &Problem,
+    k: usize,
+    opts: &HeuristicOptions,
+    prepared: Prepared,
+    matrices: Option<(&[Vec<f64>], f64)>,
+    progress: &dyn Progress,
 ) -> Result<PlanOutcome> {
     let n = problem.n();
     let g = &problem.map.graph;
@@ -363,6 +399,7 @@ pub fn plan_prepared(
         candidates: &candidates,
         matrices: matrices.map(|(m, _)| m),
         deadline,
+        progress,
     };
 
     // The ladder: plans for the first 5, 10, 20, … robots (those of at least k robots), each
@@ -424,6 +461,7 @@ struct Team<'a> {
     candidates: &'a [Vec<Candidate>],
     matrices: Option<&'a [Vec<f64>]>,
     deadline: Option<Instant>,
+    progress: &'a dyn Progress,
 }
 
 /// One team's plan and its phases.
@@ -545,9 +583,21 @@ impl Team<'_> {
         let sel_ms = ms(t1);
         let sel_value = improver.value();
         improver.set_deadline(self.deadline);
+        let update = Update {
+            stage: Stage::Selection,
+            fraction: Some(1.0),
+            best: Some(sel_value),
+            bound: None,
+            robots: n,
+        };
+        let cancelled = !self.progress.update(&update);
+        if cancelled {
+            improver.set_deadline(Some(Instant::now()));
+        }
 
         // Replacement.
         let t2 = Instant::now();
+        improver.set_progress(self.progress, Stage::Replacement);
         improver.replacement(opts.improve);
         let rep_value = improver.value();
         let rep_ms = ms(t2);
@@ -556,6 +606,7 @@ impl Team<'_> {
         let t3 = Instant::now();
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(2 << 32);
+        improver.set_progress(self.progress, Stage::Improvement);
         let (paths, _) = improver.improve(opts.improve, opts.local_maxima, &mut rng);
         Ok(TeamRun {
             paths,
@@ -565,7 +616,7 @@ impl Team<'_> {
             rep_value,
             imp_ms: ms(t3),
             evaluations: improver.evaluations,
-            stopped_early: improver.stopped_early(),
+            stopped_early: cancelled || improver.stopped_early(),
         })
     }
 }

@@ -24,6 +24,7 @@ use super::paths::shortest_path;
 use super::score::ClassScorer;
 use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
+use crate::progress::{Progress, Stage, Ticker, Update};
 use crate::traps::{Forbid, ForbidScratch, TrapModel};
 use crate::Result;
 use rand::Rng;
@@ -135,6 +136,9 @@ pub struct Improver<'a> {
     /// Class of each slot in `scorer` (`usize::MAX` for free slots), and slots per class.
     class_of: Vec<usize>,
     class_slots: Vec<usize>,
+    /// Where reports go (and who may stop the search), with the stage being reported.
+    progress: Option<(&'a dyn Progress, Stage)>,
+    ticker: Ticker,
 }
 
 /// Largest number of route classes for which the fast scorer is built (its tables have
@@ -227,6 +231,8 @@ impl<'a> Improver<'a> {
             scorer: None,
             class_of: Vec::new(),
             class_slots: Vec::new(),
+            progress: None,
+            ticker: Ticker::new(std::time::Duration::from_millis(100)),
         };
         if weighted {
             imp.merge_equal_routes();
@@ -245,6 +251,12 @@ impl<'a> Improver<'a> {
         self.stopped
     }
 
+    /// Reports to `progress` (at most every 100 ms) as `stage`; a `false` answer stops the
+    /// search as the deadline does.
+    pub fn set_progress(&mut self, progress: &'a dyn Progress, stage: Stage) {
+        self.progress = Some((progress, stage));
+    }
+
     fn expired(&mut self) -> bool {
         if !self.stopped
             && self
@@ -252,6 +264,20 @@ impl<'a> Improver<'a> {
                 .is_some_and(|d| std::time::Instant::now() >= d)
         {
             self.stopped = true;
+        }
+        if let Some((p, stage)) = self.progress {
+            if !self.stopped && self.ticker.due() {
+                let update = Update {
+                    stage,
+                    fraction: None,
+                    best: Some(self.value),
+                    bound: None,
+                    robots: self.robot_pair.len(),
+                };
+                if !p.update(&update) {
+                    self.stopped = true;
+                }
+            }
         }
         self.stopped
     }
@@ -673,8 +699,14 @@ impl<'a> Improver<'a> {
         let mut best: Option<(f64, f64, usize, usize)> = None; // (value, gain, unit, move)
         let mut unit_moves = Vec::with_capacity(units.len());
         for (ui, unit) in units.iter().enumerate() {
+            if ui > 0 && self.expired() {
+                break;
+            }
             let moves = self.sub_moves(unit[0]);
             for (mi, m) in moves.iter().enumerate() {
+                if mi % 16 == 15 && self.expired() {
+                    break;
+                }
                 let v = self.score_change(unit, &m.change);
                 // Equal within rounding counts as equal: shorter then wins.
                 if improves(self.value, v) {
@@ -711,6 +743,9 @@ impl<'a> Improver<'a> {
         let units = self.units(mode);
         let mut best: Option<(f64, usize, usize, Option<usize>)> = None; // value, unit, cand, from-slot
         for (ui, unit) in units.iter().enumerate() {
+            if ui > 0 && self.expired() {
+                break;
+            }
             let pair = self.slots[unit[0]].pair;
             let cur = self.slots[unit[0]].path.clone();
             let idx: Vec<usize> = (0..self.candidates[pair].len())
@@ -720,7 +755,9 @@ impl<'a> Improver<'a> {
                 let scorer = self.scorer.as_ref().expect("whole_class has a scorer");
                 let cur = ids_of(self.ev.forbid(unit[0]));
                 self.evaluations += idx.len() as u64;
+                let deadline = self.deadline;
                 idx.iter()
+                    .take_while(|_| deadline.is_none_or(|d| std::time::Instant::now() < d))
                     .map(|&ci| {
                         let new = ids_of(&self.candidates[pair][ci].forbid);
                         let (added, removed) = sorted_difference(new, cur);
@@ -877,7 +914,7 @@ impl<'a> Improver<'a> {
         let mut best: Option<(f64, usize, usize, usize)> = None; // value, from, j, candidate
         for a in 0..n {
             let wa = self.slots[a].weight;
-            if wa < 2 {
+            if wa < 2 || (a > 0 && self.expired()) {
                 continue;
             }
             let pair = self.slots[a].pair;

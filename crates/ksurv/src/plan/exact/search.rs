@@ -5,11 +5,11 @@ use super::bound::{exact_sets, Dual, Joint};
 use super::units::{Units, CHARGE_SCALE};
 use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
+use crate::progress::{Progress, Stage, Update};
 use crate::traps::{ForbidScratch, TrapModel};
 use crate::Result;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::io::{IsTerminal, Write};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -18,7 +18,6 @@ use std::time::{Duration, Instant};
 pub(crate) struct Settings {
     pub time_limit: Option<Duration>,
     pub node_limit: Option<u64>,
-    pub progress: bool,
     /// Most best-first nodes to store ([`ARENA_MAX`]).
     pub arena_max: usize,
 }
@@ -151,7 +150,7 @@ pub(crate) struct Search<'a> {
     stopped: bool,
     next_time_check: u64,
     last_progress: Instant,
-    progress: bool,
+    sink: &'a dyn Progress,
 }
 
 impl<'a> Search<'a> {
@@ -164,6 +163,7 @@ impl<'a> Search<'a> {
         k: usize,
         incumbent: Option<(Vec<Vec<VertexId>>, f64)>,
         settings: Settings,
+        sink: &'a dyn Progress,
     ) -> Result<Search<'a>> {
         let n = robots.len();
         let nv = graph.num_vertices();
@@ -190,7 +190,6 @@ impl<'a> Search<'a> {
             Some((p, v)) => (v, Some(p)),
             None => (0.0, None),
         };
-        let progress = settings.progress && std::io::stderr().is_terminal();
         let now = Instant::now();
         Ok(Search {
             model,
@@ -237,7 +236,7 @@ impl<'a> Search<'a> {
             stopped: false,
             next_time_check: 0,
             last_progress: now,
-            progress,
+            sink,
         })
         .map(|mut s| {
             for (i, &(start, _)) in robots.iter().enumerate() {
@@ -545,30 +544,25 @@ impl<'a> Search<'a> {
         open
     }
 
+    /// Reports to the sink (at most every 250 ms, and at the end); a `false` answer stops the
+    /// search as a limit does.
     fn report_progress(&mut self, open: impl FnOnce(&Self) -> f64, done: bool) {
-        if !self.progress {
-            return;
-        }
         let now = Instant::now();
         if !done && now.duration_since(self.last_progress) < Duration::from_millis(250) {
             return;
         }
         self.last_progress = now;
         let open = open(self).max(self.best);
-        let mut err = std::io::stderr().lock();
-        let _ = write!(
-            err,
-            "\r\x1b[Kexact: {} nodes, {:.1} s, best {:.6}, bound {:.6}, gap {:.2e}",
-            self.nodes,
-            now.duration_since(self.started).as_secs_f64(),
-            self.best,
-            open,
-            (open - self.best).max(0.0)
-        );
-        if done {
-            let _ = writeln!(err);
+        let update = Update {
+            stage: Stage::Search,
+            fraction: None,
+            best: Some(self.best),
+            bound: Some(open),
+            robots: self.n,
+        };
+        if !self.sink.update(&update) {
+            self.stopped = true;
         }
-        let _ = err.flush();
     }
 
     /// Runs the branch and bound from the root.
@@ -792,6 +786,7 @@ impl<'a> Search<'a> {
 mod tests {
     use super::*;
     use crate::problem::Problem;
+    use crate::progress::Silent;
 
     fn solve(p: &Problem, k: usize, arena_max: usize, node_limit: Option<u64>) -> Found {
         let units = Units::new(&p.traps, &p.map.graph).unwrap();
@@ -799,12 +794,20 @@ mod tests {
         let settings = Settings {
             time_limit: None,
             node_limit,
-            progress: false,
             arena_max,
         };
-        Search::new(&p.traps, &p.map.graph, &units, &robots, k, None, settings)
-            .unwrap()
-            .run()
+        Search::new(
+            &p.traps,
+            &p.map.graph,
+            &units,
+            &robots,
+            k,
+            None,
+            settings,
+            &Silent,
+        )
+        .unwrap()
+        .run()
     }
 
     /// With a tiny arena the search explores queued subtrees depth-first: same optimum, and an
