@@ -266,6 +266,8 @@ impl Problem {
                     "optimal",
                     "upper_bound",
                     "stats",
+                    "exact",
+                    "evaluator",
                 ],
                 file,
                 "",
