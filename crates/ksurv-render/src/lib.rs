@@ -9,13 +9,15 @@
 //!   same SVG gives byte-identical PNGs on every machine, with or without system fonts;
 //! * [`geojson`]: a plan on an OpenStreetMap map as a GeoJSON `FeatureCollection` of `[lon, lat]`
 //!   LineStrings, for GIS tools;
-//! * [`plot`]: Figure 6 of the paper (`Survive_k` after each planner phase, per method, per `k`).
+//! * [`plot`]: Figure 6 of the paper (`Survive_k` after each planner phase, per method, per `k`);
+//! * [`loglog`]: log–log charts for the scaling figures of BENCHMARKS.md.
 //!
 //! Everything here is deterministic: the same inputs give the same bytes.
 #![forbid(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod geojson;
+pub mod loglog;
 pub mod plot;
 pub mod png;
 pub mod svg;

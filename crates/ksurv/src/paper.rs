@@ -22,30 +22,64 @@ pub const P: f64 = 0.004;
 
 /// The obstacle mask (`true` = free), row-major, for a seed.
 pub fn layout(seed: u64) -> Vec<bool> {
+    layout_sized(seed, SIDE, OBSTACLES)
+}
+
+/// [`layout`] on a `side × side` grid with `obstacles` rectangles (same rules: sides uniform
+/// in 1..=5, uniform positions, redrawn until the corners are free and connected).
+pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     loop {
-        let mut free = vec![true; SIDE * SIDE];
-        for _ in 0..OBSTACLES {
+        let mut free = vec![true; side * side];
+        for _ in 0..obstacles {
             let w = rng.random_range(1..=5usize);
             let h = rng.random_range(1..=5usize);
-            let x0 = rng.random_range(0..SIDE);
-            let y0 = rng.random_range(0..SIDE);
-            for y in y0..(y0 + h).min(SIDE) {
-                for x in x0..(x0 + w).min(SIDE) {
-                    free[y * SIDE + x] = false;
+            let x0 = rng.random_range(0..side);
+            let y0 = rng.random_range(0..side);
+            for y in y0..(y0 + h).min(side) {
+                for x in x0..(x0 + w).min(side) {
+                    free[y * side + x] = false;
                 }
             }
         }
         free[0] = true;
-        free[SIDE * SIDE - 1] = true;
-        let map = grid::build(SIDE, SIDE, &free, 4, GridFrame::Cells);
+        free[side * side - 1] = true;
+        let map = grid::build(side, side, &free, 4, GridFrame::Cells);
         let comps = map.graph.components();
         let info = map.grid().expect("grid");
-        let (s, g) = (info.vertex_of_cell[0], info.vertex_of_cell[SIDE * SIDE - 1]);
+        let (s, g) = (info.vertex_of_cell[0], info.vertex_of_cell[side * side - 1]);
         if comps[s as usize] == comps[g as usize] {
             return free;
         }
     }
+}
+
+/// The paper's environment scaled to a `side × side` grid, for scaling studies: the same
+/// obstacle density (80 rectangles per 2 500 cells), 5-disc traps, and `p = 0.004 · 50 / side`
+/// so that a corner-to-corner route keeps about the paper's survival; `n` robots from corner
+/// `(0, 0)` to corner `(side − 1, side − 1)`.
+///
+/// ```
+/// let p = ksurv::paper::scaled(1, 80, 3, 1);
+/// assert_eq!(p.n(), 3);
+/// ```
+pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
+    let free = layout_sized(seed, side, OBSTACLES * side * side / (SIDE * SIDE));
+    let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+    let info = map.grid().expect("grid");
+    let robot = Robot {
+        start: info.vertex_of_cell[0],
+        goal: info.vertex_of_cell[side * side - 1],
+    };
+    let p = P * SIDE as f64 / side as f64;
+    Problem::new(
+        map,
+        TrapSpec::Disc { radius: RADIUS, p },
+        vec![robot; n],
+        k,
+        "<scaled paper environment>",
+    )
+    .expect("the scaled environment is valid")
 }
 
 /// The paper's environment for `seed` with `n` robots and parameter `k`.

@@ -139,6 +139,17 @@ pub struct Improver<'a> {
     /// Where reports go (and who may stop the search), with the stage being reported.
     progress: Option<(&'a dyn Progress, Stage)>,
     ticker: Ticker,
+    /// Replacement deltas `(added, removed)` from a current forbidden set to a candidate's,
+    /// keyed by the two sets' addresses (the entries hold both, so the addresses stay theirs).
+    deltas: HashMap<(usize, usize), Arc<CachedDelta>>,
+}
+
+/// A cached replacement delta, with the two forbidden sets it was computed from.
+struct CachedDelta {
+    _from: Arc<Forbid>,
+    _to: Arc<Forbid>,
+    added: Vec<u32>,
+    removed: Vec<u32>,
 }
 
 /// Largest number of route classes for which the fast scorer is built (its tables have
@@ -233,6 +244,7 @@ impl<'a> Improver<'a> {
             class_slots: Vec::new(),
             progress: None,
             ticker: Ticker::new(std::time::Duration::from_millis(100)),
+            deltas: HashMap::new(),
         };
         if weighted {
             imp.merge_equal_routes();
@@ -752,18 +764,36 @@ impl<'a> Improver<'a> {
                 .filter(|&ci| self.candidates[pair][ci].path != cur)
                 .collect();
             let values: Vec<f64> = if let Some(c) = self.whole_class(unit) {
-                let scorer = self.scorer.as_ref().expect("whole_class has a scorer");
-                let cur = ids_of(self.ev.forbid(unit[0]));
+                let cur = self.ev.forbid(unit[0]).clone();
+                if self.deltas.len() > 1 << 14 {
+                    self.deltas.clear();
+                }
                 self.evaluations += idx.len() as u64;
                 let deadline = self.deadline;
-                idx.iter()
-                    .take_while(|_| deadline.is_none_or(|d| std::time::Instant::now() < d))
-                    .map(|&ci| {
-                        let new = ids_of(&self.candidates[pair][ci].forbid);
-                        let (added, removed) = sorted_difference(new, cur);
-                        scorer.score_delta(c, &added, &removed)
-                    })
-                    .collect()
+                let mut values = Vec::with_capacity(idx.len());
+                for &ci in &idx {
+                    if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+                        break;
+                    }
+                    let to = &self.candidates[pair][ci].forbid;
+                    let key = (Arc::as_ptr(&cur) as usize, Arc::as_ptr(to) as usize);
+                    let d = self
+                        .deltas
+                        .entry(key)
+                        .or_insert_with(|| {
+                            let (added, removed) = sorted_difference(ids_of(to), ids_of(&cur));
+                            Arc::new(CachedDelta {
+                                _from: cur.clone(),
+                                _to: to.clone(),
+                                added,
+                                removed,
+                            })
+                        })
+                        .clone();
+                    let scorer = self.scorer.as_ref().expect("whole_class has a scorer");
+                    values.push(scorer.score_delta(c, &d.added, &d.removed));
+                }
+                values
             } else if self.delta_mode() {
                 let cands: Vec<Arc<Forbid>> = idx
                     .iter()
@@ -862,7 +892,11 @@ impl<'a> Improver<'a> {
                 {
                     continue;
                 }
-                for j in amounts(wa, true) {
+                let wb = self.slots[b].weight;
+                // The amounts that bring either route to exactly k robots matter most: below
+                // them Survive_k often does not move at all.
+                let to_k = [self.k.checked_sub(wb), wa.checked_sub(self.k)];
+                for j in amounts(wa, true, &to_k) {
                     let v = self.score_transfer(a, b, j);
                     if improves(v, best.map_or(self.value, |x| x.0)) {
                         best = Some((v, a, b, j));
@@ -930,7 +964,8 @@ impl<'a> Improver<'a> {
             if idx.is_empty() {
                 continue;
             }
-            for j in amounts(wa, false) {
+            let to_k = [Some(self.k), wa.checked_sub(self.k)];
+            for j in amounts(wa, false, &to_k) {
                 self.ev.set_weight(a, wa - j);
                 self.ev.set_weight(free, j);
                 let values: Vec<f64> = if self.delta_mode() {
@@ -1050,14 +1085,16 @@ impl<'a> Improver<'a> {
     }
 }
 
-/// Numbers of robots a transfer or split moves off a route of `w` robots: 1, 2, 4, … and half
-/// of them, and (`all`) every one of them.
-fn amounts(w: usize, all: bool) -> Vec<usize> {
+/// Numbers of robots a transfer or split moves off a route of `w` robots: 1, 2, 4, …, half of
+/// them, the `extra` amounts, and (`all`) every one of them; always at least 1 and below `w`
+/// unless `all`.
+fn amounts(w: usize, all: bool, extra: &[Option<usize>]) -> Vec<usize> {
     let mut v: Vec<usize> = std::iter::successors(Some(1usize), |&j| Some(j * 2))
         .take_while(|&j| j < w)
         .chain([w / 2])
         .chain(all.then_some(w))
-        .filter(|&j| j >= 1 && (j < w || all))
+        .chain(extra.iter().flatten().copied())
+        .filter(|&j| j >= 1 && (j < w || (all && j == w)))
         .collect();
     v.sort_unstable();
     v.dedup();

@@ -52,12 +52,23 @@ pub struct ClassScorer {
     /// `Σ_{S ∌ c} f(S) ĝ(S)` for each class `c`.
     base: Vec<f64>,
     value: f64,
+    /// `Σ_S f(S) ĝ(S)`, unclamped (equal to `value` up to rounding).
+    value_raw: f64,
     /// `pow[POW_HALF + x] = (1 − p)^x` for `|x| ≤ POW_HALF`.
     pow: Vec<f64>,
 }
 
 /// Half-width of the power table: deltas of more traps than this use `powi`.
 const POW_HALF: i32 = 2048;
+
+type Scratch = (Vec<i32>, Vec<(u32, i32)>);
+
+thread_local! {
+    /// Per-thread buffers of [`ClassScorer::score_delta`], so that scoring allocates nothing.
+    static SCRATCH: std::cell::RefCell<Scratch> = const {
+        std::cell::RefCell::new((Vec::new(), Vec::new()))
+    };
+}
 
 impl ClassScorer {
     /// Builds the scorer of `m = forbids.len()` classes: class `c` meets the sorted trap ids
@@ -113,7 +124,9 @@ impl ClassScorer {
         let h = f;
         let value = sum_if(&h, &popw, k);
         let pow = (-POW_HALF..=POW_HALF).map(|x| q.powi(x)).collect();
+        let value_raw = fg.iter().sum();
         ClassScorer {
+            value_raw,
             pow,
             m,
             q,
@@ -140,22 +153,53 @@ impl ClassScorer {
         if added.is_empty() && removed.is_empty() {
             return self.value;
         }
+        SCRATCH.with(|scratch| {
+            let (cnt, delta) = &mut *scratch.borrow_mut();
+            self.score_delta_in(c, added, removed, cnt, delta)
+        })
+    }
+
+    fn score_delta_in(
+        &self,
+        c: usize,
+        added: &[u32],
+        removed: &[u32],
+        cnt: &mut Vec<i32>,
+        delta: &mut Vec<(u32, i32)>,
+    ) -> f64 {
         let m1 = self.m - 1;
         let low = (1u32 << c) - 1;
         // Signatures without bit c, compressed to m − 1 bits.
         let squeeze = |s: u32| (s & low) | ((s >> 1) & !low);
-        let mut delta: Vec<(u32, i32)> = Vec::with_capacity(8);
-        let mut push = |s: u32, d: i32| match delta.iter_mut().find(|e| e.0 == s) {
-            Some(e) => e.1 += d,
-            None => delta.push((s, d)),
-        };
-        for &t in added {
-            push(squeeze(self.sig[t as usize]), 1);
+        // Per-signature counts, gathered in `cnt` (indexed by squeezed signature) and read back
+        // through the touched list `delta`: linear in the delta's length.
+        let half = 1usize << m1;
+        delta.clear();
+        cnt.clear();
+        cnt.resize(half, 0);
+        for (list, d) in [(added, 1), (removed, -1)] {
+            for &t in list {
+                let s = squeeze(self.sig[t as usize] & !(1 << c));
+                if cnt[s as usize] == 0 {
+                    delta.push((s, 0));
+                }
+                cnt[s as usize] += d;
+            }
         }
-        for &t in removed {
-            push(squeeze(self.sig[t as usize] & !(1 << c)), -1);
+        // A signature whose count returned to zero may be listed twice: the first entry takes
+        // the total and clears it, so the second reads zero.
+        for e in delta.iter_mut() {
+            e.1 = std::mem::take(&mut cnt[e.0 as usize]);
         }
         delta.retain(|e| e.1 != 0);
+        // Traps met by no other class shift Δ(S) by the same amount for every S.
+        let private: i32 = delta.iter().filter(|e| e.0 == 0).map(|e| e.1).sum();
+        delta.retain(|e| e.0 != 0);
+        if delta.is_empty() {
+            // Σ_{S∋c} f(S) ĝ(S) = value − base[c].
+            let shifted = (self.value_raw - self.base[c]) * self.q.powi(private);
+            return (self.base[c] + shifted).clamp(0.0, 1.0);
+        }
         let own;
         let (pow, lo): (&[f64], i32) =
             if removed.len() as i32 <= POW_HALF && added.len() as i32 <= POW_HALF {
@@ -167,26 +211,33 @@ impl ClassScorer {
                     .collect::<Vec<f64>>();
                 (&own, lo)
             };
-        let half = 1usize << m1;
         let bit = 1usize << c;
         let expand = |r: usize| (r & low as usize) | ((r & !(low as usize)) << 1) | bit;
         let mut sum = self.base[c];
         // cnt[r] = Δ(S) for S = expand(r): one vectorisable pass per signature, or a zeta
         // transform when there are many.
-        let mut cnt = vec![0i32; half];
+        cnt.clear();
+        cnt.resize(half, 0);
+        if private != 0 {
+            cnt.iter_mut().for_each(|c| *c = private);
+        }
         if delta.len() <= m1.max(1) {
-            for &(s, x) in &delta {
+            for &(s, x) in delta.iter() {
                 let s = s as usize;
                 cnt.iter_mut()
                     .enumerate()
                     .for_each(|(r, c)| *c += if s & r == 0 { x } else { 0 });
             }
         } else {
-            for &(s, x) in &delta {
+            cnt.iter_mut().for_each(|c| *c = 0);
+            for &(s, x) in delta.iter() {
                 cnt[(half - 1) & !(s as usize)] += x;
             }
             // cnt[r] = Σ_{σ ∩ r = ∅} a[σ] = Σ_{¬σ ⊇ r} a[σ]: a superset sum over ¬σ.
-            zeta_supersets(&mut cnt, m1);
+            zeta_supersets(cnt, m1);
+            if private != 0 {
+                cnt.iter_mut().for_each(|c| *c += private);
+            }
         }
         for (r, &d) in cnt.iter().enumerate() {
             sum += self.fg[expand(r)] * pow[(d - lo) as usize];
