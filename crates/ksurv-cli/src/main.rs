@@ -41,21 +41,19 @@ fn run() -> anyhow::Result<ExitCode> {
                     | ErrorKind::DisplayVersion
                     | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
             ) {
-                e.print()?;
+                // Help on a closed stdout (`ksurv --help | head -1`) is still a success.
+                let _ = e.print();
                 return Ok(ExitCode::SUCCESS);
             }
             // One line, as for every other invalid input: clap's first line already starts with
             // `error:`; usage and hints are dropped (`--help` shows them).
             let text = e.render().to_string();
             let first = text.lines().next().unwrap_or("error: invalid arguments");
-            eprintln!(
-                "{}",
-                if first.starts_with("error:") {
-                    first.to_string()
-                } else {
-                    format!("error: {first}")
-                }
-            );
+            cmd::output::stderr(&if first.starts_with("error:") {
+                first.to_string()
+            } else {
+                format!("error: {first}")
+            });
             return Ok(ExitCode::from(2));
         }
     };
@@ -87,7 +85,7 @@ fn main() -> ExitCode {
                     msg.push_str(&part);
                 }
             }
-            eprintln!("error: {}", msg.replace('\n', " "));
+            cmd::output::stderr(&format!("error: {}", msg.replace('\n', " ")));
             ExitCode::from(if input { 2 } else { 1 })
         }
     }

@@ -1,28 +1,45 @@
 //! Shared by the subcommands: loading the problem (from a file or from flags) and writing output.
 
+use super::output;
 use anyhow::Context;
 use ksurv::problem::{read_json, Problem};
 use ksurv::Error;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
-/// Writes `text` to `out`, or to stdout when `out` is `None`.
+/// Writes `text` to `out` (through [`output::write`]), or to stdout when `out` is `None`.
 pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
     match out {
-        Some(p) => std::fs::write(p, text)
-            .map_err(|e| Error::io(p.display(), e))
-            .context("writing output")?,
-        None => {
-            use std::io::Write;
-            let mut out = std::io::stdout().lock();
-            // A closed pipe (`ksurv ... | head`) is the reader's choice, not an error.
-            match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
-                r => r.map_err(|e| Error::io("<stdout>", e))?,
-            }
-        }
+        Some(p) => output::write(p, text.as_bytes()).context("writing output"),
+        None => output::stdout(text),
     }
-    Ok(())
+}
+
+/// Longest `--time-limit` accepted, in seconds (about 31 years): beyond it a deadline could
+/// overflow the clock.
+pub const MAX_TIME_LIMIT_S: f64 = 1e9;
+
+/// `--time-limit SECONDS` as a duration: positive, finite and at most [`MAX_TIME_LIMIT_S`].
+pub fn time_limit(t: Option<f64>) -> anyhow::Result<Option<Duration>> {
+    let Some(t) = t else { return Ok(None) };
+    if !(t.is_finite() && t > 0.0) {
+        return Err(Error::input(
+            "<flags>",
+            "--time-limit",
+            format!("{t} must be a positive number of seconds"),
+        )
+        .into());
+    }
+    if t > MAX_TIME_LIMIT_S {
+        return Err(Error::input(
+            "<flags>",
+            "--time-limit",
+            format!("{t} is over the limit of {MAX_TIME_LIMIT_S:e} seconds"),
+        )
+        .into());
+    }
+    Ok(Some(Duration::from_secs_f64(t)))
 }
 
 /// Loads a problem file, with `k` overridden when given.
@@ -42,6 +59,16 @@ pub fn problem_from_json(
     if let (Some(_), Some(top)) = (k, value.as_object_mut()) {
         // A valid placeholder: the given k is checked below, against the robots' count.
         top.insert("k".into(), 1.into());
+    }
+    if !label.starts_with('<') {
+        output::input("problem file", Path::new(label));
+    }
+    if let Some(map) = value.get("map").and_then(Value::as_object) {
+        for key in ["movingai", "ros", "osm"] {
+            if let Some(file) = map.get(key).and_then(Value::as_str) {
+                output::input("map file", &base.join(file));
+            }
+        }
     }
     let mut p = Problem::from_json(&value, base, label)?;
     if let Some(k) = k {
@@ -75,11 +102,16 @@ fn note_far_snaps(p: &Problem) {
             r.dedup();
             r.len()
         };
-        eprintln!(
+        output::note!(
             "note: {}: robot {i}'s {end} is {d} m from the vertex it snapped to, more than the snap tolerance of {tol} m ({robots} robot(s) affected; check the coordinates)",
             p.file
         );
     }
+}
+
+/// `--out FILE` as the list [`output::check`] takes.
+pub fn out_flag(out: &Option<PathBuf>) -> Vec<(&'static str, &Path)> {
+    out.iter().map(|p| ("--out", p.as_path())).collect()
 }
 
 /// Path helper for optional outputs.

@@ -1,6 +1,7 @@
 //! `ksurv demo`: the main job with no files needed. Plans 5 robots on the paper's environment
 //! (seed 1) for k = 1 and k = 2 and writes `demo-k{1,2}.{json,svg,png}`.
 
+use super::output::{self, say};
 use super::{pictures, plan};
 use clap::Args;
 use ksurv::plan::heuristic::HeuristicOptions;
@@ -19,7 +20,17 @@ pub struct DemoArgs {
 /// Runs `ksurv demo`.
 pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(a.out.display(), e))?;
-    println!("ksurv demo: 5 robots cross the paper's 50x50 environment (seed 1, 80 obstacles, 5-disc traps, p = 0.004)");
+    let files: Vec<PathBuf> = std::iter::once("demo-problem.json".to_string())
+        .chain((1..=2).flat_map(|k| ["json", "svg", "png"].map(|e| format!("demo-k{k}.{e}"))))
+        .map(|f| a.out.join(f))
+        .collect();
+    output::check(
+        &files
+            .iter()
+            .map(|f| ("--out", f.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
+    say!("ksurv demo: 5 robots cross the paper's 50x50 environment (seed 1, 80 obstacles, 5-disc traps, p = 0.004)")?;
     let problem_file = a.out.join("demo-problem.json");
     let problem_json = serde_json::json!({
         "map": {"grid": ksurv::paper::rows(1)},
@@ -28,18 +39,18 @@ pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
         "k": 1
     });
     let text = serde_json::to_string_pretty(&problem_json)? + "\n";
-    std::fs::write(&problem_file, text).map_err(|e| Error::io(problem_file.display(), e))?;
-    println!(
+    output::write(&problem_file, text.as_bytes())?;
+    say!(
         "problem file: {} (use it with ksurv plan / eval / render)",
         problem_file.display()
-    );
+    )?;
     for k in [1usize, 2] {
         let problem = ksurv::paper::environment(1, 5, k);
         let opts = HeuristicOptions::default();
         let report = plan::plan_report(&problem, k, &opts)?;
         let stem = a.out.join(format!("demo-k{k}"));
         let json = stem.with_extension("json");
-        std::fs::write(&json, report.to_json()).map_err(|e| Error::io(json.display(), e))?;
+        output::write(&json, report.to_json().as_bytes())?;
         let pics = pictures::PictureArgs {
             svg: Some(stem.with_extension("svg")),
             png: Some(stem.with_extension("png")),
@@ -55,14 +66,14 @@ pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
             .phases
             .as_ref()
             .map_or(0.0, |ph| ph.iter().map(|p| p.ms).sum());
-        println!(
+        say!(
             "k = {k}: Survive_{k} = {:.4}  ({} distinct routes, lengths {}; planned in {:.0} ms)  -> {}.{{json,svg,png}}",
             report.survivability,
             routes.len(),
             report.paths.iter().map(|p| format!("{:.0}", p.length)).collect::<Vec<_>>().join("/"),
             total,
             stem.display()
-        );
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,9 +1,10 @@
 //! `ksurv eval PROBLEM PATHS`: the survivor distribution and `Survive_k` of given paths.
 
-use super::common;
+use super::{common, output};
 use clap::{Args, ValueEnum};
-use ksurv::eval::{evaluate, Method};
+use ksurv::eval::{evaluate, forbids, monte_carlo, Evaluation, Evaluator, Method};
 use ksurv::report::Report;
+use ksurv::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -28,9 +29,13 @@ pub struct EvalArgs {
     /// Evaluation method.
     #[arg(long, value_enum, default_value = "exact")]
     pub method: EvalMethod,
-    /// Monte Carlo sample count.
+    /// Monte Carlo sample count (at most 1e9).
     #[arg(long, default_value_t = 100_000)]
     pub samples: u64,
+    /// Monte Carlo: stop drawing samples after this many seconds and report those drawn so far
+    /// (their count is in the output's `method.samples`).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
     /// Monte Carlo seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -44,24 +49,64 @@ pub struct EvalArgs {
 
 /// Runs `ksurv eval`.
 pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
+    let time_limit = common::time_limit(a.time_limit)?;
+    if time_limit.is_some() && !matches!(a.method, EvalMethod::MonteCarlo) {
+        return Err(Error::input(
+            "<flags>",
+            "--time-limit",
+            "applies to --method monte-carlo only",
+        )
+        .into());
+    }
     let problem = common::load_problem(&a.problem, a.k)?;
+    output::input("paths file", &a.paths);
     let paths = problem.read_paths(&a.paths)?;
-    let method = match a.method {
-        EvalMethod::Exact => Method::Exact,
-        EvalMethod::InclusionExclusion => Method::InclusionExclusion,
-        EvalMethod::MonteCarlo => Method::MonteCarlo {
-            samples: a.samples,
-            seed: a.seed,
-        },
+    output::check(&common::out_flag(&a.out))?;
+    let (g, traps, k) = (&problem.map.graph, &problem.traps, problem.k);
+    let mut stopped = None;
+    let ev = match (a.method, time_limit) {
+        (EvalMethod::MonteCarlo, Some(t)) => {
+            let fs = forbids(traps, g, &paths);
+            let deadline = std::time::Instant::now() + t;
+            let est = monte_carlo::estimate_until(traps, &fs, a.samples, a.seed, Some(deadline))?;
+            stopped = Some((est.samples, t));
+            Evaluation {
+                survival: fs.iter().map(|f| traps.survival(f)).collect(),
+                confidence_interval: Some(est.wilson(k)),
+                distribution: est.distribution(),
+                evaluator: Evaluator::MonteCarlo,
+            }
+        }
+        (method, _) => {
+            let method = match method {
+                EvalMethod::Exact => Method::Exact,
+                EvalMethod::InclusionExclusion => Method::InclusionExclusion,
+                EvalMethod::MonteCarlo => Method::MonteCarlo {
+                    samples: a.samples,
+                    seed: a.seed,
+                },
+            };
+            evaluate(traps, g, &paths, k, method)?
+        }
     };
-    let ev = evaluate(
-        &problem.traps,
-        &problem.map.graph,
-        &paths,
-        problem.k,
-        method,
-    )?;
-    let report = Report::new(&problem, problem.k, &paths, &ev);
+    let mut report = Report::new(&problem, k, &paths, &ev);
+    if let Some((drawn, t)) = stopped {
+        report.method = Some(serde_json::json!({
+            "name": "monte-carlo",
+            "samples": drawn,
+            "samples_requested": a.samples,
+            "seed": a.seed,
+            "time_limit": t.as_secs_f64(),
+            "stopped_early": drawn < a.samples,
+        }));
+        if drawn < a.samples {
+            output::note!(
+                "note: monte-carlo stopped at the time limit of {} s after {drawn} of {} samples",
+                t.as_secs_f64(),
+                a.samples
+            );
+        }
+    }
     common::write_output(common::opt_path(&a.out), &report.to_json())?;
     Ok(ExitCode::SUCCESS)
 }

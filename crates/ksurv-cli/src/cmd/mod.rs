@@ -4,6 +4,7 @@ pub mod bench;
 pub mod common;
 pub mod demo;
 pub mod eval;
+pub mod output;
 pub mod pictures;
 pub mod plan;
 pub mod render;

@@ -1,13 +1,14 @@
 //! Writing a plan's pictures and GeoJSON (`--svg`, `--png`, `--geojson`), shared by `plan`,
 //! `render` and `demo`.
 
+use super::output::write;
 use clap::Args;
 use ksurv::graph::VertexId;
 use ksurv::problem::Problem;
 use ksurv::report::Report;
 use ksurv::Error;
 use ksurv_render::{render_svg, RenderOptions};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Picture flags.
 #[derive(Args, Debug, Default, Clone)]
@@ -26,9 +27,18 @@ pub struct PictureArgs {
     pub traps_seed: u64,
 }
 
-fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    std::fs::write(path, bytes).map_err(|e| Error::io(path.display(), e))?;
-    Ok(())
+impl PictureArgs {
+    /// The output files asked for, as [`super::output::check`] takes them.
+    pub fn outputs(&self) -> Vec<(&'static str, &std::path::Path)> {
+        [
+            ("--svg", &self.svg),
+            ("--png", &self.png),
+            ("--geojson", &self.geojson),
+        ]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect()
+    }
 }
 
 /// Draws `paths` (with the report's k and Survive_k in the title, when given) as SVG.

@@ -463,18 +463,7 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
         seed: a.seed,
         window: a.window,
         max_routes: a.max_routes,
-        time_limit: match a.time_limit {
-            Some(t) if !(t.is_finite() && t > 0.0) => {
-                return Err(Error::input(
-                    flags,
-                    "--time-limit",
-                    format!("{t} must be a positive number of seconds"),
-                )
-                .into())
-            }
-            Some(t) => Some(std::time::Duration::from_secs_f64(t)),
-            None => None,
-        },
+        time_limit: common::time_limit(a.time_limit)?,
     })
 }
 
@@ -513,6 +502,7 @@ pub fn plan_report(problem: &Problem, k: usize, opts: &HeuristicOptions) -> anyh
 /// Runs `ksurv plan`.
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let problem = a.flags.load(a.problem.as_deref(), a.k)?;
+    super::output::check(&[common::out_flag(&a.out), a.pictures.outputs()].concat())?;
     let opts = heuristic_options(&a)?;
     let report = match a.method {
         PlanMethod::Heuristic => plan_report(&problem, problem.k, &opts)?,
@@ -531,18 +521,7 @@ fn exact_report(
     a: &PlanArgs,
 ) -> anyhow::Result<Report> {
     use ksurv::plan::exact::{solve, ExactOptions};
-    let time_limit = match a.time_limit {
-        Some(t) if !(t.is_finite() && t > 0.0) => {
-            return Err(Error::input(
-                "<flags>",
-                "--time-limit",
-                format!("{t} must be a positive number of seconds"),
-            )
-            .into())
-        }
-        Some(t) => Some(std::time::Duration::from_secs_f64(t)),
-        None => None,
-    };
+    let time_limit = common::time_limit(a.time_limit)?;
     let k = problem.k;
     let start = std::time::Instant::now();
     // The time limit is the search's; the incumbent is bounded by its own w and T.

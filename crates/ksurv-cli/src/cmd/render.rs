@@ -1,7 +1,7 @@
 //! `ksurv render PROBLEM [PLAN]`: draws the map, obstacles, a sampled trap realisation, starts,
 //! goals and (optionally) the paths of a plan or paths file.
 
-use super::{common, pictures};
+use super::{common, output, pictures};
 use clap::Args;
 use ksurv::eval::{evaluate, Method};
 use ksurv::report::Report;
@@ -31,6 +31,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<ExitCode> {
     let problem = common::load_problem(&a.problem, a.k)?;
     let (paths, report) = match &a.plan {
         Some(p) => {
+            output::input("plan file", p);
             let paths = problem.read_paths(p)?;
             let ev = evaluate(
                 &problem.traps,
@@ -44,6 +45,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<ExitCode> {
         }
         None => (None, None),
     };
+    output::check(&a.pictures.outputs())?;
     pictures::write_all(&a.pictures, &problem, paths.as_deref(), report.as_ref())?;
     Ok(ExitCode::SUCCESS)
 }

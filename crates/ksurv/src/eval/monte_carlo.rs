@@ -107,16 +107,46 @@ enum Sampler {
     VariableDisc { p: f64, q: f64, jmin: Vec<Vec<u32>> },
 }
 
+/// Most samples one estimate draws (about a minute per path on one core at the most).
+pub const MAX_SAMPLES: u64 = 1_000_000_000;
+
+/// Chunks sampled between two looks at the deadline, per thread (memory holds one counts
+/// vector per rayon split, never one per chunk).
+const CHUNKS_PER_THREAD: u64 = 4;
+
 /// Estimates the survivor distribution with `samples` realisations from `seed`.
+///
+/// Errors: `samples` outside `1..=`[`MAX_SAMPLES`], more than [`MAX_DISTINCT_PATHS`] distinct
+/// paths.
 pub fn estimate(
     model: &TrapModel,
     fs: &[Arc<Forbid>],
     samples: u64,
     seed: u64,
 ) -> Result<Estimate> {
+    estimate_until(model, fs, samples, seed, None)
+}
+
+/// [`estimate`], stopping once `deadline` has passed: the estimate then holds the samples
+/// drawn so far ([`Estimate::samples`], at least one chunk of them), which are exactly the first
+/// samples of the full run, so `estimate` with that sample count gives the same figures.
+pub fn estimate_until(
+    model: &TrapModel,
+    fs: &[Arc<Forbid>],
+    samples: u64,
+    seed: u64,
+    deadline: Option<std::time::Instant>,
+) -> Result<Estimate> {
     let n = fs.len();
     if samples == 0 {
         return Err(Error::input("<flags>", "--samples", "must be at least 1"));
+    }
+    if samples > MAX_SAMPLES {
+        return Err(Error::input(
+            "<flags>",
+            "--samples",
+            format!("{samples} is over the limit of {MAX_SAMPLES}"),
+        ));
     }
     // Robots on identical paths are sampled as one path with a weight.
     let mut distinct: Vec<Arc<Forbid>> = Vec::new();
@@ -138,34 +168,50 @@ pub fn estimate(
     let sampler = build(model, &distinct);
     let words = distinct.len().div_ceil(64).max(1);
     let chunks = samples.div_ceil(CHUNK);
-    let partial: Vec<Vec<u64>> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(c);
-            let count = CHUNK.min(samples - c * CHUNK);
-            let mut counts = vec![0u64; n + 1];
-            let mut blocked = vec![0u64; words];
-            for _ in 0..count {
-                blocked.iter_mut().for_each(|w| *w = 0);
-                sample(&sampler, &mut rng, &mut blocked);
-                let mut lost = 0;
-                for (wi, &word) in blocked.iter().enumerate() {
-                    let mut x = word;
-                    while x != 0 {
-                        lost += weight[wi * 64 + x.trailing_zeros() as usize];
-                        x &= x - 1;
-                    }
+    let chunk = |c: u64, counts: &mut Vec<u64>, blocked: &mut Vec<u64>| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(c);
+        for _ in 0..CHUNK.min(samples - c * CHUNK) {
+            blocked.iter_mut().for_each(|w| *w = 0);
+            sample(&sampler, &mut rng, blocked);
+            let mut lost = 0;
+            for (wi, &word) in blocked.iter().enumerate() {
+                let mut x = word;
+                while x != 0 {
+                    lost += weight[wi * 64 + x.trailing_zeros() as usize];
+                    x &= x - 1;
                 }
-                counts[n - lost] += 1;
             }
-            counts
-        })
-        .collect();
+            counts[n - lost] += 1;
+        }
+    };
+    let add = |mut a: Vec<u64>, b: Vec<u64>| {
+        a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+        a
+    };
     let mut counts = vec![0u64; n + 1];
-    for p in partial {
-        counts.iter_mut().zip(p).for_each(|(a, b)| *a += b);
+    let per_batch = CHUNKS_PER_THREAD * rayon::current_num_threads().max(1) as u64;
+    let mut done = 0;
+    while done < chunks {
+        let end = chunks.min(done + per_batch);
+        let batch = (done..end)
+            .into_par_iter()
+            .fold(
+                || (vec![0u64; n + 1], vec![0u64; words]),
+                |(mut counts, mut blocked), c| {
+                    chunk(c, &mut counts, &mut blocked);
+                    (counts, blocked)
+                },
+            )
+            .map(|(counts, _)| counts)
+            .reduce(|| vec![0u64; n + 1], add);
+        counts = add(counts, batch);
+        done = end;
+        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            break;
+        }
     }
+    let samples = samples.min(done * CHUNK);
     Ok(Estimate { counts, samples })
 }
 

@@ -3,6 +3,7 @@
 //! missing units, so a merged table is always that of one whole run.
 
 use super::{jsonl, report};
+use crate::cmd::output::note;
 use clap::Args;
 use ksurv::experiment;
 use ksurv::Error;
@@ -51,6 +52,9 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
     let mut seen: BTreeMap<usize, (String, usize)> = BTreeMap::new();
     let mut splits: BTreeSet<usize> = BTreeSet::new();
     let mut units = Vec::new();
+    for file in &a.files {
+        crate::cmd::output::input("shard file", file);
+    }
     for file in &a.files {
         let name = file.display().to_string();
         for (line, l) in jsonl::read(file)? {
@@ -127,7 +131,7 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
     }
     units.sort_by_key(|u| u.index);
     let busy: f64 = units.iter().map(|u| u.ms).sum::<f64>() / 1e3;
-    eprintln!(
+    note!(
         "ksurv bench merge: {count} units from {} files",
         a.files.len()
     );

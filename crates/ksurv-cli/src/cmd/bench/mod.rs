@@ -17,6 +17,7 @@ mod jsonl;
 mod merge;
 mod report;
 
+use crate::cmd::output::note;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use ksurv::experiment::{self, Setup, Unit};
@@ -140,12 +141,28 @@ fn paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     if shard.is_none() {
         std::fs::create_dir_all(&out).map_err(|e| Error::io(out.display(), e))?;
     }
+    let mut outputs: Vec<(&str, PathBuf)> = Vec::new();
+    if shard.is_none() {
+        outputs.extend(report::files(&out).into_iter().map(|f| ("--out", f)));
+    }
+    if let Some(p) = &a.jsonl {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display(), e))?;
+        }
+        outputs.push(("--jsonl", p.clone()));
+    }
+    crate::cmd::output::check(
+        &outputs
+            .iter()
+            .map(|(f, p)| (*f, p.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
     let writer = match &a.jsonl {
         Some(p) => Some(jsonl::Writer::create(p, setup, (si, sn))?),
         None => None,
     };
     let threads = rayon::current_num_threads();
-    eprintln!(
+    note!(
         "ksurv bench paper: {} repetitions (seeds {}..={}), 12 methods x k = 1..4, w = {}, T = 3, {threads} threads{}",
         a.reps,
         a.seed,
@@ -157,7 +174,7 @@ fn paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
         }
     );
     if mine == 0 {
-        eprintln!("  shard {si}/{sn} has no units ({units} in all): writing an empty file");
+        note!("  shard {si}/{sn} has no units ({units} in all): writing an empty file");
     }
 
     let start = Instant::now();
@@ -181,7 +198,7 @@ fn paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
             &select,
             &|done, total| {
                 if done % step == 0 || done == total {
-                    eprintln!(
+                    note!(
                         "  {done}/{total} plans ({:.1} s)",
                         start.elapsed().as_secs_f64()
                     );
@@ -192,7 +209,7 @@ fn paper(a: PaperArgs) -> anyhow::Result<ExitCode> {
     };
     let wall = start.elapsed().as_secs_f64();
     if let Some(p) = &a.jsonl {
-        eprintln!(
+        note!(
             "wrote {} units to {} ({wall:.1} s)",
             done.len(),
             p.display()

@@ -1,13 +1,23 @@
 //! The outputs of `bench paper --out` and `bench merge --out`, from the units of a whole run.
 
+use crate::cmd::output::note;
 use ksurv::experiment::{self, Setup, Summary, Trial, Unit};
 use ksurv::Error;
 use ksurv_render::{figure6_svg, render_svg, svg_to_png, Figure6, Panel, RenderOptions, Series};
 use std::path::Path;
 
 fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    std::fs::write(path, bytes).map_err(|e| Error::io(path.display(), e))?;
-    Ok(())
+    crate::cmd::output::write(path, bytes)
+}
+
+/// The files [`write`] writes into `out`.
+pub fn files(out: &Path) -> Vec<std::path::PathBuf> {
+    ["table1.md", "table1.csv", "figure6.svg", "figure6.png"]
+        .iter()
+        .map(|f| f.to_string())
+        .chain([1, 2, 4].map(|k| format!("figure5-k{k}.png")))
+        .map(|f| out.join(f))
+        .collect()
 }
 
 /// Writes `table1.md`, `table1.csv`, `figure6.svg`, `figure6.png` and `figure5-k{1,2,4}.png`
@@ -16,6 +26,12 @@ fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 /// the only line of `table1.md`, besides the ms columns, that depends on how the run was split.
 pub fn write(out: &Path, setup: &Setup, units: &[Unit], timing: &str) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out.display(), e))?;
+    crate::cmd::output::check(
+        &files(out)
+            .iter()
+            .map(|f| ("--out", f.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
     let trials: Vec<Trial> = units
         .iter()
         .flat_map(|u| u.trials.iter().cloned())
@@ -53,12 +69,11 @@ pub fn write(out: &Path, setup: &Setup, units: &[Unit], timing: &str) -> anyhow:
     for k in [1usize, 2, 4] {
         figure5(out, &trials, setup.seed, k)?;
     }
-    eprintln!(
+    note!(
         "wrote table1.md, table1.csv, figure6.svg, figure6.png, figure5-k{{1,2,4}}.png to {}",
         out.display()
     );
-    print!("{}", experiment::table_md(&summaries, ""));
-    Ok(())
+    crate::cmd::output::stdout(&experiment::table_md(&summaries, ""))
 }
 
 /// Figure 6 data: one panel per k, one series per row (ours in its own group).
