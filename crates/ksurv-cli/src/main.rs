@@ -35,35 +35,72 @@ fn run() -> anyhow::Result<ExitCode> {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(
-                e.kind(),
-                ErrorKind::DisplayHelp
-                    | ErrorKind::DisplayVersion
-                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            ) {
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                // `ksurv` or `ksurv bench` alone: the help, but no command ran.
+                let _ = e.print();
+                return Ok(ExitCode::from(2));
+            }
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
                 // Help on a closed stdout (`ksurv --help | head -1`) is still a success.
                 let _ = e.print();
                 return Ok(ExitCode::SUCCESS);
             }
             // One line, as for every other invalid input: clap's first line already starts with
             // `error:`; usage and hints are dropped (`--help` shows them).
+            // A first line ending in `:` ("the following required arguments were not
+            // provided:") continues on the indented lines below it: they join it.
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            let mut lines = text.lines();
+            let mut first = lines
+                .next()
+                .unwrap_or("error: invalid arguments")
+                .to_string();
+            if first.ends_with(':') {
+                let more: Vec<&str> = lines
+                    .take_while(|l| l.starts_with("  "))
+                    .map(str::trim)
+                    .collect();
+                first = format!("{first} {}", more.join(", "));
+            }
             cmd::output::stderr(&if first.starts_with("error:") {
-                first.to_string()
+                first
             } else {
                 format!("error: {first}")
             });
             return Ok(ExitCode::from(2));
         }
     };
+    let name = |p: &std::path::Path| p.display().to_string();
     match cli.command {
-        Command::Eval(a) => cmd::eval::run(a),
-        Command::Plan(a) => cmd::plan::run(*a),
-        Command::Render(a) => cmd::render::run(a),
+        Command::Eval(a) => {
+            let file = name(&a.paths);
+            limits(cmd::eval::run(a), &file, "paths")
+        }
+        Command::Plan(a) => {
+            let file = a.problem.as_deref().map_or("<flags>".into(), name);
+            limits(cmd::plan::run(*a), &file, "robots")
+        }
+        Command::Render(a) => {
+            let file = a
+                .plan
+                .as_deref()
+                .unwrap_or(&a.problem)
+                .display()
+                .to_string();
+            limits(cmd::render::run(a), &file, "paths")
+        }
         Command::Demo(a) => cmd::demo::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     }
+}
+
+/// A limit error (`ksurv::Error::Limit`, which carries only its message) as an input error of
+/// `file` and `field`, so that its line names them like every other.
+fn limits(r: anyhow::Result<ExitCode>, file: &str, field: &str) -> anyhow::Result<ExitCode> {
+    r.map_err(|e| match e.downcast_ref::<ksurv::Error>() {
+        Some(ksurv::Error::Limit(m)) => ksurv::Error::input(file, field, m).into(),
+        _ => e,
+    })
 }
 
 fn main() -> ExitCode {

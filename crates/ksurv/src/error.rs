@@ -66,5 +66,29 @@ impl Error {
     }
 }
 
+/// At most 40 printable ASCII characters of `text`, others as `?`, for quoting input in errors
+/// without echoing a file's contents.
+///
+/// ```
+/// assert_eq!(ksurv::error::excerpt("a\tb"), "a?b");
+/// ```
+pub fn excerpt(text: &str) -> String {
+    let mut out: String = text
+        .chars()
+        .take(40)
+        .map(|c| {
+            if c.is_ascii_graphic() || c == ' ' {
+                c
+            } else {
+                '?'
+            }
+        })
+        .collect();
+    if text.chars().nth(40).is_some() {
+        out.push_str("...");
+    }
+    out
+}
+
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

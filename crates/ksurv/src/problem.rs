@@ -11,8 +11,10 @@ use crate::{Error, Result};
 use serde_json::{Map as JsonMap, Value};
 use std::path::{Path, PathBuf};
 
-/// Largest accepted JSON file, in bytes.
-pub const MAX_JSON_BYTES: u64 = 1 << 28;
+/// Largest accepted JSON file (problem, paths or plan), in bytes: 64 MiB. Parsed, a file of
+/// small numbers takes up to about 32 times its size (a `serde_json::Value` of 32 bytes per
+/// two-byte `0,`, and a list's spare capacity), so this keeps a hostile file near 2 GB.
+pub const MAX_JSON_BYTES: u64 = 1 << 26;
 /// Most robots a problem may have.
 pub const MAX_ROBOTS: usize = 1_000_000;
 
@@ -287,9 +289,39 @@ impl Problem {
                 ),
             ));
         }
-        let mut out = Vec::with_capacity(list.len());
-        for (i, p) in list.iter().enumerate() {
-            let field = format!("paths[{i}]");
+        // A plan's paths name their robots: 0..n-1, each once, in any order.
+        let mut out: Vec<Option<Vec<VertexId>>> = vec![None; list.len()];
+        for (at, p) in list.iter().enumerate() {
+            let field = format!("paths[{at}]");
+            let i = match p {
+                Value::Object(o) => {
+                    let r = o.get("robot").ok_or_else(|| {
+                        Error::input(file, &field, "a plan path needs a `robot` field")
+                    })?;
+                    match r.as_u64() {
+                        Some(r) if (r as usize) < list.len() => r as usize,
+                        _ => {
+                            return Err(Error::input(
+                                file,
+                                format!("{field}.robot"),
+                                format!(
+                                    "must be a robot index in 0..{} (got {})",
+                                    list.len(),
+                                    crate::error::excerpt(&r.to_string())
+                                ),
+                            ))
+                        }
+                    }
+                }
+                _ => at,
+            };
+            if out[i].is_some() {
+                return Err(Error::input(
+                    file,
+                    format!("{field}.robot"),
+                    format!("robot {i} has two paths"),
+                ));
+            }
             let vertices: Vec<VertexId> = match p {
                 Value::Array(vs) => vs
                     .iter()
@@ -324,9 +356,9 @@ impl Problem {
             };
             self.check_path(i, &vertices)
                 .map_err(|m| Error::input(file, &field, m))?;
-            out.push(vertices);
+            out[i] = Some(vertices);
         }
-        Ok(out)
+        Ok(out.into_iter().flatten().collect())
     }
 
     /// Checks that `path` is a walk of `G` from robot `i`'s start to its goal.
@@ -417,13 +449,90 @@ fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
 pub fn read_json(path: &Path) -> Result<Value> {
     let label = path.display().to_string();
     let bytes = maps::read_limited(path, MAX_JSON_BYTES)?;
-    serde_json::from_slice(&bytes).map_err(|e| {
+    parse_json(&bytes).map_err(|e| {
         Error::input(
             &label,
             format!("line {} column {}", e.line(), e.column()),
             json_reason(&e),
         )
     })
+}
+
+/// Parses JSON like `serde_json::from_slice`, but refuses an object that repeats a key
+/// (serde_json keeps the last one silently).
+fn parse_json(bytes: &[u8]) -> serde_json::Result<Value> {
+    use serde::Deserialize;
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let v = Unique::deserialize(&mut de)?;
+    de.end()?;
+    Ok(v.0)
+}
+
+/// A JSON value whose objects have distinct keys.
+struct Unique(Value);
+
+impl<'de> serde::Deserialize<'de> for Unique {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        d.deserialize_any(UniqueVisitor).map(Unique)
+    }
+}
+
+struct UniqueVisitor;
+
+impl<'de> serde::de::Visitor<'de> for UniqueVisitor {
+    type Value = Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> std::result::Result<Value, E> {
+        Ok(Value::Bool(v))
+    }
+    fn visit_i64<E>(self, v: i64) -> std::result::Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_u64<E>(self, v: u64) -> std::result::Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_f64<E>(self, v: f64) -> std::result::Result<Value, E> {
+        Ok(serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number))
+    }
+    fn visit_str<E>(self, v: &str) -> std::result::Result<Value, E> {
+        Ok(Value::String(v.to_string()))
+    }
+    fn visit_string<E>(self, v: String) -> std::result::Result<Value, E> {
+        Ok(Value::String(v))
+    }
+    fn visit_unit<E>(self) -> std::result::Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Value, A::Error> {
+        let mut list = Vec::new();
+        while let Some(Unique(v)) = seq.next_element()? {
+            list.push(v);
+        }
+        Ok(Value::Array(list))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<Value, A::Error> {
+        let mut out = JsonMap::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if out.contains_key(&key) {
+                return Err(serde::de::Error::custom(format_args!(
+                    "duplicate key `{}`",
+                    crate::error::excerpt(&key)
+                )));
+            }
+            let Unique(v) = map.next_value()?;
+            out.insert(key, v);
+        }
+        Ok(Value::Object(out))
+    }
 }
 
 fn json_reason(e: &serde_json::Error) -> String {

@@ -50,6 +50,7 @@ pub fn build(spec: &GraphSpec, file: &str) -> Result<Map> {
         }
     }
     let mut edges = Vec::with_capacity(spec.edges.len());
+    let mut total = 0.0f64;
     for (i, &(u, v, w)) in spec.edges.iter().enumerate() {
         let field = format!("map.graph.edges[{i}]");
         for x in [u, v] {
@@ -71,8 +72,18 @@ pub fn build(spec: &GraphSpec, file: &str) -> Result<Map> {
                 ))
             }
             Some(w) => w,
-            None => ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt(),
+            None => (a[0] - b[0]).hypot(a[1] - b[1]),
         };
+        // Every path length is at most the sum of all lengths: while that is finite, no
+        // shortest-path distance overflows to infinity (and reads as "unreachable").
+        total += len;
+        if !total.is_finite() {
+            return Err(Error::input(
+                file,
+                &field,
+                format!("length {len} makes the sum of the edge lengths overflow to infinity; the lengths must add up to a finite number (below 1.8e308)"),
+            ));
+        }
         edges.push((u as VertexId, v as VertexId, len));
     }
     Ok(Map {

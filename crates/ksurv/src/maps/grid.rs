@@ -283,7 +283,10 @@ pub fn parse_movingai(bytes: &[u8], neighborhood: u8, label: &str) -> Result<Map
                 return Err(Error::input(
                     label,
                     format!("line {}", i + 1),
-                    format!("unexpected header line `{}`", text.trim()),
+                    format!(
+                        "unexpected header line `{}`",
+                        crate::error::excerpt(text.trim())
+                    ),
                 ))
             }
         }

@@ -402,19 +402,90 @@ pub fn nearest_vertex(graph: &Graph, xy: [f64; 2]) -> Option<VertexId> {
     best.map(|b| b.1)
 }
 
-/// Reads a whole file, refusing files larger than `limit` bytes before reading them.
-pub(crate) fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>> {
+/// Opens an input file, refusing what is no file or could wait forever: a directory, a socket,
+/// a block device and a named pipe (FIFO), which blocks until some writer opens it. Pipes are
+/// read only through the process's own descriptors (`/dev/stdin`, `/dev/fd/N`,
+/// `/proc/self/fd/N`), which are already open. Regular files and character devices are read,
+/// through [`Limited`] or [`read_limited`], never past their limit.
+pub fn open_input(path: &Path) -> Result<std::fs::File> {
     let label = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| Error::io(&label, e))?;
-    if meta.len() > limit {
-        return Err(Error::input(
-            &label,
-            "",
-            format!(
-                "file of {} bytes is too large to be a map (limit {limit})",
-                meta.len()
-            ),
-        ));
+    let kind = meta.file_type();
+    if kind.is_dir() {
+        return Err(Error::input(&label, "", "is a directory, not a file"));
     }
-    std::fs::read(path).map_err(|e| Error::io(&label, e))
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let own = ["/dev/stdin", "/dev/fd/", "/proc/self/fd/"]
+            .iter()
+            .any(|p| label.starts_with(p));
+        if kind.is_fifo() && !own {
+            return Err(Error::input(
+                &label,
+                "",
+                "not a regular file: a named pipe (FIFO), which could wait forever for a writer (pipe it into /dev/stdin instead)",
+            ));
+        }
+        if kind.is_socket() || kind.is_block_device() {
+            return Err(Error::input(&label, "", "not a regular file"));
+        }
+    }
+    std::fs::File::open(path).map_err(|e| Error::io(&label, e))
+}
+
+/// The error of an input past its size limit.
+pub(crate) fn too_large(label: &str, limit: u64) -> Error {
+    Error::input(label, "", format!("too large: more than {limit} bytes"))
+}
+
+/// A reader that fails once more than `limit` bytes have passed, and remembers it (so that
+/// the caller can give [`too_large`] rather than the error a parser made of it).
+pub(crate) struct Limited<R> {
+    inner: std::io::Take<R>,
+    limit: u64,
+    /// Set once the limit was passed.
+    pub over: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl<R: std::io::Read> Limited<R> {
+    /// Reads at most `limit` bytes of `inner`.
+    pub(crate) fn new(inner: R, limit: u64) -> Limited<R> {
+        Limited {
+            inner: inner.take(limit.saturating_add(1)),
+            limit,
+            over: Default::default(),
+        }
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for Limited<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if self.inner.limit() == 0 && n > 0 {
+            self.over.store(true, std::sync::atomic::Ordering::Relaxed);
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("too large: more than {} bytes", self.limit),
+            ));
+        }
+        Ok(n)
+    }
+}
+
+/// Reads a whole input file (see [`open_input`]) of at most `limit` bytes, whatever its type:
+/// a longer one is refused with [`too_large`] after reading `limit + 1` bytes.
+pub fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let label = path.display().to_string();
+    let file = open_input(path)?;
+    let hint = file.metadata().map(|m| m.len()).unwrap_or(0).min(limit);
+    let mut bytes = Vec::with_capacity(hint as usize + 1);
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(&label, e))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(&label, limit));
+    }
+    Ok(bytes)
 }

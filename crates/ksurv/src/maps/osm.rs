@@ -58,6 +58,10 @@ pub const MAX_WAY_REFS: usize = 1 << 28;
 /// component of fewer OSM nodes than this is dropped unless it is the largest one.
 pub const DEFAULT_MIN_COMPONENT: usize = 200;
 
+/// Largest OSM file read, in bytes (4 GiB; the file is streamed, so this bounds time, not
+/// memory: the node and reference limits bound that).
+pub const MAX_OSM_BYTES: u64 = 1 << 32;
+
 /// The encodings of an OSM file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OsmFormat {
@@ -89,7 +93,8 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
 pub fn load_osm_with(path: &Path, spacing: Option<f64>, min_component: usize) -> Result<Map> {
     let label = path.display().to_string();
     check_spacing(spacing, &label)?;
-    let file = std::fs::File::open(path).map_err(|e| Error::io(&label, e))?;
+    let file = super::Limited::new(super::open_input(path)?, MAX_OSM_BYTES);
+    let over = file.over.clone();
     let mut reader = BufReader::with_capacity(1 << 16, file);
     let format = detect_format(reader.fill_buf().map_err(|e| Error::io(&label, e))?);
     let name = path
@@ -111,7 +116,13 @@ pub fn load_osm_with(path: &Path, spacing: Option<f64>, min_component: usize) ->
             format!("the name says {want} but the content is not ({found} at best)"),
         ));
     }
-    read_as(reader, format, spacing, min_component, &label)
+    read_as(reader, format, spacing, min_component, &label).map_err(|e| {
+        if over.load(std::sync::atomic::Ordering::Relaxed) {
+            super::too_large(&label, MAX_OSM_BYTES)
+        } else {
+            e
+        }
+    })
 }
 
 /// Reads OSM data of any supported format from `reader` (format by magic bytes); `label` names

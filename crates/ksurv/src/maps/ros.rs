@@ -52,6 +52,7 @@
 
 use super::grid::{self, GridFrame};
 use super::{Map, MAX_CELLS};
+use crate::error::excerpt;
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -139,14 +140,14 @@ pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
     let image_label = image_path.display().to_string();
     let limit = (MAX_CELLS as u64) * 8 + (1 << 16);
     let data = match std::fs::metadata(&image_path) {
-        Ok(m) if m.is_file() => super::read_limited(&image_path, limit)?,
-        Ok(_) => {
+        Ok(m) if m.is_dir() => {
             return Err(Error::input(
                 &label,
                 "image",
                 format!("`{}` ({image_label}) is not a file", yaml.image),
             ))
         }
+        Ok(_) => super::read_limited(&image_path, limit)?,
         Err(e) => {
             return Err(Error::input(
                 &label,
@@ -348,19 +349,26 @@ fn parse_flat_yaml(text: &str, label: &str) -> Result<Vec<(usize, String, Value)
         }
         if indented {
             return Err(at(format!(
-                "unexpected indented line `{trimmed}`: the map YAML is a flat list of keys"
+                "unexpected indented line `{}`: the map YAML is a flat list of keys",
+                excerpt(trimmed)
             )));
         }
         open_block = None;
         let Some((key, value)) = trimmed.split_once(':') else {
-            return Err(at(format!("`{trimmed}` is not a `key: value` line")));
+            return Err(at(format!(
+                "`{}` is not a `key: value` line",
+                excerpt(trimmed)
+            )));
         };
         let key = key.trim();
         if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(at(format!("`{key}` is not a valid key")));
+            return Err(at(format!("`{}` is not a valid key", excerpt(key))));
         }
         if !value.is_empty() && !value.starts_with([' ', '\t']) {
-            return Err(at(format!("`{trimmed}`: a space must follow the `:`")));
+            return Err(at(format!(
+                "`{}`: a space must follow the `:`",
+                excerpt(trimmed)
+            )));
         }
         if let Some((first, ..)) = out.iter().find(|e| e.1 == key) {
             return Err(at(format!("key `{key}` repeats line {first}")));
@@ -372,7 +380,7 @@ fn parse_flat_yaml(text: &str, label: &str) -> Result<Vec<(usize, String, Value)
         } else if let Some(inner) = value.strip_prefix('[') {
             let inner = inner
                 .strip_suffix(']')
-                .ok_or_else(|| at(format!("unterminated list `{value}`")))?;
+                .ok_or_else(|| at(format!("unterminated list `{}`", excerpt(value))))?;
             let items = if inner.trim().is_empty() {
                 Vec::new()
             } else {
@@ -385,7 +393,8 @@ fn parse_flat_yaml(text: &str, label: &str) -> Result<Vec<(usize, String, Value)
             Value::List(items)
         } else if value.starts_with(['{', '&', '*', '!', '|', '>']) {
             return Err(at(format!(
-                "`{value}`: only plain or quoted values and [lists] are supported"
+                "`{}`: only plain or quoted values and [lists] are supported",
+                excerpt(value)
             )));
         } else {
             Value::Scalar(unquote(value).map_err(|m| at(m.into()))?)

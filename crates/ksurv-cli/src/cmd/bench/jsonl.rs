@@ -407,7 +407,7 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
 
 /// Reads every line of `file`; an empty file has no units.
 pub fn read(file: &Path) -> Result<Vec<(usize, Line)>> {
-    let bytes = std::fs::read(file).map_err(|e| Error::io(file.display(), e))?;
+    let bytes = ksurv::maps::read_limited(file, ksurv::problem::MAX_JSON_BYTES)?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(
             file.display(),
