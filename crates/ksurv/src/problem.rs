@@ -268,6 +268,8 @@ impl Problem {
                     "optimal",
                     "upper_bound",
                     "stats",
+                    "exact",
+                    "evaluator",
                 ],
                 file,
                 "",
