@@ -477,18 +477,7 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
         seed: a.seed,
         window: a.window,
         max_routes: a.max_routes,
-        time_limit: match a.time_limit {
-            Some(t) if !(t.is_finite() && t > 0.0) => {
-                return Err(Error::input(
-                    flags,
-                    "--time-limit",
-                    format!("{t} must be a positive number of seconds"),
-                )
-                .into())
-            }
-            Some(t) => Some(std::time::Duration::from_secs_f64(t)),
-            None => None,
-        },
+        time_limit: common::time_limit(a.time_limit)?,
     })
 }
 
@@ -532,6 +521,7 @@ pub fn plan_report(
 /// Runs `ksurv plan`.
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let problem = a.flags.load(a.problem.as_deref(), a.k)?;
+    super::output::check(&[common::out_flag(&a.out), a.pictures.outputs()].concat())?;
     let opts = heuristic_options(&a)?;
     let reporter = super::progress::Reporter::new(a.progress);
     let sink = |u: &ksurv::progress::Update| reporter.update(u);
@@ -555,18 +545,7 @@ fn exact_report(
     progress: &dyn Progress,
 ) -> anyhow::Result<Report> {
     use ksurv::plan::exact::{solve_with_progress, ExactOptions};
-    let time_limit = match a.time_limit {
-        Some(t) if !(t.is_finite() && t > 0.0) => {
-            return Err(Error::input(
-                "<flags>",
-                "--time-limit",
-                format!("{t} must be a positive number of seconds"),
-            )
-            .into())
-        }
-        Some(t) => Some(std::time::Duration::from_secs_f64(t)),
-        None => None,
-    };
+    let time_limit = common::time_limit(a.time_limit)?;
     let k = problem.k;
     let start = std::time::Instant::now();
     // The time limit covers both: the incumbent's heuristic stops at it, and the search has

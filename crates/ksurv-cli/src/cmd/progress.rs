@@ -68,7 +68,7 @@ impl Reporter {
             let mut last = self.last_line.lock().expect("not poisoned");
             if last.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
                 *last = Some(Instant::now());
-                eprintln!("progress: {msg}");
+                super::output::stderr(&format!("progress: {msg}"));
             }
         }
         true
