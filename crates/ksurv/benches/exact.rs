@@ -68,10 +68,11 @@ fn penalty_paths(problem: &Problem) -> Vec<Vec<VertexId>> {
         }
         path.reverse();
         let mut seen = vec![false; f.p.len()];
+        let (mut row, mut members) = (Vec::new(), Vec::new());
         for &v in &path {
-            for &t in f.incidence.row(v as usize) {
+            for &t in f.traps_at(v, &mut row) {
                 if !std::mem::replace(&mut seen[t as usize], true) {
-                    for &u in f.members.row(t as usize) {
+                    for &u in f.members_of(t as usize, &mut members) {
                         cost[u as usize] *= 2.0;
                     }
                 }

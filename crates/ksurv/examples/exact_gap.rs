@@ -37,11 +37,12 @@ fn penalty_paths(problem: &Problem) -> Vec<Vec<VertexId>> {
     for r in &problem.robots {
         let path = dijkstra(g, &cost, r.start, r.goal);
         let mut seen = vec![false; f.p.len()];
+        let (mut row, mut members) = (Vec::new(), Vec::new());
         for &v in &path {
-            for &t in f.incidence.row(v as usize) {
+            for &t in f.traps_at(v, &mut row) {
                 if !seen[t as usize] {
                     seen[t as usize] = true;
-                    for &u in f.members.row(t as usize) {
+                    for &u in f.members_of(t as usize, &mut members) {
                         cost[u as usize] *= 2.0;
                     }
                 }

@@ -168,14 +168,14 @@ impl Problem {
         }
         validate_traps(&trap_spec, nv, file)?;
         if let TrapSpec::Disc { radius, .. } = trap_spec {
-            let est = traps::disc::membership_estimate(&map, radius);
-            if est > traps::disc::MAX_DISC_MEMBERSHIPS as f64 {
+            let size = traps::disc::membership_estimate(&map, radius) / nv.max(1) as f64;
+            if size > traps::disc::MAX_DISC_SIZE as f64 {
                 return Err(Error::input(
                     file,
                     "traps.radius",
                     format!(
-                        "radius {radius} makes the discs hold about {est:.3e} vertex memberships in all, over the limit of {}",
-                        traps::disc::MAX_DISC_MEMBERSHIPS
+                        "radius {radius} makes each disc hold about {size:.3e} vertices, over the limit of {}",
+                        traps::disc::MAX_DISC_SIZE
                     ),
                 ));
             }

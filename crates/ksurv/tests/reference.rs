@@ -743,7 +743,12 @@ fn brute_force_of(problem: &Problem, paths: &[Vec<u32>]) -> Vec<f64> {
         TrapModel::Fixed(f) => (0..f.p.len())
             .map(|t| {
                 vec![
-                    (f.members.row(t).iter().fold(0, |m, &v| m | 1 << v), f.p[t]),
+                    (
+                        f.members_of(t, &mut Vec::new())
+                            .iter()
+                            .fold(0, |m, &v| m | 1 << v),
+                        f.p[t],
+                    ),
                     (0, 1.0 - f.p[t]),
                 ]
             })

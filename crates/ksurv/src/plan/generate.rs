@@ -7,7 +7,7 @@
 //!   lengths are multiplied by the penalty factor.
 //! * [`Generator::KShortest`]: Yen's `k` shortest loopless paths, the familiar baseline.
 
-use super::paths::{dijkstra, shortest_path};
+use super::paths::PathFinder;
 use crate::graph::{Graph, VertexId};
 use rand::Rng;
 use std::collections::HashSet;
@@ -75,7 +75,7 @@ pub fn generate_until<R: Rng>(
         return vec![vec![s]];
     }
     match gen {
-        Generator::Penalty { factor } => penalty(g, s, t, w, factor, &expired),
+        Generator::Penalty { factor } => penalty(g, s, t, w, factor, deadline),
         Generator::RandomTree => {
             // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
             let mut out = Distinct::default();
@@ -85,7 +85,7 @@ pub fn generate_until<R: Rng>(
             }
             out.paths
         }
-        Generator::KShortest => yen_until(g, s, t, w, &expired),
+        Generator::KShortest => yen_until(g, s, t, w, deadline),
     }
 }
 
@@ -95,12 +95,16 @@ fn penalty(
     t: VertexId,
     w: usize,
     factor: f64,
-    expired: &dyn Fn() -> bool,
+    deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
     let mut weights = g.arc_lengths().to_vec();
+    // Penalties only raise weights, so one A* estimate made from the lengths serves every round.
+    let mut finder = PathFinder::new(g, &weights);
     let mut out = Distinct::default();
-    while out.paths.len() < w && out.misses < 3 * w + 10 && (out.paths.is_empty() || !expired()) {
-        let Some(p) = shortest_path(g, &weights, s, t) else {
+    while out.paths.len() < w && out.misses < 3 * w + 10 {
+        // The first path is always found; later searches stop at the deadline.
+        let due = if out.paths.is_empty() { None } else { deadline };
+        let Ok(Some(p)) = finder.find(&weights, s, t, due) else {
             break;
         };
         for e in p.windows(2) {
@@ -160,7 +164,7 @@ pub fn loop_erased_walk<R: Rng>(g: &Graph, s: VertexId, t: VertexId, rng: &mut R
 ///
 /// Complexity: `O(w · L · Dijkstra)` for paths of `L` vertices.
 pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> {
-    yen_until(g, s, t, w, &|| false)
+    yen_until(g, s, t, w, None)
 }
 
 fn yen_until(
@@ -168,10 +172,13 @@ fn yen_until(
     s: VertexId,
     t: VertexId,
     w: usize,
-    expired: &dyn Fn() -> bool,
+    deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
+    let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
     let base = g.arc_lengths();
-    let Some(first) = shortest_path(g, base, s, t) else {
+    // Spur searches only raise weights (to infinity), so the lengths' A* estimate holds.
+    let mut finder = PathFinder::new(g, base);
+    let Ok(Some(first)) = finder.find(base, s, t, None) else {
         return Vec::new();
     };
     let mut out: Vec<Vec<VertexId>> = vec![first];
@@ -201,12 +208,10 @@ fn yen_until(
                     }
                 }
             }
-            let tree = dijkstra(g, &weights, spur, Some(t));
-            if !tree.dist[t as usize].is_finite() {
-                continue;
-            }
-            let Some(tail) = tree.path_to(t) else {
-                continue;
+            let tail = match finder.find(&weights, spur, t, deadline) {
+                Ok(Some(tail)) => tail,
+                Ok(None) => continue,
+                Err(_) => break,
             };
             let mut cand = root[..i].to_vec();
             cand.extend(tail);

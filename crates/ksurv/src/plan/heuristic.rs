@@ -133,7 +133,7 @@ fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
         vs.iter().for_each(|&v| c[v as usize] += w);
     };
     match &problem.traps {
-        TrapModel::Fixed(f) => (0..f.p.len()).for_each(|t| spread(f.members.row(t), f.p[t])),
+        TrapModel::Fixed(f) => return Some(f.vertex_charge(nv)),
         TrapModel::Variable(v) => {
             (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
         }

@@ -630,12 +630,13 @@ impl<'a> Improver<'a> {
         }
         self.touched.clear();
         let hits = &mut self.slots[s].hits;
+        let mut buf = Vec::new();
         for (verts, up) in [
             (&path[a + 1..b], false),
             (&sub[1..(sub.len() - 1).max(1)], true),
         ] {
             for &v in verts {
-                for &t in f.incidence.row(v as usize) {
+                for &t in f.traps_at(v, &mut buf) {
                     if self.stamp[t as usize] != self.epoch {
                         self.stamp[t as usize] = self.epoch;
                         self.touched.push((t, hits[t as usize]));
@@ -1086,8 +1087,9 @@ fn add_hits(model: &TrapModel, slot: &mut Slot, sign: i32) {
         return;
     }
     let TrapModel::Fixed(f) = model else { return };
+    let mut buf = Vec::new();
     for &v in &slot.path {
-        for &t in f.incidence.row(v as usize) {
+        for &t in f.traps_at(v, &mut buf) {
             if sign > 0 {
                 slot.hits[t as usize] += 1
             } else {

@@ -1,5 +1,6 @@
 //! Shortest paths on `G` with per-arc weights: Dijkstra (deterministic tie-breaking by vertex id)
-//! and a one-source search whose tree serves every subpath that starts at the source.
+//! and a one-source search whose tree serves every subpath that starts at the source, and a
+//! goal-directed A* for big maps.
 
 use crate::graph::{Graph, VertexId};
 use std::cmp::Ordering;
@@ -92,7 +93,240 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
     }
 }
 
-/// The shortest path from `s` to `t` under arc weights `w`, or `None` if unreachable.
+/// The shortest path from `s` to `t` under arc weights `w`, or `None` if unreachable: Dijkstra
+/// on small graphs, A* on big ones ([`PathFinder`]).
 pub fn shortest_path(g: &Graph, w: &[f64], s: VertexId, t: VertexId) -> Option<Vec<VertexId>> {
-    dijkstra(g, w, s, Some(t)).path_to(t)
+    PathFinder::new(g, w)
+        .find(w, s, t, None)
+        .expect("no deadline")
+}
+
+/// Graphs of at most this many vertices are searched with plain [`dijkstra`]: its tie-breaking
+/// (among equally short paths, each vertex's parent is the smallest id) is what the plans on
+/// small maps were made with, and goal direction saves little there. Larger graphs use
+/// [`AStar`], whose paths are as short but may break ties differently.
+pub const ASTAR_MIN_VERTICES: usize = 1 << 16;
+
+/// How many vertices [`AStar::search`] settles between looks at the clock.
+const CLOCK_EVERY: u32 = 4096;
+
+/// A search stopped at its deadline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Expired;
+
+/// An admissible and consistent A* estimate: the largest of `ρ_N · N(xy(v) − xy(t))` over the
+/// norms `N` ∈ {Euclidean, Manhattan, octile}, where `ρ_N = min_a w_a / N(arc a)` over the arcs
+/// whose ends differ. By the triangle inequality of each norm, `h(u) ≤ w(u, v) + h(v)` for every
+/// arc, and so for every weight vector that is at least `w` arc by arc (the penalty method only
+/// raises weights). Manhattan is tight on 4-connected grids, octile on 8-connected grids,
+/// Euclidean on road maps. The ratios are shrunk by a relative `1e-9` against rounding.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heuristic {
+    ratio: [f64; 3],
+}
+
+fn norms(a: [f64; 2], b: [f64; 2]) -> [f64; 3] {
+    let (dx, dy) = ((a[0] - b[0]).abs(), (a[1] - b[1]).abs());
+    let (hi, lo) = (dx.max(dy), dx.min(dy));
+    [
+        dx.hypot(dy),
+        dx + dy,
+        hi + (std::f64::consts::SQRT_2 - 1.0) * lo,
+    ]
+}
+
+impl Heuristic {
+    /// The ratios of weights `w` (indexed like [`Graph::arc_lengths`]).
+    ///
+    /// Complexity: `O(|E|)`.
+    pub fn new(g: &Graph, w: &[f64]) -> Heuristic {
+        let mut ratio = [f64::INFINITY; 3];
+        for u in 0..g.num_vertices() as VertexId {
+            let xy = g.coord(u);
+            for a in g.arc_range(u) {
+                let n = norms(xy, g.coord(g.arc_target(a)));
+                for i in 0..3 {
+                    if n[i] > 0.0 {
+                        let r = w[a] / n[i];
+                        // `!(r >= ratio)` also takes NaN, which disables the norm below.
+                        if !(r >= ratio[i]) {
+                            ratio[i] = r;
+                        }
+                    }
+                }
+            }
+        }
+        for r in &mut ratio {
+            *r = if r.is_finite() && *r > 0.0 {
+                *r * (1.0 - 1e-9)
+            } else {
+                0.0
+            };
+        }
+        Heuristic { ratio }
+    }
+
+    /// The lower bound on the distance from `a` to `b`.
+    pub fn estimate(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        let n = norms(a, b);
+        (0..3).map(|i| self.ratio[i] * n[i]).fold(0.0, f64::max)
+    }
+}
+
+#[derive(Copy, Clone, PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    v: VertexId,
+}
+impl Eq for Open {}
+impl Ord for Open {
+    /// Smallest `f` first, then largest `g` (deepest first among ties), then smallest id.
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.f.total_cmp(&self.f)
+            .then_with(|| self.g.total_cmp(&o.g))
+            .then_with(|| o.v.cmp(&self.v))
+    }
+}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// A reusable A* search: its per-vertex arrays are allocated once and reset in `O(1)` per search
+/// (by epoch stamps), so that many searches on a big graph do not each clear `|V|` entries.
+#[derive(Debug, Clone, Default)]
+pub struct AStar {
+    dist: Vec<f64>,
+    parent: Vec<VertexId>,
+    /// `2·epoch` when reached, `2·epoch + 1` when settled.
+    stamp: Vec<u32>,
+    epoch: u32,
+}
+
+impl AStar {
+    /// The shortest `s`–`t` path under weights `w` (every `w_a` at least the weights `h` was
+    /// made from), or `Ok(None)` when `t` is unreachable, or `Err(Expired)` when `deadline`
+    /// passed first (the clock is read every few thousand settled vertices).
+    ///
+    /// Complexity: `O((|V'| + |E'|) log |V'|)` for the vertices `V'` whose estimate through them
+    /// is below the distance; `O(|V|)` the first time only.
+    ///
+    /// ```
+    /// use ksurv::plan::paths::{AStar, Heuristic};
+    /// let map = ksurv::maps::grid::from_rows(&["...".into(), ".@.".into(), "...".into()], 4, "x", "grid").unwrap();
+    /// let g = &map.graph;
+    /// let h = Heuristic::new(g, g.arc_lengths());
+    /// let p = AStar::default().search(g, g.arc_lengths(), &h, 0, 7, None).unwrap().unwrap();
+    /// assert_eq!(p.len(), 5);
+    /// ```
+    pub fn search(
+        &mut self,
+        g: &Graph,
+        w: &[f64],
+        h: &Heuristic,
+        s: VertexId,
+        t: VertexId,
+        deadline: Option<std::time::Instant>,
+    ) -> Result<Option<Vec<VertexId>>, Expired> {
+        let n = g.num_vertices();
+        if self.stamp.len() != n || self.epoch >= u32::MAX / 2 - 1 {
+            self.dist = vec![f64::INFINITY; n];
+            self.parent = vec![u32::MAX; n];
+            self.stamp = vec![0; n];
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
+        let goal = g.coord(t);
+        let mut heap = BinaryHeap::new();
+        self.dist[s as usize] = 0.0;
+        self.parent[s as usize] = u32::MAX;
+        self.stamp[s as usize] = open;
+        heap.push(Open {
+            f: h.estimate(g.coord(s), goal),
+            g: 0.0,
+            v: s,
+        });
+        let mut settled = 0u32;
+        while let Some(Open { g: d, v: u, .. }) = heap.pop() {
+            if self.stamp[u as usize] == closed || d > self.dist[u as usize] {
+                continue;
+            }
+            self.stamp[u as usize] = closed;
+            if u == t {
+                let mut p = vec![t];
+                let mut v = t;
+                while v != s {
+                    v = self.parent[v as usize];
+                    p.push(v);
+                }
+                p.reverse();
+                return Ok(Some(p));
+            }
+            settled += 1;
+            if settled % CLOCK_EVERY == 0 && deadline.is_some_and(|x| std::time::Instant::now() >= x)
+            {
+                return Err(Expired);
+            }
+            for a in g.arc_range(u) {
+                let v = g.arc_target(a);
+                let nd = d + w[a];
+                let vi = v as usize;
+                let dv = if self.stamp[vi] >= open {
+                    self.dist[vi]
+                } else {
+                    f64::INFINITY
+                };
+                if nd < dv {
+                    // A settled vertex is reopened only if rounding made the estimate
+                    // inconsistent by an ulp.
+                    self.dist[vi] = nd;
+                    self.parent[vi] = u;
+                    self.stamp[vi] = open;
+                    heap.push(Open {
+                        f: nd + h.estimate(g.coord(v), goal),
+                        g: nd,
+                        v,
+                    });
+                } else if nd == dv && self.stamp[vi] == open && u < self.parent[vi] {
+                    self.parent[vi] = u;
+                }
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// Shortest paths between many pairs under weights that only grow: [`dijkstra`] on small graphs
+/// (see [`ASTAR_MIN_VERTICES`]), [`AStar`] with one [`Heuristic`] on big ones.
+#[derive(Debug, Clone)]
+pub struct PathFinder<'g> {
+    g: &'g Graph,
+    astar: Option<(Heuristic, AStar)>,
+}
+
+impl<'g> PathFinder<'g> {
+    /// A finder for weights that are at least `lower` arc by arc.
+    pub fn new(g: &'g Graph, lower: &[f64]) -> PathFinder<'g> {
+        let astar = (g.num_vertices() > ASTAR_MIN_VERTICES)
+            .then(|| (Heuristic::new(g, lower), AStar::default()));
+        PathFinder { g, astar }
+    }
+
+    /// The shortest `s`–`t` path under `w`; see [`AStar::search`] (only A* looks at the
+    /// deadline).
+    pub fn find(
+        &mut self,
+        w: &[f64],
+        s: VertexId,
+        t: VertexId,
+        deadline: Option<std::time::Instant>,
+    ) -> Result<Option<Vec<VertexId>>, Expired> {
+        match &mut self.astar {
+            None => Ok(dijkstra(self.g, w, s, Some(t)).path_to(t)),
+            Some((h, search)) => search.search(self.g, w, h, s, t, deadline),
+        }
+    }
 }

@@ -2,17 +2,15 @@
 //! distances that the implicit variable-disc model needs.
 //!
 //! On grids the disc is a fixed set of cell offsets, applied to every free cell. On other maps a
-//! uniform spatial hash with buckets of about `r` limits each query to nearby vertices.
+//! uniform spatial hash with buckets of about `r` limits each query to nearby vertices. Small
+//! models are materialised as lists; big ones stay implicit ([`ImplicitDisc`]) and compute the
+//! discs a plan touches on demand.
 //! Membership is `‖xy(u) − xy(c)‖ ≤ r + 1e-9` in map coordinates.
 
-use super::{Csr, FixedTraps, ForbidScratch, VariableDisc, DISC_TOLERANCE};
+use super::{Csr, FixedTraps, ForbidScratch, Membership, VariableDisc, DISC_TOLERANCE};
 use crate::graph::{Graph, VertexId};
 use crate::maps::{Map, MapKind};
 use rand::Rng;
-
-/// Most vertex memberships (sum of disc sizes) the `disc` model may hold: 2^28, about 2 GiB
-/// for the member and incidence lists together.
-pub const MAX_DISC_MEMBERSHIPS: usize = 1 << 28;
 
 /// An estimate of the total number of memberships `Σ_c |F_c|` of the r-disc model, without
 /// building it: exact per-offset count on grids (an upper bound), a sample of 64 centres on
@@ -48,77 +46,293 @@ pub fn membership_estimate(map: &Map, radius: f64) -> f64 {
     }
 }
 
-/// Builds the uniform fixed r-disc model: one trap `F_c` per vertex `c`, with probability `p`.
+/// Most vertices one disc of the `disc` model may hold, on average over the map: 2^16 (a radius
+/// of about 144 cells on an open grid). Planning reads whole discs per path vertex, so this bounds
+/// the work per vertex; the memberships in all are not bounded, since big maps keep the discs
+/// implicit. Every disc is at most the whole map, and a path's forbidden set at most `|V|` ids.
+pub const MAX_DISC_SIZE: usize = 1 << 16;
+
+/// Discs are kept as explicit lists (fastest to read) up to this many memberships in all,
+/// 2^24 (128 MiB for the member and incidence lists), and implicit ([`ImplicitDisc`]) past it.
+pub const EXPLICIT_DISC_MEMBERSHIPS: usize = 1 << 24;
+
+/// Builds the uniform fixed r-disc model: one trap `F_c` per vertex `c`, with probability `p`;
+/// explicit up to [`EXPLICIT_DISC_MEMBERSHIPS`] memberships, implicit past it.
 ///
-/// Complexity: `O(|V| · |disc|)` on grids; `O(|V| · k)` with `k` vertices per 3×3 block of
-/// buckets on other maps.
+/// Complexity (explicit): `O(|V| · |disc|)` on grids; `O(|V| · k)` with `k` vertices per 3×3
+/// block of buckets on other maps. Implicit: `O(|V|)`.
 ///
 /// ```
 /// let map = ksurv::maps::grid::from_rows(&["...".into(), "...".into()], 4, "x", "grid").unwrap();
 /// let m = ksurv::traps::disc::build_disc(&map, 1.0, 0.1);
-/// assert_eq!(m.members.row(0), &[0, 1, 3]);
+/// assert_eq!(m.members_of(0, &mut vec![]), &[0, 1, 3]);
 /// ```
 pub fn build_disc(map: &Map, radius: f64, p: f64) -> FixedTraps {
-    let graph = &map.graph;
-    let n = graph.num_vertices();
-    let members = match &map.kind {
-        MapKind::Grid(info) => {
-            let cs = info.cell_size();
-            // Offsets past the grid's extent never land on a cell: clamping keeps a huge radius
-            // (1e308) from overflowing `reach` and from looping over empty offsets.
-            let extent = info.width.max(info.height) as f64;
-            let reach = (radius / cs).floor().min(extent) as i64 + 1;
-            let mut offsets = Vec::new();
-            for dy in -reach..=reach {
-                for dx in -reach..=reach {
-                    if ((dx * dx + dy * dy) as f64).sqrt() * cs <= radius + DISC_TOLERANCE {
-                        offsets.push((dx, dy));
-                    }
-                }
-            }
-            let (w, h) = (info.width as i64, info.height as i64);
-            let mut csr = Csr::default();
-            let mut row = Vec::with_capacity(offsets.len());
-            for c in 0..n as VertexId {
-                let (x, y) = info.cell(c);
-                row.clear();
-                for &(dx, dy) in &offsets {
-                    let (xx, yy) = (x as i64 + dx, y as i64 + dy);
-                    if xx >= 0 && yy >= 0 && xx < w && yy < h {
-                        let v = info.vertex_of_cell[(yy * w + xx) as usize];
-                        if v != u32::MAX {
-                            row.push(v);
-                        }
-                    }
-                }
-                csr.push_row(&row);
-            }
-            csr
-        }
-        _ => {
-            let hash = SpatialHash::new(graph.coords(), radius);
-            let mut csr = Csr::default();
-            let mut row = Vec::new();
-            for c in 0..n {
-                row.clear();
-                let xy = graph.coord(c as VertexId);
-                hash.for_each_within(graph.coords(), xy, radius + DISC_TOLERANCE, |v| row.push(v));
-                row.sort_unstable();
-                csr.push_row(&row);
-            }
-            csr
-        }
-    };
+    let explicit = membership_estimate(map, radius) <= EXPLICIT_DISC_MEMBERSHIPS as f64;
+    build_disc_as(map, radius, p, explicit)
+}
+
+/// [`build_disc`] with the representation chosen: explicit lists or the implicit disc.
+pub fn build_disc_as(map: &Map, radius: f64, p: f64, explicit: bool) -> FixedTraps {
+    let n = map.graph.num_vertices();
     if n == 0 {
         return FixedTraps::new(Vec::new(), 0);
     }
-    // Disc membership is symmetric, so the incidence index is the member index itself.
+    let disc = ImplicitDisc::new(map, radius);
+    let membership = if explicit {
+        // Disc membership is symmetric, so the incidence index is the member index itself.
+        let rows = disc.to_csr(n);
+        Membership::Explicit {
+            incidence: rows.clone(),
+            members: rows,
+        }
+    } else {
+        Membership::Disc(disc)
+    };
     FixedTraps {
         p: vec![p; n],
         log_q: vec![(-p).ln_1p(); n],
-        incidence: members.clone(),
-        members,
+        membership,
         disc: Some(((0..n as VertexId).collect(), radius)),
+    }
+}
+
+/// The r-disc about every vertex, computed on demand.
+#[derive(Debug, Clone)]
+pub enum ImplicitDisc {
+    /// On grids: a fixed set of cell offsets.
+    Grid(GridDisc),
+    /// On other maps: radius queries to a spatial hash.
+    Graph {
+        /// Vertex coordinates.
+        coords: Vec<[f64; 2]>,
+        /// Buckets of about the radius.
+        hash: SpatialHash,
+        /// The radius (without tolerance).
+        radius: f64,
+    },
+}
+
+/// The grid form of [`ImplicitDisc`].
+#[derive(Debug, Clone)]
+pub struct GridDisc {
+    /// Cell offsets `(dx, dy)` within the radius, by `dy` then `dx` (so rows come out sorted).
+    offsets: Vec<(i32, i32)>,
+    /// The same as row-major cell index steps.
+    linear: Vec<i64>,
+    /// Largest `|dx|` or `|dy|` of an offset.
+    reach: i64,
+    width: usize,
+    height: usize,
+    vertex_of_cell: Vec<VertexId>,
+    cell_of_vertex: Vec<u32>,
+    /// For a step `(sx, sy)` ∈ {−1, 0, 1}², at index `3(sy + 1) + sx + 1`: the offsets of the
+    /// disc about the new cell that the disc about the old cell lacks (the disc's front).
+    fronts: Vec<Vec<(i32, i32)>>,
+}
+
+impl GridDisc {
+    fn push_cells(&self, x: i64, y: i64, offsets: &[(i32, i32)], out: &mut Vec<u32>) {
+        let (w, h) = (self.width as i64, self.height as i64);
+        for &(dx, dy) in offsets {
+            let (xx, yy) = (x + dx as i64, y + dy as i64);
+            if xx >= 0 && yy >= 0 && xx < w && yy < h {
+                let v = self.vertex_of_cell[(yy * w + xx) as usize];
+                if v != u32::MAX {
+                    out.push(v);
+                }
+            }
+        }
+    }
+
+    fn xy(&self, v: VertexId) -> (i64, i64) {
+        let c = self.cell_of_vertex[v as usize] as usize;
+        ((c % self.width) as i64, (c / self.width) as i64)
+    }
+
+    fn row_into(&self, c: VertexId, out: &mut Vec<u32>) {
+        out.clear();
+        let (x, y) = self.xy(c);
+        let r = self.reach;
+        if x >= r && y >= r && x + r < self.width as i64 && y + r < self.height as i64 {
+            let cell = self.cell_of_vertex[c as usize] as i64;
+            for &d in &self.linear {
+                let v = self.vertex_of_cell[(cell + d) as usize];
+                if v != u32::MAX {
+                    out.push(v);
+                }
+            }
+        } else {
+            self.push_cells(x, y, &self.offsets, out);
+        }
+    }
+
+    /// Per-vertex charge of traps `p` by row prefix sums (see [`FixedTraps::vertex_charge`]).
+    fn charge(&self, p: &[f64], weight: impl Fn(f64) -> f64) -> Vec<f64> {
+        let (w, h) = (self.width, self.height);
+        // The disc's rows: (dy, largest dx), dx running over -hx..=hx.
+        let mut spans: Vec<(i64, i64)> = Vec::new();
+        for &(dx, dy) in &self.offsets {
+            match spans.last_mut() {
+                Some((y, hx)) if *y == dy as i64 => *hx = (*hx).max(dx as i64),
+                _ => spans.push((dy as i64, dx as i64)),
+            }
+        }
+        // Sum over the disc about each vertex of a per-cell value, given its row prefix sums.
+        let disc_sum = |pre: &[f64], v: usize| -> f64 {
+            let (x, y) = self.xy(v as VertexId);
+            let mut s = 0.0;
+            for &(dy, hx) in &spans {
+                let yy = y + dy;
+                if yy < 0 || yy >= h as i64 {
+                    continue;
+                }
+                let row = &pre[yy as usize * (w + 1)..(yy as usize + 1) * (w + 1)];
+                let (lo, hi) = ((x - hx).max(0) as usize, ((x + hx).min(w as i64 - 1) + 1) as usize);
+                s += row[hi] - row[lo];
+            }
+            s
+        };
+        let prefix = |value: &dyn Fn(VertexId) -> f64| -> Vec<f64> {
+            let mut pre = vec![0.0; h * (w + 1)];
+            for y in 0..h {
+                for x in 0..w {
+                    let v = self.vertex_of_cell[y * w + x];
+                    let a = if v == u32::MAX { 0.0 } else { value(v) };
+                    pre[y * (w + 1) + x + 1] = pre[y * (w + 1) + x] + a;
+                }
+            }
+            pre
+        };
+        let n = self.cell_of_vertex.len();
+        // Disc sizes are small integers, summed exactly.
+        let ones = prefix(&|_| 1.0);
+        let size: Vec<f64> = (0..n).map(|v| disc_sum(&ones, v)).collect();
+        let spread = prefix(&|v| weight(p[v as usize]) / size[v as usize]);
+        (0..n).map(|v| disc_sum(&spread, v).max(0.0)).collect()
+    }
+}
+
+impl ImplicitDisc {
+    /// The discs of `radius` on `map` (membership `‖xy(u) − xy(c)‖ ≤ r + 1e-9`).
+    ///
+    /// Complexity: `O(|V|)` (copies of the map's cell index or coordinates).
+    pub fn new(map: &Map, radius: f64) -> ImplicitDisc {
+        let graph = &map.graph;
+        match &map.kind {
+            MapKind::Grid(info) => {
+                let cs = info.cell_size();
+                // Offsets past the grid's extent never land on a cell: clamping keeps a huge
+                // radius (1e308) from overflowing `reach` and from looping over empty offsets.
+                let extent = info.width.max(info.height) as f64;
+                let reach = (radius / cs).floor().min(extent) as i64 + 1;
+                let mut offsets = Vec::new();
+                for dy in -reach..=reach {
+                    for dx in -reach..=reach {
+                        if ((dx * dx + dy * dy) as f64).sqrt() * cs <= radius + DISC_TOLERANCE {
+                            offsets.push((dx as i32, dy as i32));
+                        }
+                    }
+                }
+                let w = info.width as i64;
+                let set: std::collections::HashSet<(i32, i32)> = offsets.iter().copied().collect();
+                let mut fronts = Vec::with_capacity(9);
+                for sy in -1..=1 {
+                    for sx in -1..=1 {
+                        // An offset `o` of the new cell is new unless `o + step` is an offset
+                        // of the old one.
+                        fronts.push(
+                            offsets
+                                .iter()
+                                .copied()
+                                .filter(|&(dx, dy)| !set.contains(&(dx + sx, dy + sy)))
+                                .collect(),
+                        );
+                    }
+                }
+                ImplicitDisc::Grid(GridDisc {
+                    linear: offsets.iter().map(|&(dx, dy)| dy as i64 * w + dx as i64).collect(),
+                    reach: offsets
+                        .iter()
+                        .map(|&(dx, dy)| (dx.abs().max(dy.abs())) as i64)
+                        .max()
+                        .unwrap_or(0),
+                    offsets,
+                    width: info.width,
+                    height: info.height,
+                    vertex_of_cell: info.vertex_of_cell.clone(),
+                    cell_of_vertex: info.cell_of_vertex.clone(),
+                    fronts,
+                })
+            }
+            _ => ImplicitDisc::Graph {
+                coords: graph.coords().to_vec(),
+                hash: SpatialHash::new(graph.coords(), radius),
+                radius,
+            },
+        }
+    }
+
+    /// The vertices of the disc about `c` (equally: the discs containing `c`), sorted, into
+    /// `out` (cleared first).
+    pub fn row_into(&self, c: VertexId, out: &mut Vec<u32>) {
+        match self {
+            ImplicitDisc::Grid(g) => g.row_into(c, out),
+            ImplicitDisc::Graph {
+                coords,
+                hash,
+                radius,
+            } => {
+                out.clear();
+                let xy = coords[c as usize];
+                hash.for_each_within(coords, xy, radius + DISC_TOLERANCE, |v| out.push(v));
+                out.sort_unstable();
+            }
+        }
+    }
+
+    /// Calls `f` with lists whose union is the union of the discs about `path`'s vertices (the
+    /// path's Minkowski sum with the disc). On grids, a step to a neighbouring cell yields only
+    /// the disc's front, so a path costs `O(|disc| + |P| · r)`.
+    pub fn path_rows(&self, path: &[VertexId], buf: &mut Vec<u32>, mut f: impl FnMut(&[u32])) {
+        let mut prev: Option<VertexId> = None;
+        for &v in path {
+            match (self, prev) {
+                (_, Some(u)) if u == v => continue,
+                (ImplicitDisc::Grid(g), Some(u)) => {
+                    let ((x0, y0), (x, y)) = (g.xy(u), g.xy(v));
+                    let (sx, sy) = (x - x0, y - y0);
+                    if sx.abs() <= 1 && sy.abs() <= 1 {
+                        buf.clear();
+                        g.push_cells(x, y, &g.fronts[(3 * (sy + 1) + sx + 1) as usize], buf);
+                    } else {
+                        g.row_into(v, buf);
+                    }
+                }
+                _ => self.row_into(v, buf),
+            }
+            f(buf);
+            prev = Some(v);
+        }
+    }
+
+    /// Every row, as lists (`O(Σ_c |F_c|)`).
+    pub fn to_csr(&self, n: usize) -> Csr {
+        let mut csr = Csr::default();
+        let mut row = Vec::new();
+        for c in 0..n as VertexId {
+            self.row_into(c, &mut row);
+            csr.push_row(&row);
+        }
+        csr
+    }
+
+    /// The per-vertex charge on grids by prefix sums, `None` on other maps.
+    pub fn grid_charge(&self, p: &[f64], weight: impl Fn(f64) -> f64) -> Option<Vec<f64>> {
+        match self {
+            ImplicitDisc::Grid(g) => Some(g.charge(p, weight)),
+            ImplicitDisc::Graph { .. } => None,
+        }
     }
 }
 

@@ -93,6 +93,22 @@ impl Csr {
     }
 }
 
+/// Which vertices each fixed trap holds.
+#[derive(Debug, Clone)]
+pub enum Membership {
+    /// Both directions as lists.
+    Explicit {
+        /// Vertices of each trap (`F_i ∩ V`), sorted.
+        members: Csr,
+        /// Traps containing each vertex, sorted.
+        incidence: Csr,
+    },
+    /// The uniform `disc` model kept implicit: trap `c` is the disc about vertex `c`, and its
+    /// rows are computed on demand (disc membership is symmetric, so the traps containing `v`
+    /// are the members of trap `v`).
+    Disc(disc::ImplicitDisc),
+}
+
 /// Independent fixed traps `(F_i, p_i)`.
 #[derive(Debug, Clone)]
 pub struct FixedTraps {
@@ -100,10 +116,9 @@ pub struct FixedTraps {
     pub p: Vec<f64>,
     /// `ln(1 − p_i)` of each trap (computed with `ln_1p` for accuracy near 0).
     pub log_q: Vec<f64>,
-    /// Vertices of each trap (`F_i ∩ V`), sorted.
-    pub members: Csr,
-    /// Traps containing each vertex, sorted.
-    pub incidence: Csr,
+    /// The traps' vertices, explicit or implicit; read them with [`FixedTraps::members_of`] and
+    /// [`FixedTraps::traps_at`].
+    pub membership: Membership,
     /// For disc models: the centre of each trap and the radius, for drawing.
     pub disc: Option<(Vec<VertexId>, f64)>,
 }
@@ -113,7 +128,7 @@ impl FixedTraps {
     ///
     /// ```
     /// let m = ksurv::traps::FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.1)], 3);
-    /// assert_eq!(m.incidence.row(1), &[0]);
+    /// assert_eq!(m.traps_at(1, &mut vec![]), &[0]);
     /// ```
     pub fn new(traps: Vec<(Vec<VertexId>, f64)>, num_vertices: usize) -> FixedTraps {
         let p: Vec<f64> = traps.iter().map(|t| t.1).collect();
@@ -126,10 +141,69 @@ impl FixedTraps {
         FixedTraps {
             log_q: p.iter().map(|&p| (-p).ln_1p()).collect(),
             p,
-            members,
-            incidence,
+            membership: Membership::Explicit { members, incidence },
             disc: None,
         }
+    }
+
+    /// The vertices of trap `t`, sorted: a row of the explicit lists, or computed into `buf`.
+    pub fn members_of<'a>(&'a self, t: usize, buf: &'a mut Vec<u32>) -> &'a [u32] {
+        match &self.membership {
+            Membership::Explicit { members, .. } => members.row(t),
+            Membership::Disc(d) => {
+                d.row_into(t as VertexId, buf);
+                buf
+            }
+        }
+    }
+
+    /// The traps containing vertex `v`, sorted: a row of the explicit lists, or computed into
+    /// `buf`.
+    pub fn traps_at<'a>(&'a self, v: VertexId, buf: &'a mut Vec<u32>) -> &'a [u32] {
+        match &self.membership {
+            Membership::Explicit { incidence, .. } => incidence.row(v as usize),
+            Membership::Disc(d) => {
+                d.row_into(v, buf);
+                buf
+            }
+        }
+    }
+
+    /// The member and incidence lists, borrowed when explicit, else built (`O(Σ_t |F_t|)`).
+    pub fn explicit(&self) -> (std::borrow::Cow<'_, Csr>, std::borrow::Cow<'_, Csr>) {
+        use std::borrow::Cow;
+        match &self.membership {
+            Membership::Explicit { members, incidence } => {
+                (Cow::Borrowed(members), Cow::Borrowed(incidence))
+            }
+            Membership::Disc(d) => {
+                let rows = d.to_csr(self.p.len());
+                (Cow::Owned(rows.clone()), Cow::Owned(rows))
+            }
+        }
+    }
+
+    /// Per-vertex charge: each trap's `−ln(1 − p)` (with `p` capped below 1) spread evenly over
+    /// its vertices. Explicit models sum trap by trap; implicit grid discs use row prefix sums
+    /// (`O(|V| · r)` rather than `O(|V| · r²)`, equal up to rounding).
+    pub fn vertex_charge(&self, num_vertices: usize) -> Vec<f64> {
+        let weight = |p: f64| -(-p.min(1.0 - 1e-12)).ln_1p();
+        if let Membership::Disc(d) = &self.membership {
+            if let Some(c) = d.grid_charge(&self.p, weight) {
+                return c;
+            }
+        }
+        let mut c = vec![0.0; num_vertices];
+        let mut buf = Vec::new();
+        for t in 0..self.p.len() {
+            let vs = self.members_of(t, &mut buf);
+            if vs.is_empty() {
+                continue;
+            }
+            let w = weight(self.p[t]) / vs.len() as f64;
+            vs.iter().for_each(|&v| c[v as usize] += w);
+        }
+        c
     }
 
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
@@ -271,13 +345,63 @@ pub struct ForbidScratch {
     /// One bit per trap (or shape); all zero between calls.
     bits: Vec<u64>,
     dist2: Vec<f64>,
+    row: Vec<u32>,
+}
+
+/// A bitset of ids with the range of words touched, for unions of rows.
+struct Marks<'a> {
+    bits: &'a mut [u64],
+    lo: usize,
+    hi: usize,
+}
+
+impl Marks<'_> {
+    /// Sets the bits of `row` (any order; runs of nearby ids are cheapest).
+    fn set(&mut self, row: &[u32]) {
+        // Rows are runs of nearby ids: gather each word's bits in a register and store once per
+        // word, rather than one read-modify-write of the same word per id.
+        let (mut word, mut acc) = (0usize, 0u64);
+        for &t in row {
+            let w = t as usize >> 6;
+            if w != word {
+                self.flush(word, acc);
+                (word, acc) = (w, 0);
+            }
+            acc |= 1u64 << (t & 63);
+        }
+        self.flush(word, acc);
+    }
+
+    fn flush(&mut self, word: usize, acc: u64) {
+        if acc != 0 {
+            self.bits[word] |= acc;
+            (self.lo, self.hi) = (self.lo.min(word), self.hi.max(word));
+        }
+    }
+
+    /// The ids set, sorted; clears them for the next use.
+    fn take(self, capacity: usize) -> Vec<u32> {
+        let mut out = Vec::with_capacity(capacity);
+        if self.lo <= self.hi {
+            for (w, word) in self.bits.iter_mut().enumerate().take(self.hi + 1).skip(self.lo) {
+                let mut x = std::mem::take(word);
+                while x != 0 {
+                    out.push((w * 64) as u32 + x.trailing_zeros());
+                    x &= x - 1;
+                }
+            }
+        }
+        out
+    }
 }
 
 /// The union of the rows of `path`'s vertices, sorted: the ids are set in a bitset and read back
 /// in order, which needs no sort. Only the words between the smallest and the largest id met are
-/// read (and cleared for the next call).
+/// read (and cleared for the next call). `rows` is the fixed model's implicit disc, if any, else
+/// rows come from `index`.
 fn union_of_rows(
-    index: &Csr,
+    index: Option<&Csr>,
+    rows: Option<&disc::ImplicitDisc>,
     path: &[VertexId],
     width: usize,
     scratch: &mut ForbidScratch,
@@ -286,50 +410,34 @@ fn union_of_rows(
     if scratch.bits.len() < words {
         scratch.bits.resize(words, 0);
     }
-    let bits = &mut scratch.bits[..words];
-    // The words touched lie in lo..=hi.
-    let (mut lo, mut hi) = (usize::MAX, 0usize);
+    let mut marks = Marks {
+        bits: &mut scratch.bits[..words],
+        lo: usize::MAX,
+        hi: 0,
+    };
     let mut met = 0usize;
-    for &v in path {
-        let row = index.row(v as usize);
-        met += row.len();
-        // Rows are runs of nearby ids: gather each word's bits in a register and store once per
-        // word, rather than one read-modify-write of the same word per id.
-        let (mut word, mut acc) = (0usize, 0u64);
-        for &t in row {
-            let w = t as usize >> 6;
-            if w != word {
-                if acc != 0 {
-                    bits[word] |= acc;
-                    (lo, hi) = (lo.min(word), hi.max(word));
-                }
-                (word, acc) = (w, 0);
-            }
-            acc |= 1u64 << (t & 63);
-        }
-        if acc != 0 {
-            bits[word] |= acc;
-            (lo, hi) = (lo.min(word), hi.max(word));
+    if let Some(index) = index {
+        for &v in path {
+            let row = index.row(v as usize);
+            met += row.len();
+            marks.set(row);
         }
     }
-    let mut out = Vec::with_capacity(met.min(width));
-    if lo <= hi {
-        for (w, word) in bits.iter_mut().enumerate().take(hi + 1).skip(lo) {
-            let mut x = std::mem::take(word);
-            while x != 0 {
-                out.push((w * 64) as u32 + x.trailing_zeros());
-                x &= x - 1;
-            }
-        }
+    if let Some(d) = rows {
+        d.path_rows(path, &mut scratch.row, |row| {
+            met += row.len();
+            marks.set(row)
+        });
     }
-    out
+    marks.take(met.min(width))
 }
 
 impl TrapModel {
     /// Computes `Forbid(P)` of a path given as vertices (order and repeats do not matter).
     ///
-    /// Complexity: fixed and variable models `O(Σ_v |incidence(v)| + f log f)`; variable-disc
-    /// `O(|V| · |P|)`.
+    /// Complexity: fixed and variable models `O(Σ_v |incidence(v)| + f log f)` (implicit grid
+    /// discs: `O(|disc| + |P| · r)`, as a step to a neighbouring cell only adds the disc's front);
+    /// variable-disc `O(|V| · |P|)`.
     ///
     /// ```
     /// use ksurv::traps::{Forbid, FixedTraps, TrapModel};
@@ -339,12 +447,19 @@ impl TrapModel {
     /// ```
     pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
         match self {
-            TrapModel::Fixed(f) => {
-                Forbid::Fixed(union_of_rows(&f.incidence, path, f.p.len(), scratch))
-            }
-            TrapModel::Variable(v) => {
-                Forbid::Variable(union_of_rows(&v.incidence, path, v.shape_p.len(), scratch))
-            }
+            TrapModel::Fixed(f) => Forbid::Fixed(match &f.membership {
+                Membership::Explicit { incidence, .. } => {
+                    union_of_rows(Some(incidence), None, path, f.p.len(), scratch)
+                }
+                Membership::Disc(d) => union_of_rows(None, Some(d), path, f.p.len(), scratch),
+            }),
+            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(
+                Some(&v.incidence),
+                None,
+                path,
+                v.shape_p.len(),
+                scratch,
+            )),
             TrapModel::VariableDisc(_) => {
                 Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
             }
@@ -385,12 +500,13 @@ impl TrapModel {
         let mut out = Vec::new();
         match self {
             TrapModel::Fixed(f) => {
+                let mut buf = Vec::new();
                 for (i, &p) in f.p.iter().enumerate() {
                     if rng.random::<f64>() < p {
                         let disc = f.disc.as_ref().map(|(c, r)| (graph.coord(c[i]), *r));
                         out.push(ActiveTrap {
                             disc,
-                            vertices: f.members.row(i).to_vec(),
+                            vertices: f.members_of(i, &mut buf).to_vec(),
                         });
                     }
                 }

@@ -9,13 +9,16 @@
 //! into one shape), and refused past [`MAX_VARIABLE_DISC_MEMBERSHIPS`].
 
 use crate::graph::{Graph, VertexId};
-use crate::traps::{Csr, TrapModel, VariableTraps, DISC_TOLERANCE};
+use crate::traps::{Csr, Membership, TrapModel, VariableTraps, DISC_TOLERANCE};
 use crate::{Error, Result};
 use std::borrow::Cow;
 use std::collections::HashMap;
 
 /// Most (vertex, shape) memberships the exact search expands a `variable-disc` model into.
 pub const MAX_VARIABLE_DISC_MEMBERSHIPS: usize = 8_000_000;
+
+/// Most memberships the exact search lists an implicit (big) `disc` model into.
+pub const MAX_IMPLICIT_DISC_MEMBERSHIPS: usize = 1 << 26;
 
 /// Fixed-point scale of [`Units::charge`].
 pub(crate) const CHARGE_SCALE: f64 = (1u64 << 40) as f64;
@@ -85,15 +88,24 @@ impl<'a> Units<'a> {
         match model {
             TrapModel::Fixed(f) => {
                 let w: Vec<f64> = f.p.iter().map(|&p| weight(p)).collect();
+                if let Membership::Disc(_) = f.membership {
+                    let total = f.p.len() as f64 * f.members_of(0, &mut Vec::new()).len() as f64;
+                    if total > MAX_IMPLICIT_DISC_MEMBERSHIPS as f64 {
+                        return Err(Error::Limit(format!(
+                            "the exact search lists the discs, about {total:.3e} vertex memberships, over the limit of {MAX_IMPLICIT_DISC_MEMBERSHIPS}"
+                        )));
+                    }
+                }
+                let (members, incidence) = f.explicit();
                 let (charge_off, charge_val) =
-                    shaped_charges(graph, &f.members, &w, SHAPE_ENUM_BUDGET);
+                    shaped_charges(graph, &members, &w, SHAPE_ENUM_BUDGET);
                 Ok(Units {
                     p: f.p.clone(),
                     w,
                     charge_val,
                     charge_off,
-                    incidence: Cow::Borrowed(&f.incidence),
-                    members: Cow::Borrowed(&f.members),
+                    incidence,
+                    members,
                     group_range: None,
                     group_of: Vec::new(),
                     monotone: true,
@@ -428,9 +440,10 @@ mod tests {
         let map = crate::maps::grid::from_rows(&rows, 4, "t", "grid").unwrap();
         let f = crate::traps::disc::build_disc(&map, 1.0, 0.5);
         let w: Vec<f64> = f.p.iter().map(|p| -(-p).ln_1p()).collect();
-        let (off, val) = shaped_charges(&map.graph, &f.members, &w, 0);
+        let (members, _) = f.explicit();
+        let (off, val) = shaped_charges(&map.graph, &members, &w, 0);
         assert!((0..w.len()).all(|u| off[u + 1] - off[u] == 1));
-        let (off, val2) = shaped_charges(&map.graph, &f.members, &w, SHAPE_ENUM_BUDGET);
+        let (off, val2) = shaped_charges(&map.graph, &members, &w, SHAPE_ENUM_BUDGET);
         let interior = 5; // cell (1, 1): members 1, 4, 5, 6, 9
         let c = &val2[off[interior] as usize..off[interior + 1] as usize];
         let unit = w[interior] * CHARGE_SCALE;
