@@ -134,7 +134,9 @@ fn astar_paths_are_as_short_as_dijkstras() {
                 let n = g.num_vertices() as VertexId;
                 let (s, t) = (rng.random_range(0..n), rng.random_range(0..n));
                 let tree = dijkstra(g, &w, s, None);
-                let got = search.search(g, &w, &h, s, t, None).unwrap();
+                let goal = g.coord(t);
+                let est = |v| h.estimate(g.coord(v), goal);
+                let got = search.search(g, &w, est, s, t, None).unwrap();
                 match got {
                     None => assert!(!tree.dist[t as usize].is_finite(), "case {case}"),
                     Some(p) => {

@@ -12,6 +12,14 @@ use crate::graph::{Graph, VertexId};
 use rand::Rng;
 use std::collections::HashSet;
 
+/// On graphs big enough for A* ([`super::paths::ASTAR_MIN_VERTICES`]), the penalty method
+/// stops once its searches have settled this many times `|V|` vertices in all (with at least
+/// one path). Its first searches follow the goal closely, but every path raises the weights
+/// around the start and the goal, which all paths cross, so later searches spread over the
+/// whole map (and the weights grow as `2^rounds`, until lengths no longer register and paths
+/// repeat): past the budget, each further candidate would cost a full search.
+pub const BIG_GRAPH_WORK: f64 = 2.0;
+
 /// A candidate generator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Generator {
@@ -98,10 +106,13 @@ fn penalty(
     deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
     let mut weights = g.arc_lengths().to_vec();
-    // Penalties only raise weights, so one A* estimate made from the lengths serves every round.
-    let mut finder = PathFinder::new(g, &weights);
+    let mut finder = PathFinder::new(g);
     let mut out = Distinct::default();
-    while out.paths.len() < w && out.misses < 3 * w + 10 {
+    let budget = BIG_GRAPH_WORK * g.num_vertices() as f64;
+    while out.paths.len() < w
+        && out.misses < 3 * w + 10
+        && finder.settled().is_none_or(|s| s as f64 <= budget)
+    {
         // The first path is always found; later searches stop at the deadline.
         let due = if out.paths.is_empty() { None } else { deadline };
         let Ok(Some(p)) = finder.find(&weights, s, t, due) else {
@@ -176,8 +187,7 @@ fn yen_until(
 ) -> Vec<Vec<VertexId>> {
     let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
     let base = g.arc_lengths();
-    // Spur searches only raise weights (to infinity), so the lengths' A* estimate holds.
-    let mut finder = PathFinder::new(g, base);
+    let mut finder = PathFinder::new(g);
     let Ok(Some(first)) = finder.find(base, s, t, None) else {
         return Vec::new();
     };

@@ -160,6 +160,7 @@ fn add_risk_aware(
         g.arc_lengths().iter().sum::<f64>() / g.num_arcs() as f64
     };
     for (pi, r) in pairs.iter().enumerate() {
+        let mut finder = super::paths::PathFinder::new(g);
         for lambda in [0.5, 2.0, 8.0, 32.0] {
             let w: Vec<f64> = (0..g.num_arcs())
                 .map(|a| {
@@ -168,7 +169,7 @@ fn add_risk_aware(
                             / (1.0 + charge[g.arc_target(a) as usize])
                 })
                 .collect();
-            if let Some(p) = super::paths::shortest_path(g, &w, r.start, r.goal) {
+            if let Ok(Some(p)) = finder.find(&w, r.start, r.goal, None) {
                 if !candidates[pi].iter().any(|c| c.path == p) {
                     let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
                     candidates[pi].push(Candidate { path: p, forbid });

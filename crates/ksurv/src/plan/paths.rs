@@ -96,7 +96,7 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
 /// The shortest path from `s` to `t` under arc weights `w`, or `None` if unreachable: Dijkstra
 /// on small graphs, A* on big ones ([`PathFinder`]).
 pub fn shortest_path(g: &Graph, w: &[f64], s: VertexId, t: VertexId) -> Option<Vec<VertexId>> {
-    PathFinder::new(g, w)
+    PathFinder::new(g)
         .find(w, s, t, None)
         .expect("no deadline")
 }
@@ -203,12 +203,15 @@ pub struct AStar {
     /// `2·epoch` when reached, `2·epoch + 1` when settled.
     stamp: Vec<u32>,
     epoch: u32,
+    /// Vertices settled by all searches so far.
+    pub settled: u64,
 }
 
 impl AStar {
-    /// The shortest `s`–`t` path under weights `w` (every `w_a` at least the weights `h` was
-    /// made from), or `Ok(None)` when `t` is unreachable, or `Err(Expired)` when `deadline`
-    /// passed first (the clock is read every few thousand settled vertices).
+    /// The shortest `s`–`t` path under weights `w` with the estimate `h` of the distance to `t`
+    /// (admissible: at most the distance; consistent, or vertices are settled again), or
+    /// `Ok(None)` when `t` is unreachable, or `Err(Expired)` when `deadline` passed first (the
+    /// clock is read every few thousand settled vertices).
     ///
     /// Complexity: `O((|V'| + |E'|) log |V'|)` for the vertices `V'` whose estimate through them
     /// is below the distance; `O(|V|)` the first time only.
@@ -218,14 +221,16 @@ impl AStar {
     /// let map = ksurv::maps::grid::from_rows(&["...".into(), ".@.".into(), "...".into()], 4, "x", "grid").unwrap();
     /// let g = &map.graph;
     /// let h = Heuristic::new(g, g.arc_lengths());
-    /// let p = AStar::default().search(g, g.arc_lengths(), &h, 0, 7, None).unwrap().unwrap();
+    /// let goal = g.coord(7);
+    /// let est = |v| h.estimate(g.coord(v), goal);
+    /// let p = AStar::default().search(g, g.arc_lengths(), est, 0, 7, None).unwrap().unwrap();
     /// assert_eq!(p.len(), 5);
     /// ```
     pub fn search(
         &mut self,
         g: &Graph,
         w: &[f64],
-        h: &Heuristic,
+        h: impl Fn(VertexId) -> f64,
         s: VertexId,
         t: VertexId,
         deadline: Option<std::time::Instant>,
@@ -239,13 +244,12 @@ impl AStar {
         }
         self.epoch += 1;
         let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
-        let goal = g.coord(t);
         let mut heap = BinaryHeap::new();
         self.dist[s as usize] = 0.0;
         self.parent[s as usize] = u32::MAX;
         self.stamp[s as usize] = open;
         heap.push(Open {
-            f: h.estimate(g.coord(s), goal),
+            f: h(s),
             g: 0.0,
             v: s,
         });
@@ -266,6 +270,7 @@ impl AStar {
                 return Ok(Some(p));
             }
             settled += 1;
+            self.settled += 1;
             if settled % CLOCK_EVERY == 0 && deadline.is_some_and(|x| std::time::Instant::now() >= x)
             {
                 return Err(Expired);
@@ -286,7 +291,7 @@ impl AStar {
                     self.parent[vi] = u;
                     self.stamp[vi] = open;
                     heap.push(Open {
-                        f: nd + h.estimate(g.coord(v), goal),
+                        f: nd + h(v),
                         g: nd,
                         v,
                     });
@@ -299,20 +304,30 @@ impl AStar {
     }
 }
 
-/// Shortest paths between many pairs under weights that only grow: [`dijkstra`] on small graphs
-/// (see [`ASTAR_MIN_VERTICES`]), [`AStar`] with one [`Heuristic`] on big ones.
+/// Shortest paths to a few goals under many weight vectors: [`dijkstra`] on small graphs (see
+/// [`ASTAR_MIN_VERTICES`]), [`AStar`] on big ones.
+///
+/// The A* estimate is `ρ_w · d(v, t)`, with `d` the distances to the goal under the arc lengths
+/// (one Dijkstra per goal, kept) and `ρ_w = min_a w_a / len_a`: every arc costs at least `ρ_w`
+/// times its length, so the estimate is admissible and consistent (up to rounding). It is exact for the lengths (`ρ = 1`), and close under the penalty
+/// method's raised weights and the risk-aware weights. The graph's lengths must be symmetric (as
+/// they are for every map), so that distances to `t` are distances from `t`.
 #[derive(Debug, Clone)]
 pub struct PathFinder<'g> {
     g: &'g Graph,
-    astar: Option<(Heuristic, AStar)>,
+    /// The last goal and its length distances.
+    goal: Option<(VertexId, Vec<f64>)>,
+    search: AStar,
 }
 
 impl<'g> PathFinder<'g> {
-    /// A finder for weights that are at least `lower` arc by arc.
-    pub fn new(g: &'g Graph, lower: &[f64]) -> PathFinder<'g> {
-        let astar = (g.num_vertices() > ASTAR_MIN_VERTICES)
-            .then(|| (Heuristic::new(g, lower), AStar::default()));
-        PathFinder { g, astar }
+    /// A finder on `g`.
+    pub fn new(g: &'g Graph) -> PathFinder<'g> {
+        PathFinder {
+            g,
+            goal: None,
+            search: AStar::default(),
+        }
     }
 
     /// The shortest `s`–`t` path under `w`; see [`AStar::search`] (only A* looks at the
@@ -324,9 +339,37 @@ impl<'g> PathFinder<'g> {
         t: VertexId,
         deadline: Option<std::time::Instant>,
     ) -> Result<Option<Vec<VertexId>>, Expired> {
-        match &mut self.astar {
-            None => Ok(dijkstra(self.g, w, s, Some(t)).path_to(t)),
-            Some((h, search)) => search.search(self.g, w, h, s, t, deadline),
+        let g = self.g;
+        if g.num_vertices() <= ASTAR_MIN_VERTICES {
+            return Ok(dijkstra(g, w, s, Some(t)).path_to(t));
         }
+        if self.goal.as_ref().is_none_or(|(goal, _)| *goal != t) {
+            self.goal = Some((t, dijkstra(g, g.arc_lengths(), t, None).dist));
+        }
+        let to_goal = &self.goal.as_ref().expect("just set").1;
+        let mut rho = f64::INFINITY;
+        for (&w, &len) in w.iter().zip(g.arc_lengths()) {
+            if len > 0.0 && !(w / len >= rho) {
+                rho = w / len;
+            }
+        }
+        // Not shrunk against rounding: on the plateaus of equally short paths (open grids) the
+        // estimate must stay exact, so that deepest-first tie-breaking walks straight to the
+        // goal; a path can then be longer than the shortest by rounding, never by more.
+        let rho = if rho.is_finite() && rho > 0.0 { rho } else { 0.0 };
+        let est = |v: VertexId| {
+            let d = to_goal[v as usize];
+            if d.is_finite() {
+                rho * d
+            } else {
+                0.0
+            }
+        };
+        self.search.search(g, w, est, s, t, deadline)
+    }
+
+    /// The work so far: vertices settled by A*, or `None` on small graphs (plain Dijkstra).
+    pub fn settled(&self) -> Option<u64> {
+        (self.g.num_vertices() > ASTAR_MIN_VERTICES).then_some(self.search.settled)
     }
 }
