@@ -55,7 +55,16 @@ fn window(c: &mut Criterion) {
 fn planner(c: &mut Criterion) {
     let mut group = c.benchmark_group("plan");
     group.sample_size(10);
-    for (n, k) in [(5, 1), (10, 1), (20, 1), (20, 10), (50, 1), (50, 25), (100, 1), (100, 50)] {
+    for (n, k) in [
+        (5, 1),
+        (10, 1),
+        (20, 1),
+        (20, 10),
+        (50, 1),
+        (50, 25),
+        (100, 1),
+        (100, 50),
+    ] {
         let problem = ksurv::paper::environment(1, n, k);
         group.bench_function(format!("n{n}_k{k}"), |b| {
             b.iter(|| black_box(plan(&problem, k, &HeuristicOptions::default()).unwrap()))

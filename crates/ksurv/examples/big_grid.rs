@@ -79,16 +79,19 @@ fn main() {
     let map_name = format!("big-{size}.map");
     std::fs::write(out.join(&map_name), map).expect("write map");
     let mut problem = String::new();
-    write!(
+    writeln!(
         problem,
         "{{\"map\": {{\"movingai\": \"{map_name}\", \"neighborhood\": 4}}, \
          \"traps\": {{\"model\": \"disc\", \"radius\": {radius}, \"p\": {p:e}}}, \
-         \"robots\": {{\"count\": {robots}, \"start\": [0, 0], \"goal\": [{g}, {g}]}}, \"k\": 1}}\n",
+         \"robots\": {{\"count\": {robots}, \"start\": [0, 0], \"goal\": [{g}, {g}]}}, \"k\": 1}}",
         g = size - 1
     )
     .expect("format");
     let name = format!("big-{size}-r{radius}.json");
     std::fs::write(out.join(&name), problem).expect("write problem");
     let n_free = free.iter().filter(|&&f| f).count();
-    println!("{}: {n_free} free cells, seed {seed}", out.join(name).display());
+    println!(
+        "{}: {n_free} free cells, seed {seed}",
+        out.join(name).display()
+    );
 }

@@ -78,7 +78,10 @@ fn compare_disc_models(map: &Map, radius: f64, rng: &mut ChaCha8Rng, label: &str
         implicit.vertex_charge(g.num_vertices()),
     );
     for (x, y) in ce.iter().zip(&ci) {
-        assert!((x - y).abs() <= 1e-9 * x.abs().max(1e-12), "{label}: charge {x} vs {y}");
+        assert!(
+            (x - y).abs() <= 1e-9 * x.abs().max(1e-12),
+            "{label}: charge {x} vs {y}"
+        );
     }
     let (me, mi) = (TrapModel::Fixed(explicit), TrapModel::Fixed(implicit));
     let mut scratch = ForbidScratch::default();
@@ -98,7 +101,12 @@ fn implicit_discs_equal_explicit_lists_on_grids() {
     for case in 0..60 {
         let map = random_grid(&mut rng, if case % 2 == 0 { 4 } else { 8 });
         let radius = [0.0, 0.5, 1.0, 1.5, 2.0, 3.7, 6.0, 40.0][case % 8];
-        compare_disc_models(&map, radius, &mut rng, &format!("grid case {case} r {radius}"));
+        compare_disc_models(
+            &map,
+            radius,
+            &mut rng,
+            &format!("grid case {case} r {radius}"),
+        );
     }
 }
 
@@ -108,7 +116,12 @@ fn implicit_discs_equal_explicit_lists_on_graphs() {
     for case in 0..40 {
         let map = random_graph(&mut rng);
         let radius = [0.0, 1.0, 3.0, 8.0, 100.0][case % 5];
-        compare_disc_models(&map, radius, &mut rng, &format!("graph case {case} r {radius}"));
+        compare_disc_models(
+            &map,
+            radius,
+            &mut rng,
+            &format!("graph case {case} r {radius}"),
+        );
     }
 }
 
@@ -126,7 +139,13 @@ fn astar_paths_are_as_short_as_dijkstras() {
         let w: Vec<f64> = g
             .arc_lengths()
             .iter()
-            .map(|&l| l * if rng.random_bool(0.5) { 1.0 } else { rng.random_range(1.0..4.0) })
+            .map(|&l| {
+                l * if rng.random_bool(0.5) {
+                    1.0
+                } else {
+                    rng.random_range(1.0..4.0)
+                }
+            })
             .collect();
         // From the lengths (a lower bound, as the penalty method uses) and from `w` itself.
         for h in [Heuristic::new(g, g.arc_lengths()), Heuristic::new(g, &w)] {

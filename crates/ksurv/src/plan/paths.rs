@@ -96,9 +96,7 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
 /// The shortest path from `s` to `t` under arc weights `w`, or `None` if unreachable: Dijkstra
 /// on small graphs, A* on big ones ([`PathFinder`]).
 pub fn shortest_path(g: &Graph, w: &[f64], s: VertexId, t: VertexId) -> Option<Vec<VertexId>> {
-    PathFinder::new(g)
-        .find(w, s, t, None)
-        .expect("no deadline")
+    PathFinder::new(g).find(w, s, t, None).expect("no deadline")
 }
 
 /// Graphs of at most this many vertices are searched with plain [`dijkstra`]: its tie-breaking
@@ -148,8 +146,8 @@ impl Heuristic {
                 for i in 0..3 {
                     if n[i] > 0.0 {
                         let r = w[a] / n[i];
-                        // `!(r >= ratio)` also takes NaN, which disables the norm below.
-                        if !(r >= ratio[i]) {
+                        // A NaN ratio disables the norm below.
+                        if r.is_nan() || r < ratio[i] {
                             ratio[i] = r;
                         }
                     }
@@ -271,7 +269,8 @@ impl AStar {
             }
             settled += 1;
             self.settled += 1;
-            if settled % CLOCK_EVERY == 0 && deadline.is_some_and(|x| std::time::Instant::now() >= x)
+            if settled.is_multiple_of(CLOCK_EVERY)
+                && deadline.is_some_and(|x| std::time::Instant::now() >= x)
             {
                 return Err(Expired);
             }
@@ -349,14 +348,18 @@ impl<'g> PathFinder<'g> {
         let to_goal = &self.goal.as_ref().expect("just set").1;
         let mut rho = f64::INFINITY;
         for (&w, &len) in w.iter().zip(g.arc_lengths()) {
-            if len > 0.0 && !(w / len >= rho) {
+            if len > 0.0 && ((w / len).is_nan() || w / len < rho) {
                 rho = w / len;
             }
         }
         // Not shrunk against rounding: on the plateaus of equally short paths (open grids) the
         // estimate must stay exact, so that deepest-first tie-breaking walks straight to the
         // goal; a path can then be longer than the shortest by rounding, never by more.
-        let rho = if rho.is_finite() && rho > 0.0 { rho } else { 0.0 };
+        let rho = if rho.is_finite() && rho > 0.0 {
+            rho
+        } else {
+            0.0
+        };
         let est = |v: VertexId| {
             let d = to_goal[v as usize];
             if d.is_finite() {

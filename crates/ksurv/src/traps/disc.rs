@@ -188,7 +188,10 @@ impl GridDisc {
                     continue;
                 }
                 let row = &pre[yy as usize * (w + 1)..(yy as usize + 1) * (w + 1)];
-                let (lo, hi) = ((x - hx).max(0) as usize, ((x + hx).min(w as i64 - 1) + 1) as usize);
+                let (lo, hi) = (
+                    (x - hx).max(0) as usize,
+                    ((x + hx).min(w as i64 - 1) + 1) as usize,
+                );
                 s += row[hi] - row[lo];
             }
             s
@@ -251,7 +254,10 @@ impl ImplicitDisc {
                     }
                 }
                 ImplicitDisc::Grid(GridDisc {
-                    linear: offsets.iter().map(|&(dx, dy)| dy as i64 * w + dx as i64).collect(),
+                    linear: offsets
+                        .iter()
+                        .map(|&(dx, dy)| dy as i64 * w + dx as i64)
+                        .collect(),
                     reach: offsets
                         .iter()
                         .map(|&(dx, dy)| (dx.abs().max(dy.abs())) as i64)

@@ -383,7 +383,13 @@ impl Marks<'_> {
     fn take(self, capacity: usize) -> Vec<u32> {
         let mut out = Vec::with_capacity(capacity);
         if self.lo <= self.hi {
-            for (w, word) in self.bits.iter_mut().enumerate().take(self.hi + 1).skip(self.lo) {
+            for (w, word) in self
+                .bits
+                .iter_mut()
+                .enumerate()
+                .take(self.hi + 1)
+                .skip(self.lo)
+            {
                 let mut x = std::mem::take(word);
                 while x != 0 {
                     out.push((w * 64) as u32 + x.trailing_zeros());
