@@ -77,13 +77,28 @@ pub fn generate_until<R: Rng>(
     rng: &mut R,
     deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
+    generate_with(&mut PathFinder::new(g), s, t, w, gen, rng, deadline)
+}
+
+/// [`generate_until`] with a caller's [`PathFinder`] on the graph, which keeps the goal's
+/// distances for the caller's later searches to the same goal.
+pub fn generate_with<R: Rng>(
+    finder: &mut PathFinder<'_>,
+    s: VertexId,
+    t: VertexId,
+    w: usize,
+    gen: Generator,
+    rng: &mut R,
+    deadline: Option<std::time::Instant>,
+) -> Vec<Vec<VertexId>> {
+    let g = finder.graph();
     let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
     let w = w.max(1);
     if s == t {
         return vec![vec![s]];
     }
     match gen {
-        Generator::Penalty { factor } => penalty(g, s, t, w, factor, deadline),
+        Generator::Penalty { factor } => penalty(finder, s, t, w, factor, deadline),
         Generator::RandomTree => {
             // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
             let mut out = Distinct::default();
@@ -93,20 +108,20 @@ pub fn generate_until<R: Rng>(
             }
             out.paths
         }
-        Generator::KShortest => yen_until(g, s, t, w, deadline),
+        Generator::KShortest => yen_until(finder, s, t, w, deadline),
     }
 }
 
 fn penalty(
-    g: &Graph,
+    finder: &mut PathFinder<'_>,
     s: VertexId,
     t: VertexId,
     w: usize,
     factor: f64,
     deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
+    let g = finder.graph();
     let mut weights = g.arc_lengths().to_vec();
-    let mut finder = PathFinder::new(g);
     let mut out = Distinct::default();
     let budget = BIG_GRAPH_WORK * g.num_vertices() as f64;
     while out.paths.len() < w
@@ -175,19 +190,19 @@ pub fn loop_erased_walk<R: Rng>(g: &Graph, s: VertexId, t: VertexId, rng: &mut R
 ///
 /// Complexity: `O(w · L · Dijkstra)` for paths of `L` vertices.
 pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> {
-    yen_until(g, s, t, w, None)
+    yen_until(&mut PathFinder::new(g), s, t, w, None)
 }
 
 fn yen_until(
-    g: &Graph,
+    finder: &mut PathFinder<'_>,
     s: VertexId,
     t: VertexId,
     w: usize,
     deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
     let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
+    let g = finder.graph();
     let base = g.arc_lengths();
-    let mut finder = PathFinder::new(g);
     let Ok(Some(first)) = finder.find(base, s, t, None) else {
         return Vec::new();
     };

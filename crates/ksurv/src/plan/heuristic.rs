@@ -5,8 +5,9 @@
 //! of its own pair. Every random choice comes from ChaCha8 streams of the seed, so the same seed
 //! gives the same plan, bit for bit.
 
-use super::generate::{generate_until, Generator};
+use super::generate::{generate_with, Generator};
 use super::improve::{Candidate, Improver, Mode, DEFAULT_WINDOW};
+use super::paths::PathFinder;
 use super::select::{select, Selector};
 use crate::eval::{evaluate, Evaluation, Method};
 use crate::graph::VertexId;
@@ -148,6 +149,7 @@ fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
 fn add_risk_aware(
     problem: &Problem,
     pairs: &[Robot],
+    finders: &[PathFinder<'_>],
     candidates: &mut [Vec<Candidate>],
     scratch: &mut ForbidScratch,
 ) {
@@ -161,7 +163,8 @@ fn add_risk_aware(
         g.arc_lengths().iter().sum::<f64>() / g.num_arcs() as f64
     };
     for (pi, r) in pairs.iter().enumerate() {
-        let mut finder = super::paths::PathFinder::new(g);
+        // The generation's finder knows the goal's distances already.
+        let mut finder = finders[pi].sibling();
         for lambda in [0.5, 2.0, 8.0, 32.0] {
             let w: Vec<f64> = (0..g.num_arcs())
                 .map(|a| {
@@ -286,12 +289,23 @@ pub fn prepare_with_progress(
     let mut scratch = ForbidScratch::default();
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(pairs.len());
     let mut cancelled = false;
+    let mut finders: Vec<PathFinder<'_>> = Vec::with_capacity(pairs.len());
     for (pi, r) in pairs.iter().enumerate() {
         // A cancelled generation still gives every pair one candidate.
         let want = if cancelled { 1 } else { opts.candidates };
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 + pi as u64);
-        let paths = generate_until(g, r.start, r.goal, want, opts.generate, &mut rng, deadline);
+        let mut finder = PathFinder::new(g);
+        let paths = generate_with(
+            &mut finder,
+            r.start,
+            r.goal,
+            want,
+            opts.generate,
+            &mut rng,
+            deadline,
+        );
+        finders.push(finder);
         if paths.is_empty() {
             return Err(Error::input(
                 &problem.file,
@@ -318,7 +332,7 @@ pub fn prepare_with_progress(
         cancelled |= !progress.update(&update);
     }
     if opts.improve == Mode::Joint {
-        add_risk_aware(problem, &pairs, &mut candidates, &mut scratch);
+        add_risk_aware(problem, &pairs, &finders, &mut candidates, &mut scratch);
     }
     if n > max && pairs.len() > max {
         return Err(Error::Limit(format!(

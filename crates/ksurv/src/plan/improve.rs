@@ -20,7 +20,7 @@
 //! paths are never recomputed. Shortest paths are one bounded Dijkstra tree per source vertex,
 //! cached for the whole run and shared by every subpath starting there.
 
-use super::paths::shortest_path;
+use super::paths::dijkstra;
 use super::score::ClassScorer;
 use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
@@ -1044,8 +1044,10 @@ impl<'a> Improver<'a> {
         let x = near[rng.random_range(0..near.len())];
         let w = self.g.arc_lengths();
         let (Some(p1), Some(p2)) = (
-            shortest_path(self.g, w, path[a], x),
-            shortest_path(self.g, w, x, path[b]),
+            // Local detours: Dijkstra stopping at the target (what `shortest_path` runs on small
+            // graphs; on big ones its A* would first settle the whole graph from the target).
+            dijkstra(self.g, w, path[a], Some(x)).path_to(x),
+            dijkstra(self.g, w, x, Some(path[b])).path_to(path[b]),
         ) else {
             return;
         };

@@ -315,7 +315,7 @@ impl AStar {
 pub struct PathFinder<'g> {
     g: &'g Graph,
     /// The last goal and its length distances.
-    goal: Option<(VertexId, Vec<f64>)>,
+    goal: Option<(VertexId, std::sync::Arc<Vec<f64>>)>,
     search: AStar,
 }
 
@@ -343,7 +343,10 @@ impl<'g> PathFinder<'g> {
             return Ok(dijkstra(g, w, s, Some(t)).path_to(t));
         }
         if self.goal.as_ref().is_none_or(|(goal, _)| *goal != t) {
-            self.goal = Some((t, dijkstra(g, g.arc_lengths(), t, None).dist));
+            self.goal = Some((
+                t,
+                std::sync::Arc::new(dijkstra(g, g.arc_lengths(), t, None).dist),
+            ));
         }
         let to_goal = &self.goal.as_ref().expect("just set").1;
         let mut rho = f64::INFINITY;
@@ -369,6 +372,21 @@ impl<'g> PathFinder<'g> {
             }
         };
         self.search.search(g, w, est, s, t, deadline)
+    }
+
+    /// The graph searched.
+    pub fn graph(&self) -> &'g Graph {
+        self.g
+    }
+
+    /// A finder on the same graph that starts with this one's goal distances (so that another
+    /// weight vector's searches to the same goal skip the Dijkstra from the goal).
+    pub fn sibling(&self) -> PathFinder<'g> {
+        PathFinder {
+            g: self.g,
+            goal: self.goal.clone(),
+            search: AStar::default(),
+        }
     }
 
     /// The work so far: vertices settled by A*, or `None` on small graphs (plain Dijkstra).

@@ -55,13 +55,36 @@ pub struct ClassScorer {
     /// `Σ_S f(S) ĝ(S)`, unclamped (equal to `value` up to rounding).
     value_raw: f64,
     /// `pow[POW_HALF + x] = (1 − p)^x` for `|x| ≤ POW_HALF`.
-    pow: Vec<f64>,
+    pow: std::sync::Arc<Vec<f64>>,
 }
 
 /// Half-width of the power table: deltas of more traps than this use `powi`.
 const POW_HALF: i32 = 2048;
 
 type Scratch = (Vec<i32>, Vec<(u32, i32)>);
+
+type PowCache = Option<(u64, std::sync::Arc<Vec<f64>>)>;
+
+thread_local! {
+    /// The last power table built on this thread: the planner rebuilds its scorer after every
+    /// move it commits, always with the same `q`.
+    static POW: std::cell::RefCell<PowCache> = const { std::cell::RefCell::new(None) };
+}
+
+/// `(1 − p)^x` for `x` in `−POW_HALF..=POW_HALF`, shared between scorers of the same `q`.
+fn pow_table(q: f64) -> std::sync::Arc<Vec<f64>> {
+    POW.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        match &*cache {
+            Some((bits, t)) if *bits == q.to_bits() => t.clone(),
+            _ => {
+                let t = std::sync::Arc::new((-POW_HALF..=POW_HALF).map(|x| q.powi(x)).collect());
+                *cache = Some((q.to_bits(), std::sync::Arc::clone(&t)));
+                t
+            }
+        }
+    })
+}
 
 thread_local! {
     /// Per-thread buffers of [`ClassScorer::score_delta`], so that scoring allocates nothing.
@@ -123,7 +146,7 @@ impl ClassScorer {
         mobius_supersets(&mut f, m);
         let h = f;
         let value = sum_if(&h, &popw, k);
-        let pow = (-POW_HALF..=POW_HALF).map(|x| q.powi(x)).collect();
+        let pow = pow_table(q);
         let value_raw = fg.iter().sum();
         ClassScorer {
             value_raw,
@@ -197,20 +220,22 @@ impl ClassScorer {
         delta.retain(|e| e.0 != 0);
         if delta.is_empty() {
             // Σ_{S∋c} f(S) ĝ(S) = value − base[c].
-            let shifted = (self.value_raw - self.base[c]) * self.q.powi(private);
+            let q = if private.abs() <= POW_HALF {
+                self.pow[(private + POW_HALF) as usize]
+            } else {
+                self.q.powi(private)
+            };
+            let shifted = (self.value_raw - self.base[c]) * q;
             return (self.base[c] + shifted).clamp(0.0, 1.0);
         }
-        let own;
-        let (pow, lo): (&[f64], i32) =
-            if removed.len() as i32 <= POW_HALF && added.len() as i32 <= POW_HALF {
-                (&self.pow, -POW_HALF)
+        let table = removed.len() as i32 <= POW_HALF && added.len() as i32 <= POW_HALF;
+        let pow = |d: i32| {
+            if table {
+                self.pow[(d + POW_HALF) as usize]
             } else {
-                let lo = -(removed.len() as i32);
-                own = (lo..=added.len() as i32)
-                    .map(|x| self.q.powi(x))
-                    .collect::<Vec<f64>>();
-                (&own, lo)
-            };
+                self.q.powi(d)
+            }
+        };
         let bit = 1usize << c;
         let expand = |r: usize| (r & low as usize) | ((r & !(low as usize)) << 1) | bit;
         let mut sum = self.base[c];
@@ -240,7 +265,7 @@ impl ClassScorer {
             }
         }
         for (r, &d) in cnt.iter().enumerate() {
-            sum += self.fg[expand(r)] * pow[(d - lo) as usize];
+            sum += self.fg[expand(r)] * pow(d);
         }
         sum.clamp(0.0, 1.0)
     }
