@@ -38,6 +38,17 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(0x8c, 0x56, 0x4b),
 ];
 
+/// A tick label: three significant digits, no trailing zeros.
+fn short(v: f64) -> String {
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 fn err<E: std::fmt::Display>(e: E) -> RenderError {
     RenderError::Plot(e.to_string())
 }
@@ -85,6 +96,9 @@ pub fn loglog_svg(chart: &LogLog) -> Result<String, RenderError> {
         ch.configure_mesh()
             .x_desc(chart.x_label.as_str())
             .y_desc(chart.y_label.as_str())
+            .x_label_formatter(&|v| short(*v))
+            .y_label_formatter(&|v| short(*v))
+            .light_line_style(WHITE)
             .draw()
             .map_err(err)?;
         for (i, c) in chart.curves.iter().enumerate() {

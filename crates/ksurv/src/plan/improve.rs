@@ -884,6 +884,9 @@ impl<'a> Improver<'a> {
         let mut best: Option<(f64, usize, usize, usize)> = None;
         for a in 0..n {
             let wa = self.slots[a].weight;
+            if a > 0 && self.expired() {
+                break;
+            }
             for b in 0..n {
                 if a == b
                     || wa == 0
@@ -967,6 +970,9 @@ impl<'a> Improver<'a> {
             }
             let to_k = [Some(self.k), wa.checked_sub(self.k)];
             for j in amounts(wa, false, &to_k) {
+                if self.expired() {
+                    break;
+                }
                 self.ev.set_weight(a, wa - j);
                 self.ev.set_weight(free, j);
                 let values: Vec<f64> = if self.delta_mode() {
