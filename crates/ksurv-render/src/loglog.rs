@@ -29,14 +29,7 @@ pub struct LogLog {
     pub curves: Vec<Curve>,
 }
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(0x1f, 0x77, 0xb4),
-    RGBColor(0xff, 0x7f, 0x0e),
-    RGBColor(0x2c, 0xa0, 0x2c),
-    RGBColor(0xd6, 0x27, 0x28),
-    RGBColor(0x94, 0x67, 0xbd),
-    RGBColor(0x8c, 0x56, 0x4b),
-];
+use crate::plot::COLOURS;
 
 /// A tick label: three significant digits, no trailing zeros.
 fn short(v: f64) -> String {

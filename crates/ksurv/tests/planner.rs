@@ -1,8 +1,10 @@
 //! The heuristic planner against the truth: exhaustive optima on tiny graphs, path validity,
 //! baselines on the paper's environment, and determinism across thread counts.
 
+mod common;
+use common::optimum;
 use ksurv::eval::{evaluate, Method};
-use ksurv::graph::{Graph, VertexId};
+use ksurv::graph::VertexId;
 use ksurv::plan::generate::{generate, Generator};
 use ksurv::plan::heuristic::{plan, HeuristicOptions};
 use ksurv::plan::improve::Mode;
@@ -10,68 +12,6 @@ use ksurv::problem::Problem;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
-
-/// Every simple s–t path (depth-first), for tiny graphs only.
-fn simple_paths(g: &Graph, s: VertexId, t: VertexId) -> Vec<Vec<VertexId>> {
-    fn dfs(
-        g: &Graph,
-        t: VertexId,
-        path: &mut Vec<VertexId>,
-        on: &mut Vec<bool>,
-        out: &mut Vec<Vec<VertexId>>,
-    ) {
-        let u = *path.last().unwrap();
-        if u == t {
-            out.push(path.clone());
-            return;
-        }
-        for &v in g.neighbors(u) {
-            if !on[v as usize] {
-                on[v as usize] = true;
-                path.push(v);
-                dfs(g, t, path, on, out);
-                path.pop();
-                on[v as usize] = false;
-            }
-        }
-    }
-    let mut on = vec![false; g.num_vertices()];
-    on[s as usize] = true;
-    let mut out = Vec::new();
-    dfs(g, t, &mut vec![s], &mut on, &mut out);
-    out
-}
-
-/// The best Survive_k over every multiset of n simple paths (one start and goal).
-fn optimum(problem: &Problem, k: usize) -> f64 {
-    let r = problem.robots[0];
-    let all = simple_paths(&problem.map.graph, r.start, r.goal);
-    let n = problem.n();
-    let mut best = 0.0f64;
-    let mut idx = vec![0usize; n];
-    loop {
-        let paths: Vec<Vec<VertexId>> = idx.iter().map(|&i| all[i].clone()).collect();
-        let v = evaluate(&problem.traps, &problem.map.graph, &paths, k, Method::Exact)
-            .unwrap()
-            .survive_k(k);
-        best = best.max(v);
-        // Next non-decreasing index tuple (multisets).
-        let mut i = n;
-        loop {
-            if i == 0 {
-                return best;
-            }
-            i -= 1;
-            if idx[i] + 1 < all.len() {
-                idx[i] += 1;
-                for j in i + 1..n {
-                    idx[j] = idx[i];
-                }
-                break;
-            }
-        }
-    }
-}
 
 fn random_instance(seed: u64) -> serde_json::Value {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -111,7 +51,7 @@ fn default_plan_is_near_optimal_on_tiny_graphs() {
             continue;
         };
         let k = problem.k;
-        let best = optimum(&problem, k);
+        let best = optimum(&problem, k, problem.n());
         let out = plan(
             &problem,
             k,

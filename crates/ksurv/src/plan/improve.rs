@@ -796,13 +796,7 @@ impl<'a> Improver<'a> {
                 }
                 values
             } else if self.delta_mode() {
-                let cands: Vec<Arc<Forbid>> = idx
-                    .iter()
-                    .map(|&ci| self.candidates[pair][ci].forbid.clone())
-                    .collect();
-                let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
-                self.evaluations += lists.len() as u64;
-                self.ev.score_replacements(unit, &lists, self.k)
+                self.score_candidates(unit, pair, &idx)
             } else {
                 idx.iter()
                     .map(|&ci| {
@@ -847,6 +841,18 @@ impl<'a> Improver<'a> {
         }
         self.committed();
         true
+    }
+
+    /// Uniform fixed models: `Survive_k` with each of `pair`'s candidates `idx` put in every
+    /// slot of `unit` ([`ExactEvaluator::score_replacements`]).
+    fn score_candidates(&mut self, unit: &[usize], pair: usize, idx: &[usize]) -> Vec<f64> {
+        let cands: Vec<Arc<Forbid>> = idx
+            .iter()
+            .map(|&ci| self.candidates[pair][ci].forbid.clone())
+            .collect();
+        let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
+        self.evaluations += lists.len() as u64;
+        self.ev.score_replacements(unit, &lists, self.k)
     }
 
     /// Path replacement until no replacement improves.
@@ -976,13 +982,7 @@ impl<'a> Improver<'a> {
                 self.ev.set_weight(a, wa - j);
                 self.ev.set_weight(free, j);
                 let values: Vec<f64> = if self.delta_mode() {
-                    let cands: Vec<Arc<Forbid>> = idx
-                        .iter()
-                        .map(|&ci| self.candidates[pair][ci].forbid.clone())
-                        .collect();
-                    let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
-                    self.evaluations += lists.len() as u64;
-                    self.ev.score_replacements(&[free], &lists, self.k)
+                    self.score_candidates(&[free], pair, &idx)
                 } else {
                     let old = self.ev.forbid(free).clone();
                     let vs = idx

@@ -1,0 +1,64 @@
+//! The exhaustive reference of the planner tests: every simple path of a tiny graph, and the
+//! best multiset of them.
+#![allow(dead_code)] // each test file uses its own part
+
+use ksurv::eval::{evaluate, Method};
+use ksurv::graph::{Graph, VertexId};
+use ksurv::problem::Problem;
+
+/// Every simple s–t path (depth-first), for tiny graphs only.
+pub fn simple_paths(g: &Graph, s: VertexId, t: VertexId) -> Vec<Vec<VertexId>> {
+    fn dfs(g: &Graph, t: VertexId, path: &mut Vec<VertexId>, out: &mut Vec<Vec<VertexId>>) {
+        let u = *path.last().unwrap();
+        if u == t {
+            out.push(path.clone());
+            return;
+        }
+        for &v in g.neighbors(u) {
+            if !path.contains(&v) {
+                path.push(v);
+                dfs(g, t, path, out);
+                path.pop();
+            }
+        }
+    }
+    let mut out = Vec::new();
+    dfs(g, t, &mut vec![s], &mut out);
+    out
+}
+
+/// The best Survive_k over every multiset of n simple paths with at most `routes` distinct
+/// paths: for each set of at most `routes` paths, every way of dealing the n robots over them.
+pub fn optimum(problem: &Problem, k: usize, routes: usize) -> f64 {
+    let r = problem.robots[0];
+    let all = simple_paths(&problem.map.graph, r.start, r.goal);
+    let n = problem.n();
+    let mut best = 0.0f64;
+    let mut idx = vec![0usize; n];
+    loop {
+        let mut distinct = idx.clone();
+        distinct.dedup();
+        if distinct.len() <= routes {
+            let paths: Vec<Vec<VertexId>> = idx.iter().map(|&i| all[i].clone()).collect();
+            let v = evaluate(&problem.traps, &problem.map.graph, &paths, k, Method::Exact)
+                .unwrap()
+                .survive_k(k);
+            best = best.max(v);
+        }
+        // Next non-decreasing index tuple (multisets).
+        let mut i = n;
+        loop {
+            if i == 0 {
+                return best;
+            }
+            i -= 1;
+            if idx[i] + 1 < all.len() {
+                idx[i] += 1;
+                for j in i + 1..n {
+                    idx[j] = idx[i];
+                }
+                break;
+            }
+        }
+    }
+}
