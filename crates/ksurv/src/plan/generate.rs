@@ -104,7 +104,19 @@ pub fn generate_with<R: Rng>(
             let mut out = Distinct::default();
             while out.paths.len() < w && out.misses < 20 * w && (out.paths.is_empty() || !expired())
             {
-                out.offer(loop_erased_walk(g, s, t, rng));
+                match loop_erased_walk_until(g, s, t, rng, deadline) {
+                    Some(p) => out.offer(p),
+                    None => {
+                        // Out of time before any walk arrived: the shortest path, so that the
+                        // plan still has a candidate.
+                        if out.paths.is_empty() {
+                            if let Ok(Some(p)) = finder.find(g.arc_lengths(), s, t, None) {
+                                out.offer(p);
+                            }
+                        }
+                        break;
+                    }
+                }
             }
             out.paths
         }
@@ -168,22 +180,40 @@ impl Distinct {
 ///
 /// Complexity: the walk's hitting time; the graph must connect `s` and `t`.
 pub fn loop_erased_walk<R: Rng>(g: &Graph, s: VertexId, t: VertexId, rng: &mut R) -> Vec<VertexId> {
+    loop_erased_walk_until(g, s, t, rng, None).expect("no deadline")
+}
+
+/// [`loop_erased_walk`], giving up (`None`) at `deadline`: on a big map one walk can take
+/// millions of steps. The clock is read every 65 536 steps, so the walk, and the random numbers
+/// it draws, are the same as without a deadline until then.
+pub fn loop_erased_walk_until<R: Rng>(
+    g: &Graph,
+    s: VertexId,
+    t: VertexId,
+    rng: &mut R,
+    deadline: Option<std::time::Instant>,
+) -> Option<Vec<VertexId>> {
     // Wilson's "next" pointers: the last exit from each visited vertex.
-    let mut next: std::collections::HashMap<VertexId, VertexId> = std::collections::HashMap::new();
+    let mut next: Vec<VertexId> = vec![VertexId::MAX; g.num_vertices()];
     let mut u = s;
+    let mut steps = 0u64;
     while u != t {
         let nb = g.neighbors(u);
         let v = nb[rng.random_range(0..nb.len())];
-        next.insert(u, v);
+        next[u as usize] = v;
         u = v;
+        steps += 1;
+        if steps % 65_536 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return None;
+        }
     }
     let mut path = vec![s];
     let mut u = s;
     while u != t {
-        u = next[&u];
+        u = next[u as usize];
         path.push(u);
     }
-    path
+    Some(path)
 }
 
 /// Yen's algorithm: the `w` shortest loopless s–t paths, in order of length.

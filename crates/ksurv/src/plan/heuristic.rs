@@ -150,6 +150,7 @@ fn add_risk_aware(
     problem: &Problem,
     pairs: &[Robot],
     finders: &[PathFinder<'_>],
+    deadline: Option<Instant>,
     candidates: &mut [Vec<Candidate>],
     scratch: &mut ForbidScratch,
 ) {
@@ -173,7 +174,10 @@ fn add_risk_aware(
                             / (1.0 + charge[g.arc_target(a) as usize])
                 })
                 .collect();
-            if let Ok(Some(p)) = finder.find(&w, r.start, r.goal, None) {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return;
+            }
+            if let Ok(Some(p)) = finder.find(&w, r.start, r.goal, deadline) {
                 if !candidates[pi].iter().any(|c| c.path == p) {
                     let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
                     candidates[pi].push(Candidate { path: p, forbid });
@@ -332,7 +336,14 @@ pub fn prepare_with_progress(
         cancelled |= !progress.update(&update);
     }
     if opts.improve == Mode::Joint {
-        add_risk_aware(problem, &pairs, &finders, &mut candidates, &mut scratch);
+        add_risk_aware(
+            problem,
+            &pairs,
+            &finders,
+            deadline,
+            &mut candidates,
+            &mut scratch,
+        );
     }
     if n > max && pairs.len() > max {
         return Err(Error::Limit(format!(
