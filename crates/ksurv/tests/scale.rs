@@ -147,3 +147,47 @@ fn the_paper_local_search_refuses_large_teams_and_max_routes_is_checked() {
         assert!(plan(&problem, 1, &opts).is_err(), "max_routes {max_routes}");
     }
 }
+
+#[test]
+fn large_teams_with_several_pairs_plan_valid_paths() {
+    // 3 (start, goal) pairs, 40 robots, at most 4 routes: each pair gets a route of its own and
+    // the fourth goes to the largest pair; robots only ever take a path of their own pair.
+    let json = serde_json::json!({
+        "map": {"grid": ["..........", "..@@@.....", "..........", "....@@@...", "..........", ".........."]},
+        "traps": {"model": "disc", "radius": 1.0, "p": 0.05},
+        "robots": (0..40).map(|i| match i % 4 {
+            0 | 1 => serde_json::json!({"start": [0, 0], "goal": [9, 5]}),
+            2 => serde_json::json!({"start": [9, 0], "goal": [0, 5]}),
+            _ => serde_json::json!({"start": [0, 5], "goal": [9, 0]}),
+        }).collect::<Vec<_>>(),
+        "k": 12
+    });
+    let problem = Problem::from_json(&json, Path::new("."), "pairs").unwrap();
+    for max_routes in [2, 4, 8] {
+        let opts = HeuristicOptions {
+            candidates: 20,
+            max_routes,
+            ..Default::default()
+        };
+        let out = plan(&problem, 12, &opts).unwrap();
+        assert_eq!(out.paths.len(), 40);
+        for (i, p) in out.paths.iter().enumerate() {
+            problem
+                .check_path(i, p)
+                .unwrap_or_else(|m| panic!("max_routes {max_routes}, robot {i}: {m}"));
+        }
+        let mut used = out.paths.clone();
+        used.sort();
+        used.dedup();
+        assert!(used.len() <= max_routes.max(3), "{} routes", used.len());
+        let again = evaluate(
+            &problem.traps,
+            &problem.map.graph,
+            &out.paths,
+            12,
+            Method::Exact,
+        )
+        .unwrap();
+        assert_eq!(again.distribution, out.evaluation.distribution);
+    }
+}

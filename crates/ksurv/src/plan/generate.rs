@@ -203,7 +203,8 @@ pub fn loop_erased_walk_until<R: Rng>(
         next[u as usize] = v;
         u = v;
         steps += 1;
-        if steps.is_multiple_of(65_536) && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if steps.is_multiple_of(65_536) && deadline.is_some_and(|d| std::time::Instant::now() >= d)
+        {
             return None;
         }
     }
