@@ -373,3 +373,53 @@ fn messages_name_what_is_missing_and_quote_little() {
     );
     assert!(!line.contains(&"x".repeat(60)), "{line}");
 }
+
+/// Section 5: render and the inclusion–exclusion refusal are linear in n (300 000 robots on one
+/// tiny grid, sharing three routes).
+#[test]
+fn many_robots_on_few_routes_render_and_refuse_quickly() {
+    let d = temp_dir("linear");
+    let n = 300_000usize;
+    let problem = write(
+        &d,
+        "problem.json",
+        format!(
+            r#"{{"map": {{"grid": ["...", "...", "..."]}},
+                "traps": {{"model": "disc", "p": 0.1, "radius": 1.0}},
+                "robots": {{"count": {n}, "start": [0, 0], "goal": [2, 2]}}, "k": 1}}"#
+        ),
+    );
+    let routes: [&[u32]; 3] = [&[0, 1, 2, 5, 8], &[0, 3, 6, 7, 8], &[0, 1, 4, 7, 8]];
+    let paths: Vec<serde_json::Value> = (0..n)
+        .map(|i| serde_json::json!({"robot": i, "vertices": routes[i % 3]}))
+        .collect();
+    let plan = write(
+        &d,
+        "plan.json",
+        serde_json::json!({"k": 1, "n": n, "survivability": 0.5, "paths": paths}).to_string(),
+    );
+    let svg = d.join("many.svg").display().to_string();
+
+    let t = Instant::now();
+    let out = ksurv(&["render", &problem, &plan, "--svg", &svg]);
+    let took = t.elapsed();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(took < Duration::from_secs(20), "render took {took:?}");
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    assert!(text.contains(&format!("n = {n}")));
+    assert!(text.contains("×100000"), "identical routes are counted");
+    // At most MAX_LANES (8) drawn copies of each route, not one per robot.
+    assert!(text.matches("class=\"route\"").count() <= 3 * 8);
+
+    let t = Instant::now();
+    refused(
+        &["eval", &problem, &plan, "--method", "inclusion-exclusion"],
+        &["plan.json: paths: ", "inclusion-exclusion"],
+    );
+    let took = t.elapsed();
+    assert!(took < Duration::from_secs(20), "refusal took {took:?}");
+}

@@ -881,16 +881,35 @@ pub fn render_svg(
         .traps_seed
         .map(|s| draw_traps(&mut out, problem, &view, s, dot_r));
 
-    // Lanes: which paths use each undirected edge.
-    let mut users: HashMap<(VertexId, VertexId), Vec<usize>> = HashMap::new();
+    // Robots on identical paths form a class (robot order); at most MAX_LANES of each class are
+    // drawn, since further copies would only repeat lanes. This keeps the work linear in n.
+    let mut class_of: HashMap<&[VertexId], usize> = HashMap::new();
+    let mut classes: Vec<Vec<usize>> = Vec::new();
     for (i, p) in paths.iter().enumerate() {
-        for w in p.windows(2) {
-            if w[0] != w[1] {
-                let e = users.entry((w[0].min(w[1]), w[0].max(w[1]))).or_default();
-                if e.last() != Some(&i) && !e.contains(&i) {
-                    e.push(i);
-                }
-            }
+        let c = *class_of.entry(p.as_slice()).or_insert_with(|| {
+            classes.push(Vec::new());
+            classes.len() - 1
+        });
+        classes[c].push(i);
+    }
+    let mut drawn: Vec<usize> = classes
+        .iter()
+        .flat_map(|g| g.iter().copied().take(MAX_LANES))
+        .collect();
+    drawn.sort_unstable();
+
+    // Lanes: which drawn paths use each undirected edge (in increasing robot order).
+    let mut users: HashMap<(VertexId, VertexId), Vec<usize>> = HashMap::new();
+    for &i in &drawn {
+        let mut edges: Vec<(VertexId, VertexId)> = paths[i]
+            .windows(2)
+            .filter(|w| w[0] != w[1])
+            .map(|w| (w[0].min(w[1]), w[0].max(w[1])))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        for e in edges {
+            users.entry(e).or_default().push(i);
         }
     }
     let m_max = users
@@ -907,7 +926,8 @@ pub fn render_svg(
 
     let mut routes = String::new();
     let mut casing = D::default();
-    for (i, p) in paths.iter().enumerate() {
+    for &i in &drawn {
+        let p = &paths[i];
         let mut segs = Vec::new();
         for w in p.windows(2) {
             let (a, b) = (view.px(graph.coord(w[0])), view.px(graph.coord(w[1])));
@@ -917,7 +937,7 @@ pub fn render_svg(
             let (lo, hi) = (w[0].min(w[1]), w[0].max(w[1]));
             let us = &users[&(lo, hi)];
             let m = us.len().min(MAX_LANES);
-            let slot = us.iter().position(|&j| j == i).unwrap_or(0) % MAX_LANES;
+            let slot = us.binary_search(&i).unwrap_or(0) % MAX_LANES;
             let o = (slot as f64 - (m as f64 - 1.0) / 2.0) * stride;
             let dir = sub(view.px(graph.coord(hi)), view.px(graph.coord(lo)));
             let nrm = mul([-dir[1], dir[0]], 1.0 / len(dir).max(1e-12));
@@ -1006,14 +1026,10 @@ pub fn render_svg(
     out.push_str("</g>\n");
 
     // "×c" labels on identical paths.
-    let mut groups: BTreeMap<&[VertexId], Vec<usize>> = BTreeMap::new();
-    for (i, p) in paths.iter().enumerate() {
-        groups.entry(p.as_slice()).or_default().push(i);
-    }
-    let mut labels: Vec<(usize, &[VertexId], usize)> = groups
+    let mut labels: Vec<(usize, &[VertexId], usize)> = classes
         .iter()
-        .filter(|(p, g)| g.len() > 1 && !p.is_empty())
-        .map(|(p, g)| (g[0], *p, g.len()))
+        .map(|g| (g[0], paths[g[0]].as_slice(), g.len()))
+        .filter(|&(_, p, count)| count > 1 && !p.is_empty())
         .collect();
     labels.sort_unstable();
     if !labels.is_empty() {

@@ -62,6 +62,10 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     output::input("paths file", &a.paths);
     let paths = problem.read_paths(&a.paths)?;
     output::check(&common::out_flag(&a.out))?;
+    if matches!(a.method, EvalMethod::InclusionExclusion) {
+        // Refuse before computing anything per path.
+        ksurv::eval::inclusion_exclusion::check(paths.len())?;
+    }
     let (g, traps, k) = (&problem.map.graph, &problem.traps, problem.k);
     let mut stopped = None;
     let ev = match (a.method, time_limit) {

@@ -19,24 +19,39 @@ fn binomial(n: usize, k: usize) -> u128 {
     if k > n {
         return 0;
     }
-    (0..k.min(n - k)).fold(1u128, |acc, i| {
-        acc.checked_mul((n - i) as u128)
-            .map_or(u128::MAX, |x| x / (i as u128 + 1))
-    })
+    let mut acc = 1u128;
+    for i in 0..k.min(n - k) {
+        match acc.checked_mul((n - i) as u128) {
+            Some(x) => acc = x / (i as u128 + 1),
+            None => return u128::MAX,
+        }
+    }
+    acc
 }
 
-/// Number of terms needed for the whole distribution of `n` paths.
+/// Number of terms needed for the whole distribution of `n` paths (saturating at
+/// `u128::MAX / 2`). Stops as soon as the sum saturates, so a large `n` costs `O(1)`.
+///
+/// ```
+/// use ksurv::eval::inclusion_exclusion::terms;
+/// assert_eq!(terms(2), 1 + 3);
+/// assert_eq!(terms(1_000_000), u128::MAX / 2);
+/// ```
 pub fn terms(n: usize) -> u128 {
-    (1..=n)
-        .map(|k| {
-            let c = binomial(n, k);
-            if c >= 127 {
-                u128::MAX / 2
-            } else {
-                (1u128 << c) - 1
-            }
-        })
-        .fold(0u128, |a, b| a.saturating_add(b))
+    let mut sum = 0u128;
+    for k in 1..=n {
+        let c = binomial(n, k);
+        let t = if c >= 127 {
+            u128::MAX / 2
+        } else {
+            (1u128 << c) - 1
+        };
+        sum = sum.saturating_add(t);
+        if sum >= u128::MAX / 2 {
+            return u128::MAX / 2;
+        }
+    }
+    sum
 }
 
 /// `Pr(every path in mask survives)`, from the union of the forbidden sets.
@@ -135,9 +150,14 @@ pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64>
     Ok(sum)
 }
 
-/// The whole distribution by inclusion–exclusion; refuses past [`MAX_TERMS`] terms.
-pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
-    let n = fs.len();
+/// Refuses `n` paths when they need more than [`MAX_TERMS`] terms; `O(1)` for a large `n`, so
+/// callers can check before computing anything per path.
+///
+/// ```
+/// assert!(ksurv::eval::inclusion_exclusion::check(6).is_ok());
+/// assert!(ksurv::eval::inclusion_exclusion::check(300_000).is_err());
+/// ```
+pub fn check(n: usize) -> Result<()> {
     let t = terms(n);
     if t > MAX_TERMS {
         return Err(Error::Limit(format!(
@@ -149,6 +169,13 @@ pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
             }
         )));
     }
+    Ok(())
+}
+
+/// The whole distribution by inclusion–exclusion; refuses past [`MAX_TERMS`] terms.
+pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
+    let n = fs.len();
+    check(n)?;
     let s: Vec<f64> = (0..=n + 1)
         .map(|k| survive_k(model, fs, k))
         .collect::<Result<_>>()?;

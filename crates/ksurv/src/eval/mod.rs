@@ -121,12 +121,17 @@ pub fn survive_k(distribution: &[f64], k: usize) -> f64 {
     distribution.iter().skip(k).rev().sum::<f64>().min(1.0)
 }
 
-/// Forbidden sets of many paths (each computed once).
+/// Forbidden sets of many paths (one computed per distinct path, shared by identical ones).
 pub fn forbids(model: &TrapModel, graph: &Graph, paths: &[Vec<VertexId>]) -> Vec<Arc<Forbid>> {
     let mut scratch = ForbidScratch::default();
+    let mut seen: std::collections::HashMap<&[VertexId], Arc<Forbid>> = Default::default();
     paths
         .iter()
-        .map(|p| Arc::new(model.forbid(graph, p, &mut scratch)))
+        .map(|p| {
+            seen.entry(p.as_slice())
+                .or_insert_with(|| Arc::new(model.forbid(graph, p, &mut scratch)))
+                .clone()
+        })
         .collect()
 }
 
