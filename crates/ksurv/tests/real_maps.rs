@@ -1161,7 +1161,27 @@ fn hand_built_corrupt_pbf_is_an_error() {
     ];
     check(
         tiny_pbf(&features, &overflow, ok_tags.clone()),
-        "blob 1 at byte",
+        "blob 1 at byte 49: corrupt PBF: primitive group 0: dense node 1: delta-coded ids overflow",
+    );
+    // Dense-node arrays that do not add up: three ids, two latitudes.
+    let dense = [
+        pb::packed_sint(1, &[1, 1, 1]),
+        pb::packed_sint(8, &[0, 10]),
+        pb::packed_sint(9, &[0, 0, 10]),
+    ]
+    .concat();
+    let block = [
+        pb::bytes(1, &pb::bytes(1, b"")),
+        pb::bytes(2, &pb::bytes(2, &dense)),
+    ]
+    .concat();
+    check(
+        [
+            pb::blob("OSMHeader", &pb::header_block(&features)),
+            pb::blob("OSMData", &block),
+        ]
+        .concat(),
+        "corrupt PBF: primitive group 0: the dense nodes have 3 ids, 2 latitudes and 3 longitudes",
     );
     // A data blob first, without the header blob.
     let data_only = pb::blob(

@@ -8,7 +8,8 @@
 //! format allows, a first blob that is not `OSMHeader`, a required feature ksurv does not
 //! implement (only `OsmSchema-V0.6` and `DenseNodes` are), string-table indices out of range,
 //! delta-coded ids that overflow, and coordinates off the globe are all [`Error::Input`]s naming
-//! the blob and its byte offset.
+//! the blob and its byte offset. Dense-node arrays (ids, latitudes, longitudes) are checked
+//! before `osmpbf` decodes them: unequal lengths or overflowing deltas are "corrupt PBF".
 //!
 //! `osmpbf` decodes delta-coded dense nodes with plain `+=`, which panics on overflow in debug
 //! builds when a corrupt blob's arithmetic overflows (release builds wrap, and the coordinate
@@ -98,6 +99,10 @@ pub(crate) fn read<R: Read>(mut reader: R, label: &str) -> Result<RawOsm> {
                 }
             }
             BlobDecode::OsmData(block) => {
+                // `osmpbf` zips the dense-node arrays (silently dropping what does not add up)
+                // and adds their deltas unchecked: check them first.
+                check_dense(&frame[4 + header_len as usize..])
+                    .map_err(|m| at(format!("corrupt PBF: {m}")))?;
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     collect(&block, &mut raw, label)
                 }));
@@ -234,6 +239,135 @@ fn blob_header(b: &[u8]) -> std::result::Result<(String, u64), String> {
         }
     }
     Ok((kind.ok_or("no blob type")?, size.ok_or("no datasize")?))
+}
+
+/// A protobuf field's value, as [`fields`] hands it over.
+enum Value<'a> {
+    Varint(u64),
+    Bytes(&'a [u8]),
+    Fixed,
+}
+
+/// Walks the fields of one protobuf message, calling `f(field number, value)`.
+fn fields<'a>(
+    b: &'a [u8],
+    mut f: impl FnMut(u64, Value<'a>) -> std::result::Result<(), String>,
+) -> std::result::Result<(), String> {
+    let mut pos = 0;
+    while pos < b.len() {
+        let key = varint(b, &mut pos).ok_or("truncated field key")?;
+        let value = match key & 7 {
+            0 => Value::Varint(varint(b, &mut pos).ok_or("truncated varint")?),
+            2 => {
+                let len = varint(b, &mut pos).ok_or("truncated length")?;
+                let end = usize::try_from(len)
+                    .ok()
+                    .and_then(|l| pos.checked_add(l))
+                    .filter(|&e| e <= b.len())
+                    .ok_or("a field runs past its message")?;
+                let v = &b[pos..end];
+                pos = end;
+                Value::Bytes(v)
+            }
+            w @ (1 | 5) => {
+                pos = pos
+                    .checked_add(if w == 1 { 8 } else { 4 })
+                    .filter(|&e| e <= b.len())
+                    .ok_or("truncated fixed-size field")?;
+                Value::Fixed
+            }
+            wire => return Err(format!("unknown wire type {wire}")),
+        };
+        f(key >> 3, value)?;
+    }
+    Ok(())
+}
+
+/// Decodes a packed (or single) delta-coded `sint64` field, appending running sums to `out`.
+fn deltas(v: Value, what: &str, out: &mut Vec<i64>) -> std::result::Result<(), String> {
+    let mut push = |z: u64| {
+        let d = (z >> 1) as i64 ^ -((z & 1) as i64);
+        let cur = out.last().copied().unwrap_or(0);
+        let next = cur
+            .checked_add(d)
+            .ok_or_else(|| format!("dense node {}: delta-coded {what} overflow", out.len()))?;
+        out.push(next);
+        Ok::<(), String>(())
+    };
+    match v {
+        Value::Varint(z) => push(z),
+        Value::Bytes(b) => {
+            let mut pos = 0;
+            while pos < b.len() {
+                push(varint(b, &mut pos).ok_or_else(|| format!("truncated packed {what}"))?)?;
+            }
+            Ok(())
+        }
+        Value::Fixed => Err(format!("dense node {what} have a fixed-size wire type")),
+    }
+}
+
+/// Checks the dense nodes of one `OSMData` blob (the bytes after its header): in each group the
+/// id, latitude and longitude arrays have one length, and their delta-coded sums fit `i64`.
+fn check_dense(blob: &[u8]) -> std::result::Result<(), String> {
+    let (mut raw, mut zlib) = (None, None);
+    fields(blob, |f, v| {
+        match (f, v) {
+            (1, Value::Bytes(b)) => raw = Some(b),
+            (3, Value::Bytes(b)) => zlib = Some(b),
+            _ => {}
+        }
+        Ok(())
+    })
+    .map_err(|m| format!("blob: {m}"))?;
+    let inflated;
+    let block: &[u8] = match (raw, zlib) {
+        (Some(b), _) => b,
+        (None, Some(z)) => {
+            let mut buf = Vec::new();
+            flate2::read::ZlibDecoder::new(z)
+                .take(MAX_BLOB + 1)
+                .read_to_end(&mut buf)
+                .map_err(|e| format!("zlib data: {e}"))?;
+            if buf.len() as u64 > MAX_BLOB {
+                return Err(format!("a blob inflates past {MAX_BLOB} bytes"));
+            }
+            inflated = buf;
+            &inflated
+        }
+        // Other compressions: left to osmpbf, which reports them.
+        (None, None) => return Ok(()),
+    };
+    let mut group = 0usize;
+    fields(block, |f, v| {
+        let (2, Value::Bytes(g)) = (f, v) else {
+            return Ok(());
+        };
+        fields(g, |f, v| {
+            let (2, Value::Bytes(dense)) = (f, v) else {
+                return Ok(());
+            };
+            let (mut ids, mut lats, mut lons) = (Vec::new(), Vec::new(), Vec::new());
+            fields(dense, |f, v| match f {
+                1 => deltas(v, "ids", &mut ids),
+                8 => deltas(v, "latitudes", &mut lats),
+                9 => deltas(v, "longitudes", &mut lons),
+                _ => Ok(()),
+            })?;
+            if ids.len() != lats.len() || ids.len() != lons.len() {
+                return Err(format!(
+                    "the dense nodes have {} ids, {} latitudes and {} longitudes",
+                    ids.len(),
+                    lats.len(),
+                    lons.len()
+                ));
+            }
+            Ok(())
+        })
+        .map_err(|m| format!("primitive group {group}: {m}"))?;
+        group += 1;
+        Ok(())
+    })
 }
 
 fn varint(b: &[u8], pos: &mut usize) -> Option<u64> {
