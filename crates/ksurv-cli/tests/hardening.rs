@@ -423,3 +423,42 @@ fn many_robots_on_few_routes_render_and_refuse_quickly() {
     let took = t.elapsed();
     assert!(took < Duration::from_secs(20), "refusal took {took:?}");
 }
+
+/// Section 3: the cell limit (2^22) is checked on the header, before any cell or pixel is
+/// decoded, for MovingAI maps and ROS images alike.
+#[test]
+fn grids_past_the_cell_limit_are_refused_at_the_header() {
+    let d = temp_dir("cells");
+    write(
+        &d,
+        "wide.map",
+        "type octile\nheight 2048\nwidth 2049\nmap\n....\n",
+    );
+    let p = write(
+        &d,
+        "p.json",
+        r#"{"map": {"movingai": "wide.map"}, "traps": {"model": "fixed", "traps": []},
+            "robots": {"count": 1, "start": [0, 0], "goal": [0, 0]}, "k": 1}"#,
+    );
+    refused(
+        &["plan", &p],
+        &["wide.map: header: 2049x2048 cells exceed the limit of 4194304"],
+    );
+    // A 16-bit 8000 × 8000 PGM: refused before its raster is read.
+    write(&d, "big.pgm", b"P5 8000 8000 65535\n\x00\x00");
+    write(
+        &d,
+        "big.yaml",
+        "image: big.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    );
+    let p = write(
+        &d,
+        "q.json",
+        r#"{"map": {"ros": "big.yaml"}, "traps": {"model": "fixed", "traps": []},
+            "robots": {"count": 1, "start": [0, 0], "goal": [0, 0]}, "k": 1}"#,
+    );
+    refused(
+        &["plan", &p],
+        &["big.pgm: header: 8000x8000 cells exceed the limit of 4194304"],
+    );
+}

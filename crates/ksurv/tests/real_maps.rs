@@ -377,7 +377,7 @@ fn ros_corrupt_and_lying_images_are_errors() {
         ),
         (
             "lying P5 within limit".into(),
-            b"P5 8000 8000 255\n\x00\x00\x00".to_vec(),
+            b"P5 2000 2000 255\n\x00\x00\x00".to_vec(),
             "only 3 bytes follow",
         ),
         (
@@ -391,7 +391,7 @@ fn ros_corrupt_and_lying_images_are_errors() {
         ),
         (
             "lying P2".into(),
-            b"P2 5000 5000 255\n0 0 0\n".to_vec(),
+            b"P2 2000 2000 255\n0 0 0\n".to_vec(),
             "samples but only",
         ),
         ("zero width".into(), b"P5 0 10 255\n".to_vec(), "is empty"),
@@ -434,8 +434,8 @@ fn ros_corrupt_and_lying_images_are_errors() {
     lying[29..33].copy_from_slice(&crc.to_be_bytes());
     cases.push(("lying PNG".into(), lying, ""));
     let mut big = png_bytes.clone();
-    big[16..20].copy_from_slice(&8000u32.to_be_bytes());
-    big[20..24].copy_from_slice(&8000u32.to_be_bytes());
+    big[16..20].copy_from_slice(&2000u32.to_be_bytes());
+    big[20..24].copy_from_slice(&2000u32.to_be_bytes());
     let crc = crc32(&big[12..29]);
     big[29..33].copy_from_slice(&crc.to_be_bytes());
     cases.push(("PNG header larger than its data".into(), big, "more than"));

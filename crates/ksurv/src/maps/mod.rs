@@ -15,9 +15,10 @@ use crate::{Error, Result};
 use serde_json::Value;
 use std::path::Path;
 
-/// Largest number of grid cells a map may have (about 67 million): larger files are refused
+/// Largest number of grid cells a map may have (2^22 = 2048 × 2048, so that an all-free
+/// 8-connected map with its graph fits in about 2 GB): larger files are refused
 /// before anything is allocated for them.
-pub const MAX_CELLS: usize = 1 << 26;
+pub const MAX_CELLS: usize = 1 << 22;
 /// Largest number of vertices of any map.
 pub const MAX_VERTICES: usize = 1 << 25;
 
