@@ -377,7 +377,7 @@ fn ros_corrupt_and_lying_images_are_errors() {
         ),
         (
             "lying P5 within limit".into(),
-            b"P5 8000 8000 255\n\x00\x00\x00".to_vec(),
+            b"P5 2000 2000 255\n\x00\x00\x00".to_vec(),
             "only 3 bytes follow",
         ),
         (
@@ -391,7 +391,7 @@ fn ros_corrupt_and_lying_images_are_errors() {
         ),
         (
             "lying P2".into(),
-            b"P2 5000 5000 255\n0 0 0\n".to_vec(),
+            b"P2 2000 2000 255\n0 0 0\n".to_vec(),
             "samples but only",
         ),
         ("zero width".into(), b"P5 0 10 255\n".to_vec(), "is empty"),
@@ -434,8 +434,8 @@ fn ros_corrupt_and_lying_images_are_errors() {
     lying[29..33].copy_from_slice(&crc.to_be_bytes());
     cases.push(("lying PNG".into(), lying, ""));
     let mut big = png_bytes.clone();
-    big[16..20].copy_from_slice(&8000u32.to_be_bytes());
-    big[20..24].copy_from_slice(&8000u32.to_be_bytes());
+    big[16..20].copy_from_slice(&2000u32.to_be_bytes());
+    big[20..24].copy_from_slice(&2000u32.to_be_bytes());
     let crc = crc32(&big[12..29]);
     big[29..33].copy_from_slice(&crc.to_be_bytes());
     cases.push(("PNG header larger than its data".into(), big, "more than"));
@@ -1161,7 +1161,27 @@ fn hand_built_corrupt_pbf_is_an_error() {
     ];
     check(
         tiny_pbf(&features, &overflow, ok_tags.clone()),
-        "blob 1 at byte",
+        "blob 1 at byte 49: corrupt PBF: primitive group 0: dense node 1: delta-coded ids overflow",
+    );
+    // Dense-node arrays that do not add up: three ids, two latitudes.
+    let dense = [
+        pb::packed_sint(1, &[1, 1, 1]),
+        pb::packed_sint(8, &[0, 10]),
+        pb::packed_sint(9, &[0, 0, 10]),
+    ]
+    .concat();
+    let block = [
+        pb::bytes(1, &pb::bytes(1, b"")),
+        pb::bytes(2, &pb::bytes(2, &dense)),
+    ]
+    .concat();
+    check(
+        [
+            pb::blob("OSMHeader", &pb::header_block(&features)),
+            pb::blob("OSMData", &block),
+        ]
+        .concat(),
+        "corrupt PBF: primitive group 0: the dense nodes have 3 ids, 2 latitudes and 3 longitudes",
     );
     // A data blob first, without the header blob.
     let data_only = pb::blob(
