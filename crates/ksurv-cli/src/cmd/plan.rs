@@ -547,6 +547,8 @@ fn exact_report(
     use ksurv::plan::exact::{solve_with_progress, ExactOptions};
     let time_limit = common::time_limit(a.time_limit)?;
     let k = problem.k;
+    // Refused requests are refused before the incumbent is planned.
+    ksurv::plan::exact::check(problem, k)?;
     let start = std::time::Instant::now();
     // The time limit covers both: the incumbent's heuristic stops at it, and the search has
     // what is left (at least a millisecond, so that it bounds the open part).

@@ -187,6 +187,30 @@ impl ExactOutcome {
     }
 }
 
+/// The requests [`solve`] refuses, checked without searching: `k` outside `1..=n`, or more than
+/// [`MAX_SEARCH_PATHS`] robots. Callers that plan an incumbent first can refuse before that.
+///
+/// ```
+/// let problem = ksurv::paper::environment(1, 13, 1);
+/// assert!(ksurv::plan::exact::check(&problem, 1).is_err());
+/// ```
+pub fn check(problem: &Problem, k: usize) -> Result<()> {
+    let n = problem.n();
+    if k < 1 || k > n {
+        return Err(Error::input(
+            &problem.file,
+            "k",
+            format!("k = {k} is outside 1..{n} (n = {n})"),
+        ));
+    }
+    if n > MAX_SEARCH_PATHS {
+        return Err(Error::Limit(format!(
+            "the exact search supports at most {MAX_SEARCH_PATHS} robots, got n = {n}; use the heuristic planner"
+        )));
+    }
+    Ok(())
+}
+
 /// Finds `n` paths maximising `Survive_k`, or, under a limit, the best plan found with a proven
 /// upper bound of the optimum.
 ///
@@ -234,18 +258,7 @@ pub fn solve_with_progress(
 ) -> Result<ExactOutcome> {
     let started = Instant::now();
     let n = problem.n();
-    if k < 1 || k > n {
-        return Err(Error::input(
-            &problem.file,
-            "k",
-            format!("k = {k} is outside 1..{n} (n = {n})"),
-        ));
-    }
-    if n > MAX_SEARCH_PATHS {
-        return Err(Error::Limit(format!(
-            "the exact search supports at most {MAX_SEARCH_PATHS} robots, got n = {n}; use the heuristic planner"
-        )));
-    }
+    check(problem, k)?;
     let graph = &problem.map.graph;
     let model = &problem.traps;
     let incumbent = match incumbent {
