@@ -153,7 +153,17 @@ pub fn evaluate(
     method: Method,
 ) -> Result<Evaluation> {
     let fs = forbids(model, graph, paths);
-    let survival = fs.iter().map(|f| model.survival(f)).collect();
+    // Robots on one path share its forbidden set (`forbids`): compute its survival once. The
+    // sets live in `fs` throughout, so their addresses identify them.
+    let mut memo: std::collections::HashMap<*const Forbid, f64> = Default::default();
+    let survival = fs
+        .iter()
+        .map(|f| {
+            *memo
+                .entry(Arc::as_ptr(f))
+                .or_insert_with(|| model.survival(f))
+        })
+        .collect();
     let (distribution, confidence_interval, evaluator) = match method {
         Method::Exact => exact_auto(model, graph, paths, &fs, k)?,
         Method::InclusionExclusion => (

@@ -32,7 +32,7 @@ use crate::traps::{Forbid, TrapModel};
 use std::collections::HashMap;
 
 /// What the sweep applies: traps grouped by signature.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 enum Group {
     /// Independent fixed traps with this signature: total `−Σ ln(1 − p)`, and whether one of
     /// them is certain (`p = 1`).
@@ -167,6 +167,9 @@ pub struct Sweep {
     pub width: usize,
     /// Estimated work: `Σ_steps 2^width · (width + robots finalised)`.
     pub cost: f64,
+    /// The traps grouped by signature, as [`plan_sweep`] found them (so that [`distribution`]
+    /// does not group them again).
+    groups: Option<Groups>,
 }
 
 fn sweep_of(order: Vec<usize>, members: &[Vec<u32>], weights: &[usize]) -> Sweep {
@@ -198,7 +201,12 @@ fn sweep_of(order: Vec<usize>, members: &[Vec<u32>], weights: &[usize]) -> Sweep
         cost += 2f64.powi(active as i32) * (active as f64 + done as f64 + 1.0);
         done += leave[i];
     }
-    Sweep { order, width, cost }
+    Sweep {
+        order,
+        width,
+        cost,
+        groups: None,
+    }
 }
 
 /// Reverse Cuthill–McKee order of the interaction graph (classes sharing a signature).
@@ -306,13 +314,16 @@ pub fn plan_sweep(
     centroids: Option<&[[f64; 2]]>,
 ) -> Option<Sweep> {
     let g = groups(model, classes)?;
-    let members: Vec<Vec<u32>> = g.into_iter().map(|(m, _)| m).collect();
-    Some(best_sweep(&members, weights, centroids))
+    let members: Vec<Vec<u32>> = g.iter().map(|(m, _)| m.clone()).collect();
+    let mut sweep = best_sweep(&members, weights, centroids);
+    sweep.groups = Some(g);
+    Some(sweep)
 }
 
 /// The exact survivor distribution of `classes` (distinct forbidden sets, `weights[c]` robots on
 /// class `c`), swept in `sweep.order`: `d[j] = Pr(exactly j robots survive)`, `j = 0..=Σ
-/// weights`. `None` for variable-disc models.
+/// weights`. `None` for variable-disc models. `sweep` must come from [`plan_sweep`] on the same
+/// model, classes and weights (it carries their grouped traps).
 ///
 /// Complexity: `O(m · 2^w · (w + n))` time and `O(2^w · n)` memory for window width `w`.
 ///
@@ -336,7 +347,14 @@ pub fn distribution(
     weights: &[usize],
     sweep: &Sweep,
 ) -> Option<Vec<f64>> {
-    let groups = groups(model, classes)?;
+    let own;
+    let groups = match &sweep.groups {
+        Some(g) => g,
+        None => {
+            own = groups(model, classes)?;
+            &own
+        }
+    };
     let m = classes.len();
     let n: usize = weights.iter().sum();
     let w = sweep.width;

@@ -522,7 +522,8 @@ impl Team<'_> {
         let max_routes = opts.max_routes.max(pairs);
         let weighted = n > max_routes;
         let routes = route_shares(pair_of, self.candidates.len(), max_routes);
-        let mut slots: Vec<(usize, usize, Vec<VertexId>)> = Vec::new();
+        // Each pair's chosen routes, in selection order.
+        let mut chosen_by_pair: Vec<Vec<Vec<VertexId>>> = vec![Vec::new(); self.candidates.len()];
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 << 32);
         for (pi, cands) in self.candidates.iter().enumerate() {
@@ -549,32 +550,32 @@ impl Team<'_> {
                 &mut rng,
                 self.matrices.map(|m| m[pi].as_slice()),
             );
-            // Robots dealt round robin over the chosen routes.
-            for (i, c) in chosen.into_iter().enumerate() {
-                let w = robots / take + usize::from(i < robots % take);
-                slots.push((pi, if weighted { w } else { 1 }, paths[c].clone()));
-            }
+            chosen_by_pair[pi] = chosen.into_iter().map(|c| paths[c].clone()).collect();
         }
-        if !weighted {
-            // One slot per robot, in robot order.
-            let mut next = vec![0usize; self.candidates.len()];
-            let by_pair: Vec<Vec<Vec<VertexId>>> = (0..self.candidates.len())
-                .map(|pi| {
-                    slots
-                        .iter()
-                        .filter(|s| s.0 == pi)
-                        .map(|s| s.2.clone())
-                        .collect()
+        let slots: Vec<(usize, usize, Vec<VertexId>)> = if weighted {
+            // A pair's robots dealt round robin over its chosen routes.
+            chosen_by_pair
+                .into_iter()
+                .enumerate()
+                .flat_map(|(pi, chosen)| {
+                    let robots = pair_of.iter().filter(|&&p| p == pi).count();
+                    let take = chosen.len();
+                    chosen.into_iter().enumerate().map(move |(i, path)| {
+                        (pi, robots / take + usize::from(i < robots % take), path)
+                    })
                 })
-                .collect();
-            slots = pair_of
+                .collect()
+        } else {
+            // One slot per robot, in robot order: a pair's j-th robot takes its j-th route.
+            let mut next = vec![0usize; self.candidates.len()];
+            pair_of
                 .iter()
                 .map(|&pi| {
                     next[pi] += 1;
-                    (pi, 1, by_pair[pi][next[pi] - 1].clone())
+                    (pi, 1, chosen_by_pair[pi][next[pi] - 1].clone())
                 })
-                .collect();
-        }
+                .collect()
+        };
         let mut improver = Improver::weighted(
             g,
             &problem.traps,

@@ -317,19 +317,6 @@ impl<'a> Improver<'a> {
             .collect()
     }
 
-    /// Number of distinct routes in use.
-    pub fn routes(&self) -> usize {
-        let mut r: Vec<&Vec<VertexId>> = self
-            .slots
-            .iter()
-            .filter(|s| s.weight > 0)
-            .map(|s| &s.path)
-            .collect();
-        r.sort();
-        r.dedup();
-        r.len()
-    }
-
     /// Rebuilds the fast scorer from the current slots (uniform fixed models only).
     fn rebuild_scorer(&mut self) {
         self.scorer = None;
