@@ -3,14 +3,12 @@
 //! Every case exits 0 or 2 (never 101 or 134), a refusal prints exactly one `error:` line, and a
 //! failed run leaves the files it was asked to write untouched.
 
+mod support;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use support::{ksurv, one_error, refused, root, temp_dir, write};
 
 fn demo_problem() -> String {
     root().join("docs/demo-problem.json").display().to_string()
@@ -18,51 +16,6 @@ fn demo_problem() -> String {
 
 fn demo_k2() -> String {
     root().join("docs/demo-k2.json").display().to_string()
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ksurv-hard-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
-}
-
-fn write(dir: &Path, name: &str, bytes: impl AsRef<[u8]>) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, bytes).expect("write");
-    p.display().to_string()
-}
-
-fn ksurv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ksurv"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("run ksurv")
-}
-
-/// Exit 2, one `error:` line containing every needle, nothing on stdout; returns the line.
-fn refused(args: &[&str], needles: &[&str]) -> String {
-    let out = ksurv(args);
-    one_error(&out, args, needles)
-}
-
-fn one_error(out: &Output, args: &[&str], needles: &[&str]) -> String {
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(2), "ksurv {args:?}: {stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert!(
-        lines.len() == 1 && lines[0].starts_with("error: "),
-        "ksurv {args:?}: stderr is not one error line: {stderr}"
-    );
-    for n in needles {
-        assert!(
-            lines[0].contains(n),
-            "ksurv {args:?}: `{n}` not in {stderr}"
-        );
-    }
-    assert!(out.stdout.is_empty(), "ksurv {args:?} printed output");
-    lines[0].to_string()
 }
 
 fn json(out: &Output) -> serde_json::Value {

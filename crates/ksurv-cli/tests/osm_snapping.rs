@@ -38,7 +38,7 @@ fn problem(dir: &Path, map: Value, start: [f64; 2], goal: [f64; 2]) -> String {
     write(
         dir,
         "problem.json",
-        &json!({"map": map, "traps": {"model": "disc", "radius": 30, "p": 0.01},
+        json!({"map": map, "traps": {"model": "disc", "radius": 30, "p": 0.01},
                 "robots": {"count": 2, "start": start, "goal": goal}, "k": 1})
         .to_string(),
     )

@@ -18,7 +18,7 @@ fn plan_demo(extra: &[&str]) -> Value {
 
 /// Writes a problem file into `dir` and returns its path.
 fn problem(dir: &Path, name: &str, v: Value) -> String {
-    write(dir, name, &v.to_string())
+    write(dir, name, v.to_string())
 }
 
 /// A 6x6 open grid problem with the given traps and robots.

@@ -1,9 +1,9 @@
-//! Running the built `ksurv` binary, shared by `problem_flags.rs` and `osm_snapping.rs`.
+//! Running the built `ksurv` binary, shared by the CLI test files.
 #![allow(dead_code)] // each test file uses its own part
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 /// The workspace root.
 pub fn root() -> PathBuf {
@@ -12,16 +12,16 @@ pub fn root() -> PathBuf {
 
 /// A fresh, empty temporary directory for one test.
 pub fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ksurv-flags-{tag}-{}", std::process::id()));
+    let d = std::env::temp_dir().join(format!("ksurv-test-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("temp dir");
     d
 }
 
 /// Writes `text` to `dir/name` and returns the path.
-pub fn write(dir: &Path, name: &str, text: &str) -> String {
+pub fn write(dir: &Path, name: &str, bytes: impl AsRef<[u8]>) -> String {
     let p = dir.join(name);
-    std::fs::write(&p, text).expect("write");
+    std::fs::write(&p, bytes).expect("write");
     p.display().to_string()
 }
 
@@ -30,6 +30,7 @@ pub fn ksurv(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ksurv"))
         .args(args)
         .current_dir(root())
+        .stdin(Stdio::null())
         .output()
         .expect("run ksurv")
 }
@@ -61,7 +62,12 @@ pub fn ok(args: &[&str]) -> Value {
 /// Runs `ksurv args`, which must be refused: exit 2 and exactly one `error:` line on stderr,
 /// containing every needle. Returns the line.
 pub fn refused(args: &[&str], needles: &[&str]) -> String {
-    let out = ksurv(args);
+    one_error(&ksurv(args), args, needles)
+}
+
+/// [`refused`] for a run already made: exit 2, one `error:` line with every needle, nothing on
+/// stdout.
+pub fn one_error(out: &Output, args: &[&str], needles: &[&str]) -> String {
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(2), "ksurv {args:?}: {stderr}");
     let lines: Vec<&str> = stderr.lines().collect();
@@ -75,7 +81,7 @@ pub fn refused(args: &[&str], needles: &[&str]) -> String {
             "ksurv {args:?}: `{n}` not in {stderr}"
         );
     }
-    assert!(out.stdout.is_empty(), "ksurv {args:?} printed a plan");
+    assert!(out.stdout.is_empty(), "ksurv {args:?} printed output");
     lines[0].to_string()
 }
 
