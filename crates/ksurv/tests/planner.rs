@@ -75,12 +75,7 @@ fn default_plan_is_near_optimal_on_tiny_graphs() {
         }
         ratios.push(ratio);
     }
-    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
-    let worst = ratios.iter().cloned().fold(1.0, f64::min);
-    println!(
-        "{} instances: mean ratio {mean:.5}, worst {worst:.5}",
-        ratios.len()
-    );
+    let mean = common::report_ratios(&ratios);
     assert!(ratios.len() >= 30);
     assert!(mean >= 0.995, "mean ratio {mean}");
 }

@@ -62,3 +62,14 @@ pub fn optimum(problem: &Problem, k: usize, routes: usize) -> f64 {
         }
     }
 }
+
+/// Prints the mean and worst of the plan/optimum ratios and returns the mean.
+pub fn report_ratios(ratios: &[f64]) -> f64 {
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    let worst = ratios.iter().cloned().fold(1.0, f64::min);
+    println!(
+        "{} instances: mean ratio {mean:.5}, worst {worst:.5}",
+        ratios.len()
+    );
+    mean
+}
