@@ -187,6 +187,53 @@ fn add_risk_aware(
     }
 }
 
+/// Trade-offs `λ` of the safest-route candidates ([`super::safest::safest_routes`]).
+const SAFEST_LAMBDAS: [f64; 8] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 32.0, 1000.0];
+/// Diverse routes of the trap-space penalty, and its factor.
+const SAFEST_DIVERSE: usize = 8;
+const SAFEST_FACTOR: f64 = 3.0;
+
+/// ksurv's safest-route candidates (joint mode, [`super::safest`]) on maps of at most
+/// [`ASTAR_MIN_VERTICES`](super::paths::ASTAR_MIN_VERTICES) vertices whose arc risks are cheap
+/// enough to compute ([`super::safest::MAX_RISK_WORK`]).
+fn add_safest(
+    problem: &Problem,
+    pairs: &[Robot],
+    deadline: Option<Instant>,
+    candidates: &mut [Vec<Candidate>],
+    scratch: &mut ForbidScratch,
+) {
+    let g = &problem.map.graph;
+    // Its searches are plain Dijkstras, many per route: on big maps they would cost seconds.
+    if g.num_vertices() > super::paths::ASTAR_MIN_VERTICES
+        || super::safest::risk_work(g, &problem.traps)
+            .is_none_or(|w| w > super::safest::MAX_RISK_WORK)
+    {
+        return;
+    }
+    let Some(table) = super::safest::ArcTraps::new(g, &problem.traps) else {
+        return;
+    };
+    for (pi, r) in pairs.iter().enumerate() {
+        let routes = super::safest::safest_routes(
+            g,
+            &table,
+            r.start,
+            r.goal,
+            &SAFEST_LAMBDAS,
+            SAFEST_DIVERSE,
+            SAFEST_FACTOR,
+            deadline,
+        );
+        for p in routes {
+            if !candidates[pi].iter().any(|c| c.path == p) {
+                let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
+                candidates[pi].push(Candidate { path: p, forbid });
+            }
+        }
+    }
+}
+
 /// Plans paths for `problem` maximising `Survive_k` with the paper's heuristic (Algorithm 1).
 ///
 /// Returns the paths, their exact evaluation and the phases. Errors when `n` exceeds the exact
@@ -345,6 +392,9 @@ pub fn prepare_with_progress(
             &mut scratch,
         );
     }
+    if opts.improve == Mode::Joint {
+        add_safest(problem, &pairs, deadline, &mut candidates, &mut scratch);
+    }
     if n > max && pairs.len() > max {
         return Err(Error::Limit(format!(
             "the planner supports at most {max} distinct (start, goal) pairs, got {} among n = {n} robots",
@@ -445,7 +495,21 @@ pub fn plan_prepared_with_progress(
         size *= 2;
     }
     let ladder_ms = ms(t1);
-    let run = team.run(&pair_of, seed.as_deref())?;
+    let mut run = team.run(&pair_of, seed.as_deref())?;
+    // Anytime: with a time limit, restarts around the best plan until the limit.
+    if opts.improve == Mode::Joint && !stopped && !run.stopped_early {
+        if let Some(deadline) = deadline {
+            let t = Instant::now();
+            let more = super::anytime::restarts(&team, &pair_of, &run, deadline)?;
+            evaluations += more.evaluations;
+            stopped |= more.stopped_early;
+            if more.value > run.value {
+                run.paths = more.paths;
+                run.value = more.value;
+            }
+            run.imp_ms += ms(t);
+        }
+    }
     let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
     let evaluation = evaluate(&problem.traps, g, &run.paths, k, Method::Exact)?;
     let phases = vec![
@@ -480,26 +544,28 @@ pub fn plan_prepared_with_progress(
 }
 
 /// What one team's selection and local search share.
-struct Team<'a> {
-    problem: &'a Problem,
-    k: usize,
-    opts: &'a HeuristicOptions,
-    candidates: &'a [Vec<Candidate>],
-    matrices: Option<&'a [Vec<f64>]>,
-    deadline: Option<Instant>,
-    progress: &'a dyn Progress,
+pub(super) struct Team<'a> {
+    pub(super) problem: &'a Problem,
+    pub(super) k: usize,
+    pub(super) opts: &'a HeuristicOptions,
+    pub(super) candidates: &'a [Vec<Candidate>],
+    pub(super) matrices: Option<&'a [Vec<f64>]>,
+    pub(super) deadline: Option<Instant>,
+    pub(super) progress: &'a dyn Progress,
 }
 
 /// One team's plan and its phases.
-struct TeamRun {
-    paths: Vec<Vec<VertexId>>,
-    sel_ms: f64,
-    sel_value: f64,
-    rep_ms: f64,
-    rep_value: f64,
-    imp_ms: f64,
-    evaluations: u64,
-    stopped_early: bool,
+pub(super) struct TeamRun {
+    pub(super) paths: Vec<Vec<VertexId>>,
+    /// `Survive_k` of `paths`.
+    pub(super) value: f64,
+    pub(super) sel_ms: f64,
+    pub(super) sel_value: f64,
+    pub(super) rep_ms: f64,
+    pub(super) rep_value: f64,
+    pub(super) imp_ms: f64,
+    pub(super) evaluations: u64,
+    pub(super) stopped_early: bool,
 }
 
 impl Team<'_> {
@@ -507,7 +573,7 @@ impl Team<'_> {
     /// `seed`, a plan for the first robots of the team, extended to the whole team (each extra
     /// robot on its pair's most used route, or its pair's first candidate), replaces the
     /// selection when it scores higher.
-    fn run(&self, pair_of: &[usize], seed: Option<&[Vec<VertexId>]>) -> Result<TeamRun> {
+    pub(super) fn run(&self, pair_of: &[usize], seed: Option<&[Vec<VertexId>]>) -> Result<TeamRun> {
         let (problem, opts, k) = (self.problem, self.opts, self.k);
         let g = &problem.map.graph;
         let n = pair_of.len();
@@ -634,9 +700,10 @@ impl Team<'_> {
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(2 << 32);
         improver.set_progress(self.progress, Stage::Improvement);
-        let (paths, _) = improver.improve(opts.improve, opts.local_maxima, &mut rng);
+        let (paths, value) = improver.improve(opts.improve, opts.local_maxima, &mut rng);
         Ok(TeamRun {
             paths,
+            value,
             sel_ms,
             sel_value,
             rep_ms,

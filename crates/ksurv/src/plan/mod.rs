@@ -3,13 +3,16 @@
 //! * [`generate`], [`select`], [`improve`]: the three phases of the heuristic (V.B);
 //!   [`heuristic`] runs them in order.
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
+//! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
 //! * [`paths`]: shortest-path utilities shared by all of them.
 //! * [`score`]: fast exact scoring of local moves (uniform fixed traps).
 
+mod anytime;
 pub mod exact;
 pub mod generate;
 pub mod heuristic;
 pub mod improve;
 pub mod paths;
+pub mod safest;
 pub mod score;
 pub mod select;

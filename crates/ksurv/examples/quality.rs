@@ -1,0 +1,119 @@
+//! Issue I's quality table: on the paper's environment (seeds 1..=S, n = 5, k = 1..=4), the
+//! default plan against configurations with a 10× or larger budget, `--time-limit 1`, and n
+//! robots on the best single route any of them found. Prints a Markdown table and a summary.
+//!
+//! `cargo run --release -p ksurv --example quality -- [SEEDS] [TIME_LIMIT_S]`
+
+use ksurv::eval::{evaluate, Method};
+use ksurv::graph::VertexId;
+use ksurv::plan::generate::Generator;
+use ksurv::plan::heuristic::{plan, HeuristicOptions};
+use std::time::{Duration, Instant};
+
+fn main() -> Result<(), ksurv::Error> {
+    let mut args = std::env::args().skip(1);
+    let seeds: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(10);
+    let limit: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let big = |generate| HeuristicOptions {
+        generate,
+        candidates: 400,
+        local_maxima: 20,
+        ..Default::default()
+    };
+    let configs: Vec<(&str, HeuristicOptions)> = vec![
+        ("random-tree 400/20", big(Generator::RandomTree)),
+        ("penalty 400/20", big(Generator::Penalty { factor: 2.0 })),
+        (
+            "penalty 1.5 400/20",
+            big(Generator::Penalty { factor: 1.5 }),
+        ),
+        ("k-shortest 400/20", big(Generator::KShortest)),
+        (
+            "default, 30 local maxima",
+            HeuristicOptions {
+                local_maxima: 30,
+                ..Default::default()
+            },
+        ),
+    ];
+    println!("| seed | k | default | ms | time-limit {limit} s | best 10× config | which | best single route | default / best other |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let (mut worst, mut sum, mut cells) = (f64::INFINITY, 0.0, 0);
+    let (mut tl_wins, mut tl_losses, mut single_ok) = (0, 0, 0);
+    for seed in 1..=seeds {
+        for k in 1..=4 {
+            let problem = ksurv::paper::environment(seed, 5, k);
+            let g = &problem.map.graph;
+            let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+            let d0 = HeuristicOptions::default();
+            let base = HeuristicOptions {
+                seed,
+                local_maxima: env("KS_LM").map_or(d0.local_maxima, |v| v as usize),
+                candidates: env("KS_W").map_or(d0.candidates, |v| v as usize),
+                generate: env("KS_PF").map_or(d0.generate, |f| Generator::Penalty { factor: f }),
+                ..d0
+            };
+            let t = Instant::now();
+            let default = plan(&problem, k, &base)?;
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            let d = default.evaluation.survive_k(k);
+            let timed = plan(
+                &problem,
+                k,
+                &HeuristicOptions {
+                    time_limit: Some(Duration::from_secs_f64(limit)),
+                    ..base
+                },
+            )?;
+            let tl = timed.evaluation.survive_k(k);
+            if std::env::var_os("QUALITY_DEFAULT_ONLY").is_some() {
+                println!("{seed} {k} {d} {ms:.1} {tl}");
+                continue;
+            }
+            let mut routes: Vec<Vec<VertexId>> = Vec::new();
+            routes.extend(default.paths.iter().cloned());
+            routes.extend(timed.paths.iter().cloned());
+            let (mut best, mut which) = (0.0, "");
+            for (name, opts) in &configs {
+                let out = plan(&problem, k, &HeuristicOptions { seed, ..*opts })?;
+                let v = out.evaluation.survive_k(k);
+                if v > best {
+                    (best, which) = (v, name);
+                }
+                routes.extend(out.paths);
+            }
+            routes.sort();
+            routes.dedup();
+            let mut single: f64 = 0.0;
+            for r in &routes {
+                let team = vec![r.clone(); 5];
+                single =
+                    single.max(evaluate(&problem.traps, g, &team, k, Method::Exact)?.survive_k(k));
+            }
+            let best_other = best.max(tl);
+            let ratio = d / best_other;
+            worst = worst.min(ratio);
+            sum += ratio;
+            cells += 1;
+            if tl > d * (1.0 + 1e-9) {
+                tl_wins += 1;
+            }
+            if tl < d * (1.0 - 1e-9) {
+                tl_losses += 1;
+            }
+            if k < 4 || d >= single * (1.0 - 1e-12) {
+                single_ok += 1;
+            }
+            println!(
+                "| {seed} | {k} | {d:.4} | {ms:.0} | {tl:.4} | {best:.4} | {which} | {single:.4} | {ratio:.4} |"
+            );
+        }
+    }
+    println!();
+    println!(
+        "default / best other: mean {:.4}, worst {worst:.4}; time-limit {limit} s above the default in {tl_wins} of {cells}, below in {tl_losses}; k = n - 1 at least the best single route in {} of {seeds}",
+        sum / cells as f64,
+        single_ok - (cells - seeds as usize)
+    );
+    Ok(())
+}

@@ -1,0 +1,122 @@
+//! The anytime part of the heuristic planner (issue I): with a time limit, the planner does
+//! not stop at its first plan but restarts around the best plan until the limit.
+//!
+//! Each restart round draws a fresh candidate pool from a portfolio of generators (random
+//! spanning trees, the penalty method at two factors), each round with its own random stream
+//! and twice the candidates and local maxima of the round before (up to 16 times the options'),
+//! adds it to the first pool (which holds the safest-route candidates), and runs selection and
+//! local search again, seeded with the best plan so far. (Restarts from a fresh selection
+//! instead, or every other round, did slightly worse over the paper's environments.) The local search
+//! starts from that plan and only accepts improvements, and its escapes are perturbations
+//! around it, so the value never falls, and a longer limit gives more rounds.
+
+use super::generate::{generate_with, Generator};
+use super::heuristic::{HeuristicOptions, Team, TeamRun};
+use super::improve::Candidate;
+use super::paths::PathFinder;
+use crate::graph::VertexId;
+use crate::traps::ForbidScratch;
+use crate::Result;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The generators of the restart rounds, in turn.
+const PORTFOLIO: [Generator; 4] = [
+    Generator::RandomTree,
+    Generator::Penalty { factor: 1.5 },
+    Generator::Penalty { factor: 3.0 },
+    Generator::RandomTree,
+];
+
+/// What the restarts found: the best plan (at least `first`'s value) and the work done.
+pub(super) struct Restarts {
+    /// Best paths of all rounds (those of `first` when no round improved).
+    pub paths: Vec<Vec<VertexId>>,
+    /// Their `Survive_k`.
+    pub value: f64,
+    /// Evaluations of all rounds.
+    pub evaluations: u64,
+    /// Did a progress callback stop a round?
+    pub stopped_early: bool,
+}
+
+/// Restart rounds for the robots `pair_of` of `team` until `deadline`, starting from `first`.
+///
+/// Errors only as [`Team::run`] does.
+pub(super) fn restarts(
+    team: &Team<'_>,
+    pair_of: &[usize],
+    first: &TeamRun,
+    deadline: Instant,
+) -> Result<Restarts> {
+    let problem = team.problem;
+    let g = &problem.map.graph;
+    let mut best = Restarts {
+        paths: first.paths.clone(),
+        value: first.value,
+        evaluations: 0,
+        stopped_early: false,
+    };
+    let mut pairs: Vec<usize> = pair_of.to_vec();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut finders: Vec<Option<PathFinder<'_>>> =
+        (0..team.candidates.len()).map(|_| None).collect();
+    let mut scratch = ForbidScratch::default();
+    for round in 1u64.. {
+        if Instant::now() >= deadline {
+            break;
+        }
+        let generate = PORTFOLIO[(round as usize - 1) % PORTFOLIO.len()];
+        let mut pool: Vec<Vec<Candidate>> = team.candidates.to_vec();
+        for &pi in &pairs {
+            let r = problem.robots[pair_of.iter().position(|&p| p == pi).expect("a robot")];
+            let finder = finders[pi].get_or_insert_with(|| PathFinder::new(g));
+            let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed);
+            rng.set_stream((round << 40) + pi as u64);
+            let paths = generate_with(
+                finder,
+                r.start,
+                r.goal,
+                team.opts.candidates << round.min(4),
+                generate,
+                &mut rng,
+                Some(deadline),
+            );
+            for p in paths {
+                if !pool[pi].iter().any(|c| c.path == p) {
+                    let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
+                    pool[pi].push(Candidate { path: p, forbid });
+                }
+            }
+        }
+        if Instant::now() >= deadline {
+            break;
+        }
+        let opts = HeuristicOptions {
+            seed: team.opts.seed ^ round.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+            local_maxima: team.opts.local_maxima.max(1) << round.min(4),
+            ..*team.opts
+        };
+        let restart = Team {
+            opts: &opts,
+            candidates: &pool,
+            matrices: None,
+            ..*team
+        };
+        let run = restart.run(pair_of, Some(&best.paths))?;
+        best.evaluations += run.evaluations;
+        if run.value > best.value {
+            best.paths = run.paths;
+            best.value = run.value;
+        }
+        if run.stopped_early && Instant::now() < deadline {
+            // Stopped by the progress callback.
+            best.stopped_early = true;
+            break;
+        }
+    }
+    Ok(best)
+}

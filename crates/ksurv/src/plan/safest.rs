@@ -1,0 +1,334 @@
+//! Safest-route search (issue I): candidates that stay away from traps, not near the shortest
+//! route.
+//!
+//! A route's survival is `∏_{c ∈ F(P)} (1 − p_c)`, so the safest route minimises the weighted
+//! union `Σ_{c ∈ F(P)} w_c` with `w_c = −ln(1 − p_c)`: a minimum-union problem, NP-hard in
+//! general. Walking from `u` to `v` adds at most the traps at `v` that are not at `u` (the arc's
+//! *new traps*, [`ArcTraps`]), so their weight summed along a path bounds its union from above,
+//! exactly when the path meets each trap in one stretch, as it does a disc it crosses. Shortest
+//! paths under `length + λ · risk` (a Lagrangian mix) give the candidates of
+//! [`safest_routes`]:
+//!
+//! * a range of trade-offs `λ`, from near-shortest to nearly the safest route;
+//! * for diversity (the survivor of `k = 1` wants routes that share no traps), a penalty in trap
+//!   space: after each route, the weights of the traps it meets are raised, and the next route
+//!   avoids them where it can;
+//! * then [`safen`], a local search on the exact union: each window of the route is replaced by
+//!   the detour that meets the fewest traps the rest of the route does not meet already, when
+//!   the route's exact survival rises. Detours may be longer: this is the move that leaves or
+//!   avoids a cluster of discs.
+//!
+//! The candidates are evaluated exactly by the local search that uses them, so the bound only
+//! guides the search.
+
+use super::paths::dijkstra;
+use crate::graph::{Graph, VertexId};
+use crate::traps::{Csr, TrapModel};
+use std::time::Instant;
+
+/// Largest `Σ_v deg(v) · |traps at v|` for which [`ArcTraps`] is built (the work of building
+/// it; its size is far smaller, the traps an arc adds). Past it (maps of millions of cells with
+/// large discs) the safest-route candidates are left out.
+pub const MAX_RISK_WORK: f64 = 1.5e8;
+
+/// Each arc's new traps: for the arc `u → v`, the traps at `v` that are not at `u`
+/// (indexed like [`Graph::arc_lengths`]), with each trap's weight `w_c = −ln(1 − p_c)` (`p`
+/// capped just below 1). A variable trap's shapes count as traps of their own.
+#[derive(Debug, Clone)]
+pub struct ArcTraps {
+    /// Row `a`: the new traps of arc `a`.
+    pub new: Csr,
+    /// Row `v`: the traps at vertex `v`.
+    pub at: Csr,
+    /// `w_c` of each trap.
+    pub weight: Vec<f64>,
+}
+
+impl ArcTraps {
+    /// Builds the table; `None` for the implicit variable-disc model.
+    ///
+    /// Complexity: `O(Σ_v deg(v) · |traps at v|)`.
+    ///
+    /// ```
+    /// use ksurv::traps::{FixedTraps, TrapModel};
+    /// use ksurv::graph::Graph;
+    /// use ksurv::plan::safest::ArcTraps;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
+    /// // Trap 0 holds vertices 0 and 1, trap 1 holds vertex 2.
+    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.5)], 3));
+    /// let t = ArcTraps::new(&g, &model).unwrap();
+    /// assert!(t.new.row(g.arc(0, 1).unwrap()).is_empty()); // trap 0 is met already
+    /// assert_eq!(t.new.row(g.arc(1, 2).unwrap()), &[1]);
+    /// assert_eq!(t.new.row(g.arc(2, 1).unwrap()), &[0]);
+    /// ```
+    pub fn new(g: &Graph, model: &TrapModel) -> Option<ArcTraps> {
+        let w = |p: f64| -(-p.min(1.0 - 1e-12)).ln_1p();
+        let weight: Vec<f64> = match model {
+            TrapModel::Fixed(f) => f.p.iter().map(|&p| w(p)).collect(),
+            TrapModel::Variable(v) => v.shape_p.iter().map(|&p| w(p)).collect(),
+            TrapModel::VariableDisc(_) => return None,
+        };
+        let mut buf = Vec::new();
+        let mut at = Csr::default();
+        for v in 0..g.num_vertices() as VertexId {
+            at.push_row(traps_at(model, v, &mut buf)?);
+        }
+        let mut new = Csr::default();
+        // Traps at `u` are stamped `u + 1`.
+        let mut stamp = vec![0u32; weight.len()];
+        let mut row = Vec::new();
+        for u in 0..g.num_vertices() as VertexId {
+            for &c in at.row(u as usize) {
+                stamp[c as usize] = u + 1;
+            }
+            for a in g.arc_range(u) {
+                row.clear();
+                let v = g.arc_target(a);
+                row.extend(
+                    at.row(v as usize)
+                        .iter()
+                        .filter(|&&c| stamp[c as usize] != u + 1),
+                );
+                new.push_row(&row);
+            }
+        }
+        Some(ArcTraps { new, at, weight })
+    }
+
+    /// Each arc's risk under trap weights `weight`: the summed weight of its new traps.
+    pub fn risk(&self, g: &Graph, weight: &[f64]) -> Vec<f64> {
+        (0..g.num_arcs())
+            .map(|a| self.new.row(a).iter().map(|&c| weight[c as usize]).sum())
+            .collect()
+    }
+}
+
+/// The estimated work of [`ArcTraps::new`]: `Σ_v deg(v) · |traps at v|`, from a sample of
+/// vertices; `None` when the model has no trap lists.
+pub fn risk_work(g: &Graph, model: &TrapModel) -> Option<f64> {
+    let nv = g.num_vertices();
+    if nv == 0 {
+        return Some(0.0);
+    }
+    let sample = nv.min(256);
+    let step = nv / sample;
+    let mut buf = Vec::new();
+    let mut total = 0.0;
+    for i in 0..sample {
+        let v = (i * step) as VertexId;
+        total += (traps_at(model, v, &mut buf)?.len() * g.neighbors(v).len()) as f64;
+    }
+    Some(total / sample as f64 * nv as f64)
+}
+
+fn traps_at<'a>(model: &'a TrapModel, v: VertexId, buf: &'a mut Vec<u32>) -> Option<&'a [u32]> {
+    match model {
+        TrapModel::Fixed(f) => Some(f.traps_at(v, buf)),
+        TrapModel::Variable(m) => Some(m.incidence.row(v as usize)),
+        TrapModel::VariableDisc(_) => None,
+    }
+}
+
+/// The exact union weight `Σ_{c ∈ F(P)} w_c` of a walk, with `mark` as scratch (all `false` on
+/// entry and exit).
+fn union_weight(t: &ArcTraps, path: &[VertexId], mark: &mut [bool]) -> f64 {
+    let mut total = 0.0;
+    for &v in path {
+        for &c in t.at.row(v as usize) {
+            if !std::mem::replace(&mut mark[c as usize], true) {
+                total += t.weight[c as usize];
+            }
+        }
+    }
+    for &v in path {
+        for &c in t.at.row(v as usize) {
+            mark[c as usize] = false;
+        }
+    }
+    total
+}
+
+/// Removes the loops of a walk (a later visit to a vertex cuts out what lay between), which
+/// never meets more traps.
+fn loop_free(walk: Vec<VertexId>) -> Vec<VertexId> {
+    let mut out: Vec<VertexId> = Vec::with_capacity(walk.len());
+    let mut pos = std::collections::HashMap::new();
+    for v in walk {
+        if let Some(&i) = pos.get(&v) {
+            for u in out.drain(i + 1..) {
+                pos.remove(&u);
+            }
+        } else {
+            pos.insert(v, out.len());
+            out.push(v);
+        }
+    }
+    out
+}
+
+fn path_sum(g: &Graph, p: &[VertexId], w: &[f64]) -> f64 {
+    p.windows(2)
+        .filter_map(|e| g.arc(e[0], e[1]))
+        .map(|a| w[a])
+        .sum()
+}
+
+/// Safest-route candidates from `s` to `t` (see the module doc): shortest paths under
+/// `length + λ · scale · risk` for each `λ` of `lambdas` (`scale` turns risk into length: the
+/// shortest route's length over its risk), then `diverse` routes of the trap-space penalty at
+/// the largest `λ` (after each route, the weights of the traps on it are multiplied by
+/// `factor`), then [`safen`] on the safest of them. Duplicates and the shortest route are left
+/// out; the result is in the order found. Stops at `deadline` with the routes found so far.
+///
+/// Complexity: `|lambdas| + diverse` Dijkstras and arc-risk sums (`O(Σ_a |new(a)|)` each), plus
+/// [`safen`].
+#[allow(clippy::too_many_arguments)]
+pub fn safest_routes(
+    g: &Graph,
+    table: &ArcTraps,
+    s: VertexId,
+    t: VertexId,
+    lambdas: &[f64],
+    diverse: usize,
+    factor: f64,
+    deadline: Option<Instant>,
+) -> Vec<Vec<VertexId>> {
+    let expired = || deadline.is_some_and(|d| Instant::now() >= d);
+    let mut weight = table.weight.clone();
+    let mut risk = table.risk(g, &weight);
+    let len = g.arc_lengths();
+    let Some(shortest) = dijkstra(g, len, s, Some(t)).path_to(t) else {
+        return Vec::new();
+    };
+    let (r0, l0) = (path_sum(g, &shortest, &risk), path_sum(g, &shortest, len));
+    if r0 <= 0.0 || l0 <= 0.0 {
+        // The shortest route meets no trap beyond the start's: nothing is safer.
+        return Vec::new();
+    }
+    let scale = l0 / r0;
+    let mixed = |risk: &[f64], lambda: f64| -> Vec<f64> {
+        len.iter()
+            .zip(risk)
+            .map(|(&l, &r)| l + lambda * scale * r)
+            .collect()
+    };
+    let mut out: Vec<Vec<VertexId>> = Vec::new();
+    let offer = |p: Vec<VertexId>, out: &mut Vec<Vec<VertexId>>| {
+        if p != shortest && !out.contains(&p) {
+            out.push(p);
+        }
+    };
+    for &lambda in lambdas {
+        if expired() {
+            return out;
+        }
+        if let Some(p) = dijkstra(g, &mixed(&risk, lambda), s, Some(t)).path_to(t) {
+            offer(p, &mut out);
+        }
+    }
+    let mut mark = vec![false; table.weight.len()];
+    // The safest so far, to be safened below.
+    let safest = out
+        .iter()
+        .min_by(|a, b| {
+            union_weight(table, a, &mut mark).total_cmp(&union_weight(table, b, &mut mark))
+        })
+        .cloned();
+    let top = lambdas.last().copied().unwrap_or(1.0);
+    let mut last = out.last().cloned();
+    for _ in 0..diverse {
+        let Some(p) = last.take() else { break };
+        if expired() {
+            break;
+        }
+        for &v in &p {
+            for &c in table.at.row(v as usize) {
+                if !std::mem::replace(&mut mark[c as usize], true) {
+                    weight[c as usize] *= factor;
+                }
+            }
+        }
+        p.iter().for_each(|&v| {
+            table
+                .at
+                .row(v as usize)
+                .iter()
+                .for_each(|&c| mark[c as usize] = false)
+        });
+        risk = table.risk(g, &weight);
+        if let Some(q) = dijkstra(g, &mixed(&risk, top), s, Some(t)).path_to(t) {
+            offer(q.clone(), &mut out);
+            last = Some(q);
+        }
+    }
+    if let Some(p) = safest {
+        if !expired() {
+            offer(safen(g, table, p, scale, deadline), &mut out);
+        }
+    }
+    out
+}
+
+/// Local search on a route's exact union (see the module doc): for windows of a half, a quarter
+/// and an eighth of the route (at least 4 arcs), stepping by half a window, the window is
+/// replaced by the shortest detour under `length + 1000 · scale · risk`, where only the traps
+/// that the rest of the route does not meet count; the detour is kept (loops removed) when the
+/// route's exact union weight falls. Repeats while a pass improves, at most 4 passes.
+///
+/// Complexity: per window, one arc-risk sum and one Dijkstra.
+pub fn safen(
+    g: &Graph,
+    table: &ArcTraps,
+    mut route: Vec<VertexId>,
+    scale: f64,
+    deadline: Option<Instant>,
+) -> Vec<VertexId> {
+    let len = g.arc_lengths();
+    let mut mark = vec![false; table.weight.len()];
+    let mut best = union_weight(table, &route, &mut mark);
+    let mut weight = table.weight.clone();
+    for _pass in 0..4 {
+        let mut improved = false;
+        for div in [2usize, 4, 8] {
+            let span = (route.len() / div).max(5);
+            let mut a = 0;
+            while a + span < route.len() + span / 2 {
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    return route;
+                }
+                let b = (a + span).min(route.len() - 1);
+                if b <= a + 1 {
+                    break;
+                }
+                // Traps met outside the window cost nothing more.
+                weight.copy_from_slice(&table.weight);
+                for &v in route[..=a].iter().chain(&route[b..]) {
+                    for &c in table.at.row(v as usize) {
+                        weight[c as usize] = 0.0;
+                    }
+                }
+                let risk = table.risk(g, &weight);
+                let w: Vec<f64> = len
+                    .iter()
+                    .zip(&risk)
+                    .map(|(&l, &r)| l + 1000.0 * scale * r)
+                    .collect();
+                if let Some(detour) = dijkstra(g, &w, route[a], Some(route[b])).path_to(route[b]) {
+                    let mut cand = route[..a].to_vec();
+                    cand.extend_from_slice(&detour);
+                    cand.extend_from_slice(&route[b + 1..]);
+                    let cand = loop_free(cand);
+                    let u = union_weight(table, &cand, &mut mark);
+                    if u < best * (1.0 - 1e-12) {
+                        (best, route, improved) = (u, cand, true);
+                    }
+                }
+                a += span.div_ceil(2);
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    route
+}
