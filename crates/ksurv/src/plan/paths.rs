@@ -4,7 +4,6 @@
 
 use crate::graph::{Graph, VertexId};
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 #[derive(Copy, Clone, PartialEq)]
 struct Item(f64, VertexId);
@@ -17,6 +16,64 @@ impl Ord for Item {
 impl PartialOrd for Item {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
+    }
+}
+
+/// A 4-ary max-heap ordered by `Ord`, like `std::collections::BinaryHeap` (the searches' items
+/// order themselves in reverse, so it pops the nearest first). Its paths are half as deep as a
+/// binary heap's and its sift-down compares siblings that share a cache line; the searches pop
+/// the same items in the same order as with the standard heap, as their order is total.
+#[derive(Debug, Clone)]
+struct Heap<T> {
+    items: Vec<T>,
+}
+
+impl<T: Ord + Copy> Heap<T> {
+    fn new() -> Self {
+        Heap { items: Vec::new() }
+    }
+
+    fn push(&mut self, x: T) {
+        let mut i = self.items.len();
+        self.items.push(x);
+        while i > 0 {
+            let up = (i - 1) / 4;
+            if self.items[up] >= x {
+                break;
+            }
+            self.items[i] = self.items[up];
+            i = up;
+        }
+        self.items[i] = x;
+    }
+
+    fn pop(&mut self) -> Option<T> {
+        let last = self.items.pop()?;
+        if self.items.is_empty() {
+            return Some(last);
+        }
+        let top = self.items[0];
+        let n = self.items.len();
+        let mut i = 0;
+        loop {
+            let first = 4 * i + 1;
+            if first >= n {
+                break;
+            }
+            let mut best = first;
+            for c in first + 1..(first + 4).min(n) {
+                if self.items[c] > self.items[best] {
+                    best = c;
+                }
+            }
+            if self.items[best] <= last {
+                break;
+            }
+            self.items[i] = self.items[best];
+            i = best;
+        }
+        self.items[i] = last;
+        Some(top)
     }
 }
 
@@ -64,7 +121,7 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
     let mut dist = vec![f64::INFINITY; n];
     let mut parent = vec![u32::MAX; n];
     let mut done = vec![false; n];
-    let mut heap = BinaryHeap::new();
+    let mut heap = Heap::new();
     dist[source as usize] = 0.0;
     heap.push(Item(0.0, source));
     while let Some(Item(d, u)) = heap.pop() {
@@ -242,7 +299,7 @@ impl AStar {
         }
         self.epoch += 1;
         let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
-        let mut heap = BinaryHeap::new();
+        let mut heap = Heap::new();
         self.dist[s as usize] = 0.0;
         self.parent[s as usize] = u32::MAX;
         self.stamp[s as usize] = open;
@@ -392,5 +449,34 @@ impl<'g> PathFinder<'g> {
     /// The work so far: vertices settled by A*, or `None` on small graphs (plain Dijkstra).
     pub fn settled(&self) -> Option<u64> {
         (self.g.num_vertices() > ASTAR_MIN_VERTICES).then_some(self.search.settled)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Heap;
+    use rand::{Rng, SeedableRng};
+
+    /// The 4-ary heap pops exactly what the standard binary heap pops, duplicates included,
+    /// with pushes and pops interleaved.
+    #[test]
+    fn heap_pops_like_the_standard_heap() {
+        for seed in 0..50u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let (mut ours, mut std) = (Heap::new(), std::collections::BinaryHeap::new());
+            for _ in 0..2000 {
+                if rng.random_bool(0.6) {
+                    let x = (rng.random_range(0..50u32), rng.random_range(0..5u32));
+                    ours.push(x);
+                    std.push(x);
+                } else {
+                    assert_eq!(ours.pop(), std.pop(), "seed {seed}");
+                }
+            }
+            while let Some(x) = std.pop() {
+                assert_eq!(ours.pop(), Some(x), "seed {seed}");
+            }
+            assert_eq!(ours.pop(), None);
+        }
     }
 }

@@ -40,6 +40,8 @@ pub struct ArcTraps {
     pub new: Csr,
     /// Row `v`: the traps at vertex `v`.
     pub at: Csr,
+    /// Row `c`: the arcs that have trap `c` among their new traps.
+    pub arcs_of: Csr,
     /// `w_c` of each trap.
     pub weight: Vec<f64>,
 }
@@ -92,7 +94,13 @@ impl ArcTraps {
                 new.push_row(&row);
             }
         }
-        Some(ArcTraps { new, at, weight })
+        let arcs_of = new.transpose(weight.len());
+        Some(ArcTraps {
+            new,
+            at,
+            arcs_of,
+            weight,
+        })
     }
 
     /// Each arc's risk under trap weights `weight`: the summed weight of its new traps.
@@ -131,12 +139,12 @@ fn traps_at<'a>(model: &'a TrapModel, v: VertexId, buf: &'a mut Vec<u32>) -> Opt
 
 /// The exact union weight `Σ_{c ∈ F(P)} w_c` of a walk, with `mark` as scratch (all `false` on
 /// entry and exit).
-fn union_weight(t: &ArcTraps, path: &[VertexId], mark: &mut [bool]) -> f64 {
+fn union_weight(t: &ArcTraps, weight: &[f64], path: &[VertexId], mark: &mut [bool]) -> f64 {
     let mut total = 0.0;
     for &v in path {
         for &c in t.at.row(v as usize) {
             if !std::mem::replace(&mut mark[c as usize], true) {
-                total += t.weight[c as usize];
+                total += weight[c as usize];
             }
         }
     }
@@ -177,11 +185,12 @@ fn path_sum(g: &Graph, p: &[VertexId], w: &[f64]) -> f64 {
 /// `length + λ · scale · risk` for each `λ` of `lambdas` (`scale` turns risk into length: the
 /// shortest route's length over its risk), then `diverse` routes of the trap-space penalty at
 /// the largest `λ` (after each route, the weights of the traps on it are multiplied by
-/// `factor`), then [`safen`] on the safest of them. Duplicates and the shortest route are left
-/// out; the result is in the order found. Stops at `deadline` with the routes found so far.
+/// `factor`), each also safened under the raised weights, then [`safen`] on the safest of the
+/// `λ` routes. Duplicates and the shortest route are left out; the result is in the order
+/// found. Stops at `deadline` with the routes found so far.
 ///
 /// Complexity: `|lambdas| + diverse` Dijkstras and arc-risk sums (`O(Σ_a |new(a)|)` each), plus
-/// [`safen`].
+/// `diverse + 1` runs of [`safen`].
 #[allow(clippy::too_many_arguments)]
 pub fn safest_routes(
     g: &Graph,
@@ -228,12 +237,12 @@ pub fn safest_routes(
     }
     let mut mark = vec![false; table.weight.len()];
     // The safest so far, to be safened below.
-    let safest = out
+    let mut ranked: Vec<(f64, Vec<VertexId>)> = out
         .iter()
-        .min_by(|a, b| {
-            union_weight(table, a, &mut mark).total_cmp(&union_weight(table, b, &mut mark))
-        })
-        .cloned();
+        .map(|p| (union_weight(table, &table.weight, p, &mut mark), p.clone()))
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let safest = ranked.into_iter().next().map(|r| r.1);
     let top = lambdas.last().copied().unwrap_or(1.0);
     let mut last = out.last().cloned();
     for _ in 0..diverse {
@@ -258,12 +267,18 @@ pub fn safest_routes(
         risk = table.risk(g, &weight);
         if let Some(q) = dijkstra(g, &mixed(&risk, top), s, Some(t)).path_to(t) {
             offer(q.clone(), &mut out);
+            if !expired() {
+                offer(
+                    safen(g, table, &weight, q.clone(), scale, deadline),
+                    &mut out,
+                );
+            }
             last = Some(q);
         }
     }
     if let Some(p) = safest {
         if !expired() {
-            offer(safen(g, table, p, scale, deadline), &mut out);
+            offer(safen(g, table, &table.weight, p, scale, deadline), &mut out);
         }
     }
     out
@@ -271,22 +286,33 @@ pub fn safest_routes(
 
 /// Local search on a route's exact union (see the module doc): for windows of a half, a quarter
 /// and an eighth of the route (at least 4 arcs), stepping by half a window, the window is
-/// replaced by the shortest detour under `length + 1000 · scale · risk`, where only the traps
-/// that the rest of the route does not meet count; the detour is kept (loops removed) when the
-/// route's exact union weight falls. Repeats while a pass improves, at most 4 passes.
+/// replaced by the shortest detour under `length + 1000 · scale · risk`, where risk counts the
+/// trap weights `base` (the table's own weights, or raised ones) of only the traps that the rest
+/// of the route does not meet; the detour is kept (loops removed) when the route's exact union
+/// weight under `base` falls. Repeats while a pass improves, at most 4 passes.
 ///
-/// Complexity: per window, one arc-risk sum and one Dijkstra.
+/// Complexity: per window, one Dijkstra and `O(Σ_c |arcs_of(c)|)` over the traps met outside
+/// the window (the arcs whose weight changes).
 pub fn safen(
     g: &Graph,
     table: &ArcTraps,
+    base: &[f64],
     mut route: Vec<VertexId>,
     scale: f64,
     deadline: Option<Instant>,
 ) -> Vec<VertexId> {
     let len = g.arc_lengths();
     let mut mark = vec![false; table.weight.len()];
-    let mut best = union_weight(table, &route, &mut mark);
-    let mut weight = table.weight.clone();
+    let mut best = union_weight(table, base, &route, &mut mark);
+    let factor = 1000.0 * scale;
+    // Arc weights with every trap counted; a window's weights subtract the traps met outside.
+    let full: Vec<f64> = len
+        .iter()
+        .zip(table.risk(g, base))
+        .map(|(&l, r)| l + factor * r)
+        .collect();
+    let mut w = full.clone();
+    let mut zeroed: Vec<u32> = Vec::new();
     for _pass in 0..4 {
         let mut improved = false;
         for div in [2usize, 4, 8] {
@@ -301,24 +327,29 @@ pub fn safen(
                     break;
                 }
                 // Traps met outside the window cost nothing more.
-                weight.copy_from_slice(&table.weight);
+                w.copy_from_slice(&full);
+                zeroed.clear();
                 for &v in route[..=a].iter().chain(&route[b..]) {
                     for &c in table.at.row(v as usize) {
-                        weight[c as usize] = 0.0;
+                        if !std::mem::replace(&mut mark[c as usize], true) {
+                            zeroed.push(c);
+                        }
                     }
                 }
-                let risk = table.risk(g, &weight);
-                let w: Vec<f64> = len
-                    .iter()
-                    .zip(&risk)
-                    .map(|(&l, &r)| l + 1000.0 * scale * r)
-                    .collect();
+                for &c in &zeroed {
+                    mark[c as usize] = false;
+                    let x = factor * base[c as usize];
+                    for &arc in table.arcs_of.row(c as usize) {
+                        let arc = arc as usize;
+                        w[arc] = (w[arc] - x).max(len[arc]);
+                    }
+                }
                 if let Some(detour) = dijkstra(g, &w, route[a], Some(route[b])).path_to(route[b]) {
                     let mut cand = route[..a].to_vec();
                     cand.extend_from_slice(&detour);
                     cand.extend_from_slice(&route[b + 1..]);
                     let cand = loop_free(cand);
-                    let u = union_weight(table, &cand, &mut mark);
+                    let u = union_weight(table, base, &cand, &mut mark);
                     if u < best * (1.0 - 1e-12) {
                         (best, route, improved) = (u, cand, true);
                     }
