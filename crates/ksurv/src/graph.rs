@@ -22,7 +22,8 @@ impl Graph {
     /// Self-loops are dropped; parallel edges keep the shortest length. Every endpoint must be a
     /// valid vertex id (callers validate input first).
     ///
-    /// Complexity: `O(|V| + |E| log |E|)`.
+    /// Complexity: `O(|V| + |E| log Δ)` for the largest degree `Δ`; besides the input, 12 bytes
+    /// per arc (two per edge) and 8 per vertex.
     ///
     /// ```
     /// use ksurv::graph::Graph;
@@ -33,25 +34,60 @@ impl Graph {
     /// assert_eq!(g.edge_length(0, 2), None);
     /// ```
     pub fn from_edges(coords: Vec<[f64; 2]>, edges: &[(VertexId, VertexId, f64)]) -> Graph {
+        // Counting sort into CSR, then each neighbour list sorted and deduplicated in place:
+        // 12 bytes per arc besides the input (no intermediate list of arcs).
         let n = coords.len();
-        let mut arcs: Vec<(VertexId, VertexId, f64)> = Vec::with_capacity(edges.len() * 2);
-        for &(u, v, w) in edges {
-            if u != v {
-                arcs.push((u, v, w));
-                arcs.push((v, u, w));
-            }
-        }
-        arcs.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
-        arcs.dedup_by(|later, earlier| later.0 == earlier.0 && later.1 == earlier.1);
         let mut offsets = vec![0u32; n + 1];
-        for &(u, _, _) in &arcs {
-            offsets[u as usize + 1] += 1;
+        for &(u, v, _) in edges {
+            if u != v {
+                offsets[u as usize + 1] += 1;
+                offsets[v as usize + 1] += 1;
+            }
         }
         for i in 0..n {
             offsets[i + 1] += offsets[i];
         }
-        let targets = arcs.iter().map(|a| a.1).collect();
-        let lengths = arcs.iter().map(|a| a.2).collect();
+        let arcs = offsets[n] as usize;
+        let mut targets: Vec<VertexId> = vec![0; arcs];
+        let mut lengths = vec![0.0; arcs];
+        let mut fill = offsets[..n].to_vec();
+        for &(u, v, w) in edges {
+            if u != v {
+                for (a, b) in [(u, v), (v, u)] {
+                    let at = fill[a as usize] as usize;
+                    targets[at] = b;
+                    lengths[at] = w;
+                    fill[a as usize] += 1;
+                }
+            }
+        }
+        drop(fill);
+        // Sorted by (neighbour, length): a parallel edge keeps its shortest length.
+        let mut list: Vec<(VertexId, f64)> = Vec::new();
+        let mut write = 0usize;
+        for u in 0..n {
+            let (a, b) = (offsets[u] as usize, offsets[u + 1] as usize);
+            list.clear();
+            list.extend(
+                targets[a..b]
+                    .iter()
+                    .copied()
+                    .zip(lengths[a..b].iter().copied()),
+            );
+            list.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
+            list.dedup_by(|later, earlier| later.0 == earlier.0);
+            offsets[u] = write as u32;
+            for &(t, w) in &list {
+                targets[write] = t;
+                lengths[write] = w;
+                write += 1;
+            }
+        }
+        offsets[n] = write as u32;
+        targets.truncate(write);
+        lengths.truncate(write);
+        targets.shrink_to_fit();
+        lengths.shrink_to_fit();
         Graph {
             coords,
             offsets,

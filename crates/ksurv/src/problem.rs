@@ -733,7 +733,18 @@ fn parse_graph(v: &Value, file: &str) -> Result<GraphSpec> {
     let vs = required(o, "vertices", file, "map.graph")?
         .as_array()
         .ok_or_else(|| Error::input(file, "map.graph.vertices", "must be a list"))?;
-    let mut vertices = Vec::with_capacity(vs.len().min(maps::MAX_VERTICES));
+    if vs.len() > maps::MAX_VERTICES {
+        return Err(Error::input(
+            file,
+            "map.graph.vertices",
+            format!(
+                "{} vertices exceed the limit of {} (maps::MAX_VERTICES)",
+                vs.len(),
+                maps::MAX_VERTICES
+            ),
+        ));
+    }
+    let mut vertices = Vec::with_capacity(vs.len());
     for (i, c) in vs.iter().enumerate() {
         let field = format!("map.graph.vertices[{i}]");
         let a = c
@@ -745,12 +756,11 @@ fn parse_graph(v: &Value, file: &str) -> Result<GraphSpec> {
             as_number(&a[1], file, &field)?,
         ]);
     }
-    let es = match o.get("edges") {
-        None => Vec::new(),
+    let es: &[Value] = match o.get("edges") {
+        None => &[],
         Some(e) => e
             .as_array()
-            .ok_or_else(|| Error::input(file, "map.graph.edges", "must be a list"))?
-            .clone(),
+            .ok_or_else(|| Error::input(file, "map.graph.edges", "must be a list"))?,
     };
     let mut edges = Vec::with_capacity(es.len());
     for (i, e) in es.iter().enumerate() {

@@ -37,7 +37,7 @@ pub fn build(spec: &GraphSpec, file: &str) -> Result<Map> {
         return Err(Error::input(
             file,
             "map.graph.vertices",
-            format!("{n} vertices exceed the limit of {MAX_VERTICES}"),
+            format!("{n} vertices exceed the limit of {MAX_VERTICES} (maps::MAX_VERTICES)"),
         ));
     }
     for (i, c) in spec.vertices.iter().enumerate() {

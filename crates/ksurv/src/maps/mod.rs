@@ -19,8 +19,10 @@ use std::path::Path;
 /// 8-connected map with its graph fits in about 2 GB): larger files are refused
 /// before anything is allocated for them.
 pub const MAX_CELLS: usize = 1 << 22;
-/// Largest number of vertices of any map.
-pub const MAX_VERTICES: usize = 1 << 25;
+/// Largest number of vertices of a non-grid map (explicit graphs; OSM maps, also after
+/// `spacing` densification): 2^23, so that the worst case of each fits in about 2 GB (README,
+/// "Limits"). Grids are bounded by [`MAX_CELLS`].
+pub const MAX_VERTICES: usize = 1 << 23;
 
 /// A loaded map: the free-space graph and how its vertices are named.
 #[derive(Debug, Clone)]

@@ -49,10 +49,12 @@ use std::path::Path;
 mod pbf;
 mod xml;
 
-/// Most OSM nodes (of any kind) a file may have: about 134 million (3 GiB of coordinates).
-pub const MAX_OSM_NODES: usize = 1 << 27;
-/// Most node references of highway ways a file may have.
-pub const MAX_WAY_REFS: usize = 1 << 28;
+/// Most OSM nodes (of any kind) a file may have: 2^24, about 16.8 million (24 bytes each while
+/// reading, 384 MiB). Counted as they stream in, before each is stored.
+pub const MAX_OSM_NODES: usize = 1 << 24;
+/// Most node references of highway ways a file may have: 2^25, about 33.6 million (12 bytes
+/// each while reading; each may become an edge). Counted as they stream in.
+pub const MAX_WAY_REFS: usize = 1 << 25;
 
 /// Default of `min_component` ([`load_osm_with`], the problem file's `map.min_component`): a
 /// component of fewer OSM nodes than this is dropped unless it is the largest one.
@@ -238,8 +240,8 @@ pub(crate) struct RawOsm {
     nodes: Vec<(i64, [f64; 2])>,
     /// Node references of the kept ways, concatenated.
     refs: Vec<i64>,
-    /// End of each kept way in `refs`.
-    way_ends: Vec<usize>,
+    /// End of each kept way in `refs` (at most [`MAX_WAY_REFS`], so it fits `u32`).
+    way_ends: Vec<u32>,
 }
 
 impl RawOsm {
@@ -259,8 +261,8 @@ impl RawOsm {
         if self.nodes.len() >= MAX_OSM_NODES {
             return Err(Error::input(
                 label,
-                "",
-                format!("more than {MAX_OSM_NODES} nodes: too large to be a map"),
+                "nodes",
+                format!("more than {MAX_OSM_NODES} nodes (maps::osm::MAX_OSM_NODES): too large to be a map"),
             ));
         }
         self.nodes.push((id, [lon, lat]));
@@ -272,8 +274,8 @@ impl RawOsm {
         if self.refs.len() >= MAX_WAY_REFS {
             return Err(Error::input(
                 label,
-                "",
-                format!("more than {MAX_WAY_REFS} highway node references: too large to be a map"),
+                "ways",
+                format!("more than {MAX_WAY_REFS} node references of highway ways (maps::osm::MAX_WAY_REFS): too large to be a map"),
             ));
         }
         self.refs.push(id);
@@ -283,7 +285,7 @@ impl RawOsm {
     /// Ends the way whose references start at `start`: keeps it, or drops its references.
     fn end_way(&mut self, start: usize, keep: bool) {
         if keep && self.refs.len() > start {
-            self.way_ends.push(self.refs.len());
+            self.way_ends.push(self.refs.len() as u32);
         } else {
             self.refs.truncate(start);
         }
@@ -296,10 +298,20 @@ fn keep_way(highway: Option<&[u8]>, area_yes: bool) -> bool {
 }
 
 /// Builds the graph from collected data; see the module documentation.
-fn build(mut raw: RawOsm, spacing: Option<f64>, min_component: usize, label: &str) -> Result<Map> {
-    raw.nodes.sort_by_key(|n| n.0);
+///
+/// Memory: each collected array is dropped as soon as the next step no longer needs it, and
+/// every limit is checked before the allocation it guards (the vertices of the ways before their
+/// coordinates are copied, the densified vertices before any is placed).
+fn build(raw: RawOsm, spacing: Option<f64>, min_component: usize, label: &str) -> Result<Map> {
+    let RawOsm {
+        mut nodes,
+        mut refs,
+        way_ends,
+    } = raw;
+    // In place (equal ids are merged below, so stability does not matter).
+    nodes.sort_unstable_by_key(|n| n.0);
     let mut duplicate = None;
-    raw.nodes.dedup_by(|later, earlier| {
+    nodes.dedup_by(|later, earlier| {
         if later.0 == earlier.0 && later.1 != earlier.1 && duplicate.is_none() {
             duplicate = Some(later.0);
         }
@@ -312,23 +324,22 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, min_component: usize, label: &st
             "appears twice with different coordinates",
         ));
     }
-    let nodes = raw.nodes;
-    let index_of = |id: i64| nodes.binary_search_by_key(&id, |n| n.0).ok();
-    // Node index of every reference (None: not in the file).
-    let resolved: Vec<Option<usize>> = raw.refs.iter().map(|&r| index_of(r)).collect();
-    let mut vertex_of = vec![u32::MAX; nodes.len()];
-    for &i in resolved.iter().flatten() {
-        vertex_of[i] = 0;
+    // Each reference becomes, in place, the index of its node (-1: not in the file).
+    for r in refs.iter_mut() {
+        let id = *r;
+        *r = nodes
+            .binary_search_by_key(&id, |n| n.0)
+            .map_or(-1, |i| i as i64);
     }
-    let mut lonlat: Vec<[f64; 2]> = Vec::new();
-    for (i, v) in vertex_of.iter_mut().enumerate() {
-        if *v == 0 {
-            *v = lonlat.len() as u32;
-            lonlat.push(nodes[i].1);
+    let mut vertex_of = vec![u32::MAX; nodes.len()];
+    for &i in &refs {
+        if i >= 0 {
+            vertex_of[i as usize] = 0;
         }
     }
-    if lonlat.is_empty() {
-        let why = if raw.way_ends.is_empty() {
+    let count = vertex_of.iter().filter(|&&v| v == 0).count();
+    if count == 0 {
+        let why = if way_ends.is_empty() {
             "no way is tagged highway=* (skipping area=yes, construction and proposed)"
         } else {
             "the highway ways reference no node that the file contains"
@@ -339,33 +350,39 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, min_component: usize, label: &st
             format!("{why}: the map would have no vertices"),
         ));
     }
-    if lonlat.len() > MAX_VERTICES {
+    if count > MAX_VERTICES {
         return Err(Error::input(
             label,
-            "",
-            format!(
-                "{} vertices exceed the limit of {MAX_VERTICES}",
-                lonlat.len()
-            ),
+            "ways",
+            format!("the highway ways have {count} nodes, over the limit of {MAX_VERTICES} vertices (maps::MAX_VERTICES)"),
         ));
     }
+    let mut lonlat: Vec<[f64; 2]> = Vec::with_capacity(count);
+    for (i, v) in vertex_of.iter_mut().enumerate() {
+        if *v == 0 {
+            *v = lonlat.len() as u32;
+            lonlat.push(nodes[i].1);
+        }
+    }
+    drop(nodes);
     let mut pairs: Vec<(VertexId, VertexId)> = Vec::new();
     let mut start = 0;
-    for &end in &raw.way_ends {
-        for w in resolved[start..end].windows(2) {
-            if let (Some(a), Some(b)) = (w[0], w[1]) {
-                let (a, b) = (vertex_of[a], vertex_of[b]);
+    for &end in &way_ends {
+        for w in refs[start..end as usize].windows(2) {
+            if w[0] >= 0 && w[1] >= 0 {
+                let (a, b) = (vertex_of[w[0] as usize], vertex_of[w[1] as usize]);
                 if a != b {
                     pairs.push((a.min(b), a.max(b)));
                 }
             }
         }
-        start = end;
+        start = end as usize;
     }
+    drop((refs, way_ends, vertex_of));
     pairs.sort_unstable();
     pairs.dedup();
     if min_component > 1 {
-        (lonlat, pairs) = drop_fragments(lonlat, &pairs, min_component);
+        (lonlat, pairs) = drop_fragments(lonlat, pairs, min_component);
     }
 
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -380,69 +397,101 @@ fn build(mut raw: RawOsm, spacing: Option<f64>, min_component: usize, label: &st
         lat0: (lo[1] + hi[1]) / 2.0,
     };
 
-    let lengths: Vec<f64> = pairs
-        .iter()
-        .map(|&(a, b)| super::haversine_m(lonlat[a as usize], lonlat[b as usize]))
-        .collect();
-    let mut edges: Vec<(VertexId, VertexId, f64)> = Vec::with_capacity(pairs.len());
-    match spacing {
-        None => edges.extend(pairs.iter().zip(&lengths).map(|(&(a, b), &l)| (a, b, l))),
-        Some(s) => {
-            let pieces = |l: f64| ((l / s).ceil() as u64).max(1);
-            let extra = lengths
-                .iter()
-                .fold(0u64, |acc, &l| acc.saturating_add(pieces(l) - 1));
-            if extra.saturating_add(lonlat.len() as u64) > MAX_VERTICES as u64 {
-                return Err(Error::input(
-                    label,
-                    "spacing",
-                    format!("{s} m would add {extra} vertices, over the limit of {MAX_VERTICES}: choose a larger spacing"),
-                ));
-            }
-            edges.reserve(extra as usize);
-            lonlat.reserve(extra as usize);
-            for (&(a, b), &l) in pairs.iter().zip(&lengths) {
-                let m = pieces(l);
-                if m == 1 {
-                    edges.push((a, b, l));
-                    continue;
-                }
-                let (pa, pb) = (lonlat[a as usize], lonlat[b as usize]);
-                let piece = l / m as f64;
-                let mut prev = a;
-                for i in 1..m {
-                    let v = lonlat.len() as VertexId;
-                    lonlat.push(great_circle_point(pa, pb, i as f64 / m as f64));
-                    edges.push((prev, v, piece));
-                    prev = v;
-                }
-                edges.push((prev, b, piece));
-            }
+    let length = |ll: &[[f64; 2]], (a, b): (VertexId, VertexId)| {
+        super::haversine_m(ll[a as usize], ll[b as usize])
+    };
+    // Pieces of an edge of length `l` (1 without spacing); saturates on absurd spacings.
+    let pieces = |l: f64| spacing.map_or(1, |s| ((l / s).ceil() as u64).max(1));
+    // The vertices the spacing adds, counted from the lengths before any is placed.
+    let mut extra = 0u64;
+    if let Some(s) = spacing {
+        extra = pairs.iter().fold(0u64, |acc, &p| {
+            acc.saturating_add(pieces(length(&lonlat, p)) - 1)
+        });
+        if extra.saturating_add(lonlat.len() as u64) > MAX_VERTICES as u64 {
+            return Err(Error::input(
+                label,
+                "spacing",
+                format!(
+                    "{s} m would add {extra} vertices to the {} of the ways, over the limit of {MAX_VERTICES} (maps::MAX_VERTICES): choose a larger spacing",
+                    lonlat.len()
+                ),
+            ));
         }
     }
-    let coords: Vec<[f64; 2]> = lonlat.iter().map(|&p| geo.project(p)).collect();
+    let mut edges: Vec<(VertexId, VertexId, f64)> =
+        Vec::with_capacity(pairs.len() + extra as usize);
+    lonlat.reserve_exact(extra as usize);
+    for &(a, b) in &pairs {
+        let l = length(&lonlat, (a, b));
+        let m = pieces(l);
+        if m == 1 {
+            edges.push((a, b, l));
+            continue;
+        }
+        let (pa, pb) = (lonlat[a as usize], lonlat[b as usize]);
+        let piece = l / m as f64;
+        let mut prev = a;
+        for i in 1..m {
+            let v = lonlat.len() as VertexId;
+            lonlat.push(great_circle_point(pa, pb, i as f64 / m as f64));
+            edges.push((prev, v, piece));
+            prev = v;
+        }
+        edges.push((prev, b, piece));
+    }
+    drop(pairs);
+    // Projected in place: `lonlat` becomes the coordinates.
+    for p in lonlat.iter_mut() {
+        *p = geo.project(*p);
+    }
     Ok(Map {
-        graph: Graph::from_edges(coords, &edges),
+        graph: Graph::from_edges(lonlat, &edges),
         kind: MapKind::Geo(geo),
     })
 }
 
 /// Keeps the largest component (the first one on ties) and those of at least `min_component`
-/// vertices, renumbering the kept vertices in order; `pairs` are sorted `(min, max)` edges.
+/// vertices, renumbering the kept vertices in order; `pairs` are sorted `(min, max)` edges, and
+/// stay so. Components by union-find: 8 bytes per vertex besides the input.
 fn drop_fragments(
     lonlat: Vec<[f64; 2]>,
-    pairs: &[(VertexId, VertexId)],
+    mut pairs: Vec<(VertexId, VertexId)>,
     min_component: usize,
 ) -> (Vec<[f64; 2]>, Vec<(VertexId, VertexId)>) {
-    let edges: Vec<_> = pairs.iter().map(|&(a, b)| (a, b, 0.0)).collect();
-    let comp = Graph::from_edges(vec![[0.0; 2]; lonlat.len()], &edges).components();
-    let mut size = vec![0usize; comp.iter().map(|&c| c as usize + 1).max().unwrap_or(0)];
-    for &c in &comp {
-        size[c as usize] += 1;
+    let n = lonlat.len();
+    // Every parent is smaller than its child, so a root is its component's smallest vertex.
+    let mut parent: Vec<VertexId> = (0..n as VertexId).collect();
+    let find = |parent: &mut [VertexId], mut x: VertexId| {
+        while parent[x as usize] != x {
+            parent[x as usize] = parent[parent[x as usize] as usize];
+            x = parent[x as usize];
+        }
+        x
+    };
+    for &(a, b) in &pairs {
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra != rb {
+            parent[ra.max(rb) as usize] = ra.min(rb);
+        }
     }
+    // Labels dense in order of each component's first vertex, as `Graph::components`.
+    let mut comp = vec![0u32; n];
+    let mut size: Vec<usize> = Vec::new();
+    for v in 0..n {
+        let r = find(&mut parent, v as VertexId) as usize;
+        comp[v] = if r == v {
+            size.push(0);
+            (size.len() - 1) as u32
+        } else {
+            comp[r]
+        };
+        size[comp[v] as usize] += 1;
+    }
+    drop(parent);
     let largest = (0..size.len()).rev().max_by_key(|&c| size[c]).unwrap_or(0);
     let keep = |c: u32| c as usize == largest || size[c as usize] >= min_component;
-    let mut new_id = vec![VertexId::MAX; lonlat.len()];
+    let mut new_id = vec![VertexId::MAX; n];
     let mut kept = Vec::new();
     for (v, &c) in comp.iter().enumerate() {
         if keep(c) {
@@ -450,11 +499,11 @@ fn drop_fragments(
             kept.push(lonlat[v]);
         }
     }
-    let pairs = pairs
-        .iter()
-        .filter(|&&(a, _)| keep(comp[a as usize]))
-        .map(|&(a, b)| (new_id[a as usize], new_id[b as usize]))
-        .collect();
+    drop(lonlat);
+    pairs.retain(|&(a, _)| keep(comp[a as usize]));
+    for p in pairs.iter_mut() {
+        *p = (new_id[p.0 as usize], new_id[p.1 as usize]);
+    }
     (kept, pairs)
 }
 
