@@ -512,7 +512,9 @@ impl<'de> serde::de::Visitor<'de> for UniqueVisitor {
         self,
         mut seq: A,
     ) -> std::result::Result<Value, A::Error> {
-        let mut list = Vec::new();
+        // Room for a pair `[x, y]` from the start: growing from empty would reserve 4 values
+        // (128 bytes) for each, most of the memory of a large explicit graph.
+        let mut list = Vec::with_capacity(seq.size_hint().unwrap_or(2).min(1 << 16));
         while let Some(Unique(v)) = seq.next_element()? {
             list.push(v);
         }
