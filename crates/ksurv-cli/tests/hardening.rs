@@ -415,3 +415,453 @@ fn grids_past_the_cell_limit_are_refused_at_the_header() {
         &["big.pgm: header: 8000x8000 cells exceed the limit of 4194304"],
     );
 }
+
+/// The address-space limit (`RLIMIT_AS`) the worst cases run under: 3 GiB.
+const WORST_CASE_AS: u64 = 3 << 30;
+
+/// A run of the binary under [`WORST_CASE_AS`]: its output and its peak resident set.
+struct LimitedRun {
+    out: Output,
+    peak_rss: u64,
+}
+
+/// Runs `ksurv args` in `dir` with its address space limited to [`WORST_CASE_AS`], its output
+/// going to files in `dir` (no pipe to drain), and reaps it with `wait4` for its peak RSS.
+fn ksurv_limited(dir: &Path, args: &[&str]) -> LimitedRun {
+    use std::os::unix::process::{CommandExt, ExitStatusExt};
+    let (so, se) = (dir.join("stdout.txt"), dir.join("stderr.txt"));
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ksurv"));
+    cmd.args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&so).expect("stdout file"))
+        .stderr(std::fs::File::create(&se).expect("stderr file"));
+    // SAFETY: the closure runs in the forked child before `exec`; it only calls `setrlimit`,
+    // which is async-signal-safe, and allocates nothing (an OS error is a plain code).
+    unsafe {
+        cmd.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: WORST_CASE_AS as libc::rlim_t,
+                rlim_max: WORST_CASE_AS as libc::rlim_t,
+            };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let child = cmd.spawn().expect("spawn ksurv");
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: a zeroed `rusage` is a valid value of this plain C struct.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    loop {
+        // SAFETY: waits for our own child (not reaped by `Child`, which is never waited on),
+        // writing only into the two locals.
+        let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+        if r == pid {
+            break;
+        }
+        let e = std::io::Error::last_os_error();
+        assert_eq!(e.kind(), std::io::ErrorKind::Interrupted, "wait4: {e}");
+    }
+    LimitedRun {
+        out: Output {
+            status: std::process::ExitStatus::from_raw(status),
+            stdout: std::fs::read(&so).expect("stdout"),
+            stderr: std::fs::read(&se).expect("stderr"),
+        },
+        peak_rss: usage.ru_maxrss as u64 * 1024,
+    }
+}
+
+/// Runs a worst case under the address-space limit: it must exit 0 (`refused` empty) or be
+/// refused with one `error:` line holding every needle, never panic or abort; prints its
+/// peak RSS and time (`--nocapture`).
+fn worst_case(dir: &Path, what: &str, args: &[&str], refused: &[&str]) -> LimitedRun {
+    let t = Instant::now();
+    let run = ksurv_limited(dir, args);
+    let stderr = String::from_utf8_lossy(&run.out.stderr).into_owned();
+    eprintln!(
+        "{what}: exit {:?}, peak RSS {:.2} GB, {:.1} s",
+        run.out.status.code(),
+        run.peak_rss as f64 / 1e9,
+        t.elapsed().as_secs_f64()
+    );
+    assert!(
+        matches!(run.out.status.code(), Some(0 | 2)),
+        "{what}: ksurv {args:?} ended with {:?}: {stderr}",
+        run.out.status
+    );
+    if refused.is_empty() {
+        assert!(
+            run.out.status.success(),
+            "{what}: ksurv {args:?} failed: {stderr}"
+        );
+    } else {
+        one_error(&run.out, args, refused);
+    }
+    run
+}
+
+/// A problem file in `dir` on `map` (a JSON object), with no traps and one robot standing on
+/// vertex 0; returns its name.
+fn one_robot_problem(dir: &Path, name: &str, map: &str) -> String {
+    write(
+        dir,
+        name,
+        format!(
+            r#"{{"map": {map}, "traps": {{"model": "fixed", "traps": []}},
+                "robots": {{"count": 1, "start": 0, "goal": 0}}, "k": 1}}"#
+        ),
+    );
+    name.to_string()
+}
+
+/// CRC-32 (ISO-HDLC, as PNG chunks use).
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 == 1 {
+                (c >> 1) ^ 0xedb8_8320
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A `w` × `h` 16-bit RGBA PNG, every pixel opaque white (free in a ROS map).
+fn white_rgba16_png(w: u32, h: u32) -> Vec<u8> {
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+    let mut row = vec![0xffu8; 1 + 8 * w as usize];
+    row[0] = 0; // filter: none
+    for _ in 0..h {
+        z.write_all(&row).unwrap();
+    }
+    let idat = z.finish().unwrap();
+    let mut ihdr = Vec::new();
+    ihdr.extend(w.to_be_bytes());
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([16, 6, 0, 0, 0]); // 16 bits, RGBA, deflate, no filter set, no interlace
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    for (kind, data) in [(&b"IHDR"[..], &ihdr[..]), (b"IDAT", &idat), (b"IEND", &[])] {
+        png.extend((data.len() as u32).to_be_bytes());
+        let start = png.len();
+        png.extend(kind);
+        png.extend(data);
+        let crc = crc32(&png[start..]);
+        png.extend(crc.to_be_bytes());
+    }
+    png
+}
+
+/// A gzip member of `text`.
+fn gzip(text: &str) -> Vec<u8> {
+    let mut z = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    z.write_all(text.as_bytes()).unwrap();
+    z.finish().unwrap()
+}
+
+/// An `.osm.gz` of `head`, `element` repeated `count` times (a multiple of 65 536) and `tail`:
+/// one member compressed once and repeated, so that a file of 10^7 elements takes a moment.
+fn repeated_osm_gz(head: &str, element: &str, count: usize, tail: &str) -> Vec<u8> {
+    let block = gzip(&element.repeat(1 << 16));
+    let mut out = gzip(head);
+    for _ in 0..count >> 16 {
+        out.extend(&block);
+    }
+    out.extend(gzip(tail));
+    out
+}
+
+/// Section 3: the worst cases of the documented limits run under `RLIMIT_AS` = 3 GiB, each
+/// exiting 0 or refused with one `error:` line naming the file and field: all-free grids at the
+/// cell limit (MovingAI and a 16-bit RGBA ROS PNG, 8-connected), explicit graphs at the vertex
+/// limit and of 64 MiB of edges, and OSM files past the node and reference limits or densified
+/// past the vertex limit. The OSM maps *at* the limits take too long for a debug build:
+/// `osm_maps_at_the_limits_fit_in_the_address_space_limit` (ignored) runs them.
+#[test]
+fn worst_cases_run_under_a_3_gib_address_space_limit() {
+    let d = temp_dir("worst");
+    let one = write(&d, "one.json", r#"{"paths": [[0]]}"#);
+    let side = 2048; // sqrt(MAX_CELLS)
+
+    let rows = ".".repeat(side) + "\n";
+    write(
+        &d,
+        "free.map",
+        format!(
+            "type octile\nheight {side}\nwidth {side}\nmap\n{}",
+            rows.repeat(side)
+        ),
+    );
+    let p = one_robot_problem(
+        &d,
+        "grid.json",
+        r#"{"movingai": "free.map", "neighborhood": 8}"#,
+    );
+    worst_case(
+        &d,
+        "MovingAI 2048x2048, 8-connected",
+        &["eval", &p, &one],
+        &[],
+    );
+
+    write(&d, "free.png", white_rgba16_png(side as u32, side as u32));
+    write(
+        &d,
+        "free.yaml",
+        "image: free.png\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    );
+    let p = one_robot_problem(&d, "ros.json", r#"{"ros": "free.yaml", "neighborhood": 8}"#);
+    worst_case(
+        &d,
+        "ROS 16-bit RGBA PNG 2048x2048, 8-connected",
+        &["eval", &p, &one],
+        &[],
+    );
+
+    // Explicit graphs: 2^23 vertices and edges up to the 64 MiB of a JSON file; one vertex
+    // more; 11 million edges between two vertices (the largest explicit graph in memory).
+    let v = 1usize << 23;
+    let graph = |vertices: usize, edges: &dyn Fn(&mut String)| {
+        let mut s = String::from(r#"{"map": {"graph": {"vertices": ["#);
+        s.push_str(&vec!["[0,0]"; vertices].join(","));
+        s.push_str(r#"], "edges": ["#);
+        edges(&mut s);
+        s.push_str(r#"]}}, "traps": {"model": "fixed", "traps": []}, "robots": {"count": 1, "start": 0, "goal": 0}, "k": 1}"#);
+        assert!(s.len() <= 1 << 26, "{} bytes", s.len());
+        s
+    };
+    let fill = |s: &mut String, edge: &dyn Fn(usize) -> String| {
+        let room = (1usize << 26) - 200;
+        let mut i = 0;
+        loop {
+            let e = edge(i);
+            if s.len() + e.len() + 1 > room {
+                break;
+            }
+            if i > 0 {
+                s.push(',');
+            }
+            s.push_str(&e);
+            i += 1;
+        }
+    };
+    write(
+        &d,
+        "graph.json",
+        graph(v, &|s| fill(s, &|i| format!("[{i},{}]", i + 1))),
+    );
+    worst_case(
+        &d,
+        "explicit graph, 2^23 vertices",
+        &["eval", "graph.json", &one],
+        &[],
+    );
+    write(&d, "over.json", graph(v + 1, &|_| {}));
+    worst_case(
+        &d,
+        "explicit graph, 2^23 + 1 vertices",
+        &["eval", "over.json", &one],
+        &["over.json: map.graph.vertices: 8388609 vertices exceed the limit of 8388608"],
+    );
+    write(
+        &d,
+        "edges.json",
+        graph(2, &|s| fill(s, &|_| "[0,1]".to_string())),
+    );
+    worst_case(
+        &d,
+        "explicit graph, 11 million edges",
+        &["eval", "edges.json", &one],
+        &[],
+    );
+
+    // OSM: one node more than MAX_OSM_NODES (2^24), one reference more than MAX_WAY_REFS
+    // (2^25), both refused as they stream in.
+    let osm = "<osm version=\"0.6\">";
+    std::fs::write(
+        d.join("nodes.osm.gz"),
+        repeated_osm_gz(
+            osm,
+            r#"<node id="1" lat="0" lon="0"/>"#,
+            (1 << 24) + (1 << 16),
+            "</osm>",
+        ),
+    )
+    .unwrap();
+    let p = one_robot_problem(&d, "nodes.json", r#"{"osm": "nodes.osm.gz"}"#);
+    worst_case(
+        &d,
+        "OSM, 2^24 + 2^16 nodes",
+        &["eval", &p, &one],
+        &["nodes.osm.gz: nodes: more than 16777216 nodes"],
+    );
+    std::fs::write(
+        d.join("refs.osm.gz"),
+        repeated_osm_gz(
+            &format!(r#"{osm}<node id="1" lat="0" lon="0"/><way id="1">"#),
+            r#"<nd ref="1"/>"#,
+            (1 << 25) + (1 << 16),
+            r#"<tag k="highway" v="residential"/></way></osm>"#,
+        ),
+    )
+    .unwrap();
+    let p = one_robot_problem(&d, "refs.json", r#"{"osm": "refs.osm.gz"}"#);
+    worst_case(
+        &d,
+        "OSM, 2^25 + 2^16 way references",
+        &["eval", &p, &one],
+        &["refs.osm.gz: ways: more than 33554432 node references"],
+    );
+
+    // Densification at 1 m of a way across the globe (19 800 km): about 2 * 10^7 vertices,
+    // refused from the edge lengths before any is placed.
+    write(
+        &d,
+        "globe.osm",
+        format!(
+            r#"{osm}<node id="1" lat="0" lon="-89"/><node id="2" lat="0" lon="89"/>
+               <way id="1"><nd ref="1"/><nd ref="2"/><tag k="highway" v="primary"/></way></osm>"#
+        ),
+    );
+    let p = one_robot_problem(&d, "globe.json", r#"{"osm": "globe.osm", "spacing": 1}"#);
+    let t = Instant::now();
+    worst_case(
+        &d,
+        "OSM, a way across the globe at 1 m spacing",
+        &["eval", &p, &one],
+        &[
+            "globe.osm: spacing: 1 m would add 1979",
+            "over the limit of 8388608",
+        ],
+    );
+    assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Writes OSM XML with [`MAX_OSM_NODES`](ksurv::maps::osm::MAX_OSM_NODES) = 2^24 nodes and
+/// `MAX_WAY_REFS` = 2^25 references: `used` of the nodes are on the highway ways, one way per
+/// stride `k` visiting node `i·k mod used` for every `i`, so that the ways give 2^25 distinct
+/// edges. With `line`, the used nodes lie on a line 0.07 m apart, so that the strides' 64
+/// wrap-around edges (about 290 km each) are the only ones a spacing of a few metres divides.
+fn osm_at_the_limits(path: &Path, used: usize, strides: &[usize], line: bool) {
+    let (nodes, refs) = (1usize << 24, 1usize << 25);
+    assert_eq!(used * strides.len(), refs);
+    let mut f = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(path).unwrap());
+    writeln!(f, "<osm version=\"0.6\">").unwrap();
+    for i in 0..nodes {
+        let (lat, lon) = if line && i < used {
+            (51.0, 14.0 + i as f64 * 1e-6)
+        } else {
+            (
+                51.0 + (i >> 12) as f64 * 1e-5,
+                14.0 + (i & 4095) as f64 * 1e-5,
+            )
+        };
+        writeln!(f, r#"<node id="{}" lat="{lat:.7}" lon="{lon:.7}"/>"#, i + 1).unwrap();
+    }
+    for (w, &k) in strides.iter().enumerate() {
+        writeln!(f, r#"<way id="{}">"#, w + 1).unwrap();
+        for i in 0..used {
+            writeln!(f, r#"<nd ref="{}"/>"#, i * k % used + 1).unwrap();
+        }
+        writeln!(f, r#"<tag k="highway" v="residential"/></way>"#).unwrap();
+    }
+    writeln!(f, "</osm>").unwrap();
+    f.flush().unwrap();
+}
+
+/// Section 3, OSM maps *at* the limits under `RLIMIT_AS` = 3 GiB (1.5 GB of XML each, about a
+/// minute in a release build: `cargo test --release -p ksurv-cli --test hardening --
+/// --ignored --nocapture` prints each peak RSS): 2^24 nodes, 2^25 references and 2^23 vertices
+/// with 2^25 edges; and 2^22 vertices densified to just under 2^23 (spacing 3.95 m), with
+/// 2^25 + 4·10^6 edges.
+#[test]
+#[ignore = "writes 3 GB of OSM XML and loads each file for about a minute"]
+fn osm_maps_at_the_limits_fit_in_the_address_space_limit() {
+    let d = temp_dir("worst-osm");
+    let one = write(&d, "one.json", r#"{"paths": [[0]]}"#);
+    osm_at_the_limits(&d.join("grid.osm"), 1 << 23, &[1, 3, 5, 7], false);
+    let p = one_robot_problem(&d, "grid.json", r#"{"osm": "grid.osm"}"#);
+    let run = worst_case(
+        &d,
+        "OSM, 2^24 nodes, 2^23 vertices, 2^25 edges",
+        &["eval", &p, &one],
+        &[],
+    );
+    assert!(run.peak_rss < 2_000_000_000, "{} bytes", run.peak_rss);
+    std::fs::remove_file(d.join("grid.osm")).unwrap();
+    osm_at_the_limits(
+        &d.join("line.osm"),
+        1 << 22,
+        &[1, 3, 5, 7, 9, 11, 13, 15],
+        true,
+    );
+    let p = one_robot_problem(&d, "line.json", r#"{"osm": "line.osm", "spacing": 3.95}"#);
+    let run = worst_case(
+        &d,
+        "OSM, 2^22 vertices densified to 8.36 million",
+        &["eval", &p, &one],
+        &[],
+    );
+    assert!(run.peak_rss < 2_000_000_000, "{} bytes", run.peak_rss);
+    let p = one_robot_problem(&d, "line39.json", r#"{"osm": "line.osm", "spacing": 3.9}"#);
+    worst_case(
+        &d,
+        "OSM, 2^22 vertices densified past 2^23",
+        &["eval", &p, &one],
+        &[
+            "line.osm: spacing: 3.9 m would add",
+            "over the limit of 8388608",
+        ],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Section 6: a start 9 000 km off an OSM map snaps to the nearest vertex, and says so: one
+/// `note:` line with the distance (the plan's `snap.start_m`) and the tolerance.
+#[test]
+fn a_start_9000_km_off_an_osm_map_is_noted() {
+    for (spacing, tolerance) in [(None, "50 m"), (Some("25"), "25 m")] {
+        let mut args = vec![
+            "plan",
+            "--map",
+            "data/osm/monaco.osm.gz",
+            "--start",
+            "7.4215,-37.3",
+            "--goal",
+            "7.4321651,43.747839",
+            "--candidates",
+            "10",
+        ];
+        if let Some(s) = spacing {
+            args.extend(["--spacing", s]);
+        }
+        let out = ksurv(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        let plan = json(&out);
+        let moved = plan["paths"][0]["snap"]["start_m"].as_f64().unwrap();
+        assert!((9.0e6..9.1e6).contains(&moved), "{moved}");
+        let lines: Vec<&str> = stderr.lines().collect();
+        assert_eq!(lines.len(), 1, "{stderr}");
+        let prefix = "note: <flags>: robot 0's start is ";
+        assert!(lines[0].starts_with(prefix), "{stderr}");
+        let said: f64 = lines[0][prefix.len()..]
+            .split(' ')
+            .next()
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("no distance in {stderr}"));
+        assert_eq!(said, moved, "{stderr}");
+        assert!(
+            lines[0].contains("m from the vertex it snapped to")
+                && lines[0].contains(&format!("snap tolerance of {tolerance}")),
+            "{stderr}"
+        );
+    }
+}
