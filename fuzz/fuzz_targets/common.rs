@@ -1,9 +1,36 @@
-//! Shared by the fuzz targets: after a successful load, a small evaluation, so that a map that
-//! loads but is malformed inside (a bad edge, a NaN coordinate) is caught by the core.
+//! Shared by the fuzz targets: the input written to a scratch file, so that it is read through
+//! the same bounded, size-checked entry points as the CLI's (`maps::read_limited`, the OSM
+//! reader's `Read::take` and its node, reference and vertex limits); and after a successful
+//! load, a small evaluation, so that a map that loads but is malformed inside (a bad edge, a
+//! NaN coordinate) is caught by the core.
+#![allow(dead_code)] // each target uses its own part
 
 use ksurv::eval::{evaluate, Method};
 use ksurv::maps::Map;
 use ksurv::problem::{Problem, Robot, TrapSpec};
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// Writes `data` to `name` in this process's scratch directory (under the system temporary
+/// directory, one per process, so parallel fuzzing jobs do not share files) and returns its
+/// path.
+pub fn input_file(name: &str, data: &[u8]) -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    let dir = DIR.get_or_init(|| {
+        let d = std::env::temp_dir().join(format!("ksurv-fuzz-{}", std::process::id()));
+        std::fs::create_dir_all(&d).expect("create the scratch directory");
+        d
+    });
+    let path = dir.join(name);
+    std::fs::write(&path, data).expect("write the fuzz input");
+    path
+}
+
+/// A directory that does not exist, as the base of problem files: map files named by a
+/// relative path do not load.
+pub fn no_base() -> &'static std::path::Path {
+    std::path::Path::new("/nonexistent-ksurv-fuzz")
+}
 
 /// Maps larger than this are only loaded, not evaluated (keeps each run fast).
 const EVAL_LIMIT: usize = 20_000;

@@ -1,6 +1,10 @@
-//! Fuzzes the paths-file reader: arbitrary bytes, parsed as JSON, then `parse_paths` against a
-//! fixed 3x3 problem with two robots; accepted paths are evaluated exactly.
+//! Fuzzes the paths-file reader: arbitrary bytes, written to a file and read by
+//! `Problem::read_paths` (the CLI's bounded reader and `parse_paths`) against a fixed 3x3
+//! problem with two robots; accepted paths are evaluated exactly.
 #![no_main]
+
+#[path = "common.rs"]
+mod common;
 
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
@@ -19,11 +23,8 @@ fn problem() -> &'static ksurv::problem::Problem {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(value) = serde_json::from_slice::<serde_json::Value>(data) else {
-        return;
-    };
     let p = problem();
-    let Ok(paths) = p.parse_paths(&value, "fuzz.json") else {
+    let Ok(paths) = p.read_paths(&common::input_file("paths.json", data)) else {
         return;
     };
     assert_eq!(paths.len(), 2);

@@ -1,16 +1,22 @@
-//! Fuzzes the problem-file reader: arbitrary bytes, parsed as JSON, then `Problem::from_json`
-//! (map paths resolve against an empty directory, so only inline grids and graphs load); a
-//! problem that loads gets its first robot's shortest path evaluated.
+//! Fuzzes the problem-file reader: arbitrary bytes, written to a file and read by
+//! `problem::read_json` (the CLI's bounded reader, 64 MiB limit, duplicate keys refused), then
+//! `Problem::from_json` (map paths resolve against a missing directory, so only inline grids
+//! and graphs load, with the cell and vertex limits); a problem that loads gets its robots'
+//! shortest paths evaluated.
 #![no_main]
+
+#[path = "common.rs"]
+mod common;
 
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(value) = serde_json::from_slice::<serde_json::Value>(data) else {
+    let path = common::input_file("problem.json", data);
+    let Ok(value) = ksurv::problem::read_json(&path) else {
         return;
     };
-    let base = std::path::Path::new("/nonexistent-ksurv-fuzz");
-    let Ok(problem) = ksurv::problem::Problem::from_json(&value, base, "fuzz.json") else {
+    let Ok(problem) = ksurv::problem::Problem::from_json(&value, common::no_base(), "fuzz.json")
+    else {
         return;
     };
     let g = &problem.map.graph;

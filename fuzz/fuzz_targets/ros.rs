@@ -2,7 +2,9 @@
 //! byte into YAML text and image bytes (PGM or PNG), which go through `parse_yaml`,
 //! `decode_image`, `free_mask` and `grid::build` exactly as `load_ros` does; a map that loads
 //! gets a shortest path evaluated. Without a NUL, the whole input is the image, with a fixed
-//! valid YAML.
+//! valid YAML. When the YAML names the image `m.pgm`, both are also written to files and loaded
+//! by `load_ros` (the bounded readers of the YAML and the image), which must give the same
+//! graph.
 #![no_main]
 
 #[path = "common.rs"]
@@ -21,9 +23,14 @@ fuzz_target!(|data: &[u8]| {
         },
         None => (YAML, data),
     };
-    let Ok(yaml) = ros::parse_yaml(yaml, "fuzz.yaml") else {
+    let text = yaml;
+    let Ok(yaml) = ros::parse_yaml(text, "fuzz.yaml") else {
         return;
     };
+    let from_files = (yaml.image == "m.pgm").then(|| {
+        common::input_file("m.pgm", image);
+        ros::load_ros(&common::input_file("fuzz.yaml", text.as_bytes()), 4)
+    });
     let Ok(raster) = ros::decode_image(image, "fuzz.pgm") else {
         return;
     };
@@ -33,11 +40,13 @@ fuzz_target!(|data: &[u8]| {
         resolution: yaml.resolution,
         origin: [yaml.origin[0], yaml.origin[1]],
     };
-    common::evaluate_one_path(grid::build(
-        raster.width,
-        raster.height,
-        &passable,
-        4,
-        frame,
-    ));
+    let map = grid::build(raster.width, raster.height, &passable, 4, frame);
+    if let Some(loaded) = from_files {
+        let loaded = loaded.expect("load_ros takes what the bytes-level reader takes");
+        assert_eq!(
+            (loaded.graph.num_vertices(), loaded.graph.num_edges()),
+            (map.graph.num_vertices(), map.graph.num_edges())
+        );
+    }
+    common::evaluate_one_path(map);
 });
