@@ -427,6 +427,7 @@ struct LimitedRun {
 
 /// Runs `ksurv args` in `dir` with its address space limited to [`WORST_CASE_AS`], its output
 /// going to files in `dir` (no pipe to drain), and reaps it with `wait4` for its peak RSS.
+#[allow(clippy::zombie_processes)] // reaped by `wait4`, not by `Child::wait`
 fn ksurv_limited(dir: &Path, args: &[&str]) -> LimitedRun {
     use std::os::unix::process::{CommandExt, ExitStatusExt};
     let (so, se) = (dir.join("stdout.txt"), dir.join("stderr.txt"));

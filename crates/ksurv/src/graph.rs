@@ -231,3 +231,33 @@ impl Graph {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn from_edges_sorts_neighbours_drops_loops_and_keeps_the_shortest_parallel_edge() {
+        let coords = vec![[0.0; 2]; 4];
+        let g = Graph::from_edges(
+            coords,
+            &[
+                (2, 0, 5.0),
+                (0, 1, 1.0),
+                (1, 1, 9.0),
+                (0, 2, 3.0),
+                (3, 0, 2.0),
+                (2, 0, 4.0),
+            ],
+        );
+        assert_eq!(g.num_edges(), 3);
+        assert_eq!(g.neighbors(0), &[1, 2, 3]);
+        assert_eq!(g.neighbor_lengths(0), &[1.0, 3.0, 2.0]);
+        assert_eq!(g.neighbors(1), &[0]);
+        assert_eq!(g.neighbors(2), &[0]);
+        assert_eq!(g.edge_length(2, 0), Some(3.0));
+        assert_eq!(g.num_arcs(), 6);
+        let empty = Graph::from_edges(vec![[0.0; 2]; 2], &[]);
+        assert_eq!((empty.num_edges(), empty.neighbors(1).len()), (0, 0));
+    }
+}

@@ -32,6 +32,10 @@
 //!   `m = ⌈L / s⌉` equal pieces of length `L / m ≤ s` by `m − 1` new vertices placed along the
 //!   great circle, so that trap discs see a uniform discretisation (the paper's Fig. 1). The new
 //!   vertices follow the OSM nodes, numbered edge by edge in increasing `(u, v)` order.
+//! * **Limits**: at most [`MAX_OSM_NODES`] nodes and [`MAX_WAY_REFS`] highway node references,
+//!   counted as they stream in, and at most [`MAX_VERTICES`] vertices, the densified ones
+//!   included (counted from the edge lengths before any is placed); each is an error naming the
+//!   file and `nodes`, `ways` or `spacing`. The worst case within them peaks at about 1.7 GB.
 //! * **Coordinates**: local planar metres, x east and y north, by the equirectangular projection
 //!   [`GeoInfo`] about the middle of the vertices' longitude/latitude bounding box. Data crossing
 //!   the ±180° meridian is not supported (it would be projected across the globe).
@@ -559,6 +563,55 @@ mod tests {
             );
         }
         assert_eq!(great_circle_point(a, a, 0.5), a);
+    }
+
+    #[test]
+    fn fragments_by_union_find_match_graph_components() {
+        // A deterministic pseudo-random sparse graph of many components.
+        let n = 500u32;
+        let mut x = 12345u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut pairs: Vec<(VertexId, VertexId)> = (0..300)
+            .map(|_| {
+                let (a, b) = ((next() % n as u64) as u32, (next() % n as u64) as u32);
+                (a.min(b), a.max(b))
+            })
+            .filter(|&(a, b)| a != b)
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let lonlat: Vec<[f64; 2]> = (0..n).map(|i| [f64::from(i), 0.0]).collect();
+        let edges: Vec<_> = pairs.iter().map(|&(a, b)| (a, b, 0.0)).collect();
+        let comp = Graph::from_edges(vec![[0.0; 2]; n as usize], &edges).components();
+        for min in [2, 3, 5, 1000] {
+            let (kept, kept_pairs) = drop_fragments(lonlat.clone(), pairs.clone(), min);
+            let mut size = vec![0usize; n as usize];
+            for &c in &comp {
+                size[c as usize] += 1;
+            }
+            let largest = (0..size.len()).rev().max_by_key(|&c| size[c]).unwrap();
+            let keep: Vec<bool> = comp
+                .iter()
+                .map(|&c| c as usize == largest || size[c as usize] >= min)
+                .collect();
+            let want: Vec<[f64; 2]> = (0..n as usize)
+                .filter(|&v| keep[v])
+                .map(|v| lonlat[v])
+                .collect();
+            assert_eq!(kept, want, "min {min}");
+            let id = |v: u32| kept.iter().position(|p| p[0] == f64::from(v)).unwrap() as u32;
+            let want_pairs: Vec<_> = pairs
+                .iter()
+                .filter(|&&(a, _)| keep[a as usize])
+                .map(|&(a, b)| (id(a), id(b)))
+                .collect();
+            assert_eq!(kept_pairs, want_pairs, "min {min}");
+        }
     }
 
     #[test]
