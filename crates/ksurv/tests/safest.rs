@@ -114,7 +114,7 @@ fn safest_routes_are_valid_and_safen_never_raises_the_union() {
             found_optimum += 1;
         }
         for p in all.iter().take(20) {
-            let q = safen(&g, &table, &table.weight, p.clone(), 1.0, None);
+            let q = safen(&g, &table, &table.weight, p.clone(), None);
             assert!(
                 is_path(&g, &q, s, t),
                 "safen gave {q:?} from {p:?} on {desc}"

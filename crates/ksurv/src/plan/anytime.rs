@@ -4,8 +4,10 @@
 //! Each restart round draws a fresh candidate pool from a portfolio of generators (random
 //! spanning trees, the penalty method at two factors), each round with its own random stream
 //! and twice the candidates and local maxima of the round before (up to 16 times the options'),
-//! adds it to the first pool (which holds the safest-route candidates), and runs selection and
-//! local search again, seeded with the best plan so far. (Restarts from a fresh selection
+//! adds it to the first pool (which holds the safest-route candidates), together with each route
+//! of the best plan safened ([`super::safest::safen`], a move that may lengthen the route), alone
+//! and away from the plan's other routes, and runs selection and local search again, seeded
+//! with the best plan so far. (Restarts from a fresh selection
 //! instead, or every other round, did slightly worse over the paper's environments.) The local search
 //! starts from that plan and only accepts improvements, and its escapes are perturbations
 //! around it, so the value never falls, and a longer limit gives more rounds.
@@ -65,6 +67,12 @@ pub(super) fn restarts(
     let mut finders: Vec<Option<PathFinder<'_>>> =
         (0..team.candidates.len()).map(|_| None).collect();
     let mut scratch = ForbidScratch::default();
+    // The safening of the best plan's routes (small maps only, as in generation).
+    let table = (g.num_vertices() <= super::paths::ASTAR_MIN_VERTICES
+        && super::safest::risk_work(g, &problem.traps)
+            .is_some_and(|w| w <= super::safest::MAX_RISK_WORK))
+    .then(|| super::safest::ArcTraps::new(g, &problem.traps))
+    .flatten();
     for round in 1u64.. {
         if Instant::now() >= deadline {
             break;
@@ -89,6 +97,37 @@ pub(super) fn restarts(
                 if !pool[pi].iter().any(|c| c.path == p) {
                     let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
                     pool[pi].push(Candidate { path: p, forbid });
+                }
+            }
+        }
+        // Lengthening moves: each route of the best plan safened, alone and (raising the traps
+        // of the plan's other routes) away from them.
+        if let Some(table) = &table {
+            let routes: Vec<(usize, &Vec<VertexId>)> = {
+                let mut r: Vec<(usize, &Vec<VertexId>)> =
+                    pair_of.iter().copied().zip(&best.paths).collect();
+                r.sort();
+                r.dedup();
+                r
+            };
+            for &(pi, route) in &routes {
+                let mut apart = table.weight.clone();
+                for &(_, other) in routes.iter().filter(|o| o.1 != route) {
+                    for &v in other {
+                        for &c in table.at.row(v as usize) {
+                            apart[c as usize] = table.weight[c as usize] * super::safest::APART;
+                        }
+                    }
+                }
+                for base in [&table.weight, &apart] {
+                    if Instant::now() >= deadline {
+                        break;
+                    }
+                    let p = super::safest::safen(g, table, base, route.clone(), Some(deadline));
+                    if !pool[pi].iter().any(|c| c.path == p) {
+                        let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
+                        pool[pi].push(Candidate { path: p, forbid });
+                    }
                 }
             }
         }

@@ -31,6 +31,10 @@ use std::time::Instant;
 /// large discs) the safest-route candidates are left out.
 pub const MAX_RISK_WORK: f64 = 1.5e8;
 
+/// The factor on the weights of traps that other routes of a plan meet, when a route is
+/// safened away from them.
+pub const APART: f64 = 3.0;
+
 /// Each arc's new traps: for the arc `u → v`, the traps at `v` that are not at `u`
 /// (indexed like [`Graph::arc_lengths`]), with each trap's weight `w_c = −ln(1 − p_c)` (`p`
 /// capped just below 1). A variable trap's shapes count as traps of their own.
@@ -268,17 +272,14 @@ pub fn safest_routes(
         if let Some(q) = dijkstra(g, &mixed(&risk, top), s, Some(t)).path_to(t) {
             offer(q.clone(), &mut out);
             if !expired() {
-                offer(
-                    safen(g, table, &weight, q.clone(), scale, deadline),
-                    &mut out,
-                );
+                offer(safen(g, table, &weight, q.clone(), deadline), &mut out);
             }
             last = Some(q);
         }
     }
     if let Some(p) = safest {
         if !expired() {
-            offer(safen(g, table, &table.weight, p, scale, deadline), &mut out);
+            offer(safen(g, table, &table.weight, p, deadline), &mut out);
         }
     }
     out
@@ -286,7 +287,8 @@ pub fn safest_routes(
 
 /// Local search on a route's exact union (see the module doc): for windows of a half, a quarter
 /// and an eighth of the route (at least 4 arcs), stepping by half a window, the window is
-/// replaced by the shortest detour under `length + 1000 · scale · risk`, where risk counts the
+/// replaced by the shortest detour under `length + 1000 · scale · risk` (`scale`: the route's
+/// length over its union weight, so that risk dominates and length breaks ties), where risk counts the
 /// trap weights `base` (the table's own weights, or raised ones) of only the traps that the rest
 /// of the route does not meet; the detour is kept (loops removed) when the route's exact union
 /// weight under `base` falls. Repeats while a pass improves, at most 4 passes.
@@ -298,13 +300,16 @@ pub fn safen(
     table: &ArcTraps,
     base: &[f64],
     mut route: Vec<VertexId>,
-    scale: f64,
     deadline: Option<Instant>,
 ) -> Vec<VertexId> {
     let len = g.arc_lengths();
     let mut mark = vec![false; table.weight.len()];
     let mut best = union_weight(table, base, &route, &mut mark);
-    let factor = 1000.0 * scale;
+    let length = path_sum(g, &route, len);
+    if best <= 0.0 || length <= 0.0 {
+        return route;
+    }
+    let factor = 1000.0 * length / best;
     // Arc weights with every trap counted; a window's weights subtract the traps met outside.
     let full: Vec<f64> = len
         .iter()
