@@ -537,6 +537,9 @@ pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `plan --method exact --time-limit T` gives its incumbent heuristic `T / INCUMBENT_SHARE`.
+const INCUMBENT_SHARE: f64 = 10.0;
+
 /// The complete search, seeded with the heuristic plan.
 fn exact_report(
     problem: &Problem,
@@ -550,13 +553,14 @@ fn exact_report(
     // Refused requests are refused before the incumbent is planned.
     ksurv::plan::exact::check(problem, k)?;
     let start = std::time::Instant::now();
-    // The time limit covers both: the incumbent's heuristic stops at it, and the search has
-    // what is left (at least a millisecond, so that it bounds the open part).
+    // The time limit covers both: the incumbent's heuristic, anytime, improves its plan for a
+    // tenth of it (INCUMBENT_SHARE), and the search has what is left (at least a millisecond,
+    // so that it bounds the open part).
     let heuristic = plan_with_progress(
         problem,
         k,
         &HeuristicOptions {
-            time_limit,
+            time_limit: time_limit.map(|t| t.div_f64(INCUMBENT_SHARE)),
             ..*opts
         },
         progress,
