@@ -4,10 +4,11 @@
 //! Each restart round draws a fresh candidate pool from a portfolio of generators (random
 //! spanning trees, the penalty method at two factors), each round with its own random stream
 //! and twice the candidates and local maxima of the round before (up to 16 times the options'),
-//! adds it to the first pool (which holds the safest-route candidates), together with each route
-//! of the best plan safened ([`super::safest::safen`], a move that may lengthen the route), alone
-//! and away from the plan's other routes, and runs selection and local search again, seeded
-//! with the best plan so far. (Restarts from a fresh selection
+//! adds it to the first pool (which holds the safest-route candidates), together with the routes
+//! of the best plan safened ([`super::safest::safen`], a move that may lengthen the route), and
+//! runs selection and local search again, seeded with the best plan so far. Without a time
+//! limit, [`polish`] is the default plan's one such step: its routes safened and offered to a
+//! replacement. (Restarts from a fresh selection
 //! instead, or every other round, did slightly worse over the paper's environments.) The local search
 //! starts from that plan and only accepts improvements, and its escapes are perturbations
 //! around it, so the value never falls, and a longer limit gives more rounds.
@@ -16,6 +17,7 @@ use super::generate::{generate_with, Generator};
 use super::heuristic::{HeuristicOptions, Team, TeamRun};
 use super::improve::Candidate;
 use super::paths::PathFinder;
+use super::safest::ArcTraps;
 use crate::graph::VertexId;
 use crate::traps::ForbidScratch;
 use crate::Result;
@@ -68,11 +70,7 @@ pub(super) fn restarts(
         (0..team.candidates.len()).map(|_| None).collect();
     let mut scratch = ForbidScratch::default();
     // The safening of the best plan's routes (small maps only, as in generation).
-    let table = (g.num_vertices() <= super::paths::ASTAR_MIN_VERTICES
-        && super::safest::risk_work(g, &problem.traps)
-            .is_some_and(|w| w <= super::safest::MAX_RISK_WORK))
-    .then(|| super::safest::ArcTraps::new(g, &problem.traps))
-    .flatten();
+    let table = safest_table(problem);
     for round in 1u64.. {
         if Instant::now() >= deadline {
             break;
@@ -100,36 +98,9 @@ pub(super) fn restarts(
                 }
             }
         }
-        // Lengthening moves: each route of the best plan safened, alone and (raising the traps
-        // of the plan's other routes) away from them.
+        // Lengthening moves: each route of the best plan safened.
         if let Some(table) = &table {
-            let routes: Vec<(usize, &Vec<VertexId>)> = {
-                let mut r: Vec<(usize, &Vec<VertexId>)> =
-                    pair_of.iter().copied().zip(&best.paths).collect();
-                r.sort();
-                r.dedup();
-                r
-            };
-            for &(pi, route) in &routes {
-                let mut apart = table.weight.clone();
-                for &(_, other) in routes.iter().filter(|o| o.1 != route) {
-                    for &v in other {
-                        for &c in table.at.row(v as usize) {
-                            apart[c as usize] = table.weight[c as usize] * super::safest::APART;
-                        }
-                    }
-                }
-                for base in [&table.weight, &apart] {
-                    if Instant::now() >= deadline {
-                        break;
-                    }
-                    let p = super::safest::safen(g, table, base, route.clone(), Some(deadline));
-                    if !pool[pi].iter().any(|c| c.path == p) {
-                        let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
-                        pool[pi].push(Candidate { path: p, forbid });
-                    }
-                }
-            }
+            add_safened(team, table, pair_of, &best.paths, &mut pool, Some(deadline));
         }
         if Instant::now() >= deadline {
             break;
@@ -158,4 +129,124 @@ pub(super) fn restarts(
         }
     }
     Ok(best)
+}
+
+/// The safest-route table of the problem, on maps where the planner builds it (see
+/// [`super::safest::MAX_RISK_WORK`]).
+pub(super) fn safest_table(problem: &crate::problem::Problem) -> Option<ArcTraps> {
+    let g = &problem.map.graph;
+    (g.num_vertices() <= super::paths::ASTAR_MIN_VERTICES
+        && super::safest::risk_work(g, &problem.traps)
+            .is_some_and(|w| w <= super::safest::MAX_RISK_WORK))
+    .then(|| ArcTraps::new(g, &problem.traps))
+    .flatten()
+}
+
+/// Adds to `pool` each distinct route of `paths` (robot `i` of pair `pair_of[i]`) safened
+/// ([`super::safest::safen`], a move that may lengthen the route): a route of several robots
+/// alone, a route of one away from the plan's other routes (their traps' weights times
+/// [`super::safest::APART`]).
+fn add_safened(
+    team: &Team<'_>,
+    table: &ArcTraps,
+    pair_of: &[usize],
+    paths: &[Vec<VertexId>],
+    pool: &mut [Vec<Candidate>],
+    deadline: Option<Instant>,
+) {
+    let problem = team.problem;
+    let g = &problem.map.graph;
+    let mut scratch = ForbidScratch::default();
+    let mut routes: Vec<(usize, &Vec<VertexId>)> = pair_of.iter().copied().zip(paths).collect();
+    routes.sort();
+    routes.dedup();
+    for &(pi, route) in &routes {
+        let mut apart = table.weight.clone();
+        for &(_, other) in routes.iter().filter(|o| o.1 != route) {
+            for &v in other {
+                for &c in table.at.row(v as usize) {
+                    apart[c as usize] = table.weight[c as usize] * super::safest::APART;
+                }
+            }
+        }
+        // A route of several robots is safened for itself, a route of one robot away from the
+        // others (both ways did no better on the paper's environments).
+        let shared = pair_of
+            .iter()
+            .zip(paths)
+            .filter(|(_, p)| *p == route)
+            .count()
+            > 1;
+        let bases: Vec<&Vec<f64>> = if shared || routes.len() == 1 {
+            vec![&table.weight]
+        } else {
+            vec![&apart]
+        };
+        for base in bases {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return;
+            }
+            let p = super::safest::safen(g, table, base, route.clone(), deadline);
+            if !pool[pi].iter().any(|c| c.path == p) {
+                let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
+                pool[pi].push(Candidate { path: p, forbid });
+            }
+        }
+    }
+}
+
+/// A polished plan ([`polish`]).
+pub(super) struct Polished {
+    /// One path per robot.
+    pub paths: Vec<Vec<VertexId>>,
+    /// Their `Survive_k`.
+    pub value: f64,
+    /// Evaluations of the replacement.
+    pub evaluations: u64,
+}
+
+/// The default plan's last step: the routes of `first` safened once more, after local search
+/// moved them (alone for a route of several robots, away from the other routes for a route of
+/// one), offered to a replacement whose only candidates are those routes and `first`'s own.
+/// `None` when the map has no safest-route table or nothing improved.
+///
+/// Errors only as [`Team::replace_only`] does.
+pub(super) fn polish(
+    team: &Team<'_>,
+    pair_of: &[usize],
+    first: &TeamRun,
+) -> Result<Option<Polished>> {
+    let Some(table) = safest_table(team.problem) else {
+        return Ok(None);
+    };
+    let g = &team.problem.map.graph;
+    let mut pool: Vec<Vec<Candidate>> = vec![Vec::new(); team.candidates.len()];
+    let mut scratch = ForbidScratch::default();
+    for (&pi, p) in pair_of.iter().zip(&first.paths) {
+        if !pool[pi].iter().any(|c| &c.path == p) {
+            let forbid = Arc::new(team.problem.traps.forbid(g, p, &mut scratch));
+            pool[pi].push(Candidate {
+                path: p.clone(),
+                forbid,
+            });
+        }
+    }
+    let before: Vec<usize> = pool.iter().map(Vec::len).collect();
+    add_safened(
+        team,
+        &table,
+        pair_of,
+        &first.paths,
+        &mut pool,
+        team.deadline,
+    );
+    if pool.iter().zip(&before).all(|(p, &b)| p.len() == b) {
+        return Ok(None);
+    }
+    let (paths, value, evaluations) = team.replace_only(pair_of, &first.paths, pool)?;
+    Ok((value > first.value).then_some(Polished {
+        paths,
+        value,
+        evaluations,
+    }))
 }

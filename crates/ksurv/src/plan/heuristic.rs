@@ -496,6 +496,16 @@ pub fn plan_prepared_with_progress(
     }
     let ladder_ms = ms(t1);
     let mut run = team.run(&pair_of, seed.as_deref())?;
+    // The routes safened once more, after local search moved them.
+    if opts.improve == Mode::Joint && !run.stopped_early {
+        let t = Instant::now();
+        if let Some(better) = super::anytime::polish(&team, &pair_of, &run)? {
+            evaluations += better.evaluations;
+            run.paths = better.paths;
+            run.value = better.value;
+        }
+        run.imp_ms += ms(t);
+    }
     // Anytime: with a time limit, restarts around the best plan until the limit.
     if opts.improve == Mode::Joint && !stopped && !run.stopped_early {
         if let Some(deadline) = deadline {
@@ -712,6 +722,44 @@ impl Team<'_> {
             evaluations: improver.evaluations,
             stopped_early: cancelled || improver.stopped_early(),
         })
+    }
+}
+
+impl Team<'_> {
+    /// Replacement alone (no selection, no shortening) from the plan `paths` of the robots
+    /// `pair_of`, with `pool` as each pair's candidates: the plan's value and paths after it.
+    pub(super) fn replace_only(
+        &self,
+        pair_of: &[usize],
+        paths: &[Vec<VertexId>],
+        pool: Vec<Vec<Candidate>>,
+    ) -> Result<(Vec<Vec<VertexId>>, f64, u64)> {
+        let problem = self.problem;
+        let pairs = {
+            let mut p = pair_of.to_vec();
+            p.sort_unstable();
+            p.dedup();
+            p.len()
+        };
+        let weighted = pair_of.len() > self.opts.max_routes.max(pairs);
+        let mut slots = seed_slots(paths, pair_of, weighted);
+        // Free slots, for split moves.
+        while weighted && slots.len() < self.opts.max_routes.max(pairs) {
+            let (pi, _, p) = slots[0].clone();
+            slots.push((pi, 0, p));
+        }
+        let mut improver = Improver::weighted(
+            &problem.map.graph,
+            &problem.traps,
+            self.k,
+            slots,
+            pair_of,
+            pool,
+            self.opts.window,
+        )?;
+        improver.set_deadline(self.deadline);
+        improver.replacement(self.opts.improve);
+        Ok((improver.paths(), improver.value(), improver.evaluations))
     }
 }
 

@@ -285,13 +285,17 @@ pub fn safest_routes(
     out
 }
 
+/// Most passes of [`safen`] over the route's windows (a third and a fourth pass changed no
+/// plan on the paper's environments, seeds 1–10, k = 1–4).
+pub const SAFEN_PASSES: usize = 2;
+
 /// Local search on a route's exact union (see the module doc): for windows of a half, a quarter
 /// and an eighth of the route (at least 4 arcs), stepping by half a window, the window is
 /// replaced by the shortest detour under `length + 1000 · scale · risk` (`scale`: the route's
 /// length over its union weight, so that risk dominates and length breaks ties), where risk counts the
 /// trap weights `base` (the table's own weights, or raised ones) of only the traps that the rest
 /// of the route does not meet; the detour is kept (loops removed) when the route's exact union
-/// weight under `base` falls. Repeats while a pass improves, at most 4 passes.
+/// weight under `base` falls. Repeats while a pass improves, at most [`SAFEN_PASSES`] passes.
 ///
 /// Complexity: per window, one Dijkstra and `O(Σ_c |arcs_of(c)|)` over the traps met outside
 /// the window (the arcs whose weight changes).
@@ -318,7 +322,7 @@ pub fn safen(
         .collect();
     let mut w = full.clone();
     let mut zeroed: Vec<u32> = Vec::new();
-    for _pass in 0..4 {
+    for _pass in 0..SAFEN_PASSES {
         let mut improved = false;
         for div in [2usize, 4, 8] {
             let span = (route.len() / div).max(5);
