@@ -33,11 +33,8 @@ fuzz_target!(|data: &[u8]| {
         resolution: yaml.resolution,
         origin: [yaml.origin[0], yaml.origin[1]],
     };
-    common::evaluate_one_path(grid::build(
-        raster.width,
-        raster.height,
-        &passable,
-        4,
-        frame,
-    ));
+    common::evaluate_one_path(
+        grid::build(raster.width, raster.height, &passable, 4, frame)
+            .expect("the mask has one entry per pixel"),
+    );
 });

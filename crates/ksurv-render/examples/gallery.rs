@@ -170,7 +170,8 @@ fn main() {
             resolution: 0.05,
             origin: [-2.0, -3.0],
         },
-    );
+    )
+    .unwrap();
     let info = map.grid().unwrap();
     let (s, g) = (
         info.vertex_of_cell[5 * w + 5],
@@ -312,7 +313,7 @@ fn main() {
     }
     free[0] = true;
     free[side * side - 1] = true;
-    let map = build(side, side, &free, 4, GridFrame::Cells);
+    let map = build(side, side, &free, 4, GridFrame::Cells).unwrap();
     let info = map.grid().unwrap();
     let comps = map.graph.components();
     let s = info.vertex_of_cell[0];

@@ -247,7 +247,7 @@ fn cell_grids_are_row_down_and_world_grids_y_up() {
     let free = vec![true; 10 * 5];
     let robots = vec![Robot { start: 0, goal: 49 }];
     let cells = Problem::new(
-        build(10, 5, &free, 4, GridFrame::Cells),
+        build(10, 5, &free, 4, GridFrame::Cells).unwrap(),
         TrapSpec::Disc {
             radius: 1.0,
             p: 0.1,
@@ -266,7 +266,8 @@ fn cell_grids_are_row_down_and_world_grids_y_up() {
             resolution: 0.5,
             origin: [3.0, -7.0],
         },
-    );
+    )
+    .unwrap();
     let world = Problem::new(
         world_map,
         TrapSpec::Disc {

@@ -18,7 +18,7 @@ use std::time::Duration;
 
 /// An open `side × side` grid, corner to corner, uniform disc traps.
 fn square(side: usize, radius: f64, p: f64, n: usize, k: usize) -> Problem {
-    let map = grid::build(side, side, &vec![true; side * side], 4, GridFrame::Cells);
+    let map = grid::build(side, side, &vec![true; side * side], 4, GridFrame::Cells).unwrap();
     let robot = Robot {
         start: 0,
         goal: (side * side - 1) as VertexId,

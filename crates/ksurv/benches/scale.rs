@@ -22,10 +22,9 @@ use std::hint::black_box;
 /// `m` paths; trap `t` blocks paths `t − span + 1 ..= t`; scrambled.
 fn band(m: usize, span: usize) -> (TrapModel, Vec<Forbid>) {
     let nt = m + span;
-    let model = TrapModel::Fixed(FixedTraps::new(
-        (0..nt).map(|t| (vec![t as u32], 0.01)).collect(),
-        nt,
-    ));
+    let model = TrapModel::Fixed(
+        FixedTraps::new((0..nt).map(|t| (vec![t as u32], 0.01)).collect(), nt).unwrap(),
+    );
     let mut forbids: Vec<Forbid> = (0..m)
         .map(|c| Forbid::Fixed((c..c + span).map(|t| t as u32).collect()))
         .collect();

@@ -108,7 +108,7 @@ fn square(side: usize, obstacles: usize, radius: f64, p: f64, n: usize, k: usize
             continue;
         }
         free[c] = false;
-        let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+        let map = grid::build(side, side, &free, 4, GridFrame::Cells).unwrap();
         let info = map.grid().unwrap();
         let comp = map.graph.components();
         if comp[info.vertex_of_cell[0] as usize]
@@ -119,7 +119,7 @@ fn square(side: usize, obstacles: usize, radius: f64, p: f64, n: usize, k: usize
             free[c] = true;
         }
     }
-    let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+    let map = grid::build(side, side, &free, 4, GridFrame::Cells).unwrap();
     let info = map.grid().unwrap();
     let robot = Robot {
         start: info.vertex_of_cell[0],

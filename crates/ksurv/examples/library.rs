@@ -2,81 +2,49 @@
 //!
 //! Run with `cargo run --release -p ksurv --example library`.
 
-use ksurv::eval::{evaluate, Method};
-use ksurv::maps::grid;
-use ksurv::plan::heuristic::{plan, HeuristicOptions};
-use ksurv::problem::{Problem, Robot, TrapSpec};
+use ksurv::{Method, Neighborhood, PlanOptions, Problem};
 
 fn main() -> Result<(), ksurv::Error> {
-    // A 12 x 6 grid with a wall in the middle, open at the top and the bottom.
-    let rows: Vec<String> = [
+    // A 12 x 6 grid with a wall in the middle, open at the top and the bottom; three robots
+    // cross it from cell (0, 3) to cell (11, 3) under disc traps, and two of them must arrive.
+    let rows = [
         "............",
         ".....@......",
         ".....@......",
         ".....@......",
         ".....@......",
         "............",
-    ]
-    .iter()
-    .map(|r| r.to_string())
-    .collect();
-    let map = grid::from_rows(&rows, 4, "<code>", "grid")?;
-    let cell = |x: usize, y: usize| map.grid().expect("grid").vertex_of_cell[y * 12 + x];
-    let (s, g) = (cell(0, 3), cell(11, 3));
-    let robots = vec![Robot { start: s, goal: g }; 3];
-    let problem = Problem::new(
-        map.clone(),
-        TrapSpec::Disc {
-            radius: 1.5,
-            p: 0.05,
-        },
-        robots,
-        2,
-        "<code>",
-    )?;
+    ];
+    let problem = Problem::builder()
+        .grid(&rows, Neighborhood::Four)
+        .disc_traps(1.5, 0.05)
+        .robots(3, (0, 3), (11, 3))
+        .k(2)
+        .build()?;
 
-    // Two robots over the top, one along the bottom.
-    let top: Vec<_> = (0..=3)
-        .rev()
-        .map(|y| cell(0, y))
-        .chain([(0, 0)].into_iter().skip(1).map(|(x, y)| cell(x, y)))
-        .collect();
-    let mut over = top;
-    over.extend((1..=11).map(|x| cell(x, 0)));
-    over.extend((1..=3).map(|y| cell(11, y)));
-    let mut under: Vec<_> = (3..=5).map(|y| cell(0, y)).collect();
-    under.extend((1..=11).map(|x| cell(x, 5)));
-    under.extend((3..=4).rev().map(|y| cell(11, y)));
-    let paths = vec![over.clone(), over, under];
-    for (i, p) in paths.iter().enumerate() {
-        problem
-            .check_path(i, p)
-            .map_err(|m| ksurv::Error::input("<code>", format!("paths[{i}]"), m))?;
-    }
-    let e = evaluate(
-        &problem.traps,
-        &problem.map.graph,
-        &paths,
-        problem.k,
-        Method::Exact,
+    // Hand-made paths, named by cells: two robots over the top, one along the bottom.
+    let top = (0..=3).rev().map(|y| (0, y));
+    let over = problem.path(
+        top.chain((1..=11).map(|x| (x, 0)))
+            .chain((1..=3).map(|y| (11, y))),
     )?;
+    let bottom = (3..=5).map(|y| (0, y)).chain((1..=11).map(|x| (x, 5)));
+    let under = problem.path(bottom.chain((3..=4).rev().map(|y| (11, y))))?;
+    let hand = problem.evaluate(&[over.clone(), over, under], Method::Exact)?;
+    let d = &hand.distribution;
     println!(
-        "hand-made paths: Survive_2 = {:.6}, distribution {:?}",
-        e.survive_k(2),
-        e.distribution
+        "hand-made paths: Survive_2 = {:.6}, distribution {d:?}",
+        hand.survive_k(2)
     );
 
-    let out = plan(&problem, problem.k, &HeuristicOptions::default())?;
+    let plan = problem.plan(&PlanOptions::default())?;
     println!(
         "planned paths:   Survive_2 = {:.6}",
-        out.evaluation.survive_k(2)
+        plan.evaluation.survive_k(2)
     );
-    for (i, p) in out.paths.iter().enumerate() {
-        println!(
-            "  robot {i}: {} vertices, survival {:.4}",
-            p.len(),
-            out.evaluation.survival[i]
-        );
+    for (i, p) in plan.paths.iter().enumerate() {
+        let survival = plan.evaluation.survival[i];
+        println!("  robot {i}: {} vertices, survival {survival:.4}", p.len());
     }
     Ok(())
 }

@@ -20,6 +20,10 @@ pub const RADIUS: f64 = 5.0;
 /// Probability of each disc centre.
 pub const P: f64 = 0.004;
 
+/// The mask is `side × side`, so the grid builds whenever `side²` is at most
+/// [`MAX_CELLS`](crate::maps::MAX_CELLS).
+const GRID: &str = "a side x side mask of at most MAX_CELLS cells";
+
 /// The obstacle mask (`true` = free), row-major, for a seed.
 pub fn layout(seed: u64) -> Vec<bool> {
     layout_sized(seed, SIDE, OBSTACLES)
@@ -44,7 +48,7 @@ pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
         }
         free[0] = true;
         free[side * side - 1] = true;
-        let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+        let map = grid::build(side, side, &free, 4, GridFrame::Cells).expect(GRID);
         let comps = map.graph.components();
         let info = map.grid().expect("grid");
         let (s, g) = (info.vertex_of_cell[0], info.vertex_of_cell[side * side - 1]);
@@ -65,7 +69,7 @@ pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
 /// ```
 pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
     let free = layout_sized(seed, side, OBSTACLES * side * side / (SIDE * SIDE));
-    let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+    let map = grid::build(side, side, &free, 4, GridFrame::Cells).expect(GRID);
     let info = map.grid().expect("grid");
     let robot = Robot {
         start: info.vertex_of_cell[0],
@@ -91,7 +95,7 @@ pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
 /// ```
 pub fn environment(seed: u64, n: usize, k: usize) -> Problem {
     let free = layout(seed);
-    let map = grid::build(SIDE, SIDE, &free, 4, GridFrame::Cells);
+    let map = grid::build(SIDE, SIDE, &free, 4, GridFrame::Cells).expect(GRID);
     let info = map.grid().expect("grid");
     let robot = Robot {
         start: info.vertex_of_cell[0],

@@ -27,10 +27,9 @@ fn a_million_traps_of_p_1e_12() {
     let m = 1_000_000usize;
     let p = 1e-12;
     // Path A meets every trap, path B the first half (so B blocked implies A blocked).
-    let model = TrapModel::Fixed(FixedTraps::new(
-        (0..m).map(|i| (vec![(i % 2) as u32], p)).collect(),
-        2,
-    ));
+    let model = TrapModel::Fixed(
+        FixedTraps::new((0..m).map(|i| (vec![(i % 2) as u32], p)).collect(), 2).unwrap(),
+    );
     let mut ev = ExactEvaluator::new(&model, 2).unwrap();
     ev.set_path(0, Arc::new(Forbid::Fixed((0..m as u32).collect())));
     ev.set_path(1, Arc::new(Forbid::Fixed((0..(m / 2) as u32).collect())));
@@ -55,10 +54,9 @@ fn probabilities_one_minus_1e_12() {
     // The trap's miss probability as the library sees it: `1 − p` is exact in f64 (Sterbenz), but
     // differs from 1e-12 by about 2e-5 relative, since `p` itself was rounded.
     let q = 1.0 - p;
-    let model = TrapModel::Fixed(FixedTraps::new(
-        vec![(vec![0], p), (vec![1], p), (vec![0, 1], 1e-12)],
-        2,
-    ));
+    let model = TrapModel::Fixed(
+        FixedTraps::new(vec![(vec![0], p), (vec![1], p), (vec![0, 1], 1e-12)], 2).unwrap(),
+    );
     let mut ev = ExactEvaluator::new(&model, 2).unwrap();
     ev.set_path(0, Arc::new(Forbid::Fixed(vec![0, 2])));
     ev.set_path(1, Arc::new(Forbid::Fixed(vec![1, 2])));

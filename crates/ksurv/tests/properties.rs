@@ -85,7 +85,7 @@ fn paths_upto(n: usize) -> impl Strategy<Value = Vec<Vec<u32>>> {
 }
 
 fn fixed_model(ts: &Fixed) -> TrapModel {
-    TrapModel::Fixed(FixedTraps::new(ts.clone(), NV as usize))
+    TrapModel::Fixed(FixedTraps::new(ts.clone(), NV as usize).unwrap())
 }
 
 fn variable_model(ts: &Variable) -> TrapModel {
@@ -93,7 +93,7 @@ fn variable_model(ts: &Variable) -> TrapModel {
 }
 
 fn variable_model_n(ts: &Variable, nv: usize) -> TrapModel {
-    TrapModel::Variable(VariableTraps::new(ts.clone(), nv))
+    TrapModel::Variable(VariableTraps::new(ts.clone(), nv).unwrap())
 }
 
 fn exact(model: &TrapModel, paths: &[Vec<u32>]) -> Vec<f64> {
@@ -299,7 +299,7 @@ proptest! {
     ) {
         // Many traps, so that ids span several 64-bit words; one scratch reused throughout.
         let graph = Graph::from_edges(vec![[0.0, 0.0]; 300], &[]);
-        let fixed = TrapModel::Fixed(FixedTraps::new(traps.iter().map(|t| (t.clone(), 0.5)).collect(), 300));
+        let fixed = TrapModel::Fixed(FixedTraps::new(traps.iter().map(|t| (t.clone(), 0.5)).collect(), 300).unwrap());
         // The same vertex sets as variable shapes, three to a trap.
         let grouped: Variable = traps.chunks(3).map(|c| c.iter().map(|t| (t.clone(), 0.2)).collect()).collect();
         let variable = variable_model_n(&grouped, 300);

@@ -1081,7 +1081,7 @@ fn many_distinct_paths_agree_with_brute_force() {
             "with a certain trap" => traps[5].1 = 1.0,
             _ => {}
         }
-        let model = TrapModel::Fixed(FixedTraps::new(traps.clone(), nv));
+        let model = TrapModel::Fixed(FixedTraps::new(traps.clone(), nv).unwrap());
         let fs = ksurv::eval::forbids(&model, &graph, &paths);
         let distinct: std::collections::HashSet<_> = fs.iter().map(|f| &**f).collect();
         assert_eq!(distinct.len(), 14, "{case}: forbidden sets must differ");
@@ -1152,7 +1152,7 @@ fn different_forbidden_sets_with_equal_sums_stay_apart() {
                 .iter_mut()
                 .for_each(|o| *o = vec![(o[0].0, 0.3), (0, 0.7)]);
         }
-        let model = TrapModel::Fixed(FixedTraps::new(traps, 8));
+        let model = TrapModel::Fixed(FixedTraps::new(traps, 8).unwrap());
         let paths = vec![vec![1, 5, 6], vec![2, 3, 7], vec![1, 5, 6]];
         let masks: Vec<u64> = paths
             .iter()

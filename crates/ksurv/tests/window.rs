@@ -60,10 +60,9 @@ fn fixed_instance(seed: u64, m: usize) -> Instance {
             _ => rng.random_range(0.01..0.9),
         })
         .collect();
-    let model = TrapModel::Fixed(FixedTraps::new(
-        (0..nt).map(|t| (vec![t as u32], ps[t])).collect(),
-        nt,
-    ));
+    let model = TrapModel::Fixed(
+        FixedTraps::new((0..nt).map(|t| (vec![t as u32], ps[t])).collect(), nt).unwrap(),
+    );
     let forbids = (0..m)
         .map(|c| {
             Forbid::Fixed(
@@ -106,7 +105,7 @@ fn variable_instance(seed: u64, m: usize) -> Instance {
         traps.push(list);
     }
     let ns = shape_sets.len();
-    let model = TrapModel::Variable(VariableTraps::new(traps, ns));
+    let model = TrapModel::Variable(VariableTraps::new(traps, ns).unwrap());
     let forbids = (0..m)
         .map(|c| {
             Forbid::Variable(
@@ -229,10 +228,9 @@ fn window_sweep_matches_every_realisation() {
 /// `n` paths in a row on a line graph's traps: trap `i` blocks paths `i .. i + span`.
 fn banded(n: usize, span: usize, p: f64) -> (TrapModel, Vec<Forbid>) {
     let nt = n + span;
-    let model = TrapModel::Fixed(FixedTraps::new(
-        (0..nt).map(|t| (vec![t as u32], p)).collect(),
-        nt,
-    ));
+    let model = TrapModel::Fixed(
+        FixedTraps::new((0..nt).map(|t| (vec![t as u32], p)).collect(), nt).unwrap(),
+    );
     let forbids = (0..n)
         .map(|c| {
             Forbid::Fixed(
@@ -277,26 +275,28 @@ fn evaluate_picks_an_exact_method_or_says_it_did_not() {
     let edges: Vec<(u32, u32, f64)> = (1..=n as u32).map(|i| (0, i, 1.0)).collect();
     let g = Graph::from_edges(coords, &edges);
     let paths: Vec<Vec<u32>> = (1..=n as u32).map(|i| vec![0, i]).collect();
-    let local = TrapModel::Fixed(FixedTraps::new(
-        (1..=n as u32).map(|i| (vec![i], 0.1)).collect(),
-        n + 1,
-    ));
+    let local = TrapModel::Fixed(
+        FixedTraps::new((1..=n as u32).map(|i| (vec![i], 0.1)).collect(), n + 1).unwrap(),
+    );
     let e = evaluate(&local, &g, &paths, 20, Method::Exact).unwrap();
     assert_eq!(e.evaluator, Evaluator::WindowSweep);
     assert!(e.confidence_interval.is_none());
     // Binomial(40, 0.9) at 40: 0.9^40.
     assert!((e.distribution[n] - 0.9f64.powi(n as i32)).abs() < 1e-14);
     // Every trap on every leaf pair (i, i + 20): width 40 over 40 paths, no exact method fits.
-    let wide = TrapModel::Fixed(FixedTraps::new(
-        (1..=n as u32)
-            .flat_map(|i| {
-                (1..=n as u32)
-                    .filter(move |&j| j > i)
-                    .map(move |j| (vec![i, j], 0.001))
-            })
-            .collect(),
-        n + 1,
-    ));
+    let wide = TrapModel::Fixed(
+        FixedTraps::new(
+            (1..=n as u32)
+                .flat_map(|i| {
+                    (1..=n as u32)
+                        .filter(move |&j| j > i)
+                        .map(move |j| (vec![i, j], 0.001))
+                })
+                .collect(),
+            n + 1,
+        )
+        .unwrap(),
+    );
     let e = evaluate(&wide, &g, &paths, 20, Method::Exact).unwrap();
     assert_eq!(e.evaluator, Evaluator::MonteCarlo);
     assert!(!e.evaluator.is_exact());

@@ -34,7 +34,7 @@ use std::sync::Arc;
 /// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
 /// use std::sync::Arc;
 /// // Two traps, p = 0.5 each; path 0 meets trap 0, path 1 meets both.
-/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2));
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2).unwrap());
 /// let mut ev = ExactEvaluator::new(&model, 2).unwrap();
 /// ev.set_path(0, Arc::new(Forbid::Fixed(vec![0])));
 /// ev.set_path(1, Arc::new(Forbid::Fixed(vec![0, 1])));
@@ -112,7 +112,7 @@ impl<'m> ExactEvaluator<'m> {
     /// use ksurv::eval::exact::ExactEvaluator;
     /// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
     /// use std::sync::Arc;
-    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5)], 1));
+    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5)], 1).unwrap());
     /// let mut ev = ExactEvaluator::with_weights(&model, vec![10_000]).unwrap();
     /// ev.set_path(0, Arc::new(Forbid::Fixed(vec![0])));
     /// let d = ev.distribution();

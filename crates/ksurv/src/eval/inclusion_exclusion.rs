@@ -98,7 +98,7 @@ fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
 /// ```
 /// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
 /// use std::sync::Arc;
-/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2));
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2).unwrap());
 /// let fs = vec![Arc::new(Forbid::Fixed(vec![0])), Arc::new(Forbid::Fixed(vec![1]))];
 /// let s1 = ksurv::eval::inclusion_exclusion::survive_k(&model, &fs, 1).unwrap();
 /// assert!((s1 - 0.75).abs() < 1e-15);

@@ -141,7 +141,7 @@ pub fn forbids(model: &TrapModel, graph: &Graph, paths: &[Vec<VertexId>]) -> Vec
 /// use ksurv::eval::{evaluate, Method};
 /// use ksurv::traps::{FixedTraps, TrapModel};
 /// let g = ksurv::graph::Graph::from_edges(vec![[0.0, 0.0], [1.0, 0.0]], &[(0, 1, 1.0)]);
-/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![1], 0.25)], 2));
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![1], 0.25)], 2).unwrap());
 /// let e = evaluate(&model, &g, &[vec![0, 1], vec![0, 1]], 1, Method::Exact).unwrap();
 /// assert_eq!(e.distribution, vec![0.25, 0.0, 0.75]);
 /// ```

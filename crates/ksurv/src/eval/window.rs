@@ -331,7 +331,7 @@ pub fn plan_sweep(
 /// use ksurv::eval::window::{distribution, plan_sweep};
 /// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
 /// // Three paths in a row; trap 0 blocks paths 0 and 1, trap 1 paths 1 and 2 (p = 0.5 each).
-/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2));
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5), (vec![1], 0.5)], 2).unwrap());
 /// let fs = [Forbid::Fixed(vec![0]), Forbid::Fixed(vec![0, 1]), Forbid::Fixed(vec![1])];
 /// let classes: Vec<&Forbid> = fs.iter().collect();
 /// let sweep = plan_sweep(&model, &classes, &[1, 1, 1], None).unwrap();

@@ -9,6 +9,43 @@ use crate::graph::{Graph, VertexId};
 use crate::{Error, Result};
 use std::path::Path;
 
+/// Which neighbours a grid cell is joined to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Neighborhood {
+    /// The four orthogonal neighbours, at distance 1 (the paper's setting).
+    #[default]
+    Four,
+    /// The four orthogonal and the four diagonal neighbours (√2), never cutting a blocked
+    /// corner.
+    Eight,
+}
+
+impl Neighborhood {
+    /// 4 or 8, as written in problem files.
+    ///
+    /// ```
+    /// use ksurv::maps::grid::Neighborhood;
+    /// assert_eq!(Neighborhood::Eight.degree(), 8);
+    /// assert_eq!(Neighborhood::from_degree(4), Some(Neighborhood::Four));
+    /// assert_eq!(Neighborhood::from_degree(6), None);
+    /// ```
+    pub fn degree(self) -> u8 {
+        match self {
+            Neighborhood::Four => 4,
+            Neighborhood::Eight => 8,
+        }
+    }
+
+    /// The neighbourhood of degree 4 or 8.
+    pub fn from_degree(degree: u8) -> Option<Neighborhood> {
+        match degree {
+            4 => Some(Neighborhood::Four),
+            8 => Some(Neighborhood::Eight),
+            _ => None,
+        }
+    }
+}
+
 /// How grid cells map to coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum GridFrame {
@@ -71,47 +108,55 @@ impl GridInfo {
         }
     }
 
-    pub(crate) fn resolve(
-        &self,
-        xy: [f64; 2],
-        graph: &Graph,
-    ) -> std::result::Result<VertexId, String> {
-        match self.frame {
-            GridFrame::Cells => {
-                if xy[0].fract() != 0.0 || xy[1].fract() != 0.0 || xy[0] < 0.0 || xy[1] < 0.0 {
-                    return Err(format!(
-                        "cell [{}, {}] is not a pair of non-negative integers",
-                        xy[0], xy[1]
-                    ));
-                }
-                let (x, y) = (xy[0] as usize, xy[1] as usize);
-                if x >= self.width || y >= self.height {
-                    return Err(format!(
-                        "cell [{x}, {y}] is outside the {}x{} grid",
-                        self.width, self.height
-                    ));
-                }
-                if !self.passable(x, y) {
-                    return Err(format!("cell [{x}, {y}] is blocked, not a free vertex"));
-                }
-                Ok(self.vertex_of_cell[y * self.width + x])
-            }
-            GridFrame::World { .. } => {
-                super::nearest_vertex(graph, xy).ok_or_else(|| "the map has no free cell".into())
-            }
+    /// The vertex of cell `[x, y]` given as numbers (the JSON notation of cell grids).
+    pub(crate) fn resolve_cell(&self, xy: [f64; 2]) -> std::result::Result<VertexId, String> {
+        if xy[0].fract() != 0.0 || xy[1].fract() != 0.0 || xy[0] < 0.0 || xy[1] < 0.0 {
+            return Err(format!(
+                "cell [{}, {}] is not a pair of non-negative integers",
+                xy[0], xy[1]
+            ));
         }
+        self.cell_vertex(xy[0] as usize, xy[1] as usize)
+    }
+
+    /// The vertex of the free cell `(x, y)`, or why there is none.
+    ///
+    /// ```
+    /// let map = ksurv::maps::grid::from_rows(&[".@".into()], 4, "x", "grid").unwrap();
+    /// let info = map.grid().unwrap();
+    /// assert_eq!(info.cell_vertex(0, 0), Ok(0));
+    /// assert_eq!(info.cell_vertex(1, 0).unwrap_err(), "cell [1, 0] is blocked, not a free vertex");
+    /// assert_eq!(info.cell_vertex(0, 1).unwrap_err(), "cell [0, 1] is outside the 2x1 grid");
+    /// ```
+    pub fn cell_vertex(&self, x: usize, y: usize) -> std::result::Result<VertexId, String> {
+        if x >= self.width || y >= self.height {
+            return Err(format!(
+                "cell [{x}, {y}] is outside the {}x{} grid",
+                self.width, self.height
+            ));
+        }
+        if !self.passable(x, y) {
+            return Err(format!("cell [{x}, {y}] is blocked, not a free vertex"));
+        }
+        Ok(self.vertex_of_cell[y * self.width + x])
     }
 }
 
-/// Builds the grid graph of a passability mask (row-major, `width × height`).
+/// Builds the grid graph of a passability mask (row-major, `width × height`). `neighborhood` is
+/// 8 for the 8-neighbourhood, anything else for the 4-neighbourhood
+/// ([`Neighborhood::degree`]).
+///
+/// Errors when the mask does not have `width × height` entries or when that exceeds
+/// [`MAX_CELLS`].
 ///
 /// Complexity: `O(width · height)`.
 ///
 /// ```
 /// use ksurv::maps::grid::{build, GridFrame};
-/// let map = build(2, 2, &[true, true, true, false], 8, GridFrame::Cells);
+/// let map = build(2, 2, &[true, true, true, false], 8, GridFrame::Cells).unwrap();
 /// assert_eq!(map.graph.num_vertices(), 3);
 /// assert_eq!(map.graph.num_edges(), 2); // no diagonal: it would cut the blocked corner
+/// assert!(build(2, 2, &[true; 3], 4, GridFrame::Cells).is_err());
 /// ```
 pub fn build(
     width: usize,
@@ -119,7 +164,27 @@ pub fn build(
     passable: &[bool],
     neighborhood: u8,
     frame: GridFrame,
-) -> Map {
+) -> Result<Map> {
+    let cells = width
+        .checked_mul(height)
+        .filter(|&c| c <= MAX_CELLS)
+        .ok_or_else(|| {
+            Error::input(
+                "<grid>",
+                "",
+                format!("{width}x{height} cells exceed the limit of {MAX_CELLS}"),
+            )
+        })?;
+    if passable.len() != cells {
+        return Err(Error::input(
+            "<grid>",
+            "",
+            format!(
+                "the mask has {} entries, a {width}x{height} grid has {cells}",
+                passable.len()
+            ),
+        ));
+    }
     let mut vertex_of_cell = vec![u32::MAX; width * height];
     let mut cell_of_vertex = Vec::new();
     for (c, &p) in passable.iter().enumerate() {
@@ -172,10 +237,10 @@ pub fn build(
         }
     }
     info.neighborhood = neighborhood;
-    Map {
+    Ok(Map {
         graph: Graph::from_edges(coords, &edges),
         kind: MapKind::Grid(info),
-    }
+    })
 }
 
 /// Is this MovingAI character passable?
@@ -213,13 +278,7 @@ pub fn from_rows(rows: &[String], neighborhood: u8, file: &str, field: &str) -> 
         }
         passable.extend(row.bytes().map(is_passable));
     }
-    Ok(build(
-        width,
-        height,
-        &passable,
-        neighborhood,
-        GridFrame::Cells,
-    ))
+    build(width, height, &passable, neighborhood, GridFrame::Cells)
 }
 
 /// Loads a MovingAI `.map` file (`type octile`, `height H`, `width W`, `map`, then H rows).
@@ -350,11 +409,5 @@ pub fn parse_movingai(bytes: &[u8], neighborhood: u8, label: &str) -> Result<Map
             format!("file has {rows} rows, header says height {height}"),
         ));
     }
-    Ok(build(
-        width,
-        height,
-        &passable,
-        neighborhood,
-        GridFrame::Cells,
-    ))
+    build(width, height, &passable, neighborhood, GridFrame::Cells)
 }

@@ -9,10 +9,12 @@ pub mod explicit;
 pub mod grid;
 pub mod osm;
 pub mod ros;
+pub mod vertex;
+
+pub use vertex::{Resolved, SnapError, Snapper, VertexRef};
 
 use crate::graph::{Graph, VertexId};
 use crate::{Error, Result};
-use serde_json::Value;
 use std::path::Path;
 
 /// Largest number of grid cells a map may have (2^22 = 2048 × 2048, so that an all-free
@@ -151,99 +153,6 @@ pub fn load(source: &MapSource, file: &str) -> Result<Map> {
     }
 }
 
-impl Map {
-    /// Resolves a vertex written in the map's own notation (see SPEC section 3).
-    ///
-    /// An integer is a vertex id on every map. `[x, y]` is a cell on grids (it must be free),
-    /// world metres on ROS maps (nearest free cell), `[lon, lat]` on OSM maps (nearest vertex).
-    /// The error message does not name the file; callers add it.
-    ///
-    /// ```
-    /// use ksurv::maps::{grid, Map};
-    /// let map = grid::from_rows(&["..@".to_string(), "...".to_string()], 4, "x", "grid").unwrap();
-    /// assert_eq!(map.resolve_vertex(&serde_json::json!([1, 1])), Ok(3));
-    /// assert!(map.resolve_vertex(&serde_json::json!([2, 0])).is_err());
-    /// assert_eq!(map.resolve_vertex(&serde_json::json!(4)), Ok(4));
-    /// ```
-    pub fn resolve_vertex(&self, v: &Value) -> std::result::Result<VertexId, String> {
-        let n = self.graph.num_vertices();
-        if let Some(id) = v.as_u64() {
-            return if (id as usize) < n {
-                Ok(id as VertexId)
-            } else {
-                Err(format!(
-                    "vertex id {id} is out of range (the map has {n} vertices)"
-                ))
-            };
-        }
-        let pair = coordinate_pair(v)?;
-        match &self.kind {
-            MapKind::Grid(info) => info.resolve(pair, &self.graph),
-            MapKind::Explicit => Err(format!("vertex {v}: explicit graphs name vertices by id")),
-            MapKind::Geo(geo) => nearest_vertex(&self.graph, geo.project(pair))
-                .ok_or_else(|| "the map has no vertices".to_string()),
-        }
-    }
-
-    /// The map-notation name of vertex `v`, as written in output `coords`.
-    pub fn vertex_notation(&self, v: VertexId) -> [f64; 2] {
-        match &self.kind {
-            MapKind::Geo(geo) => geo.unproject(self.graph.coord(v)),
-            _ => self.graph.coord(v),
-        }
-    }
-
-    /// Does this map snap coordinates to the nearest vertex (OSM `[lon, lat]`, ROS world
-    /// metres)?
-    pub fn snaps(&self) -> bool {
-        match &self.kind {
-            MapKind::Geo(_) => true,
-            MapKind::Grid(g) => matches!(g.frame, grid::GridFrame::World { .. }),
-            MapKind::Explicit => false,
-        }
-    }
-
-    /// A resolver of start/goal pairs; see [`Snapper`].
-    pub fn snapper(&self, tolerance: f64) -> Snapper<'_> {
-        let comp = if self.snaps() {
-            self.graph.components()
-        } else {
-            Vec::new()
-        };
-        let components = comp.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
-        Snapper {
-            map: self,
-            comp,
-            components,
-            tolerance,
-        }
-    }
-
-    /// `true` for grid maps.
-    pub fn grid(&self) -> Option<&grid::GridInfo> {
-        match &self.kind {
-            MapKind::Grid(g) => Some(g),
-            _ => None,
-        }
-    }
-}
-
-/// `[x, y]` of a vertex written as a coordinate pair, or why it is not one.
-fn coordinate_pair(v: &Value) -> std::result::Result<[f64; 2], String> {
-    if v.is_number() {
-        return Err(format!("vertex {v} is not a non-negative integer id"));
-    }
-    let pair = v
-        .as_array()
-        .filter(|a| a.len() == 2)
-        .and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]))
-        .ok_or_else(|| format!("vertex {v} is neither an id nor a coordinate pair [x, y]"))?;
-    if !pair[0].is_finite() || !pair[1].is_finite() {
-        return Err(format!("vertex {v} has a non-finite coordinate"));
-    }
-    Ok(pair)
-}
-
 /// Snap tolerance of an OSM map without a spacing, in metres; see [`snap_tolerance`].
 pub const DEFAULT_SNAP_TOLERANCE_M: f64 = 50.0;
 
@@ -256,136 +165,6 @@ pub fn snap_tolerance(source: &MapSource, map: &Map) -> Option<f64> {
         (MapSource::Osm { spacing, .. }, _) => Some(spacing.unwrap_or(DEFAULT_SNAP_TOLERANCE_M)),
         (_, MapKind::Grid(g)) if map.snaps() => Some(g.cell_size()),
         _ => None,
-    }
-}
-
-/// A start or goal resolved by [`Snapper::pair`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Resolved {
-    /// The vertex.
-    pub vertex: VertexId,
-    /// How far the given coordinates are from the vertex, when they were snapped: great-circle
-    /// metres on OSM maps, world metres on ROS maps.
-    pub moved: Option<f64>,
-}
-
-/// Resolves a robot's start and goal together, so that both snap into one connected component.
-///
-/// Each endpoint given as coordinates on a snapping map ([`Map::snaps`]) has, in every
-/// component, a nearest vertex. A component *serves* the endpoint when that vertex is at most
-/// `tolerance` farther than the endpoint's nearest vertex in the whole map; an endpoint given
-/// as an id (or a grid cell) is served only by its own component. Among the components serving
-/// both endpoints, the one with the smallest sum of the two snap distances is used (ties: the
-/// smallest component label); this is the plain nearest-vertex snap whenever both nearest
-/// vertices are already connected. When no component serves both, the endpoints snap to their
-/// nearest vertices and the problem reports the goal as unreachable.
-///
-/// Complexity: `O(|V|)` per pair, after `O(|V| + |E|)` for the components.
-#[derive(Debug, Clone)]
-pub struct Snapper<'a> {
-    map: &'a Map,
-    comp: Vec<u32>,
-    components: usize,
-    tolerance: f64,
-}
-
-impl Snapper<'_> {
-    /// Resolves `[start, goal]`; an error says which (0: start, 1: goal) and what is wrong.
-    pub fn pair(
-        &self,
-        start: &Value,
-        goal: &Value,
-    ) -> std::result::Result<[Resolved; 2], (usize, String)> {
-        let fixed = |i: usize, v: &Value| {
-            self.map
-                .resolve_vertex(v)
-                .map(|vertex| Resolved {
-                    vertex,
-                    moved: None,
-                })
-                .map_err(|m| (i, m))
-        };
-        let point = |i: usize, v: &Value| {
-            if !(self.map.snaps() && v.is_array()) {
-                return Ok(None);
-            }
-            let pair = coordinate_pair(v).map_err(|m| (i, m))?;
-            if self.map.graph.num_vertices() == 0 {
-                return Err((i, "the map has no vertices".to_string()));
-            }
-            Ok(Some(pair))
-        };
-        let (ps, pg) = (point(0, start)?, point(1, goal)?);
-        if ps.is_none() && pg.is_none() {
-            return Ok([fixed(0, start)?, fixed(1, goal)?]);
-        }
-        // Per component: squared distance and vertex of the nearest vertex to each endpoint.
-        let table = |i: usize, v: &Value, p: Option<[f64; 2]>| -> std::result::Result<_, _> {
-            let mut t = vec![(f64::INFINITY, VertexId::MAX); self.components];
-            match p {
-                None => {
-                    let r = fixed(i, v)?;
-                    t[self.comp[r.vertex as usize] as usize] = (0.0, r.vertex);
-                }
-                Some(p) => {
-                    let xy = self.project(p);
-                    for (u, c) in self.map.graph.coords().iter().enumerate() {
-                        let d = (c[0] - xy[0]).powi(2) + (c[1] - xy[1]).powi(2);
-                        let best = &mut t[self.comp[u] as usize];
-                        if d < best.0 {
-                            *best = (d, u as VertexId);
-                        }
-                    }
-                }
-            }
-            Ok(t)
-        };
-        let (ts, tg) = (table(0, start, ps)?, table(1, goal, pg)?);
-        let nearest = |t: &[(f64, VertexId)]| {
-            (0..t.len())
-                .min_by(|&a, &b| t[a].0.total_cmp(&t[b].0).then(t[a].1.cmp(&t[b].1)))
-                .unwrap_or(0)
-        };
-        let (ns, ng) = (nearest(&ts), nearest(&tg));
-        let serves = |t: &[(f64, VertexId)], n: usize, c: usize| {
-            t[c].0.is_finite() && t[c].0.sqrt() <= t[n].0.sqrt() + self.tolerance
-        };
-        let joint = (ns != ng).then(|| {
-            (0..self.components)
-                .filter(|&c| serves(&ts, ns, c) && serves(&tg, ng, c))
-                .min_by(|&a, &b| {
-                    let sum = |c: usize| ts[c].0.sqrt() + tg[c].0.sqrt();
-                    sum(a).total_cmp(&sum(b))
-                })
-        });
-        let (cs, cg) = match joint {
-            None => (ns, ns),
-            Some(None) => (ns, ng),
-            Some(Some(c)) => (c, c),
-        };
-        let resolved = |p: Option<[f64; 2]>, v: VertexId| Resolved {
-            vertex: v,
-            moved: p.map(|p| self.distance(p, v)),
-        };
-        Ok([resolved(ps, ts[cs].1), resolved(pg, tg[cg].1)])
-    }
-
-    fn project(&self, p: [f64; 2]) -> [f64; 2] {
-        match &self.map.kind {
-            MapKind::Geo(geo) => geo.project(p),
-            _ => p,
-        }
-    }
-
-    /// Distance from the given coordinates to vertex `v`: great-circle metres on OSM maps.
-    fn distance(&self, p: [f64; 2], v: VertexId) -> f64 {
-        match &self.map.kind {
-            MapKind::Geo(_) => haversine_m(p, self.map.vertex_notation(v)),
-            _ => {
-                let c = self.map.graph.coord(v);
-                ((c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2)).sqrt()
-            }
-        }
     }
 }
 

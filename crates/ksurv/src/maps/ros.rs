@@ -162,13 +162,7 @@ pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
         resolution: yaml.resolution,
         origin: [yaml.origin[0], yaml.origin[1]],
     };
-    Ok(grid::build(
-        raster.width,
-        raster.height,
-        &passable,
-        neighborhood,
-        frame,
-    ))
+    grid::build(raster.width, raster.height, &passable, neighborhood, frame)
 }
 
 fn image_path(yaml_path: &Path, image: &str) -> PathBuf {

@@ -338,10 +338,9 @@ mod tests {
 
     /// The reference: the general evaluator, rebuilt from scratch.
     fn reference(p: f64, nt: usize, forbids: &[Vec<u32>], mult: &[usize], k: usize) -> f64 {
-        let model = TrapModel::Fixed(FixedTraps::new(
-            (0..nt).map(|t| (vec![t as u32], p)).collect(),
-            nt,
-        ));
+        let model = TrapModel::Fixed(
+            FixedTraps::new((0..nt).map(|t| (vec![t as u32], p)).collect(), nt).unwrap(),
+        );
         let mut ev = ExactEvaluator::with_weights(&model, mult.to_vec()).unwrap();
         for (c, f) in forbids.iter().enumerate() {
             ev.set_path(c, Arc::new(Forbid::Fixed(f.clone())));

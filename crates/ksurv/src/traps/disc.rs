@@ -76,7 +76,15 @@ pub fn build_disc(map: &Map, radius: f64, p: f64) -> FixedTraps {
 pub fn build_disc_as(map: &Map, radius: f64, p: f64, explicit: bool) -> FixedTraps {
     let n = map.graph.num_vertices();
     if n == 0 {
-        return FixedTraps::new(Vec::new(), 0);
+        return FixedTraps {
+            p: Vec::new(),
+            log_q: Vec::new(),
+            membership: Membership::Explicit {
+                members: Csr::default(),
+                incidence: Csr::default(),
+            },
+            disc: None,
+        };
     }
     let disc = ImplicitDisc::new(map, radius);
     let membership = if explicit {

@@ -14,6 +14,7 @@
 pub mod disc;
 
 use crate::graph::{Graph, VertexId};
+use crate::{Error, Result};
 use rand::Rng;
 
 /// Distance tolerance of disc membership, in map units (SPEC section 1).
@@ -69,8 +70,21 @@ impl Csr {
         self.len() == 0
     }
 
-    /// The transpose: row `j` lists the rows `i` that contain `j`, for `j < width`.
+    /// The transpose: row `j` lists the rows `i` that contain `j`, for `j < width` (and for
+    /// every larger `j` that some row holds).
+    ///
+    /// ```
+    /// let c = ksurv::traps::Csr::from_rows([vec![1, 2], vec![2]]);
+    /// assert_eq!(c.transpose(3).row(2), &[0, 1]);
+    /// assert_eq!(c.transpose(0).len(), 3);
+    /// ```
     pub fn transpose(&self, width: usize) -> Csr {
+        let width = self
+            .items
+            .iter()
+            .map(|&j| j as usize + 1)
+            .max()
+            .map_or(width, |w| w.max(width));
         let mut counts = vec![0u32; width + 1];
         for &j in &self.items {
             counts[j as usize + 1] += 1;
@@ -126,11 +140,18 @@ pub struct FixedTraps {
 impl FixedTraps {
     /// Builds a fixed model from `(vertices, p)` pairs over a graph of `num_vertices` vertices.
     ///
+    /// Errors when a vertex id is not below `num_vertices` or a probability is outside
+    /// `[0, 1]` (the error's field is `traps[i]`).
+    ///
     /// ```
-    /// let m = ksurv::traps::FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.1)], 3);
+    /// let m = ksurv::traps::FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.1)], 3).unwrap();
     /// assert_eq!(m.traps_at(1, &mut vec![]), &[0]);
+    /// assert!(ksurv::traps::FixedTraps::new(vec![(vec![3], 0.5)], 3).is_err());
     /// ```
-    pub fn new(traps: Vec<(Vec<VertexId>, f64)>, num_vertices: usize) -> FixedTraps {
+    pub fn new(traps: Vec<(Vec<VertexId>, f64)>, num_vertices: usize) -> Result<FixedTraps> {
+        for (i, (vs, p)) in traps.iter().enumerate() {
+            check_shape(vs, *p, num_vertices, &format!("traps[{i}]"))?;
+        }
         let p: Vec<f64> = traps.iter().map(|t| t.1).collect();
         let members = Csr::from_rows(traps.into_iter().map(|(mut v, _)| {
             v.sort_unstable();
@@ -138,12 +159,12 @@ impl FixedTraps {
             v
         }));
         let incidence = members.transpose(num_vertices);
-        FixedTraps {
+        Ok(FixedTraps {
             log_q: p.iter().map(|&p| (-p).ln_1p()).collect(),
             p,
             membership: Membership::Explicit { members, incidence },
             disc: None,
-        }
+        })
     }
 
     /// The vertices of trap `t`, sorted: a row of the explicit lists, or computed into `buf`.
@@ -220,6 +241,28 @@ impl FixedTraps {
     }
 }
 
+/// The source named in the errors of [`FixedTraps::new`] and [`VariableTraps::new`].
+const SOURCE: &str = "<traps>";
+
+/// Checks one trap (or shape): its vertex ids are below `nv`, its probability in `[0, 1]`.
+fn check_shape(vs: &[VertexId], p: f64, nv: usize, field: &str) -> Result<()> {
+    if !(0.0..=1.0).contains(&p) {
+        return Err(Error::input(
+            SOURCE,
+            format!("{field}.p"),
+            format!("probability {p} is outside [0, 1]"),
+        ));
+    }
+    match vs.iter().find(|&&v| v as usize >= nv) {
+        Some(v) => Err(Error::input(
+            SOURCE,
+            format!("{field}.vertices"),
+            format!("vertex id {v} is out of range (the graph has {nv} vertices)"),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Independent variable traps, each a distribution over exclusive shapes.
 #[derive(Debug, Clone)]
 pub struct VariableTraps {
@@ -236,13 +279,35 @@ pub struct VariableTraps {
 }
 
 impl VariableTraps {
-    /// Builds from a list of traps, each a list of `(vertices, p)` shapes.
+    /// Builds from a list of traps, each a list of `(vertices, p)` shapes, over a graph of
+    /// `num_vertices` vertices.
+    ///
+    /// Errors when a vertex id is not below `num_vertices`, a probability is outside `[0, 1]`
+    /// or a trap's shape probabilities sum to more than 1 (the error's field is
+    /// `traps[i].shapes[j]`).
     ///
     /// ```
-    /// let m = ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.2), (vec![0, 1], 0.3)]], 2);
+    /// let m = ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.2), (vec![0, 1], 0.3)]], 2).unwrap();
     /// assert_eq!(m.incidence.row(0), &[0, 1]);
+    /// assert!(ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.6), (vec![1], 0.6)]], 2).is_err());
     /// ```
-    pub fn new(traps: Vec<Vec<(Vec<VertexId>, f64)>>, num_vertices: usize) -> VariableTraps {
+    pub fn new(
+        traps: Vec<Vec<(Vec<VertexId>, f64)>>,
+        num_vertices: usize,
+    ) -> Result<VariableTraps> {
+        for (i, shapes) in traps.iter().enumerate() {
+            for (j, (vs, p)) in shapes.iter().enumerate() {
+                check_shape(vs, *p, num_vertices, &format!("traps[{i}].shapes[{j}]"))?;
+            }
+            let sum: f64 = shapes.iter().map(|s| s.1).sum();
+            if sum > 1.0 + 1e-12 {
+                return Err(Error::input(
+                    SOURCE,
+                    format!("traps[{i}].shapes"),
+                    format!("shape probabilities sum to {sum}, over 1"),
+                ));
+            }
+        }
         let mut shape_range = vec![0u32];
         let (mut shape_p, mut shape_trap, mut rows) = (Vec::new(), Vec::new(), Vec::new());
         for (t, shapes) in traps.into_iter().enumerate() {
@@ -257,13 +322,13 @@ impl VariableTraps {
         }
         let members = Csr::from_rows(rows);
         let incidence = members.transpose(num_vertices);
-        VariableTraps {
+        Ok(VariableTraps {
             shape_range,
             shape_p,
             shape_trap,
             members,
             incidence,
-        }
+        })
     }
 
     /// Number of variable traps.
@@ -448,7 +513,7 @@ impl TrapModel {
     /// ```
     /// use ksurv::traps::{Forbid, FixedTraps, TrapModel};
     /// let g = ksurv::graph::Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
-    /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![2], 0.5), (vec![0, 1], 0.1)], 3));
+    /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![2], 0.5), (vec![0, 1], 0.1)], 3).unwrap());
     /// assert_eq!(m.forbid(&g, &[0, 1], &mut Default::default()), Forbid::Fixed(vec![1]));
     /// ```
     pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {

@@ -1,200 +1,17 @@
-//! Problem and paths files (SPEC section 3), parsed strictly.
+//! The problem and paths files (SPEC section 3), parsed strictly.
 //!
 //! The JSON is walked by hand rather than derived, so that every error names its field
 //! (`traps.traps[3].p`) and unknown fields are rejected everywhere. Vertices are written in the
 //! map's own notation and resolved through [`Map::resolve_vertex`].
 
+use super::{validate_traps, Problem, Robot, Snap, TrapSpec, MAX_JSON_BYTES, MAX_ROBOTS};
 use crate::graph::VertexId;
 use crate::maps::{self, explicit::GraphSpec, grid::GridFrame, Map, MapKind, MapSource, Snapper};
-use crate::traps::{self, FixedTraps, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
 use serde_json::{Map as JsonMap, Value};
 use std::path::{Path, PathBuf};
 
-/// Largest accepted JSON file (problem, paths or plan), in bytes: 64 MiB. Parsed, a file of
-/// small numbers takes up to about 32 times its size (a `serde_json::Value` of 32 bytes per
-/// two-byte `0,`, and a list's spare capacity), so this keeps a hostile file near 2 GB.
-pub const MAX_JSON_BYTES: u64 = 1 << 26;
-/// Most robots a problem may have.
-pub const MAX_ROBOTS: usize = 1_000_000;
-
-/// One robot's start and goal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Robot {
-    /// Start vertex.
-    pub start: VertexId,
-    /// Goal vertex.
-    pub goal: VertexId,
-}
-
-/// How far snapping moved one robot's endpoints, in metres (OSM: great-circle; ROS: world).
-/// `None` for an endpoint that was not snapped (given as a vertex id).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct Snap {
-    /// Distance from the given start to the start vertex.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub start_m: Option<f64>,
-    /// Distance from the given goal to the goal vertex.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub goal_m: Option<f64>,
-}
-
-/// The trap model as written in the problem file (before it is bound to the map).
-#[derive(Debug, Clone, PartialEq)]
-pub enum TrapSpec {
-    /// Uniform fixed r-disc.
-    Disc {
-        /// Radius in map units.
-        radius: f64,
-        /// Probability of each centre.
-        p: f64,
-    },
-    /// Variable disc with geometric radius.
-    VariableDisc {
-        /// Mean radius.
-        mean_radius: f64,
-        /// Probability of each centre.
-        p: f64,
-    },
-    /// Explicit fixed traps `(vertices, p)`.
-    Fixed(Vec<(Vec<VertexId>, f64)>),
-    /// Explicit variable traps, each a list of `(vertices, p)` shapes.
-    Variable(Vec<Vec<(Vec<VertexId>, f64)>>),
-}
-
-impl TrapSpec {
-    /// Binds the spec to a map.
-    pub fn build(&self, map: &Map) -> TrapModel {
-        let n = map.graph.num_vertices();
-        match self {
-            TrapSpec::Disc { radius, p } => {
-                TrapModel::Fixed(traps::disc::build_disc(map, *radius, *p))
-            }
-            TrapSpec::VariableDisc { mean_radius, p } => TrapModel::VariableDisc(VariableDisc {
-                p: *p,
-                mean_radius: *mean_radius,
-            }),
-            TrapSpec::Fixed(t) => TrapModel::Fixed(FixedTraps::new(t.clone(), n)),
-            TrapSpec::Variable(t) => TrapModel::Variable(VariableTraps::new(t.clone(), n)),
-        }
-    }
-
-    /// The disc radius, for disc models.
-    pub fn radius(&self) -> Option<f64> {
-        match self {
-            TrapSpec::Disc { radius, .. } => Some(*radius),
-            TrapSpec::VariableDisc { mean_radius, .. } => Some(*mean_radius),
-            _ => None,
-        }
-    }
-}
-
-/// A complete kSP instance `(G, M, {(s_i, g_i)}, k)`.
-#[derive(Debug, Clone)]
-pub struct Problem {
-    /// The map and its graph `G`.
-    pub map: Map,
-    /// The trap model as written.
-    pub trap_spec: TrapSpec,
-    /// The trap model bound to the map.
-    pub traps: TrapModel,
-    /// The robots, in order.
-    pub robots: Vec<Robot>,
-    /// The survivability parameter.
-    pub k: usize,
-    /// Where the problem came from, for error messages.
-    pub file: String,
-    /// Per robot, how far its endpoints were snapped (empty unless coordinates were snapped on
-    /// an OSM or ROS map).
-    pub snaps: Vec<Snap>,
-    /// The map's snap tolerance ([`maps::snap_tolerance`]), on maps that snap.
-    pub snap_tolerance: Option<f64>,
-}
-
 impl Problem {
-    /// Assembles and validates a problem built in code.
-    ///
-    /// ```
-    /// use ksurv::problem::{Problem, Robot, TrapSpec};
-    /// let map = ksurv::maps::grid::from_rows(&["...".into(), "...".into()], 4, "code", "grid").unwrap();
-    /// let p = Problem::new(map, TrapSpec::Disc { radius: 1.0, p: 0.1 }, vec![Robot { start: 0, goal: 5 }; 2], 1, "code").unwrap();
-    /// assert_eq!(p.robots.len(), 2);
-    /// ```
-    pub fn new(
-        map: Map,
-        trap_spec: TrapSpec,
-        robots: Vec<Robot>,
-        k: usize,
-        file: &str,
-    ) -> Result<Problem> {
-        if robots.is_empty() {
-            return Err(Error::input(
-                file,
-                "robots",
-                "there must be at least one robot",
-            ));
-        }
-        if k < 1 || k > robots.len() {
-            return Err(Error::input(
-                file,
-                "k",
-                format!(
-                    "k = {k} is outside 1..{} (n = {})",
-                    robots.len(),
-                    robots.len()
-                ),
-            ));
-        }
-        let nv = map.graph.num_vertices();
-        let comps = map.graph.components();
-        for (i, r) in robots.iter().enumerate() {
-            for (name, v) in [("start", r.start), ("goal", r.goal)] {
-                if v as usize >= nv {
-                    return Err(Error::input(
-                        file,
-                        format!("robots[{i}].{name}"),
-                        format!("vertex {v} is out of range"),
-                    ));
-                }
-            }
-            if comps[r.start as usize] != comps[r.goal as usize] {
-                return Err(Error::input(
-                    file,
-                    format!("robots[{i}].goal"),
-                    format!(
-                        "goal vertex {} is unreachable from start vertex {} (different components)",
-                        r.goal, r.start
-                    ),
-                ));
-            }
-        }
-        validate_traps(&trap_spec, nv, file)?;
-        if let TrapSpec::Disc { radius, .. } = trap_spec {
-            let size = traps::disc::membership_estimate(&map, radius) / nv.max(1) as f64;
-            if size > traps::disc::MAX_DISC_SIZE as f64 {
-                return Err(Error::input(
-                    file,
-                    "traps.radius",
-                    format!(
-                        "radius {radius} makes each disc hold about {size:.3e} vertices, over the limit of {}",
-                        traps::disc::MAX_DISC_SIZE
-                    ),
-                ));
-            }
-        }
-        let traps = trap_spec.build(&map);
-        Ok(Problem {
-            map,
-            trap_spec,
-            traps,
-            robots,
-            k,
-            file: file.to_string(),
-            snaps: Vec::new(),
-            snap_tolerance: None,
-        })
-    }
-
     /// Reads a problem file.
     pub fn from_file(path: &Path) -> Result<Problem> {
         let label = path.display().to_string();
@@ -236,11 +53,6 @@ impl Problem {
         }
         p.snap_tolerance = tolerance;
         Ok(p)
-    }
-
-    /// Number of robots `n`.
-    pub fn n(&self) -> usize {
-        self.robots.len()
     }
 
     /// Reads a paths file (or a plan file) and validates each path against its robot.
@@ -361,89 +173,6 @@ impl Problem {
             out[i] = Some(vertices);
         }
         Ok(out.into_iter().flatten().collect())
-    }
-
-    /// Checks that `path` is a walk of `G` from robot `i`'s start to its goal.
-    pub fn check_path(&self, i: usize, path: &[VertexId]) -> std::result::Result<(), String> {
-        let r = self.robots[i];
-        let (Some(&first), Some(&last)) = (path.first(), path.last()) else {
-            return Err("the path is empty".into());
-        };
-        if first != r.start {
-            return Err(format!(
-                "starts at vertex {first}, robot {i} starts at vertex {}",
-                r.start
-            ));
-        }
-        if last != r.goal {
-            return Err(format!(
-                "ends at vertex {last}, robot {i}'s goal is vertex {}",
-                r.goal
-            ));
-        }
-        for (j, w) in path.windows(2).enumerate() {
-            if self.map.graph.edge_length(w[0], w[1]).is_none() {
-                return Err(format!(
-                    "vertices {} and {} (positions {j} and {}) are not adjacent",
-                    w[0],
-                    w[1],
-                    j + 1
-                ));
-            }
-        }
-        Ok(())
-    }
-}
-
-fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
-    let check_p = |p: f64, field: &str| {
-        if !(0.0..=1.0).contains(&p) {
-            return Err(Error::input(
-                file,
-                field,
-                format!("probability {p} is outside [0, 1]"),
-            ));
-        }
-        Ok(())
-    };
-    let check_ids = |vs: &[VertexId], field: &str| match vs.iter().find(|&&v| v as usize >= nv) {
-        Some(v) => Err(Error::input(
-            file,
-            field,
-            format!("vertex id {v} is out of range"),
-        )),
-        None => Ok(()),
-    };
-    match spec {
-        TrapSpec::Disc { radius: r, p } | TrapSpec::VariableDisc { mean_radius: r, p } => {
-            if !(r.is_finite() && *r >= 0.0) {
-                return Err(Error::input(
-                    file,
-                    "traps.radius",
-                    format!("radius {r} must be a finite non-negative number"),
-                ));
-            }
-            check_p(*p, "traps.p")
-        }
-        TrapSpec::Fixed(ts) => ts.iter().enumerate().try_for_each(|(i, (vs, p))| {
-            check_p(*p, &format!("traps.traps[{i}].p"))?;
-            check_ids(vs, &format!("traps.traps[{i}].vertices"))
-        }),
-        TrapSpec::Variable(ts) => ts.iter().enumerate().try_for_each(|(i, shapes)| {
-            for (j, (vs, p)) in shapes.iter().enumerate() {
-                check_p(*p, &format!("traps.traps[{i}].shapes[{j}].p"))?;
-                check_ids(vs, &format!("traps.traps[{i}].shapes[{j}].vertices"))?;
-            }
-            let sum: f64 = shapes.iter().map(|s| s.1).sum();
-            if sum > 1.0 + 1e-12 {
-                return Err(Error::input(
-                    file,
-                    format!("traps.traps[{i}].shapes"),
-                    format!("shape probabilities sum to {sum}, over 1"),
-                ));
-            }
-            Ok(())
-        }),
     }
 }
 
@@ -894,20 +623,10 @@ fn parse_robots(v: &Value, snapper: &Snapper, file: &str) -> Result<(Vec<Robot>,
             required(o, "start", file, field)?,
             required(o, "goal", file, field)?,
         );
-        let [s, g] = snapper
+        let pair = snapper
             .pair(start, goal)
             .map_err(|(i, m)| Error::input(file, join(field, ["start", "goal"][i]), m))?;
-        let mm = |d: Option<f64>| d.map(|d| (d * 1e3).round() / 1e3);
-        Ok((
-            Robot {
-                start: s.vertex,
-                goal: g.vertex,
-            },
-            Snap {
-                start_m: mm(s.moved),
-                goal_m: mm(g.moved),
-            },
-        ))
+        Ok(super::robot_of(pair))
     };
     match v {
         Value::Array(list) => {
