@@ -22,7 +22,7 @@
 //! integer counts, so the result never depends on the order of updates.
 
 use super::MAX_EXACT_PATHS;
-use crate::traps::{Forbid, TrapModel};
+use crate::traps::{FixedTraps, Forbid, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -44,15 +44,24 @@ use std::sync::Arc;
 #[derive(Debug, Clone)]
 pub struct ExactEvaluator<'m> {
     model: &'m TrapModel,
+    /// The model's variant, with the state the evaluator keeps for it.
+    kind: Kind<'m>,
     n: usize,
     forbids: Vec<Arc<Forbid>>,
     hashes: Vec<u64>,
-    fixed: Option<FixedState>,
     /// Slots whose signatures were changed by [`ExactEvaluator::apply_delta`] without a matching
     /// forbidden set: never merged with other slots.
     dirty: u32,
     /// Number of robots on each slot's path (1 unless built with [`ExactEvaluator::with_weights`]).
     weights: Vec<usize>,
+}
+
+/// The trap model by variant; fixed models carry their traps' signatures.
+#[derive(Debug, Clone)]
+enum Kind<'m> {
+    Fixed(&'m FixedTraps, FixedState),
+    Variable(&'m VariableTraps),
+    VariableDisc(&'m VariableDisc),
 }
 
 #[derive(Debug, Clone)]
@@ -96,6 +105,56 @@ impl FixedState {
     }
 }
 
+/// The blocked-set distribution of the variable models' dynamic program: `state[b]` is the
+/// probability that exactly the classes of mask `b` are blocked.
+struct Blocked {
+    state: Vec<f64>,
+    next: Vec<f64>,
+}
+
+impl Blocked {
+    /// Nothing blocked yet, over `m` classes.
+    fn new(m: usize) -> Blocked {
+        let mut state = vec![0.0f64; 1 << m];
+        state[0] = 1.0;
+        Blocked {
+            next: vec![0.0f64; state.len()],
+            state,
+        }
+    }
+
+    /// Applies `times` independent traps, each blocking the classes of `mask` with
+    /// probability `p` for each `(mask, p)` of `outcomes`, and nothing otherwise.
+    fn apply(&mut self, outcomes: &[(u32, f64)], times: usize) {
+        let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
+        for _ in 0..times {
+            self.next.iter_mut().for_each(|x| *x = 0.0);
+            for b in 0..self.state.len() {
+                let v = self.state[b];
+                if v == 0.0 {
+                    continue;
+                }
+                self.next[b] += v * none;
+                for &(mask, p) in outcomes {
+                    self.next[b | mask as usize] += v * p;
+                }
+            }
+            std::mem::swap(&mut self.state, &mut self.next);
+        }
+    }
+
+    /// The survivor distribution of `robots` robots in classes `cl`.
+    fn survivors(self, cl: &Classes, robots: usize) -> Vec<f64> {
+        // state[b] = Pr(blocked classes = b); survivors = complement.
+        let full = self.state.len() - 1;
+        let mut surv = vec![0.0; self.state.len()];
+        for (b, &x) in self.state.iter().enumerate() {
+            surv[full & !b] += x;
+        }
+        cl.by_popcount(&surv, robots)
+    }
+}
+
 impl<'m> ExactEvaluator<'m> {
     /// An evaluator for `n` paths, all initially empty (meeting no trap).
     ///
@@ -125,29 +184,29 @@ impl<'m> ExactEvaluator<'m> {
                 "exact evaluation supports at most {MAX_EXACT_PATHS} paths, got n = {n}; use --method monte-carlo"
             )));
         }
-        let empty = Arc::new(match model {
-            TrapModel::Fixed(_) => Forbid::Fixed(Vec::new()),
-            TrapModel::Variable(_) => Forbid::Variable(Vec::new()),
-            TrapModel::VariableDisc(_) => Forbid::VariableDisc(Vec::new()),
-        });
-        let fixed = match model {
+        let empty = Arc::new(model.empty_forbid());
+        let kind = match model {
             TrapModel::Fixed(f) => {
                 let uniform = f.uniform_p().filter(|&p| p < 1.0);
-                Some(FixedState {
-                    sig: vec![0; f.p.len()],
-                    counts: uniform.map(|_| vec![0; 1usize << n]),
-                    unit: uniform.map_or(0.0, |p| -(-p).ln_1p()),
-                })
+                Kind::Fixed(
+                    f,
+                    FixedState {
+                        sig: vec![0; f.p.len()],
+                        counts: uniform.map(|_| vec![0; 1usize << n]),
+                        unit: uniform.map_or(0.0, |p| -(-p).ln_1p()),
+                    },
+                )
             }
-            _ => None,
+            TrapModel::Variable(v) => Kind::Variable(v),
+            TrapModel::VariableDisc(vd) => Kind::VariableDisc(vd),
         };
         let h = hash_forbid(&empty);
         Ok(ExactEvaluator {
             model,
+            kind,
             n,
             forbids: vec![empty; n],
             hashes: vec![h; n],
-            fixed,
             dirty: 0,
             weights,
         })
@@ -181,34 +240,51 @@ impl<'m> ExactEvaluator<'m> {
 
     /// Puts a path (its forbidden set) in slot `i`, replacing the previous one.
     ///
-    /// Complexity: `O(|old| + |new|)` for fixed models, `O(1)` otherwise.
+    /// Complexity: `O(|old| + |new|)` for fixed models, `O(|new|)` otherwise.
+    ///
+    /// # Panics
+    ///
+    /// Like an index, when `i` is not below [`ExactEvaluator::n`] or `forbid` is not a set of
+    /// the evaluator's model ([`TrapModel::check`]; sets from [`TrapModel::forbid`] always are).
     pub fn set_path(&mut self, i: usize, forbid: Arc<Forbid>) {
+        // The one check of the pairing: every slot holds a set of the model's kind, with ids
+        // the model has, so that the distributions read them without checking.
+        assert!(
+            i < self.n && self.model.check(&forbid).is_ok(),
+            "set_path: slot {i} of {} or a forbidden set of another model",
+            self.n
+        );
         let bit = 1u32 << i;
-        if let (Some(st), Forbid::Fixed(old), Forbid::Fixed(new)) =
-            (&mut self.fixed, &*self.forbids[i], &*forbid)
-        {
-            st.move_traps(old, bit, false);
-            st.move_traps(new, bit, true);
+        if let Kind::Fixed(_, st) = &mut self.kind {
+            st.move_traps(self.forbids[i].ids(), bit, false);
+            st.move_traps(forbid.ids(), bit, true);
         }
         self.hashes[i] = hash_forbid(&forbid);
         self.forbids[i] = forbid;
         self.dirty &= !bit;
     }
 
-    /// Fixed models only: adds and removes traps from slot `i`'s signatures without building a
-    /// forbidden set, for scoring a local move. Undo with the arguments swapped, then
-    /// [`ExactEvaluator::clear_dirty`]; or make it permanent with
-    /// [`ExactEvaluator::commit_forbid`]. `added` must be disjoint from the slot's traps and
+    /// The signatures of a uniform fixed model, whose per-signature counts the delta protocol
+    /// moves; `None` for other models ([`ExactEvaluator::supports_delta`]).
+    fn counted(&mut self) -> Option<&mut FixedState> {
+        match &mut self.kind {
+            Kind::Fixed(_, st) if st.counts.is_some() => Some(st),
+            _ => None,
+        }
+    }
+
+    /// Uniform fixed models only: adds and removes traps from slot `i`'s signatures without
+    /// building a forbidden set, for scoring a local move. Undo with the arguments swapped,
+    /// then [`ExactEvaluator::clear_dirty`]. `added` must be disjoint from the slot's traps and
     /// `removed` contained in them.
     ///
     /// Complexity: `O(|added| + |removed|)`.
-    pub fn apply_delta(&mut self, i: usize, added: &[u32], removed: &[u32]) {
+    pub(crate) fn apply_delta(&mut self, i: usize, added: &[u32], removed: &[u32]) {
         let bit = 1u32 << i;
-        assert!(
-            self.supports_delta(),
-            "apply_delta needs a uniform fixed trap model"
-        );
-        let st = self.fixed.as_mut().expect("fixed state");
+        // The planner asks `supports_delta` before it moves traps.
+        let st = self
+            .counted()
+            .expect("apply_delta needs a uniform fixed trap model");
         st.move_traps(removed, bit, false);
         st.move_traps(added, bit, true);
         self.dirty |= bit;
@@ -217,22 +293,15 @@ impl<'m> ExactEvaluator<'m> {
     /// Uniform fixed models: `Survive_k` with each candidate forbidden set (sorted trap ids) put
     /// in every slot of `unit`, without changing the evaluator. The unit's own traps are lifted
     /// out once; each candidate then costs `O(|candidate| + 2^n)` plus one distribution.
-    pub fn score_replacements(
+    pub(crate) fn score_replacements(
         &mut self,
         unit: &[usize],
         candidates: &[&[u32]],
         k: usize,
     ) -> Vec<f64> {
-        assert!(
-            self.supports_delta(),
-            "score_replacements needs a uniform fixed trap model"
-        );
         let current: Vec<Vec<u32>> = unit
             .iter()
-            .map(|&s| match &*self.forbids[s] {
-                Forbid::Fixed(v) => v.clone(),
-                _ => unreachable!(),
-            })
+            .map(|&s| self.forbids[s].ids().to_vec())
             .collect();
         for (&s, cur) in unit.iter().zip(&current) {
             self.apply_delta(s, &[], cur);
@@ -241,28 +310,34 @@ impl<'m> ExactEvaluator<'m> {
         let mut hist: Vec<i64> = vec![0; 1 << self.n];
         let mut touched: Vec<u32> = Vec::new();
         let mut out = Vec::with_capacity(candidates.len());
-        for cand in candidates {
-            let st = self.fixed.as_mut().expect("fixed state");
-            for &t in *cand {
-                let s = st.sig[t as usize];
-                if hist[s as usize] == 0 {
-                    touched.push(s);
+        // `apply_delta` above has checked that the model is counted.
+        let moved = |ev: &mut Self, hist: &[i64], touched: &[u32], sign: i64| {
+            if let Some(FixedState {
+                counts: Some(counts),
+                ..
+            }) = ev.counted()
+            {
+                for &s in touched {
+                    let h = sign * hist[s as usize];
+                    counts[s as usize] -= h;
+                    counts[(s | mask) as usize] += h;
                 }
-                hist[s as usize] += 1;
             }
-            let counts = st.counts.as_mut().expect("counts");
-            for &s in &touched {
-                let h = hist[s as usize];
-                counts[s as usize] -= h;
-                counts[(s | mask) as usize] += h;
+        };
+        for cand in candidates {
+            if let Some(st) = self.counted() {
+                for &t in *cand {
+                    let s = st.sig[t as usize];
+                    if hist[s as usize] == 0 {
+                        touched.push(s);
+                    }
+                    hist[s as usize] += 1;
+                }
             }
+            moved(self, &hist, &touched, 1);
             out.push(super::survive_k(&self.distribution(), k));
-            let st = self.fixed.as_mut().expect("fixed state");
-            let counts = st.counts.as_mut().expect("counts");
+            moved(self, &hist, &touched, -1);
             for &s in &touched {
-                let h = hist[s as usize];
-                counts[s as usize] += h;
-                counts[(s | mask) as usize] -= h;
                 hist[s as usize] = 0;
             }
             touched.clear();
@@ -275,21 +350,14 @@ impl<'m> ExactEvaluator<'m> {
     }
 
     /// Marks slot `i` clean again after a delta was undone.
-    pub fn clear_dirty(&mut self, i: usize) {
+    pub(crate) fn clear_dirty(&mut self, i: usize) {
         self.dirty &= !(1u32 << i);
     }
 
-    /// Records slot `i`'s forbidden set after deltas made its signatures match `forbid`.
-    pub fn commit_forbid(&mut self, i: usize, forbid: Arc<Forbid>) {
-        self.hashes[i] = hash_forbid(&forbid);
-        self.forbids[i] = forbid;
-        self.dirty &= !(1u32 << i);
-    }
-
-    /// Does this evaluator support [`ExactEvaluator::apply_delta`]? (Uniform fixed models
-    /// with `p < 1`, whose per-signature weights are integer counts.)
+    /// Does this evaluator support the planner's moves of traps between signatures? (Uniform
+    /// fixed models with `p < 1`, whose per-signature weights are integer counts.)
     pub fn supports_delta(&self) -> bool {
-        self.fixed.as_ref().is_some_and(|f| f.counts.is_some())
+        matches!(&self.kind, Kind::Fixed(_, st) if st.counts.is_some())
     }
 
     /// `Pr(P_i)`, the survival of the path in slot `i` alone.
@@ -300,9 +368,10 @@ impl<'m> ExactEvaluator<'m> {
     /// The survivor distribution `d[j] = Pr(exactly j paths are not blocked)`, `j = 0..=n`.
     pub fn distribution(&self) -> Vec<f64> {
         let classes = self.classes();
-        let mut d = match self.model {
-            TrapModel::Fixed(_) => self.fixed_distribution(&classes),
-            _ => self.variable_distribution(&classes),
+        let mut d = match &self.kind {
+            Kind::Fixed(model, st) => self.fixed_distribution(model, st, &classes),
+            Kind::Variable(v) => self.variable_distribution(v, &classes),
+            Kind::VariableDisc(vd) => self.variable_disc_distribution(vd, &classes),
         };
         for x in &mut d {
             *x = x.clamp(0.0, 1.0);
@@ -350,11 +419,7 @@ impl<'m> ExactEvaluator<'m> {
         }
     }
 
-    fn fixed_distribution(&self, cl: &Classes) -> Vec<f64> {
-        let TrapModel::Fixed(model) = self.model else {
-            unreachable!()
-        };
-        let st = self.fixed.as_ref().expect("fixed state");
+    fn fixed_distribution(&self, model: &FixedTraps, st: &FixedState, cl: &Classes) -> Vec<f64> {
         let m = cl.mult.len();
         let size = 1usize << m;
         let mut w = vec![0.0f64; size];
@@ -371,10 +436,7 @@ impl<'m> ExactEvaluator<'m> {
             None => {
                 // Visit each met trap once: from the slot of its lowest signature bit.
                 for i in 0..self.n {
-                    let Forbid::Fixed(ids) = &*self.forbids[i] else {
-                        unreachable!()
-                    };
-                    for &t in ids {
+                    for &t in self.forbids[i].ids() {
                         let s = st.sig[t as usize];
                         if s.trailing_zeros() as usize == i {
                             let p = model.p[t as usize];
@@ -412,128 +474,93 @@ impl<'m> ExactEvaluator<'m> {
         cl.by_popcount(&w, self.robots())
     }
 
-    fn variable_distribution(&self, cl: &Classes) -> Vec<f64> {
-        let m = cl.mult.len();
-        let size = 1usize << m;
-        let mut state = vec![0.0f64; size];
-        state[0] = 1.0;
-        let mut next = vec![0.0f64; size];
+    fn variable_distribution(&self, v: &VariableTraps, cl: &Classes) -> Vec<f64> {
+        let mut dp = Blocked::new(cl.mult.len());
         let mut outcomes: Vec<(u32, f64)> = Vec::new();
-        let reps = cl.representatives();
-        let apply =
-            |outcomes: &[(u32, f64)], times: usize, state: &mut Vec<f64>, next: &mut Vec<f64>| {
-                let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
-                for _ in 0..times {
-                    next.iter_mut().for_each(|x| *x = 0.0);
-                    for b in 0..size {
-                        let v = state[b];
-                        if v == 0.0 {
-                            continue;
-                        }
-                        next[b] += v * none;
-                        for &(mask, p) in outcomes {
-                            next[b | mask as usize] += v * p;
-                        }
-                    }
-                    std::mem::swap(state, next);
-                }
-            };
-        match self.model {
-            TrapModel::Variable(v) => {
-                // Mask of classes meeting each shape that any path meets.
-                let mut entries: Vec<(u32, u32)> = Vec::new();
-                for (c, &i) in reps.iter().enumerate() {
-                    let Forbid::Variable(shapes) = &*self.forbids[i] else {
-                        unreachable!()
-                    };
-                    entries.extend(shapes.iter().map(|&s| (s, 1u32 << c)));
-                }
-                entries.sort_unstable();
-                let mut shape_masks: Vec<(u32, u32)> = Vec::new();
-                for (s, b) in entries {
-                    match shape_masks.last_mut() {
-                        Some(last) if last.0 == s => last.1 |= b,
-                        _ => shape_masks.push((s, b)),
-                    }
-                }
-                // Group by trap; identical traps are applied together, in a deterministic order.
-                let mut groups: HashMap<Vec<(u32, u64)>, usize> = HashMap::new();
-                let mut order: Vec<Vec<(u32, u64)>> = Vec::new();
-                let mut i = 0;
-                while i < shape_masks.len() {
-                    let t = v.shape_trap[shape_masks[i].0 as usize];
-                    outcomes.clear();
-                    while i < shape_masks.len() && v.shape_trap[shape_masks[i].0 as usize] == t {
-                        let (s, mask) = shape_masks[i];
-                        add_outcome(&mut outcomes, mask, v.shape_p[s as usize]);
-                        i += 1;
-                    }
-                    outcomes.sort_by_key(|o| o.0);
-                    let key: Vec<(u32, u64)> =
-                        outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
-                    let e = groups.entry(key.clone()).or_insert(0);
-                    if *e == 0 {
-                        order.push(key);
-                    }
-                    *e += 1;
-                }
-                for key in &order {
-                    let outs: Vec<(u32, f64)> =
-                        key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
-                    apply(&outs, groups[key], &mut state, &mut next);
-                }
+        // Mask of classes meeting each shape that any path meets.
+        let mut entries: Vec<(u32, u32)> = Vec::new();
+        for (c, &i) in cl.representatives().iter().enumerate() {
+            let shapes = self.forbids[i].ids();
+            entries.extend(shapes.iter().map(|&s| (s, 1u32 << c)));
+        }
+        entries.sort_unstable();
+        let mut shape_masks: Vec<(u32, u32)> = Vec::new();
+        for (s, b) in entries {
+            match shape_masks.last_mut() {
+                Some(last) if last.0 == s => last.1 |= b,
+                _ => shape_masks.push((s, b)),
             }
-            TrapModel::VariableDisc(vd) => {
-                let jmins: Vec<&Vec<u32>> = reps
+        }
+        // Group by trap; identical traps are applied together, in a deterministic order.
+        let mut groups: HashMap<Vec<(u32, u64)>, usize> = HashMap::new();
+        let mut order: Vec<Vec<(u32, u64)>> = Vec::new();
+        let mut i = 0;
+        while i < shape_masks.len() {
+            let t = v.shape_trap[shape_masks[i].0 as usize];
+            outcomes.clear();
+            while i < shape_masks.len() && v.shape_trap[shape_masks[i].0 as usize] == t {
+                let (s, mask) = shape_masks[i];
+                add_outcome(&mut outcomes, mask, v.shape_p[s as usize]);
+                i += 1;
+            }
+            outcomes.sort_by_key(|o| o.0);
+            let key: Vec<(u32, u64)> = outcomes.iter().map(|&(mk, p)| (mk, p.to_bits())).collect();
+            let e = groups.entry(key.clone()).or_insert(0);
+            if *e == 0 {
+                order.push(key);
+            }
+            *e += 1;
+        }
+        for key in &order {
+            let outs: Vec<(u32, f64)> =
+                key.iter().map(|&(mk, p)| (mk, f64::from_bits(p))).collect();
+            dp.apply(&outs, groups[key]);
+        }
+        dp.survivors(cl, self.robots())
+    }
+
+    fn variable_disc_distribution(&self, vd: &VariableDisc, cl: &Classes) -> Vec<f64> {
+        let m = cl.mult.len();
+        let mut dp = Blocked::new(m);
+        let mut outcomes: Vec<(u32, f64)> = Vec::new();
+        let jmins: Vec<&[u32]> = cl
+            .representatives()
+            .iter()
+            .map(|&i| self.forbids[i].ids())
+            .collect();
+        let centres = jmins.iter().map(|j| j.len()).max().unwrap_or(0);
+        let mut order: Vec<(u32, u32)> = Vec::with_capacity(m);
+        for c in 0..centres {
+            order.clear();
+            order.extend(
+                jmins
                     .iter()
-                    .map(|&i| match &*self.forbids[i] {
-                        Forbid::VariableDisc(j) => j,
-                        _ => unreachable!(),
-                    })
-                    .collect();
-                let centres = jmins.iter().map(|j| j.len()).max().unwrap_or(0);
-                let mut order: Vec<(u32, u32)> = Vec::with_capacity(m);
-                for c in 0..centres {
-                    order.clear();
-                    order.extend(
-                        jmins
-                            .iter()
-                            .enumerate()
-                            .filter(|(_, j)| !j.is_empty())
-                            .map(|(k, j)| (j[c], 1u32 << k)),
-                    );
-                    if order.is_empty() {
-                        continue;
-                    }
-                    order.sort_unstable();
-                    outcomes.clear();
-                    let mut mask = 0u32;
-                    let mut idx = 0;
-                    while idx < order.len() {
-                        let j = order[idx].0;
-                        while idx < order.len() && order[idx].0 == j {
-                            mask |= order[idx].1;
-                            idx += 1;
-                        }
-                        let upper = if idx < order.len() {
-                            vd.tail(order[idx].0)
-                        } else {
-                            0.0
-                        };
-                        outcomes.push((mask, vd.p * (vd.tail(j) - upper)));
-                    }
-                    apply(&outcomes, 1, &mut state, &mut next);
-                }
+                    .enumerate()
+                    .filter_map(|(k, j)| Some((*j.get(c)?, 1u32 << k))),
+            );
+            if order.is_empty() {
+                continue;
             }
-            TrapModel::Fixed(_) => unreachable!(),
+            order.sort_unstable();
+            outcomes.clear();
+            let mut mask = 0u32;
+            let mut idx = 0;
+            while idx < order.len() {
+                let j = order[idx].0;
+                while idx < order.len() && order[idx].0 == j {
+                    mask |= order[idx].1;
+                    idx += 1;
+                }
+                let upper = if idx < order.len() {
+                    vd.tail(order[idx].0)
+                } else {
+                    0.0
+                };
+                outcomes.push((mask, vd.p * (vd.tail(j) - upper)));
+            }
+            dp.apply(&outcomes, 1);
         }
-        // state[b] = Pr(blocked classes = b); survivors = complement.
-        let full = size - 1;
-        let mut surv = vec![0.0; size];
-        for (b, &x) in state.iter().enumerate() {
-            surv[full & !b] += x;
-        }
-        cl.by_popcount(&surv, self.robots())
+        dp.survivors(cl, self.robots())
     }
 }
 

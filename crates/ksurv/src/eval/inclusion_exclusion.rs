@@ -6,7 +6,7 @@
 //! terms; past [`MAX_TERMS`] it refuses and points to the exact method.
 
 use super::MAX_EXACT_PATHS;
-use crate::traps::{Forbid, TrapModel};
+use crate::traps::{Bound, Forbid, TrapModel};
 use crate::{Error, Result};
 use std::sync::Arc;
 
@@ -55,42 +55,34 @@ pub fn terms(n: usize) -> u128 {
 }
 
 /// `Pr(every path in mask survives)`, from the union of the forbidden sets.
-fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
-    let chosen = (0..fs.len())
-        .filter(|&i| mask >> i & 1 == 1)
-        .map(|i| &*fs[i]);
-    let union = match model {
-        TrapModel::Fixed(_) | TrapModel::Variable(_) => {
-            let mut ids: Vec<u32> = chosen
-                .flat_map(|f| match f {
-                    Forbid::Fixed(v) | Forbid::Variable(v) => v.iter().copied(),
-                    Forbid::VariableDisc(_) => unreachable!(),
-                })
-                .collect();
-            ids.sort_unstable();
-            ids.dedup();
-            if matches!(model, TrapModel::Fixed(_)) {
-                Forbid::Fixed(ids)
-            } else {
-                Forbid::Variable(ids)
-            }
-        }
-        TrapModel::VariableDisc(_) => {
+fn all_survive(bound: &Bound<'_>, mask: u64) -> f64 {
+    fn chosen<'a>(sets: &[&'a [u32]], mask: u64) -> Vec<&'a [u32]> {
+        (0..sets.len())
+            .filter(|&i| mask >> i & 1 == 1)
+            .map(|i| sets[i])
+            .collect()
+    }
+    let union = |sets: &[&[u32]]| {
+        let mut ids: Vec<u32> = chosen(sets, mask).concat();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    };
+    match bound {
+        Bound::Fixed(f, sets) => f.survival(&union(sets)),
+        Bound::Variable(v, sets) => v.survival(&union(sets)),
+        Bound::VariableDisc(m, sets) => {
             let mut min: Vec<u32> = Vec::new();
-            for f in chosen {
-                let Forbid::VariableDisc(j) = f else {
-                    unreachable!()
-                };
+            for j in chosen(sets, mask) {
                 if min.is_empty() {
-                    min = j.clone();
+                    min = j.to_vec();
                 } else {
                     min.iter_mut().zip(j).for_each(|(a, &b)| *a = (*a).min(b));
                 }
             }
-            Forbid::VariableDisc(min)
+            m.survival(&min)
         }
-    };
-    model.survival(&union)
+    }
 }
 
 /// `Survive_k` by inclusion–exclusion over `comb(P, k)`.
@@ -103,8 +95,13 @@ fn all_survive(model: &TrapModel, fs: &[Arc<Forbid>], mask: u64) -> f64 {
 /// let s1 = ksurv::eval::inclusion_exclusion::survive_k(&model, &fs, 1).unwrap();
 /// assert!((s1 - 0.75).abs() < 1e-15);
 /// ```
+///
+/// Errors past the limits, or when a set is not one of the model's ([`TrapModel::bind`]).
 pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64> {
-    let n = fs.len();
+    survive_k_bound(&model.bind(fs.iter().map(|f| &**f))?, fs.len(), k)
+}
+
+fn survive_k_bound(bound: &Bound<'_>, n: usize, k: usize) -> Result<f64> {
     if k == 0 {
         return Ok(1.0);
     }
@@ -138,7 +135,7 @@ pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64>
         let pr = {
             let slot = &mut cache[union as usize];
             if slot.is_nan() {
-                *slot = all_survive(model, fs, union);
+                *slot = all_survive(bound, union);
             }
             *slot
         };
@@ -172,12 +169,14 @@ pub fn check(n: usize) -> Result<()> {
     Ok(())
 }
 
-/// The whole distribution by inclusion–exclusion; refuses past [`MAX_TERMS`] terms.
+/// The whole distribution by inclusion–exclusion; refuses past [`MAX_TERMS`] terms, or when a
+/// set is not one of the model's ([`TrapModel::bind`]).
 pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
     let n = fs.len();
     check(n)?;
+    let bound = model.bind(fs.iter().map(|f| &**f))?;
     let s: Vec<f64> = (0..=n + 1)
-        .map(|k| survive_k(model, fs, k))
+        .map(|k| survive_k_bound(&bound, n, k))
         .collect::<Result<_>>()?;
     Ok((0..=n).map(|j| (s[j] - s[j + 1]).clamp(0.0, 1.0)).collect())
 }

@@ -5,7 +5,7 @@
 //! chunks, each from its own ChaCha8 stream of the seed, so the estimate depends only on the seed
 //! and the sample count, never on the thread count.
 
-use crate::traps::{Forbid, TrapModel};
+use crate::traps::{Bound, Forbid, TrapModel};
 use crate::{Error, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -165,7 +165,7 @@ pub fn estimate_until(
             }
         }
     }
-    let sampler = build(model, &distinct);
+    let sampler = build(&model.bind(distinct.iter().map(|f| &**f))?);
     let words = distinct.len().div_ceil(64).max(1);
     let chunks = samples.div_ceil(CHUNK);
     let chunk = |c: u64, counts: &mut Vec<u64>, blocked: &mut Vec<u64>| {
@@ -215,17 +215,13 @@ pub fn estimate_until(
     Ok(Estimate { counts, samples })
 }
 
-fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
-    let words = fs.len().div_ceil(64).max(1);
-    match model {
-        TrapModel::Fixed(f) => {
-            let mut masks = Masks::new(words);
+fn build(bound: &Bound<'_>) -> Sampler {
+    match bound {
+        Bound::Fixed(f, fs) => {
+            let mut masks = Masks::new(fs.len().div_ceil(64).max(1));
             let mut sig: std::collections::BTreeMap<u32, usize> = Default::default();
-            for (i, fb) in fs.iter().enumerate() {
-                let Forbid::Fixed(ids) = &**fb else {
-                    unreachable!()
-                };
-                for &t in ids {
+            for (i, ids) in fs.iter().enumerate() {
+                for &t in *ids {
                     let m = *sig.entry(t).or_insert_with(|| masks.push());
                     masks.set(m, i);
                 }
@@ -237,14 +233,11 @@ fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
                 uniform,
             }
         }
-        TrapModel::Variable(v) => {
-            let mut masks = Masks::new(words);
+        Bound::Variable(v, fs) => {
+            let mut masks = Masks::new(fs.len().div_ceil(64).max(1));
             let mut mask: std::collections::BTreeMap<u32, usize> = Default::default();
-            for (i, fb) in fs.iter().enumerate() {
-                let Forbid::Variable(ids) = &**fb else {
-                    unreachable!()
-                };
-                for &s in ids {
+            for (i, ids) in fs.iter().enumerate() {
+                for &s in *ids {
                     let m = *mask.entry(s).or_insert_with(|| masks.push());
                     masks.set(m, i);
                 }
@@ -268,14 +261,7 @@ fn build(model: &TrapModel, fs: &[Arc<Forbid>]) -> Sampler {
                 .collect();
             Sampler::Variable { traps, masks }
         }
-        TrapModel::VariableDisc(vd) => {
-            let per_path: Vec<&Vec<u32>> = fs
-                .iter()
-                .map(|f| match &**f {
-                    Forbid::VariableDisc(j) => j,
-                    _ => unreachable!(),
-                })
-                .collect();
+        Bound::VariableDisc(vd, per_path) => {
             let centres = per_path.iter().map(|j| j.len()).max().unwrap_or(0);
             let jmin = (0..centres)
                 .map(|c| {

@@ -28,7 +28,7 @@
 //! Variable-disc traps reach every path (their radius is unbounded), so their window is always
 //! every path: this method does not apply to them.
 
-use crate::traps::{Forbid, TrapModel};
+use crate::traps::{Bound, Forbid, TrapModel};
 use std::collections::HashMap;
 
 /// What the sweep applies: traps grouped by signature.
@@ -51,12 +51,13 @@ type Groups = Vec<(Vec<u32>, Group)>;
 /// A shape's classes and probability.
 type Shape = (Vec<u32>, f64);
 
+/// The classes' traps, grouped; `None` for variable-disc models and for sets that are not the
+/// model's ([`TrapModel::bind`]).
 fn groups(model: &TrapModel, classes: &[&Forbid]) -> Option<Groups> {
-    match model {
-        TrapModel::Fixed(f) => {
+    match model.bind(classes.iter().copied()).ok()? {
+        Bound::Fixed(f, classes) => {
             let mut pairs: Vec<(u32, u32)> = Vec::new();
-            for (c, fb) in classes.iter().enumerate() {
-                let Forbid::Fixed(ids) = fb else { return None };
+            for (c, ids) in classes.iter().enumerate() {
                 pairs.extend(ids.iter().map(|&t| (t, c as u32)));
             }
             pairs.sort_unstable();
@@ -91,12 +92,9 @@ fn groups(model: &TrapModel, classes: &[&Forbid]) -> Option<Groups> {
                     .collect(),
             )
         }
-        TrapModel::Variable(v) => {
+        Bound::Variable(v, classes) => {
             let mut pairs: Vec<(u32, u32)> = Vec::new();
-            for (c, fb) in classes.iter().enumerate() {
-                let Forbid::Variable(ids) = fb else {
-                    return None;
-                };
+            for (c, ids) in classes.iter().enumerate() {
                 pairs.extend(ids.iter().map(|&s| (s, c as u32)));
             }
             pairs.sort_unstable();
@@ -154,7 +152,7 @@ fn groups(model: &TrapModel, classes: &[&Forbid]) -> Option<Groups> {
             }
             Some(out)
         }
-        TrapModel::VariableDisc(_) => None,
+        Bound::VariableDisc(..) => None,
     }
 }
 
@@ -304,7 +302,7 @@ fn best_sweep(members: &[Vec<u32>], weights: &[usize], centroids: Option<&[[f64;
 }
 
 /// Plans the sweep of `classes` (distinct forbidden sets with `weights` robots each):
-/// `None` when the model has no windowed form (variable-disc).
+/// `None` when the model has no windowed form (variable-disc) or a set is not the model's.
 ///
 /// `centroids`, one per class, lets the sweep try orders along the map.
 pub fn plan_sweep(

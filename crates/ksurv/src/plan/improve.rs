@@ -515,6 +515,7 @@ impl<'a> Improver<'a> {
         let forbid = match &m.change {
             Change::Full(f) => f.clone(),
             Change::Delta { added, removed } => {
+                // Invariant: deltas are made only in delta mode, on a uniform fixed model.
                 let Forbid::Fixed(cur) = &**self.ev.forbid(unit[0]) else {
                     unreachable!()
                 };
@@ -645,6 +646,7 @@ impl<'a> Improver<'a> {
             p.extend_from_slice(&path[b + 1..]);
             return Change::Full(Arc::new(self.model.forbid(self.g, &p, &mut self.scratch)));
         }
+        // Invariant: delta mode (checked above) means a uniform fixed model.
         let TrapModel::Fixed(f) = self.model else {
             unreachable!()
         };

@@ -212,11 +212,17 @@ fn remote(sel: Selector, d: &[f64], m: usize, n: usize) -> Vec<usize> {
 /// Greedy Erickson–LaValle survivability selection over forbidden sets (sorted trap ids).
 fn survivability(forbids: &[&[u32]], n: usize, num_traps: usize) -> Vec<usize> {
     let m = forbids.len();
-    let first = (0..m)
-        .min_by_key(|&i| (forbids[i].len(), i))
-        .expect("candidates");
+    let Some(first) = (0..m).min_by_key(|&i| (forbids[i].len(), i)) else {
+        return Vec::new();
+    };
     let mut set = vec![first];
-    let mut count = vec![0u32; num_traps];
+    // Ids past `num_traps` are counted too.
+    let width = forbids
+        .iter()
+        .filter_map(|f| f.iter().max())
+        .map(|&t| t as usize + 1)
+        .fold(num_traps, usize::max);
+    let mut count = vec![0u32; width];
     let mut union = 0usize;
     for &t in forbids[first] {
         count[t as usize] = 1;
@@ -261,9 +267,19 @@ fn survivability(forbids: &[&[u32]], n: usize, num_traps: usize) -> Vec<usize> {
 }
 
 /// Selects `n` candidate indices. `forbids` are the candidates' forbidden sets as sorted trap
-/// ids (used by `survivability` only), `num_traps` bounds their ids. With fewer than `n`
-/// candidates, every candidate is used and the list is filled cyclically. `matrix` is a
-/// precomputed [`distance_matrix`] of `paths`, if the caller has one.
+/// ids (used by `survivability` only, which selects among them), `num_traps` bounds their ids.
+/// With fewer than `n` candidates, every candidate is used and the list is filled cyclically;
+/// with none, the list is empty. `matrix` is a precomputed [`distance_matrix`] of `paths`, if
+/// the caller has one (one of another size is ignored).
+///
+/// ```
+/// use ksurv::plan::select::{select, Selector};
+/// use rand::SeedableRng;
+/// let g = ksurv::graph::Graph::from_edges(vec![[0.0, 0.0]], &[]);
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+/// assert!(select(Selector::Survivability, &g, &[], &[], 0, 3, &mut rng, None).is_empty());
+/// assert_eq!(select(Selector::FirstN, &g, &[vec![0]], &[], 0, 3, &mut rng, None), vec![0, 0, 0]);
+/// ```
 #[allow(clippy::too_many_arguments)]
 pub fn select<R: Rng>(
     sel: Selector,
@@ -284,12 +300,12 @@ pub fn select<R: Rng>(
             idx.truncate(n);
             idx
         }
-        Selector::Survivability => survivability(forbids, n.min(m), num_traps),
+        Selector::Survivability => survivability(forbids, n.min(forbids.len()), num_traps),
         _ => {
             let own;
             let d = match matrix {
-                Some(d) => d,
-                None => {
+                Some(d) if d.len() == m * m => d,
+                _ => {
                     own = distance_matrix(g, paths);
                     &own
                 }
@@ -298,6 +314,9 @@ pub fn select<R: Rng>(
         }
     };
     let base = chosen.len();
+    if base == 0 {
+        return chosen;
+    }
     for i in base..n {
         chosen.push(chosen[i % base]);
     }

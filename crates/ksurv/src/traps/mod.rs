@@ -227,6 +227,14 @@ impl FixedTraps {
         c
     }
 
+    /// `Pr(P)` of a path meeting traps `ids` (ids the model has not got name no trap).
+    pub fn survival(&self, ids: &[u32]) -> f64 {
+        ids.iter()
+            .filter_map(|&i| self.log_q.get(i as usize))
+            .sum::<f64>()
+            .exp()
+    }
+
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
     pub fn uniform_p(&self) -> Option<f64> {
         let first = *self.p.first()?;
@@ -333,7 +341,25 @@ impl VariableTraps {
 
     /// Number of variable traps.
     pub fn num_traps(&self) -> usize {
-        self.shape_range.len() - 1
+        self.shape_range.len().saturating_sub(1)
+    }
+
+    /// `Pr(P)` of a path meeting shapes `shapes`, sorted (ids the model has not got name no
+    /// shape): each trap met blocks with the sum of its met shapes' probabilities.
+    pub fn survival(&self, shapes: &[u32]) -> f64 {
+        let mut log = 0.0;
+        let mut met = shapes
+            .iter()
+            .filter_map(|&s| Some((*self.shape_trap.get(s as usize)?, self.shape_p[s as usize])))
+            .peekable();
+        while let Some((t, p)) = met.next() {
+            let mut hit = p;
+            while let Some((_, p)) = met.next_if(|&(u, _)| u == t) {
+                hit += p;
+            }
+            log += (-hit.min(1.0)).ln_1p();
+        }
+        log.exp()
     }
 }
 
@@ -357,6 +383,15 @@ impl VariableDisc {
     pub fn tail(&self, j: u32) -> f64 {
         (1.0 - self.q()).powi(j as i32)
     }
+
+    /// `Pr(P)` of a path whose distance radius to centre `c` is `jmin[c]`
+    /// ([`disc::min_radii`]): `Π_c (1 − p (1 − q)^jmin[c])`.
+    pub fn survival(&self, jmin: &[u32]) -> f64 {
+        jmin.iter()
+            .map(|&j| (-(self.p * self.tail(j))).ln_1p())
+            .sum::<f64>()
+            .exp()
+    }
 }
 
 /// A trap model bound to a map.
@@ -368,6 +403,19 @@ pub enum TrapModel {
     Variable(VariableTraps),
     /// The implicit variable-disc model.
     VariableDisc(VariableDisc),
+}
+
+/// Forbidden sets bound to the model they belong to ([`TrapModel::bind`]): each variant holds
+/// the model of its kind and the entries ([`Forbid::ids`]) of every set.
+#[derive(Debug, Clone)]
+pub enum Bound<'a> {
+    /// Sorted trap ids of a fixed model.
+    Fixed(&'a FixedTraps, Vec<&'a [u32]>),
+    /// Sorted shape ids of explicit variable traps.
+    Variable(&'a VariableTraps, Vec<&'a [u32]>),
+    /// The radius at which each centre's disc first meets the path, for every centre (or none
+    /// for a path that meets no disc).
+    VariableDisc(&'a VariableDisc, Vec<&'a [u32]>),
 }
 
 /// The forbidden set of one path.
@@ -382,6 +430,22 @@ pub enum Forbid {
 }
 
 impl Forbid {
+    /// The entries: trap ids, shape ids, or the radius for every centre.
+    pub fn ids(&self) -> &[u32] {
+        match self {
+            Forbid::Fixed(v) | Forbid::Variable(v) | Forbid::VariableDisc(v) => v,
+        }
+    }
+
+    /// The name of the model kind this set belongs to, for messages.
+    fn model_name(&self) -> &'static str {
+        match self {
+            Forbid::Fixed(_) => "fixed",
+            Forbid::Variable(_) => "variable",
+            Forbid::VariableDisc(_) => "variable-disc",
+        }
+    }
+
     /// Number of entries (traps, shapes or centres).
     pub fn len(&self) -> usize {
         match self {
@@ -538,32 +602,98 @@ impl TrapModel {
     }
 
     /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
+    ///
+    /// The set is read as one of this model's, as [`TrapModel::forbid`] makes them; an entry
+    /// the model has not got names no trap. [`TrapModel::check`] tells whether a set is one of
+    /// the model's.
     pub fn survival(&self, forbid: &Forbid) -> f64 {
-        match (self, forbid) {
-            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => {
-                ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp()
-            }
-            (TrapModel::Variable(v), Forbid::Variable(shapes)) => {
-                let mut log = 0.0;
-                let mut i = 0;
-                while i < shapes.len() {
-                    let t = v.shape_trap[shapes[i] as usize];
-                    let mut hit = 0.0;
-                    while i < shapes.len() && v.shape_trap[shapes[i] as usize] == t {
-                        hit += v.shape_p[shapes[i] as usize];
-                        i += 1;
-                    }
-                    log += (-hit.min(1.0)).ln_1p();
-                }
-                log.exp()
-            }
-            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => jmin
-                .iter()
-                .map(|&j| (-(m.p * m.tail(j))).ln_1p())
-                .sum::<f64>()
-                .exp(),
-            _ => panic!("forbidden set of another model"),
+        match self {
+            TrapModel::Fixed(f) => f.survival(forbid.ids()),
+            TrapModel::Variable(v) => v.survival(forbid.ids()),
+            TrapModel::VariableDisc(m) => m.survival(forbid.ids()),
         }
+    }
+
+    /// The forbidden set of a path that meets no trap, of this model's kind.
+    pub fn empty_forbid(&self) -> Forbid {
+        match self {
+            TrapModel::Fixed(_) => Forbid::Fixed(Vec::new()),
+            TrapModel::Variable(_) => Forbid::Variable(Vec::new()),
+            TrapModel::VariableDisc(_) => Forbid::VariableDisc(Vec::new()),
+        }
+    }
+
+    /// Checks that `forbid` is a forbidden set of this model: of its kind, with only trap (or
+    /// shape) ids that the model has.
+    ///
+    /// ```
+    /// use ksurv::traps::{FixedTraps, Forbid, TrapModel};
+    /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5)], 1).unwrap());
+    /// assert!(m.check(&Forbid::Fixed(vec![0])).is_ok());
+    /// assert!(m.check(&Forbid::Fixed(vec![1])).is_err());
+    /// assert!(m.check(&Forbid::Variable(vec![0])).is_err());
+    /// ```
+    pub fn check(&self, forbid: &Forbid) -> Result<()> {
+        let (kind, count) = match (self, forbid) {
+            (TrapModel::Fixed(f), Forbid::Fixed(_)) => ("trap", f.p.len()),
+            (TrapModel::Variable(v), Forbid::Variable(_)) => ("shape", v.shape_p.len()),
+            (TrapModel::VariableDisc(_), Forbid::VariableDisc(_)) => return Ok(()),
+            _ => {
+                return Err(Error::input(
+                    "<forbidden set>",
+                    "",
+                    format!(
+                        "a set of the {} model given to the {} model",
+                        forbid.model_name(),
+                        self.empty_forbid().model_name()
+                    ),
+                ))
+            }
+        };
+        match forbid.ids().iter().find(|&&t| t as usize >= count) {
+            Some(t) => Err(Error::input(
+                "<forbidden set>",
+                "",
+                format!("{kind} {t} is out of range (the model has {count})"),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Binds forbidden sets to this model after checking each ([`TrapModel::check`]; the
+    /// radii of variable-disc sets must also cover the same centres): the result holds the model
+    /// and the sets' entries in the variant of their kind, so that code reading them needs no
+    /// check of its own.
+    ///
+    /// ```
+    /// use ksurv::traps::{Bound, FixedTraps, Forbid, TrapModel};
+    /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5)], 1).unwrap());
+    /// let sets = [Forbid::Fixed(vec![0]), Forbid::Fixed(vec![])];
+    /// let Bound::Fixed(_, ids) = m.bind(&sets).unwrap() else { panic!("a fixed model") };
+    /// assert_eq!(ids, vec![&[0][..], &[]]);
+    /// ```
+    pub fn bind<'a>(&'a self, sets: impl IntoIterator<Item = &'a Forbid>) -> Result<Bound<'a>> {
+        let ids = sets
+            .into_iter()
+            .map(|f| self.check(f).map(|()| f.ids()))
+            .collect::<Result<Vec<&[u32]>>>()?;
+        Ok(match self {
+            TrapModel::Fixed(f) => Bound::Fixed(f, ids),
+            TrapModel::Variable(v) => Bound::Variable(v, ids),
+            TrapModel::VariableDisc(m) => {
+                let mut lengths = ids.iter().map(|j| j.len()).filter(|&l| l > 0);
+                if let Some(first) = lengths.next() {
+                    if let Some(other) = lengths.find(|&l| l != first) {
+                        return Err(Error::input(
+                            "<forbidden set>",
+                            "",
+                            format!("radii of {other} centres beside radii of {first} centres"),
+                        ));
+                    }
+                }
+                Bound::VariableDisc(m, ids)
+            }
+        })
     }
 
     /// Samples one realisation of the model and lists the traps in effect (for drawing).
