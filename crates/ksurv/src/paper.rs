@@ -31,6 +31,11 @@ pub fn layout(seed: u64) -> Vec<bool> {
 
 /// [`layout`] on a `side × side` grid with `obstacles` rectangles (same rules: sides uniform
 /// in 1..=5, uniform positions, redrawn until the corners are free and connected).
+///
+/// # Panics
+///
+/// This is a fixture of the experiments, not an input path: `side` must be in
+/// `1..=2048` (so that the grid fits [`MAX_CELLS`](crate::maps::MAX_CELLS)).
 pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     loop {
@@ -63,6 +68,10 @@ pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
 /// so that a corner-to-corner route keeps about the paper's survival; `n` robots from corner
 /// `(0, 0)` to corner `(side − 1, side − 1)`.
 ///
+/// # Panics
+///
+/// As [`layout_sized`], and unless `1 ≤ k ≤ n`.
+///
 /// ```
 /// let p = ksurv::paper::scaled(1, 80, 3, 1);
 /// assert_eq!(p.n(), 3);
@@ -87,6 +96,10 @@ pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
 }
 
 /// The paper's environment for `seed` with `n` robots and parameter `k`.
+///
+/// # Panics
+///
+/// Unless `1 ≤ k ≤ n` (build other problems with [`Problem::builder`], which returns errors).
 ///
 /// ```
 /// let p = ksurv::paper::environment(1, 5, 2);

@@ -669,8 +669,9 @@ impl TrapModel {
     /// use ksurv::traps::{Bound, FixedTraps, Forbid, TrapModel};
     /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![0], 0.5)], 1).unwrap());
     /// let sets = [Forbid::Fixed(vec![0]), Forbid::Fixed(vec![])];
-    /// let Bound::Fixed(_, ids) = m.bind(&sets).unwrap() else { panic!("a fixed model") };
-    /// assert_eq!(ids, vec![&[0][..], &[]]);
+    /// let bound = m.bind(&sets).unwrap();
+    /// assert!(matches!(bound, Bound::Fixed(_, ids) if ids == vec![&[0][..], &[]]));
+    /// assert!(m.bind(&[Forbid::VariableDisc(vec![1, 2])]).is_err());
     /// ```
     pub fn bind<'a>(&'a self, sets: impl IntoIterator<Item = &'a Forbid>) -> Result<Bound<'a>> {
         let ids = sets
