@@ -7,7 +7,9 @@
 
 pub mod explicit;
 pub mod grid;
+#[cfg(feature = "osm")]
 pub mod osm;
+#[cfg(feature = "ros")]
 pub mod ros;
 pub mod vertex;
 
@@ -116,6 +118,7 @@ pub enum MapSource {
         neighborhood: u8,
     },
     /// A ROS `map_server` YAML file.
+    #[cfg(feature = "ros")]
     Ros {
         /// Path of the YAML file.
         path: std::path::PathBuf,
@@ -123,6 +126,7 @@ pub enum MapSource {
         neighborhood: u8,
     },
     /// An OpenStreetMap file (`.osm`, `.osm.gz`, `.osm.pbf`).
+    #[cfg(feature = "osm")]
     Osm {
         /// Path of the file.
         path: std::path::PathBuf,
@@ -143,7 +147,9 @@ pub fn load(source: &MapSource, file: &str) -> Result<Map> {
         MapSource::Grid { rows, neighborhood } => {
             grid::from_rows(rows, *neighborhood, file, "map.grid")
         }
+        #[cfg(feature = "ros")]
         MapSource::Ros { path, neighborhood } => ros::load_ros(path, *neighborhood),
+        #[cfg(feature = "osm")]
         MapSource::Osm {
             path,
             spacing,
@@ -162,7 +168,9 @@ pub const DEFAULT_SNAP_TOLERANCE_M: f64 = 50.0;
 /// maps; `None` on maps that do not snap.
 pub fn snap_tolerance(source: &MapSource, map: &Map) -> Option<f64> {
     match (source, &map.kind) {
+        #[cfg(feature = "osm")]
         (MapSource::Osm { spacing, .. }, _) => Some(spacing.unwrap_or(DEFAULT_SNAP_TOLERANCE_M)),
+        (_, MapKind::Geo(_)) => Some(DEFAULT_SNAP_TOLERANCE_M),
         (_, MapKind::Grid(g)) if map.snaps() => Some(g.cell_size()),
         _ => None,
     }
@@ -221,6 +229,7 @@ pub(crate) fn too_large(label: &str, limit: u64) -> Error {
 
 /// A reader that fails once more than `limit` bytes have passed, and remembers it (so that
 /// the caller can give [`too_large`] rather than the error a parser made of it).
+#[cfg(feature = "osm")]
 pub(crate) struct Limited<R> {
     inner: std::io::Take<R>,
     limit: u64,
@@ -228,6 +237,7 @@ pub(crate) struct Limited<R> {
     pub over: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
+#[cfg(feature = "osm")]
 impl<R: std::io::Read> Limited<R> {
     /// Reads at most `limit` bytes of `inner`.
     pub(crate) fn new(inner: R, limit: u64) -> Limited<R> {
@@ -239,6 +249,7 @@ impl<R: std::io::Read> Limited<R> {
     }
 }
 
+#[cfg(feature = "osm")]
 impl<R: std::io::Read> std::io::Read for Limited<R> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;

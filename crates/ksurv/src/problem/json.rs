@@ -408,10 +408,16 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
             path: path_of("movingai")?,
             neighborhood,
         },
+        #[cfg(feature = "ros")]
         "ros" => MapSource::Ros {
             path: path_of("ros")?,
             neighborhood,
         },
+        #[cfg(not(feature = "ros"))]
+        "ros" => return Err(missing_feature(file, "ros", "ROS")),
+        #[cfg(not(feature = "osm"))]
+        "osm" => return Err(missing_feature(file, "osm", "OpenStreetMap")),
+        #[cfg(feature = "osm")]
         "osm" => {
             let spacing = match o.get("spacing") {
                 None | Some(Value::Null) => None,
@@ -454,6 +460,16 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
         }
         _ => MapSource::Graph(parse_graph(&o["graph"], file)?),
     })
+}
+
+/// The error of a map format this build leaves out.
+#[cfg(not(all(feature = "osm", feature = "ros")))]
+fn missing_feature(file: &str, key: &str, name: &str) -> Error {
+    Error::input(
+        file,
+        format!("map.{key}"),
+        format!("{name} maps need ksurv's `{key}` feature, which this build leaves out"),
+    )
 }
 
 fn parse_graph(v: &Value, file: &str) -> Result<GraphSpec> {
