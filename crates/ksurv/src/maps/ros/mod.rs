@@ -1,0 +1,93 @@
+//! ROS `map_server` occupancy maps: a small YAML file plus a PGM or PNG image.
+//!
+//! Robots in ROS navigate on such maps, so ksurv reads them as they are saved by `map_saver`
+//! (ROS 1 `map_server`, ROS 2 `nav2_map_server`). Every free cell becomes a grid vertex, with the
+//! same 4- or 8-neighbourhood as MovingAI grids ([`super::grid::build`]); coordinates are world
+//! metres, y up: the centre of the cell in image column `x`, row `y` (from the top) is
+//! `origin + resolution · (x + ½, H − y − ½)`.
+//!
+//! The work is split by job: [`yaml`] reads the YAML file, [`raster`] decodes the image and
+//! [`occupancy`] decides which cells are free; this module finds the files and builds the grid.
+
+pub mod occupancy;
+pub mod raster;
+pub mod yaml;
+
+pub use occupancy::free_mask;
+pub use raster::{decode_image, decode_pgm, decode_png, Raster};
+pub use yaml::{parse_yaml, Mode, RosYaml, MAX_YAML_BYTES};
+
+use super::grid::{self, GridFrame};
+use super::{Map, MAX_CELLS};
+use crate::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// Loads a ROS `map_server` map: the YAML file at `path` and the image it names.
+///
+/// `neighborhood` is 4 or 8 (diagonals never cut a blocked corner). Vertices are the free cells,
+/// numbered row-major from the top-left of the image; [`yaml`], [`raster`] and [`occupancy`]
+/// give the exact rules.
+///
+/// ```
+/// let dir = std::env::temp_dir().join(format!("ksurv-ros-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// // 3x2 image: white (free), black (occupied), grey 205 (unknown) on the top row.
+/// std::fs::write(dir.join("m.pgm"), b"P2 3 2 255\n254 0 205\n254 254 254\n").unwrap();
+/// std::fs::write(dir.join("m.yaml"), "image: m.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\n\
+///     negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+/// let map = ksurv::maps::ros::load_ros(&dir.join("m.yaml"), 4).unwrap();
+/// assert_eq!(map.graph.num_vertices(), 4);
+/// assert_eq!(map.graph.num_edges(), 3);
+/// assert_eq!(map.graph.coord(0), [-0.75, 2.75]); // top-left cell centre, y up
+/// assert_eq!(map.graph.edge_length(0, 1), Some(0.5));
+/// ```
+pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
+    let label = path.display().to_string();
+    if neighborhood != 4 && neighborhood != 8 {
+        return Err(Error::input(
+            &label,
+            "neighborhood",
+            format!("{neighborhood} must be 4 or 8"),
+        ));
+    }
+    let bytes = super::read_limited(path, MAX_YAML_BYTES)?;
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|e| Error::input(&label, "", format!("not UTF-8 text: {e}")))?;
+    let yaml = parse_yaml(text, &label)?;
+    let image_path = image_path(path, &yaml.image);
+    let image_label = image_path.display().to_string();
+    let limit = (MAX_CELLS as u64) * 8 + (1 << 16);
+    let data = match std::fs::metadata(&image_path) {
+        Ok(m) if m.is_dir() => {
+            return Err(Error::input(
+                &label,
+                "image",
+                format!("`{}` ({image_label}) is not a file", yaml.image),
+            ))
+        }
+        Ok(_) => super::read_limited(&image_path, limit)?,
+        Err(e) => {
+            return Err(Error::input(
+                &label,
+                "image",
+                format!("cannot read `{}` ({image_label}): {e}", yaml.image),
+            ))
+        }
+    };
+    let raster = decode_image(&data, &image_label)?;
+    let passable = free_mask(&raster, &yaml);
+    let frame = GridFrame::World {
+        resolution: yaml.resolution,
+        origin: [yaml.origin[0], yaml.origin[1]],
+    };
+    grid::build(raster.width, raster.height, &passable, neighborhood, frame)
+}
+
+fn image_path(yaml_path: &Path, image: &str) -> PathBuf {
+    let p = Path::new(image);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        yaml_path.parent().unwrap_or(Path::new("")).join(p)
+    }
+}
