@@ -5,7 +5,7 @@
 //!   meant for it is dropped, the command still writes its files, and it exits 0.
 //! * Output files are checked before anything is written ([`check`]): none may be an input or
 //!   another output, and each one's folder must exist and take a new file. Each is then written
-//!   to a temporary file in its folder and renamed over the target ([`write`]), so a reader sees
+//!   to a temporary file in its folder and renamed over the target ([`write()`]), so a reader sees
 //!   the old file or the new one, never a mix, and a failed run leaves the old one intact.
 
 use ksurv::Error;

@@ -194,7 +194,7 @@ pub fn nearest_vertex(graph: &Graph, xy: [f64; 2]) -> Option<VertexId> {
 /// a block device and a named pipe (FIFO), which blocks until some writer opens it. Pipes are
 /// read only through the process's own descriptors (`/dev/stdin`, `/dev/fd/N`,
 /// `/proc/self/fd/N`), which are already open. Regular files and character devices are read,
-/// through [`Limited`] or [`read_limited`], never past their limit.
+/// through `Limited` or [`read_limited`], never past their limit.
 pub fn open_input(path: &Path) -> Result<std::fs::File> {
     let label = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| Error::io(&label, e))?;
@@ -265,7 +265,7 @@ impl<R: std::io::Read> std::io::Read for Limited<R> {
 }
 
 /// Reads a whole input file (see [`open_input`]) of at most `limit` bytes, whatever its type:
-/// a longer one is refused with [`too_large`] after reading `limit + 1` bytes.
+/// a longer one is refused (`too large: more than N bytes`) after reading `limit + 1` bytes.
 pub fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>> {
     use std::io::Read;
     let label = path.display().to_string();

@@ -133,7 +133,7 @@ pub struct Problem {
     /// Per robot, how far its endpoints were snapped (empty unless coordinates were snapped on
     /// an OSM or ROS map).
     pub snaps: Vec<Snap>,
-    /// The map's snap tolerance ([`maps::snap_tolerance`]), on maps that snap.
+    /// The map's snap tolerance ([`maps::snap_tolerance`](crate::maps::snap_tolerance)), on maps that snap.
     pub snap_tolerance: Option<f64>,
 }
 

@@ -10,7 +10,7 @@ fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     crate::cmd::output::write(path, bytes)
 }
 
-/// The files [`write`] writes into `out`.
+/// The files [`write()`] writes into `out`.
 pub fn files(out: &Path) -> Vec<std::path::PathBuf> {
     ["table1.md", "table1.csv", "figure6.svg", "figure6.png"]
         .iter()

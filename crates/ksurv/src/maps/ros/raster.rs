@@ -5,7 +5,7 @@
 //! format is decided by the file's magic bytes. A header is checked against the data before
 //! anything is allocated from it: a PGM must hold `width · height · bytes per sample` bytes of
 //! pixels, a PNG's decoded size must be reachable from its compressed size, and no map may have
-//! more than [`MAX_CELLS`](crate::maps::MAX_CELLS) cells.
+//! more than [`MAX_CELLS`] cells.
 //!
 //! # Why not the `image` crate
 //!
