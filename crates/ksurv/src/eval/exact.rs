@@ -21,6 +21,8 @@
 //! only the traps that set touches; for uniform fixed models the per-signature weights are
 //! integer counts, so the result never depends on the order of updates.
 
+use super::classes::{Blocked, Classes};
+pub use super::subsets::{mobius_supersets, zeta_subsets};
 use super::MAX_EXACT_PATHS;
 use crate::traps::{FixedTraps, Forbid, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
@@ -102,56 +104,6 @@ impl FixedState {
                 counts[moved(run.0) as usize] += run.1;
             }
         }
-    }
-}
-
-/// The blocked-set distribution of the variable models' dynamic program: `state[b]` is the
-/// probability that exactly the classes of mask `b` are blocked.
-struct Blocked {
-    state: Vec<f64>,
-    next: Vec<f64>,
-}
-
-impl Blocked {
-    /// Nothing blocked yet, over `m` classes.
-    fn new(m: usize) -> Blocked {
-        let mut state = vec![0.0f64; 1 << m];
-        state[0] = 1.0;
-        Blocked {
-            next: vec![0.0f64; state.len()],
-            state,
-        }
-    }
-
-    /// Applies `times` independent traps, each blocking the classes of `mask` with
-    /// probability `p` for each `(mask, p)` of `outcomes`, and nothing otherwise.
-    fn apply(&mut self, outcomes: &[(u32, f64)], times: usize) {
-        let none = (1.0 - outcomes.iter().map(|o| o.1).sum::<f64>()).max(0.0);
-        for _ in 0..times {
-            self.next.iter_mut().for_each(|x| *x = 0.0);
-            for b in 0..self.state.len() {
-                let v = self.state[b];
-                if v == 0.0 {
-                    continue;
-                }
-                self.next[b] += v * none;
-                for &(mask, p) in outcomes {
-                    self.next[b | mask as usize] += v * p;
-                }
-            }
-            std::mem::swap(&mut self.state, &mut self.next);
-        }
-    }
-
-    /// The survivor distribution of `robots` robots in classes `cl`.
-    fn survivors(self, cl: &Classes, robots: usize) -> Vec<f64> {
-        // state[b] = Pr(blocked classes = b); survivors = complement.
-        let full = self.state.len() - 1;
-        let mut surv = vec![0.0; self.state.len()];
-        for (b, &x) in self.state.iter().enumerate() {
-            surv[full & !b] += x;
-        }
-        cl.by_popcount(&surv, robots)
     }
 }
 
@@ -571,62 +523,6 @@ fn add_outcome(outcomes: &mut Vec<(u32, f64)>, mask: u32, p: f64) {
     }
 }
 
-struct Classes {
-    class: Vec<usize>,
-    mult: Vec<usize>,
-    /// Some slots were merged: slot masks must be compressed to class masks.
-    collapsed: bool,
-    /// Survivor counts need the multiplicities (merged slots or weighted slots).
-    weighted: bool,
-}
-
-impl Classes {
-    /// Maps a slot mask to a class mask.
-    fn compress(&self, s: u32) -> usize {
-        if !self.collapsed {
-            return s as usize;
-        }
-        let mut out = 0usize;
-        let mut s = s;
-        while s != 0 {
-            let i = s.trailing_zeros() as usize;
-            out |= 1 << self.class[i];
-            s &= s - 1;
-        }
-        out
-    }
-
-    fn representatives(&self) -> Vec<usize> {
-        let mut reps = vec![usize::MAX; self.mult.len()];
-        for (i, &c) in self.class.iter().enumerate() {
-            if reps[c] == usize::MAX {
-                reps[c] = i;
-            }
-        }
-        reps
-    }
-
-    /// `d[j] = Σ_{T : Σ_{c∈T} mult(c) = j} h[T]`.
-    fn by_popcount(&self, h: &[f64], n: usize) -> Vec<f64> {
-        let mut d = vec![0.0; n + 1];
-        if !self.weighted {
-            for (t, &x) in h.iter().enumerate() {
-                d[t.count_ones() as usize] += x;
-            }
-            return d;
-        }
-        // Weighted popcounts by a DP over masks: w[t] = w[t minus its lowest bit] + mult[low].
-        let mut w = vec![0usize; h.len()];
-        for t in 1..h.len() {
-            w[t] = w[t & (t - 1)] + self.mult[t.trailing_zeros() as usize];
-        }
-        for (&j, &x) in w.iter().zip(h) {
-            d[j] += x;
-        }
-        d
-    }
-}
-
 /// A cheap fingerprint of a forbidden set: its model, length, and the sums of its ids and of
 /// their squares, mixed. It only pre-filters the equality test of the path classes (a collision
 /// costs one comparison), and its sums vectorise: hashing had cost more than the signature
@@ -647,58 +543,4 @@ fn hash_forbid(f: &Forbid) -> u64 {
         h = (h.rotate_left(5) ^ x).wrapping_mul(K);
     }
     h
-}
-
-/// Bits whose transform passes run block by block (2^11 entries, 16 KiB of `f64`, stay in cache).
-const BLOCK_BITS: usize = 11;
-
-/// Runs `pass(a, bit)` for every bit `< m`: the low bits block by block, so that a block stays in
-/// cache for all of its passes, then the high bits over the whole array. The passes of a
-/// zeta or Möbius transform commute, and a low-bit pass never crosses an aligned block.
-fn transform_passes<T>(a: &mut [T], m: usize, pass: impl Fn(&mut [T], usize)) {
-    let low = m.min(BLOCK_BITS);
-    for block in a.chunks_mut(1 << low) {
-        for i in 0..low {
-            pass(block, 1 << i);
-        }
-    }
-    for i in low..m {
-        pass(a, 1 << i);
-    }
-}
-
-/// In place: `a[U] ← Σ_{S ⊆ U} a[S]` over `m` bits. `O(m · 2^m)`.
-///
-/// ```
-/// let mut a = vec![1, 2, 3, 4];
-/// ksurv::eval::exact::zeta_subsets(&mut a, 2);
-/// assert_eq!(a, vec![1, 3, 4, 10]);
-/// ```
-pub fn zeta_subsets<T: Copy + std::ops::AddAssign>(a: &mut [T], m: usize) {
-    transform_passes(a, m, |a, bit| {
-        for pair in a.chunks_mut(2 * bit) {
-            if pair.len() > bit {
-                let (lo, hi) = pair.split_at_mut(bit);
-                hi.iter_mut().zip(lo.iter()).for_each(|(h, &l)| *h += l);
-            }
-        }
-    });
-}
-
-/// In place: `a[T] ← Σ_{S ⊇ T} (−1)^{|S∖T|} a[S]` over `m` bits. `O(m · 2^m)`.
-///
-/// ```
-/// let mut a = vec![1.0, 3.0, 4.0, 10.0];
-/// ksurv::eval::exact::mobius_supersets(&mut a, 2);
-/// assert_eq!(a, vec![4.0, -7.0, -6.0, 10.0]);
-/// ```
-pub fn mobius_supersets(a: &mut [f64], m: usize) {
-    transform_passes(a, m, |a, bit| {
-        for pair in a.chunks_mut(2 * bit) {
-            if pair.len() > bit {
-                let (lo, hi) = pair.split_at_mut(bit);
-                lo.iter_mut().zip(hi.iter()).for_each(|(l, &h)| *l -= h);
-            }
-        }
-    });
 }

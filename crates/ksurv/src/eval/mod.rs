@@ -11,9 +11,11 @@
 //! [`Method::Exact`] picks the cheaper of the subset transform and the window sweep, and falls
 //! back to Monte Carlo (flagged `exact = false`, with its interval) when neither fits the limits.
 
+mod classes;
 pub mod exact;
 pub mod inclusion_exclusion;
 pub mod monte_carlo;
+mod subsets;
 pub mod window;
 
 use crate::graph::{Graph, VertexId};

@@ -7,9 +7,10 @@
 
 pub mod builder;
 pub mod json;
+mod strict;
 
 pub use builder::ProblemBuilder;
-pub use json::read_json;
+pub use strict::read_json;
 
 use crate::eval::{self, Evaluation, Method};
 use crate::graph::VertexId;
