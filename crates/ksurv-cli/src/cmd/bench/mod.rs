@@ -16,6 +16,7 @@
 mod jsonl;
 mod merge;
 mod report;
+mod table;
 
 use crate::cmd::output::note;
 use clap::{Args, Subcommand};

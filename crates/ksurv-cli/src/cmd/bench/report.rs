@@ -53,11 +53,11 @@ pub fn write(out: &Path, setup: &Setup, units: &[Unit], timing: &str) -> anyhow:
     );
     write_file(
         &out.join("table1.md"),
-        experiment::table_md(&summaries, &header).as_bytes(),
+        super::table::table_md(&summaries, &header).as_bytes(),
     )?;
     write_file(
         &out.join("table1.csv"),
-        experiment::table_csv(&summaries).as_bytes(),
+        super::table::table_csv(&summaries).as_bytes(),
     )?;
 
     let fig = figure6(&summaries, setup.reps);
@@ -73,7 +73,7 @@ pub fn write(out: &Path, setup: &Setup, units: &[Unit], timing: &str) -> anyhow:
         "wrote table1.md, table1.csv, figure6.svg, figure6.png, figure5-k{{1,2,4}}.png to {}",
         out.display()
     );
-    crate::cmd::output::stdout(&experiment::table_md(&summaries, ""))
+    crate::cmd::output::stdout(&super::table::table_md(&summaries, ""))
 }
 
 /// Figure 6 data: one panel per k, one series per row (ours in its own group).
