@@ -36,6 +36,7 @@
 //!
 //! * `osm` (default): OpenStreetMap maps.
 //! * `ros` (default): ROS `map_server` occupancy grids.
+//! * `clap`: clap's `ValueEnum` for the planner's option enums, for command-line tools.
 //!
 //! Without them the crate reads MovingAI and inline grids and explicit graphs only, and pulls
 //! in no map-format dependency.

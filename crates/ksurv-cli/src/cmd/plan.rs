@@ -16,43 +16,6 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Candidate generators.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
-pub enum GenArg {
-    /// Uniform random spanning trees (Wilson).
-    RandomTree,
-    /// Iterative penalty method.
-    Penalty,
-    /// Yen's k shortest loopless paths.
-    KShortest,
-}
-
-/// Selection methods.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
-pub enum SelectArg {
-    /// Uniformly at random.
-    Random,
-    /// The first n generated.
-    FirstN,
-    /// Max sum of pairwise Fréchet distances.
-    RemoteClique,
-    /// Max min pairwise Fréchet distance.
-    RemoteEdge,
-    /// Max sum of nearest-neighbour Fréchet distances.
-    RemotePseudoforest,
-    /// Erickson & LaValle survivability.
-    Survivability,
-}
-
-/// Local search procedures.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
-pub enum ImproveArg {
-    /// ksurv's joint moves of coinciding paths (default).
-    Joint,
-    /// The paper's one-path-at-a-time procedure.
-    Paper,
-}
-
 /// Planning methods.
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
 pub enum PlanMethod {
@@ -382,13 +345,13 @@ pub struct PlanArgs {
     pub method: PlanMethod,
     /// Candidate generator.
     #[arg(long, value_enum, default_value = "penalty")]
-    pub generate: GenArg,
+    pub generate: Generator,
     /// Edge-length multiplier of the penalty generator.
     #[arg(long, default_value_t = 2.0)]
     pub penalty_factor: f64,
     /// Initial selection.
     #[arg(long, value_enum, default_value = "first-n")]
-    pub select: SelectArg,
+    pub select: Selector,
     /// Number of candidate paths w.
     #[arg(long, default_value_t = 100)]
     pub candidates: usize,
@@ -397,7 +360,7 @@ pub struct PlanArgs {
     pub local_maxima: usize,
     /// Local search.
     #[arg(long, value_enum, default_value = "joint")]
-    pub improve: ImproveArg,
+    pub improve: Mode,
     /// Longest subpath (in vertices) that shortening replaces in one move.
     #[arg(long, default_value_t = DEFAULT_WINDOW)]
     pub window: usize,
@@ -454,26 +417,15 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     }
     Ok(HeuristicOptions {
         generate: match a.generate {
-            GenArg::RandomTree => Generator::RandomTree,
-            GenArg::Penalty => Generator::Penalty {
+            Generator::Penalty { .. } => Generator::Penalty {
                 factor: a.penalty_factor,
             },
-            GenArg::KShortest => Generator::KShortest,
+            g => g,
         },
-        select: match a.select {
-            SelectArg::Random => Selector::Random,
-            SelectArg::FirstN => Selector::FirstN,
-            SelectArg::RemoteClique => Selector::RemoteClique,
-            SelectArg::RemoteEdge => Selector::RemoteEdge,
-            SelectArg::RemotePseudoforest => Selector::RemotePseudoforest,
-            SelectArg::Survivability => Selector::Survivability,
-        },
+        select: a.select,
         candidates: a.candidates,
         local_maxima: a.local_maxima,
-        improve: match a.improve {
-            ImproveArg::Joint => Mode::Joint,
-            ImproveArg::Paper => Mode::Paper,
-        },
+        improve: a.improve,
         seed: a.seed,
         window: a.window,
         max_routes: a.max_routes,

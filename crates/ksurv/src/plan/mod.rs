@@ -5,11 +5,13 @@
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`paths`]: shortest-path utilities shared by all of them.
 //! * [`score`]: fast exact scoring of local moves (uniform fixed traps).
+//! * [`names`]: the options' names (`Display`, `FromStr`, clap's `ValueEnum`).
 
 pub mod exact;
 pub mod generate;
 pub mod heuristic;
 pub mod improve;
+pub mod names;
 pub mod paths;
 pub mod score;
 pub mod select;
