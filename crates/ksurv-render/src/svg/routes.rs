@@ -1,0 +1,249 @@
+//! The paths layer: robots on identical paths grouped into classes, edges shared by several
+//! paths drawn as side-by-side lanes, the start and goal markers and the `×c` counts.
+
+use super::draw::{add, clamp, intersect, len, mul, n2, num, sub, View, D};
+use super::{INK, MAX_LANES, PALETTE};
+use ksurv::graph::{Graph, VertexId};
+use ksurv::problem::Problem;
+use std::collections::{BTreeSet, HashMap};
+use std::fmt::Write;
+
+/// The drawn paths: classes of robots on identical paths and the lanes of shared edges.
+pub(super) struct Routes<'p> {
+    paths: &'p [Vec<VertexId>],
+    /// The robots of each class of identical paths, in robot order.
+    classes: Vec<Vec<usize>>,
+    /// The robots drawn: at most [`MAX_LANES`] of each class.
+    drawn: Vec<usize>,
+    /// Which drawn paths use each undirected edge, in robot order.
+    users: HashMap<(VertexId, VertexId), Vec<usize>>,
+    /// Stroke width of a path, in pixels.
+    width: f64,
+    /// Distance between neighbouring lanes, in pixels.
+    pub(super) stride: f64,
+}
+
+impl<'p> Routes<'p> {
+    /// Groups `paths` and plans their lanes for a map whose natural spacing is `unit` pixels.
+    pub(super) fn new(paths: &'p [Vec<VertexId>], unit: f64) -> Routes<'p> {
+        // Robots on identical paths form a class (robot order); at most MAX_LANES of each class
+        // are drawn, since further copies would only repeat lanes. This keeps the work linear
+        // in n.
+        let mut class_of: HashMap<&[VertexId], usize> = HashMap::new();
+        let mut classes: Vec<Vec<usize>> = Vec::new();
+        for (i, p) in paths.iter().enumerate() {
+            let c = *class_of.entry(p.as_slice()).or_insert_with(|| {
+                classes.push(Vec::new());
+                classes.len() - 1
+            });
+            classes[c].push(i);
+        }
+        let mut drawn: Vec<usize> = classes
+            .iter()
+            .flat_map(|g| g.iter().copied().take(MAX_LANES))
+            .collect();
+        drawn.sort_unstable();
+
+        // Lanes: which drawn paths use each undirected edge (in increasing robot order).
+        let mut users: HashMap<(VertexId, VertexId), Vec<usize>> = HashMap::new();
+        for &i in &drawn {
+            let mut edges: Vec<(VertexId, VertexId)> = paths[i]
+                .windows(2)
+                .filter(|w| w[0] != w[1])
+                .map(|w| (w[0].min(w[1]), w[0].max(w[1])))
+                .collect();
+            edges.sort_unstable();
+            edges.dedup();
+            for e in edges {
+                users.entry(e).or_default().push(i);
+            }
+        }
+        let m_max = users
+            .values()
+            .map(Vec::len)
+            .max()
+            .unwrap_or(1)
+            .min(MAX_LANES);
+        let mut width = clamp(unit * 0.3, 2.5, 5.0);
+        if m_max > 1 {
+            width = width.min((1.1 * unit / (m_max as f64 * 1.2)).max(2.5));
+        }
+        Routes {
+            paths,
+            classes,
+            drawn,
+            users,
+            width,
+            stride: width * 1.2,
+        }
+    }
+
+    /// The white casing under all paths, then each drawn path in its robot's colour.
+    pub(super) fn draw(&self, out: &mut String, graph: &Graph, view: &View) {
+        let (path_w, stride) = (self.width, self.stride);
+        let mut routes = String::new();
+        let mut casing = D::default();
+        for &i in &self.drawn {
+            let p = &self.paths[i];
+            let mut segs = Vec::new();
+            for w in p.windows(2) {
+                let (a, b) = (view.px(graph.coord(w[0])), view.px(graph.coord(w[1])));
+                if w[0] == w[1] || len(sub(a, b)) < 1e-9 {
+                    continue;
+                }
+                let (lo, hi) = (w[0].min(w[1]), w[0].max(w[1]));
+                let us = &self.users[&(lo, hi)];
+                let m = us.len().min(MAX_LANES);
+                let slot = us.binary_search(&i).unwrap_or(0) % MAX_LANES;
+                let o = (slot as f64 - (m as f64 - 1.0) / 2.0) * stride;
+                let dir = sub(view.px(graph.coord(hi)), view.px(graph.coord(lo)));
+                let nrm = mul([-dir[1], dir[0]], 1.0 / len(dir).max(1e-12));
+                segs.push((a, b, mul(nrm, o)));
+            }
+            let mut d = D::default();
+            if segs.is_empty() {
+                if let Some(&v) = p.first() {
+                    let c = view.px(graph.coord(v));
+                    d.cmd('M', c);
+                    d.0.push_str("h0.01");
+                }
+            } else {
+                let pts = lane_polyline(&segs, 2.5 * stride + path_w);
+                d.cmd('M', pts[0]);
+                d.0.push('L');
+                for (j, &q) in pts[1..].iter().enumerate() {
+                    if j == 0 {
+                        num(&mut d.0, q[0]);
+                        d.0.push(' ');
+                        num(&mut d.0, q[1]);
+                    } else {
+                        d.pt(q);
+                    }
+                }
+            }
+            if d.0.is_empty() {
+                continue;
+            }
+            casing.0.push_str(&d.0);
+            let _ = writeln!(
+                routes,
+                r#"<path id="path-{i}" class="route" fill="none" stroke="{}" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round" d="{}"/>"#,
+                PALETTE[i % PALETTE.len()],
+                n2(path_w),
+                d.0
+            );
+        }
+        if !routes.is_empty() {
+            let _ = writeln!(
+                out,
+                r#"<path id="casing" fill="none" stroke="white" stroke-opacity="0.9" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round" d="{}"/>"#,
+                n2(path_w + 2.0),
+                casing.0
+            );
+            let _ = writeln!(out, "<g id=\"paths\">\n{routes}</g>");
+        }
+    }
+
+    /// The `×c` labels of identical paths, beside each class's middle vertex.
+    pub(super) fn draw_counts(&self, out: &mut String, graph: &Graph, view: &View) {
+        let mut labels: Vec<(usize, &[VertexId], usize)> = self
+            .classes
+            .iter()
+            .map(|g| (g[0], self.paths[g[0]].as_slice(), g.len()))
+            .filter(|&(_, p, count)| count > 1 && !p.is_empty())
+            .collect();
+        labels.sort_unstable();
+        if labels.is_empty() {
+            return;
+        }
+        out.push_str("<g id=\"counts\">\n");
+        for (_, p, count) in labels {
+            let c = view.px(graph.coord(p[p.len() / 2]));
+            let off = self.stride * count.min(MAX_LANES) as f64 / 2.0 + 3.0;
+            let _ = writeln!(
+                out,
+                r#"<text class="count" x="{}" y="{}" font-size="16" fill="{INK}" stroke="white" stroke-width="4" stroke-linejoin="round" paint-order="stroke">×{count}</text>"#,
+                n2(c[0] + off),
+                n2(c[1] - off),
+            );
+        }
+        out.push_str("</g>\n");
+    }
+}
+
+/// Start and goal markers, one per distinct vertex: white discs marked S, black squares G.
+pub(super) fn draw_markers(out: &mut String, problem: &Problem, view: &View, marker_r: f64) {
+    let graph = &problem.map.graph;
+    let nv = graph.num_vertices();
+    let starts: BTreeSet<VertexId> = problem
+        .robots
+        .iter()
+        .map(|r| r.start)
+        .filter(|&v| (v as usize) < nv)
+        .collect();
+    let goals: BTreeSet<VertexId> = problem
+        .robots
+        .iter()
+        .map(|r| r.goal)
+        .filter(|&v| (v as usize) < nv)
+        .collect();
+    let fs = n2(marker_r * 1.15);
+    out.push_str("<g id=\"markers\">\n");
+    for &s in &starts {
+        let c = view.px(graph.coord(s));
+        let _ = writeln!(
+            out,
+            r#"<circle class="start" cx="{x}" cy="{y}" r="{r}" fill="white" stroke="{INK}" stroke-width="2"/><text x="{x}" y="{y}" font-size="{fs}" text-anchor="middle" dominant-baseline="central" fill="{INK}">S</text>"#,
+            x = n2(c[0]),
+            y = n2(c[1]),
+            r = n2(marker_r)
+        );
+    }
+    for &g in &goals {
+        let c = view.px(graph.coord(g));
+        let _ = writeln!(
+            out,
+            r#"<rect class="goal" x="{}" y="{}" width="{s}" height="{s}" fill="{INK}" stroke="white" stroke-width="1.5"/><text x="{x}" y="{y}" font-size="{fs}" text-anchor="middle" dominant-baseline="central" fill="white">G</text>"#,
+            n2(c[0] - marker_r),
+            n2(c[1] - marker_r),
+            s = n2(2.0 * marker_r),
+            x = n2(c[0]),
+            y = n2(c[1])
+        );
+    }
+    out.push_str("</g>\n");
+}
+
+/// The polyline of one path through pixel points, each segment shifted by its lane offset;
+/// consecutive shifted segments meet at their miter point (or both ends when it would be far).
+pub(super) fn lane_polyline(segs: &[([f64; 2], [f64; 2], [f64; 2])], limit: f64) -> Vec<[f64; 2]> {
+    let mut pts = Vec::with_capacity(segs.len() + 1);
+    for (j, &(a, b, off)) in segs.iter().enumerate() {
+        let (a2, b2) = (add(a, off), add(b, off));
+        if j == 0 {
+            pts.push(a2);
+            continue;
+        }
+        let (pa, pb, poff) = segs[j - 1];
+        let (pa2, pb2) = (add(pa, poff), add(pb, poff));
+        if len(sub(pb2, a2)) < 1e-6 {
+            pts.push(a2);
+        } else {
+            match intersect(pa2, pb2, a2, b2) {
+                Some(x) if len(sub(x, a)) <= limit => pts.push(x),
+                _ => {
+                    pts.push(pb2);
+                    pts.push(a2);
+                }
+            }
+        }
+        if j == segs.len() - 1 {
+            pts.push(b2);
+        }
+    }
+    if segs.len() == 1 {
+        let (_, b, off) = segs[0];
+        pts.push(add(b, off));
+    }
+    pts
+}
