@@ -194,6 +194,47 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_plan_options_plan_or_fail_cleanly(
+        factor in number(),
+        generator in 0usize..3,
+        candidates in 0usize..6,
+        local_maxima in 0usize..3,
+        max_routes in 0usize..30,
+        window in 0usize..6,
+        seed in any::<u64>(),
+    ) {
+        let problem = Problem::builder()
+            .grid(&["....", ".@@.", "...."], Neighborhood::Eight)
+            .disc_traps(1.5, 0.05)
+            .robots(3, (0, 1), (3, 1))
+            .k(2)
+            .build()
+            .unwrap();
+        let generate = [
+            Generator::RandomTree,
+            Generator::Penalty { factor },
+            Generator::KShortest,
+        ][generator];
+        let opts = PlanOptions {
+            generate,
+            candidates,
+            local_maxima,
+            max_routes,
+            window,
+            seed,
+            ..Default::default()
+        };
+        if let Ok(plan) = problem.plan(&opts) {
+            prop_assert!(opts.validate().is_ok());
+            prop_assert!(problem.evaluate(&plan.paths, Method::Exact).is_ok());
+        }
+    }
+}
+
 /// Builds the problem and, when it builds, names, checks, evaluates and plans paths on it.
 fn exercise(
     m: &MapArg,

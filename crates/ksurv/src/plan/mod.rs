@@ -12,6 +12,7 @@ pub mod generate;
 pub mod heuristic;
 pub mod improve;
 pub mod names;
+mod options;
 pub mod paths;
 pub mod score;
 pub mod select;

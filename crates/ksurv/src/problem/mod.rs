@@ -236,7 +236,11 @@ impl Problem {
     /// let plan = problem.plan(&PlanOptions { candidates: 10, ..Default::default() }).unwrap();
     /// assert_eq!(plan.paths.len(), 3);
     /// ```
+    ///
+    /// Errors for invalid options ([`HeuristicOptions::validate`]) and as [`heuristic::plan`]
+    /// does.
     pub fn plan(&self, opts: &HeuristicOptions) -> Result<PlanOutcome> {
+        opts.validate()?;
         heuristic::plan(self, self.k, opts)
     }
 
@@ -247,6 +251,7 @@ impl Problem {
         opts: &HeuristicOptions,
         progress: &dyn Progress,
     ) -> Result<PlanOutcome> {
+        opts.validate()?;
         heuristic::plan_with_progress(self, self.k, opts, progress)
     }
 
