@@ -139,14 +139,15 @@ fn builder(
     }
 }
 
+/// A grid map, its robots and walks to name as paths.
+type GridCase = (
+    MapArg,
+    Vec<(usize, VertexRef, VertexRef)>,
+    Vec<Vec<VertexRef>>,
+);
+
 /// A grid of `w × h` mostly free cells, and vertices mostly inside it.
-fn grid_case() -> impl Strategy<
-    Value = (
-        MapArg,
-        Vec<(usize, VertexRef, VertexRef)>,
-        Vec<Vec<VertexRef>>,
-    ),
-> {
+fn grid_case() -> impl Strategy<Value = GridCase> {
     (2usize..7, 1usize..5).prop_flat_map(|(w, h)| {
         let cell = prop::sample::select(vec!['.', '.', '.', '.', '.', '.', '@']);
         let rows = prop::collection::vec(prop::collection::vec(cell, w..=w), h..=h)
