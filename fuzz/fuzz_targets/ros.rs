@@ -40,7 +40,8 @@ fuzz_target!(|data: &[u8]| {
         resolution: yaml.resolution,
         origin: [yaml.origin[0], yaml.origin[1]],
     };
-    let map = grid::build(raster.width, raster.height, &passable, 4, frame);
+    let map = grid::build(raster.width, raster.height, &passable, 4, frame)
+        .expect("the mask has one entry per pixel");
     if let Some(loaded) = from_files {
         let loaded = loaded.expect("load_ros takes what the bytes-level reader takes");
         assert_eq!(

@@ -20,6 +20,10 @@ pub const RADIUS: f64 = 5.0;
 /// Probability of each disc centre.
 pub const P: f64 = 0.004;
 
+/// The mask is `side × side`, so the grid builds whenever `side²` is at most
+/// [`MAX_CELLS`](crate::maps::MAX_CELLS).
+const GRID: &str = "a side x side mask of at most MAX_CELLS cells";
+
 /// The obstacle mask (`true` = free), row-major, for a seed.
 pub fn layout(seed: u64) -> Vec<bool> {
     layout_sized(seed, SIDE, OBSTACLES)
@@ -27,6 +31,11 @@ pub fn layout(seed: u64) -> Vec<bool> {
 
 /// [`layout`] on a `side × side` grid with `obstacles` rectangles (same rules: sides uniform
 /// in 1..=5, uniform positions, redrawn until the corners are free and connected).
+///
+/// # Panics
+///
+/// This is a fixture of the experiments, not an input path: `side` must be in
+/// `1..=2048` (so that the grid fits [`MAX_CELLS`](crate::maps::MAX_CELLS)).
 pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     loop {
@@ -44,7 +53,7 @@ pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
         }
         free[0] = true;
         free[side * side - 1] = true;
-        let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+        let map = grid::build(side, side, &free, 4, GridFrame::Cells).expect(GRID);
         let comps = map.graph.components();
         let info = map.grid().expect("grid");
         let (s, g) = (info.vertex_of_cell[0], info.vertex_of_cell[side * side - 1]);
@@ -59,13 +68,17 @@ pub fn layout_sized(seed: u64, side: usize, obstacles: usize) -> Vec<bool> {
 /// so that a corner-to-corner route keeps about the paper's survival; `n` robots from corner
 /// `(0, 0)` to corner `(side − 1, side − 1)`.
 ///
+/// # Panics
+///
+/// As [`layout_sized`], and unless `1 ≤ k ≤ n`.
+///
 /// ```
 /// let p = ksurv::paper::scaled(1, 80, 3, 1);
 /// assert_eq!(p.n(), 3);
 /// ```
 pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
     let free = layout_sized(seed, side, OBSTACLES * side * side / (SIDE * SIDE));
-    let map = grid::build(side, side, &free, 4, GridFrame::Cells);
+    let map = grid::build(side, side, &free, 4, GridFrame::Cells).expect(GRID);
     let info = map.grid().expect("grid");
     let robot = Robot {
         start: info.vertex_of_cell[0],
@@ -84,6 +97,10 @@ pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
 
 /// The paper's environment for `seed` with `n` robots and parameter `k`.
 ///
+/// # Panics
+///
+/// Unless `1 ≤ k ≤ n` (build other problems with [`Problem::builder`], which returns errors).
+///
 /// ```
 /// let p = ksurv::paper::environment(1, 5, 2);
 /// assert_eq!(p.robots.len(), 5);
@@ -91,7 +108,7 @@ pub fn scaled(seed: u64, side: usize, n: usize, k: usize) -> Problem {
 /// ```
 pub fn environment(seed: u64, n: usize, k: usize) -> Problem {
     let free = layout(seed);
-    let map = grid::build(SIDE, SIDE, &free, 4, GridFrame::Cells);
+    let map = grid::build(SIDE, SIDE, &free, 4, GridFrame::Cells).expect(GRID);
     let info = map.grid().expect("grid");
     let robot = Robot {
         start: info.vertex_of_cell[0],

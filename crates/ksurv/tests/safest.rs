@@ -34,7 +34,7 @@ fn instance(seed: u64) -> Option<(ksurv::graph::Graph, TrapModel, String)> {
         })
         .collect();
     let desc = format!("rows {rows:?}, traps {traps:?}");
-    let model = TrapModel::Fixed(FixedTraps::new(traps, nv));
+    let model = TrapModel::Fixed(FixedTraps::new(traps, nv).ok()?);
     Some((map.graph, model, desc))
 }
 

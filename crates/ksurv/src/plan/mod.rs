@@ -6,12 +6,15 @@
 //! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
 //! * [`paths`]: shortest-path utilities shared by all of them.
 //! * [`score`]: fast exact scoring of local moves (uniform fixed traps).
+//! * [`names`]: the options' names (`Display`, `FromStr`, clap's `ValueEnum`).
 
 mod anytime;
 pub mod exact;
 pub mod generate;
 pub mod heuristic;
 pub mod improve;
+pub mod names;
+mod options;
 pub mod paths;
 pub mod safest;
 pub mod score;

@@ -61,7 +61,7 @@ impl ArcTraps {
     /// use ksurv::plan::safest::ArcTraps;
     /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
     /// // Trap 0 holds vertices 0 and 1, trap 1 holds vertex 2.
-    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.5)], 3));
+    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.5)], 3).unwrap());
     /// let t = ArcTraps::new(&g, &model).unwrap();
     /// assert!(t.new.row(g.arc(0, 1).unwrap()).is_empty()); // trap 0 is met already
     /// assert_eq!(t.new.row(g.arc(1, 2).unwrap()), &[1]);

@@ -10,88 +10,24 @@
 //!   integer radius `jmin(P, c) = ⌈dist(P, c) − 1e-9⌉`, and since the shapes are nested discs,
 //!   `Pr(c blocks P) = Σ_{j ≥ jmin} p·q(1−q)^j = p(1−q)^jmin`, with the tail of radii past the
 //!   farthest vertex merged exactly (no truncation).
+//!
+//! [`TrapModel::forbid`] computes a path's [`Forbid`] set, [`TrapModel::survival`] reads it and
+//! [`TrapModel::bind`] checks sets against their model (in `forbid.rs`); [`Csr`] holds the
+//! indexes (in `csr.rs`).
 
+mod csr;
 pub mod disc;
+mod forbid;
+
+pub use csr::Csr;
+pub use forbid::{Bound, Forbid, ForbidScratch};
 
 use crate::graph::{Graph, VertexId};
+use crate::{Error, Result};
 use rand::Rng;
 
 /// Distance tolerance of disc membership, in map units (SPEC section 1).
 pub const DISC_TOLERANCE: f64 = 1e-9;
-
-/// A compressed list of lists (`rows[i]` = `items[offsets[i]..offsets[i+1]]`).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Csr {
-    offsets: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl Csr {
-    /// Builds from rows.
-    ///
-    /// ```
-    /// let c = ksurv::traps::Csr::from_rows([vec![1, 2], vec![], vec![0]]);
-    /// assert_eq!(c.row(0), &[1, 2]);
-    /// assert_eq!(c.len(), 3);
-    /// ```
-    pub fn from_rows<I: IntoIterator<Item = Vec<u32>>>(rows: I) -> Csr {
-        let mut c = Csr {
-            offsets: vec![0],
-            items: Vec::new(),
-        };
-        for r in rows {
-            c.push_row(&r);
-        }
-        c
-    }
-
-    /// Appends one row.
-    pub fn push_row(&mut self, row: &[u32]) {
-        if self.offsets.is_empty() {
-            self.offsets.push(0);
-        }
-        self.items.extend_from_slice(row);
-        self.offsets.push(self.items.len() as u32);
-    }
-
-    /// Row `i`.
-    pub fn row(&self, i: usize) -> &[u32] {
-        &self.items[self.offsets[i] as usize..self.offsets[i + 1] as usize]
-    }
-
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
-    }
-
-    /// `true` when there are no rows.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The transpose: row `j` lists the rows `i` that contain `j`, for `j < width`.
-    pub fn transpose(&self, width: usize) -> Csr {
-        let mut counts = vec![0u32; width + 1];
-        for &j in &self.items {
-            counts[j as usize + 1] += 1;
-        }
-        for j in 0..width {
-            counts[j + 1] += counts[j];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; self.items.len()];
-        for i in 0..self.len() {
-            for &j in self.row(i) {
-                items[fill[j as usize] as usize] = i as u32;
-                fill[j as usize] += 1;
-            }
-        }
-        Csr {
-            offsets: counts,
-            items,
-        }
-    }
-}
 
 /// Which vertices each fixed trap holds.
 #[derive(Debug, Clone)]
@@ -126,11 +62,18 @@ pub struct FixedTraps {
 impl FixedTraps {
     /// Builds a fixed model from `(vertices, p)` pairs over a graph of `num_vertices` vertices.
     ///
+    /// Errors when a vertex id is not below `num_vertices` or a probability is outside
+    /// `[0, 1]` (the error's field is `traps[i]`).
+    ///
     /// ```
-    /// let m = ksurv::traps::FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.1)], 3);
+    /// let m = ksurv::traps::FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.1)], 3).unwrap();
     /// assert_eq!(m.traps_at(1, &mut vec![]), &[0]);
+    /// assert!(ksurv::traps::FixedTraps::new(vec![(vec![3], 0.5)], 3).is_err());
     /// ```
-    pub fn new(traps: Vec<(Vec<VertexId>, f64)>, num_vertices: usize) -> FixedTraps {
+    pub fn new(traps: Vec<(Vec<VertexId>, f64)>, num_vertices: usize) -> Result<FixedTraps> {
+        for (i, (vs, p)) in traps.iter().enumerate() {
+            check_shape(vs, *p, num_vertices, &format!("traps[{i}]"))?;
+        }
         let p: Vec<f64> = traps.iter().map(|t| t.1).collect();
         let members = Csr::from_rows(traps.into_iter().map(|(mut v, _)| {
             v.sort_unstable();
@@ -138,12 +81,12 @@ impl FixedTraps {
             v
         }));
         let incidence = members.transpose(num_vertices);
-        FixedTraps {
+        Ok(FixedTraps {
             log_q: p.iter().map(|&p| (-p).ln_1p()).collect(),
             p,
             membership: Membership::Explicit { members, incidence },
             disc: None,
-        }
+        })
     }
 
     /// The vertices of trap `t`, sorted: a row of the explicit lists, or computed into `buf`.
@@ -206,6 +149,14 @@ impl FixedTraps {
         c
     }
 
+    /// `Pr(P)` of a path meeting traps `ids` (ids the model has not got name no trap).
+    pub fn survival(&self, ids: &[u32]) -> f64 {
+        ids.iter()
+            .filter_map(|&i| self.log_q.get(i as usize))
+            .sum::<f64>()
+            .exp()
+    }
+
     /// Is every `p_i` the same? (Enables integer bookkeeping in the evaluator.)
     pub fn uniform_p(&self) -> Option<f64> {
         let first = *self.p.first()?;
@@ -217,6 +168,28 @@ impl FixedTraps {
             .iter()
             .fold(true, |same, x| same & (x.to_bits() == bits))
             .then_some(first)
+    }
+}
+
+/// The source named in the errors of [`FixedTraps::new`] and [`VariableTraps::new`].
+const SOURCE: &str = "<traps>";
+
+/// Checks one trap (or shape): its vertex ids are below `nv`, its probability in `[0, 1]`.
+fn check_shape(vs: &[VertexId], p: f64, nv: usize, field: &str) -> Result<()> {
+    if !(0.0..=1.0).contains(&p) {
+        return Err(Error::input(
+            SOURCE,
+            format!("{field}.p"),
+            format!("probability {p} is outside [0, 1]"),
+        ));
+    }
+    match vs.iter().find(|&&v| v as usize >= nv) {
+        Some(v) => Err(Error::input(
+            SOURCE,
+            format!("{field}.vertices"),
+            format!("vertex id {v} is out of range (the graph has {nv} vertices)"),
+        )),
+        None => Ok(()),
     }
 }
 
@@ -236,13 +209,35 @@ pub struct VariableTraps {
 }
 
 impl VariableTraps {
-    /// Builds from a list of traps, each a list of `(vertices, p)` shapes.
+    /// Builds from a list of traps, each a list of `(vertices, p)` shapes, over a graph of
+    /// `num_vertices` vertices.
+    ///
+    /// Errors when a vertex id is not below `num_vertices`, a probability is outside `[0, 1]`
+    /// or a trap's shape probabilities sum to more than 1 (the error's field is
+    /// `traps[i].shapes[j]`).
     ///
     /// ```
-    /// let m = ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.2), (vec![0, 1], 0.3)]], 2);
+    /// let m = ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.2), (vec![0, 1], 0.3)]], 2).unwrap();
     /// assert_eq!(m.incidence.row(0), &[0, 1]);
+    /// assert!(ksurv::traps::VariableTraps::new(vec![vec![(vec![0], 0.6), (vec![1], 0.6)]], 2).is_err());
     /// ```
-    pub fn new(traps: Vec<Vec<(Vec<VertexId>, f64)>>, num_vertices: usize) -> VariableTraps {
+    pub fn new(
+        traps: Vec<Vec<(Vec<VertexId>, f64)>>,
+        num_vertices: usize,
+    ) -> Result<VariableTraps> {
+        for (i, shapes) in traps.iter().enumerate() {
+            for (j, (vs, p)) in shapes.iter().enumerate() {
+                check_shape(vs, *p, num_vertices, &format!("traps[{i}].shapes[{j}]"))?;
+            }
+            let sum: f64 = shapes.iter().map(|s| s.1).sum();
+            if sum > 1.0 + 1e-12 {
+                return Err(Error::input(
+                    SOURCE,
+                    format!("traps[{i}].shapes"),
+                    format!("shape probabilities sum to {sum}, over 1"),
+                ));
+            }
+        }
         let mut shape_range = vec![0u32];
         let (mut shape_p, mut shape_trap, mut rows) = (Vec::new(), Vec::new(), Vec::new());
         for (t, shapes) in traps.into_iter().enumerate() {
@@ -257,18 +252,36 @@ impl VariableTraps {
         }
         let members = Csr::from_rows(rows);
         let incidence = members.transpose(num_vertices);
-        VariableTraps {
+        Ok(VariableTraps {
             shape_range,
             shape_p,
             shape_trap,
             members,
             incidence,
-        }
+        })
     }
 
     /// Number of variable traps.
     pub fn num_traps(&self) -> usize {
-        self.shape_range.len() - 1
+        self.shape_range.len().saturating_sub(1)
+    }
+
+    /// `Pr(P)` of a path meeting shapes `shapes`, sorted (ids the model has not got name no
+    /// shape): each trap met blocks with the sum of its met shapes' probabilities.
+    pub fn survival(&self, shapes: &[u32]) -> f64 {
+        let mut log = 0.0;
+        let mut met = shapes
+            .iter()
+            .filter_map(|&s| Some((*self.shape_trap.get(s as usize)?, self.shape_p[s as usize])))
+            .peekable();
+        while let Some((t, p)) = met.next() {
+            let mut hit = p;
+            while let Some((_, p)) = met.next_if(|&(u, _)| u == t) {
+                hit += p;
+            }
+            log += (-hit.min(1.0)).ln_1p();
+        }
+        log.exp()
     }
 }
 
@@ -292,6 +305,15 @@ impl VariableDisc {
     pub fn tail(&self, j: u32) -> f64 {
         (1.0 - self.q()).powi(j as i32)
     }
+
+    /// `Pr(P)` of a path whose distance radius to centre `c` is `jmin[c]`
+    /// ([`disc::min_radii`]): `Π_c (1 − p (1 − q)^jmin[c])`.
+    pub fn survival(&self, jmin: &[u32]) -> f64 {
+        jmin.iter()
+            .map(|&j| (-(self.p * self.tail(j))).ln_1p())
+            .sum::<f64>()
+            .exp()
+    }
 }
 
 /// A trap model bound to a map.
@@ -305,31 +327,6 @@ pub enum TrapModel {
     VariableDisc(VariableDisc),
 }
 
-/// The forbidden set of one path.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub enum Forbid {
-    /// Sorted ids of the fixed traps the path meets.
-    Fixed(Vec<u32>),
-    /// Sorted ids of the variable-trap shapes the path meets.
-    Variable(Vec<u32>),
-    /// For every centre `c`, the smallest integer radius at which a disc at `c` meets the path.
-    VariableDisc(Vec<u32>),
-}
-
-impl Forbid {
-    /// Number of entries (traps, shapes or centres).
-    pub fn len(&self) -> usize {
-        match self {
-            Forbid::Fixed(v) | Forbid::Variable(v) | Forbid::VariableDisc(v) => v.len(),
-        }
-    }
-
-    /// `true` when the path meets no trap.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
 /// One trap in effect in a sampled realisation, for drawing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActiveTrap {
@@ -339,168 +336,7 @@ pub struct ActiveTrap {
     pub vertices: Vec<VertexId>,
 }
 
-/// Reusable scratch space for computing forbidden sets without reallocating.
-#[derive(Debug, Default, Clone)]
-pub struct ForbidScratch {
-    /// One bit per trap (or shape); all zero between calls.
-    bits: Vec<u64>,
-    dist2: Vec<f64>,
-    row: Vec<u32>,
-}
-
-/// A bitset of ids with the range of words touched, for unions of rows.
-struct Marks<'a> {
-    bits: &'a mut [u64],
-    lo: usize,
-    hi: usize,
-}
-
-impl Marks<'_> {
-    /// Sets the bits of `row` (any order; runs of nearby ids are cheapest).
-    fn set(&mut self, row: &[u32]) {
-        // Rows are runs of nearby ids: gather each word's bits in a register and store once per
-        // word, rather than one read-modify-write of the same word per id.
-        let (mut word, mut acc) = (0usize, 0u64);
-        for &t in row {
-            let w = t as usize >> 6;
-            if w != word {
-                self.flush(word, acc);
-                (word, acc) = (w, 0);
-            }
-            acc |= 1u64 << (t & 63);
-        }
-        self.flush(word, acc);
-    }
-
-    fn flush(&mut self, word: usize, acc: u64) {
-        if acc != 0 {
-            self.bits[word] |= acc;
-            (self.lo, self.hi) = (self.lo.min(word), self.hi.max(word));
-        }
-    }
-
-    /// The ids set, sorted; clears them for the next use.
-    fn take(self, capacity: usize) -> Vec<u32> {
-        let mut out = Vec::with_capacity(capacity);
-        if self.lo <= self.hi {
-            for (w, word) in self
-                .bits
-                .iter_mut()
-                .enumerate()
-                .take(self.hi + 1)
-                .skip(self.lo)
-            {
-                let mut x = std::mem::take(word);
-                while x != 0 {
-                    out.push((w * 64) as u32 + x.trailing_zeros());
-                    x &= x - 1;
-                }
-            }
-        }
-        out
-    }
-}
-
-/// The union of the rows of `path`'s vertices, sorted: the ids are set in a bitset and read back
-/// in order, which needs no sort. Only the words between the smallest and the largest id met are
-/// read (and cleared for the next call). `rows` is the fixed model's implicit disc, if any, else
-/// rows come from `index`.
-fn union_of_rows(
-    index: Option<&Csr>,
-    rows: Option<&disc::ImplicitDisc>,
-    path: &[VertexId],
-    width: usize,
-    scratch: &mut ForbidScratch,
-) -> Vec<u32> {
-    let words = width.div_ceil(64);
-    if scratch.bits.len() < words {
-        scratch.bits.resize(words, 0);
-    }
-    let mut marks = Marks {
-        bits: &mut scratch.bits[..words],
-        lo: usize::MAX,
-        hi: 0,
-    };
-    let mut met = 0usize;
-    if let Some(index) = index {
-        for &v in path {
-            let row = index.row(v as usize);
-            met += row.len();
-            marks.set(row);
-        }
-    }
-    if let Some(d) = rows {
-        d.path_rows(path, &mut scratch.row, |row| {
-            met += row.len();
-            marks.set(row)
-        });
-    }
-    marks.take(met.min(width))
-}
-
 impl TrapModel {
-    /// Computes `Forbid(P)` of a path given as vertices (order and repeats do not matter).
-    ///
-    /// Complexity: fixed and variable models `O(Σ_v |incidence(v)| + f log f)` (implicit grid
-    /// discs: `O(|disc| + |P| · r)`, as a step to a neighbouring cell only adds the disc's front);
-    /// variable-disc `O(|V| · |P|)`.
-    ///
-    /// ```
-    /// use ksurv::traps::{Forbid, FixedTraps, TrapModel};
-    /// let g = ksurv::graph::Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
-    /// let m = TrapModel::Fixed(FixedTraps::new(vec![(vec![2], 0.5), (vec![0, 1], 0.1)], 3));
-    /// assert_eq!(m.forbid(&g, &[0, 1], &mut Default::default()), Forbid::Fixed(vec![1]));
-    /// ```
-    pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
-        match self {
-            TrapModel::Fixed(f) => Forbid::Fixed(match &f.membership {
-                Membership::Explicit { incidence, .. } => {
-                    union_of_rows(Some(incidence), None, path, f.p.len(), scratch)
-                }
-                Membership::Disc(d) => union_of_rows(None, Some(d), path, f.p.len(), scratch),
-            }),
-            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(
-                Some(&v.incidence),
-                None,
-                path,
-                v.shape_p.len(),
-                scratch,
-            )),
-            TrapModel::VariableDisc(_) => {
-                Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
-            }
-        }
-    }
-
-    /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
-    pub fn survival(&self, forbid: &Forbid) -> f64 {
-        match (self, forbid) {
-            (TrapModel::Fixed(f), Forbid::Fixed(ids)) => {
-                ids.iter().map(|&i| f.log_q[i as usize]).sum::<f64>().exp()
-            }
-            (TrapModel::Variable(v), Forbid::Variable(shapes)) => {
-                let mut log = 0.0;
-                let mut i = 0;
-                while i < shapes.len() {
-                    let t = v.shape_trap[shapes[i] as usize];
-                    let mut hit = 0.0;
-                    while i < shapes.len() && v.shape_trap[shapes[i] as usize] == t {
-                        hit += v.shape_p[shapes[i] as usize];
-                        i += 1;
-                    }
-                    log += (-hit.min(1.0)).ln_1p();
-                }
-                log.exp()
-            }
-            (TrapModel::VariableDisc(m), Forbid::VariableDisc(jmin)) => jmin
-                .iter()
-                .map(|&j| (-(m.p * m.tail(j))).ln_1p())
-                .sum::<f64>()
-                .exp(),
-            _ => panic!("forbidden set of another model"),
-        }
-    }
-
     /// Samples one realisation of the model and lists the traps in effect (for drawing).
     pub fn sample_realisation<R: Rng>(&self, graph: &Graph, rng: &mut R) -> Vec<ActiveTrap> {
         let mut out = Vec::new();
