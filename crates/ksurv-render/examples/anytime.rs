@@ -38,7 +38,7 @@ fn main() {
     limits.iter().for_each(|t| print!(" {t} s |"));
     println!();
     println!("|---|---|{}", "---|".repeat(limits.len()));
-    let mut curves = Vec::new();
+    let (mut curves, mut defaults) = (Vec::new(), Vec::new());
     for &k in &ks {
         let (mut base, mut base_ms) = (0.0, 0.0);
         let mut means = vec![0.0; limits.len()];
@@ -69,11 +69,13 @@ fn main() {
         print!("| {k} | {:.4} ({:.0}) |", base / s, base_ms / s);
         means.iter().for_each(|m| print!(" {:.4} |", m / s));
         println!();
-        let mut points = vec![(base_ms / s / 1e3, base / s)];
-        points.extend(limits.iter().zip(&means).map(|(&t, &m)| (t, m / s)));
         curves.push(Curve {
             name: format!("k = {k}"),
-            points,
+            points: limits.iter().zip(&means).map(|(&t, &m)| (t, m / s)).collect(),
+        });
+        defaults.push(Curve {
+            name: format!("k = {k}, no limit (its mean time)"),
+            points: vec![(base_ms / s / 1e3, base / s)],
         });
     }
     let chart = LogLog {
