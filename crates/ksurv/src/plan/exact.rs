@@ -145,7 +145,7 @@ mod units;
 pub use units::MAX_VARIABLE_DISC_MEMBERSHIPS;
 
 use crate::eval::exact::ExactEvaluator;
-use crate::graph::{Graph, VertexId};
+use crate::graph::VertexId;
 use crate::problem::Problem;
 use crate::{Error, Result};
 use search::{Search, Settings};
@@ -297,7 +297,7 @@ pub fn solve_with_progress(
         None => {
             let p: Vec<Vec<VertexId>> = robots
                 .iter()
-                .map(|&(s, g)| shortest_path(graph, s, g))
+                .map(|&(s, g)| super::paths::first_found_path(graph, s, g))
                 .collect();
             let v = evaluate(problem, &p, k)?;
             (p, v)
@@ -324,53 +324,4 @@ fn evaluate(problem: &Problem, paths: &[Vec<VertexId>], k: usize) -> Result<f64>
         ev.set_path(i, f);
     }
     Ok(ev.survive_k(k))
-}
-
-/// A shortest path by edge length (Dijkstra; ties to the smaller vertex id).
-fn shortest_path(graph: &Graph, s: VertexId, g: VertexId) -> Vec<VertexId> {
-    use std::cmp::Reverse;
-    let nv = graph.num_vertices();
-    let mut dist = vec![f64::INFINITY; nv];
-    let mut prev = vec![u32::MAX; nv];
-    let mut heap = std::collections::BinaryHeap::new();
-    dist[s as usize] = 0.0;
-    heap.push(Reverse((OrdF64(0.0), s)));
-    while let Some(Reverse((OrdF64(d), x))) = heap.pop() {
-        if d > dist[x as usize] {
-            continue;
-        }
-        if x == g {
-            break;
-        }
-        for (y, w) in graph.edges_of(x) {
-            let nd = d + w;
-            if nd < dist[y as usize] {
-                dist[y as usize] = nd;
-                prev[y as usize] = x;
-                heap.push(Reverse((OrdF64(nd), y)));
-            }
-        }
-    }
-    let mut path = vec![g];
-    let mut x = g;
-    while x != s && prev[x as usize] != u32::MAX {
-        x = prev[x as usize];
-        path.push(x);
-    }
-    path.reverse();
-    path
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct OrdF64(f64);
-impl Eq for OrdF64 {}
-impl PartialOrd for OrdF64 {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for OrdF64 {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
 }

@@ -19,8 +19,21 @@
 //! Scoring a move applies that delta to the evaluator's signatures and reverts it: the other
 //! paths are never recomputed. Shortest paths are one bounded Dijkstra tree per source vertex,
 //! cached for the whole run and shared by every subpath starting there.
+//!
+//! This module holds the state ([`Improver`]), the scoring of a change and the local-search
+//! loops; the moves are in its submodules:
+//!
+//! * `shorten`: subpath shortening (the cached local trees and the forbidden-set deltas);
+//! * `replace`: path replacement and the scoring of candidates;
+//! * `weighted`: transfers and splits of weighted slots' robots;
+//! * `escape`: the random escape move.
 
-use super::paths::dijkstra;
+mod escape;
+mod replace;
+mod shorten;
+mod weighted;
+
+use super::paths::{BoundedSearch, LocalTree};
 use super::score::ClassScorer;
 use crate::eval::exact::ExactEvaluator;
 use crate::graph::{Graph, VertexId};
@@ -28,7 +41,9 @@ use crate::progress::{Progress, Stage, Ticker, Update};
 use crate::traps::{Forbid, ForbidScratch, TrapModel};
 use crate::Result;
 use rand::Rng;
-use std::collections::{BinaryHeap, HashMap};
+use replace::CachedDelta;
+use shorten::SubMove;
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Which local search to run.
@@ -63,45 +78,9 @@ struct Slot {
 }
 
 #[derive(Debug, Clone)]
-struct SubMove {
-    a: usize,
-    b: usize,
-    /// New subpath from `P[a]` to `P[b]`, both included.
-    sub: Vec<VertexId>,
-    gain: f64,
-    change: Change,
-}
-
-#[derive(Debug, Clone)]
 enum Change {
     Delta { added: Vec<u32>, removed: Vec<u32> },
     Full(Arc<Forbid>),
-}
-
-/// A bounded shortest-path tree: sorted `(vertex, dist, parent)`.
-#[derive(Debug)]
-struct LocalTree {
-    limit: f64,
-    nodes: Vec<(VertexId, f64, VertexId)>,
-}
-
-impl LocalTree {
-    fn get(&self, v: VertexId) -> Option<(f64, VertexId)> {
-        self.nodes
-            .binary_search_by_key(&v, |n| n.0)
-            .ok()
-            .map(|i| (self.nodes[i].1, self.nodes[i].2))
-    }
-    fn path(&self, source: VertexId, t: VertexId) -> Vec<VertexId> {
-        let mut p = vec![t];
-        let mut v = t;
-        while v != source {
-            v = self.get(v).expect("in tree").1;
-            p.push(v);
-        }
-        p.reverse();
-        p
-    }
 }
 
 /// The local-search state: the n current paths and everything cached about them.
@@ -116,9 +95,8 @@ pub struct Improver<'a> {
     moves: HashMap<Vec<VertexId>, Arc<Vec<SubMove>>>,
     window: usize,
     scratch: ForbidScratch,
-    dist_buf: Vec<f64>,
-    parent_buf: Vec<VertexId>,
-    heap: BinaryHeap<(std::cmp::Reverse<u64>, std::cmp::Reverse<VertexId>)>,
+    /// The bounded Dijkstra that grows `trees`.
+    search: BoundedSearch,
     touched: Vec<(u32, u32)>,
     stamp: Vec<u32>,
     epoch: u32,
@@ -142,14 +120,6 @@ pub struct Improver<'a> {
     /// Replacement deltas `(added, removed)` from a current forbidden set to a candidate's,
     /// keyed by the two sets' addresses (the entries hold both, so the addresses stay theirs).
     deltas: HashMap<(usize, usize), Arc<CachedDelta>>,
-}
-
-/// A cached replacement delta, with the two forbidden sets it was computed from.
-struct CachedDelta {
-    _from: Arc<Forbid>,
-    _to: Arc<Forbid>,
-    added: Vec<u32>,
-    removed: Vec<u32>,
 }
 
 /// Largest number of route classes for which the fast scorer is built (its tables have
@@ -227,9 +197,7 @@ impl<'a> Improver<'a> {
             moves: HashMap::new(),
             window: window.max(2),
             scratch,
-            dist_buf: Vec::new(),
-            parent_buf: Vec::new(),
-            heap: BinaryHeap::new(),
+            search: BoundedSearch::default(),
             touched: Vec::new(),
             stamp: vec![0; num_traps],
             epoch: 0,
@@ -380,43 +348,6 @@ impl<'a> Improver<'a> {
         self.rebuild_scorer();
     }
 
-    /// Weighted mode: slots of one pair on the same route become one (the others are freed, and
-    /// take the route so that they add no class to the evaluation).
-    fn merge_equal_routes(&mut self) {
-        let n = self.slots.len();
-        for a in 0..n {
-            if self.slots[a].weight == 0 {
-                continue;
-            }
-            for b in a + 1..n {
-                if self.slots[b].weight > 0
-                    && self.slots[b].pair == self.slots[a].pair
-                    && self.slots[b].path == self.slots[a].path
-                {
-                    let w = self.slots[a].weight + self.slots[b].weight;
-                    self.set_weight(a, w);
-                    self.set_weight(b, 0);
-                }
-            }
-        }
-        // Free slots share a route in use, so that their classes collapse.
-        let Some(used) = (0..n).find(|&s| self.slots[s].weight > 0) else {
-            return;
-        };
-        for s in 0..n {
-            if self.slots[s].weight == 0 && self.slots[s].path != self.slots[used].path {
-                let (path, forbid) = (self.slots[used].path.clone(), self.ev.forbid(used).clone());
-                self.slots[s].pair = self.slots[used].pair;
-                self.set_slot_path(s, path, forbid);
-            }
-        }
-    }
-
-    fn set_weight(&mut self, s: usize, w: usize) {
-        self.slots[s].weight = w;
-        self.ev.set_weight(s, w);
-    }
-
     fn delta_mode(&self) -> bool {
         self.ev.supports_delta()
     }
@@ -507,348 +438,6 @@ impl<'a> Improver<'a> {
         self.ev.set_path(s, forbid);
     }
 
-    fn commit_sub(&mut self, unit: &[usize], m: &SubMove) {
-        let old = self.slots[unit[0]].path.clone();
-        let mut path = old[..m.a].to_vec();
-        path.extend_from_slice(&m.sub);
-        path.extend_from_slice(&old[m.b + 1..]);
-        let forbid = match &m.change {
-            Change::Full(f) => f.clone(),
-            Change::Delta { added, removed } => {
-                // Invariant: deltas are made only in delta mode, on a uniform fixed model.
-                let Forbid::Fixed(cur) = &**self.ev.forbid(unit[0]) else {
-                    unreachable!()
-                };
-                let mut ids: Vec<u32> = cur
-                    .iter()
-                    .copied()
-                    .filter(|t| removed.binary_search(t).is_err())
-                    .collect();
-                ids.extend_from_slice(added);
-                ids.sort_unstable();
-                Arc::new(Forbid::Fixed(ids))
-            }
-        };
-        for &s in unit {
-            self.set_slot_path(s, path.clone(), forbid.clone());
-        }
-    }
-
-    /// Bounded Dijkstra tree from `v` covering distances up to `limit` (cached; regrown when a
-    /// larger limit is asked for).
-    fn tree(&mut self, v: VertexId, limit: f64) -> Arc<LocalTree> {
-        if let Some(t) = self.trees.get(&v) {
-            if t.limit >= limit {
-                return t.clone();
-            }
-        }
-        let limit = self
-            .trees
-            .get(&v)
-            .map_or(limit, |t| limit.max(t.limit * 2.0));
-        let g = self.g;
-        let n = g.num_vertices();
-        if self.dist_buf.len() < n {
-            self.dist_buf.resize(n, f64::INFINITY);
-            self.parent_buf.resize(n, u32::MAX);
-        }
-        let mut heap = std::mem::take(&mut self.heap);
-        heap.clear();
-        let mut settled = Vec::new();
-        let mut visited = vec![v];
-        self.dist_buf[v as usize] = 0.0;
-        self.parent_buf[v as usize] = u32::MAX;
-        heap.push((std::cmp::Reverse(0u64), std::cmp::Reverse(v)));
-        while let Some((std::cmp::Reverse(db), std::cmp::Reverse(u))) = heap.pop() {
-            let d = f64::from_bits(db);
-            if d > self.dist_buf[u as usize] {
-                continue;
-            }
-            settled.push((u, d, self.parent_buf[u as usize]));
-            for (w, len) in g.edges_of(u) {
-                let nd = d + len;
-                if nd <= limit + 1e-9 && nd < self.dist_buf[w as usize] {
-                    if self.dist_buf[w as usize].is_infinite() {
-                        visited.push(w);
-                    }
-                    self.dist_buf[w as usize] = nd;
-                    self.parent_buf[w as usize] = u;
-                    heap.push((std::cmp::Reverse(nd.to_bits()), std::cmp::Reverse(w)));
-                }
-            }
-        }
-        for &u in &visited {
-            self.dist_buf[u as usize] = f64::INFINITY;
-        }
-        self.heap = heap;
-        settled.sort_unstable_by_key(|n| n.0);
-        let t = Arc::new(LocalTree {
-            limit,
-            nodes: settled,
-        });
-        self.trees.insert(v, t.clone());
-        t
-    }
-
-    /// All strictly shortening subpath moves of the path in slot `s` (cached per path).
-    fn sub_moves(&mut self, s: usize) -> Arc<Vec<SubMove>> {
-        if let Some(m) = self.moves.get(&self.slots[s].path) {
-            return m.clone();
-        }
-        let path = self.slots[s].path.clone();
-        let l = path.len();
-        let mut prefix = vec![0.0; l];
-        for i in 1..l {
-            prefix[i] = prefix[i - 1] + self.g.edge_length(path[i - 1], path[i]).unwrap_or(0.0);
-        }
-        let mut out = Vec::new();
-        for a in 0..l.saturating_sub(2) {
-            let hi = (a + self.window).min(l - 1);
-            let limit = prefix[hi] - prefix[a];
-            let tree = self.tree(path[a], limit);
-            for b in a + 2..=hi {
-                let sublen = prefix[b] - prefix[a];
-                let Some((d, _)) = tree.get(path[b]) else {
-                    continue;
-                };
-                if d < sublen - 1e-9 {
-                    let sub = tree.path(path[a], path[b]);
-                    let change = self.change_of(s, &path, a, b, &sub);
-                    out.push(SubMove {
-                        a,
-                        b,
-                        sub,
-                        gain: sublen - d,
-                        change,
-                    });
-                }
-            }
-        }
-        let out = Arc::new(out);
-        if self.moves.len() > 4096 {
-            self.moves.clear();
-        }
-        self.moves.insert(path, out.clone());
-        out
-    }
-
-    fn change_of(
-        &mut self,
-        s: usize,
-        path: &[VertexId],
-        a: usize,
-        b: usize,
-        sub: &[VertexId],
-    ) -> Change {
-        if !self.delta_mode() {
-            let mut p = path[..a].to_vec();
-            p.extend_from_slice(sub);
-            p.extend_from_slice(&path[b + 1..]);
-            return Change::Full(Arc::new(self.model.forbid(self.g, &p, &mut self.scratch)));
-        }
-        // Invariant: delta mode (checked above) means a uniform fixed model.
-        let TrapModel::Fixed(f) = self.model else {
-            unreachable!()
-        };
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.stamp.iter_mut().for_each(|x| *x = 0);
-            self.epoch = 1;
-        }
-        self.touched.clear();
-        let hits = &mut self.slots[s].hits;
-        let mut buf = Vec::new();
-        for (verts, up) in [
-            (&path[a + 1..b], false),
-            (&sub[1..(sub.len() - 1).max(1)], true),
-        ] {
-            for &v in verts {
-                for &t in f.traps_at(v, &mut buf) {
-                    if self.stamp[t as usize] != self.epoch {
-                        self.stamp[t as usize] = self.epoch;
-                        self.touched.push((t, hits[t as usize]));
-                    }
-                    if up {
-                        hits[t as usize] += 1
-                    } else {
-                        hits[t as usize] -= 1
-                    }
-                }
-            }
-        }
-        let (mut added, mut removed) = (Vec::new(), Vec::new());
-        for &(t, orig) in &self.touched {
-            let now = hits[t as usize];
-            if orig > 0 && now == 0 {
-                removed.push(t);
-            } else if orig == 0 && now > 0 {
-                added.push(t);
-            }
-            hits[t as usize] = orig;
-        }
-        added.sort_unstable();
-        removed.sort_unstable();
-        Change::Delta { added, removed }
-    }
-
-    /// One best-improvement shortening step over `units`. Returns `true` if a move was made.
-    fn shorten_step(&mut self, mode: Mode) -> bool {
-        if self.expired() {
-            return false;
-        }
-        let units = self.units(mode);
-        // Best by value; among moves that do not raise it, by length gained. Never worse.
-        let mut best: Option<(f64, f64, usize, usize)> = None; // (value, gain, unit, move)
-        let mut unit_moves = Vec::with_capacity(units.len());
-        for (ui, unit) in units.iter().enumerate() {
-            if ui > 0 && self.expired() {
-                break;
-            }
-            let moves = self.sub_moves(unit[0]);
-            for (mi, m) in moves.iter().enumerate() {
-                if mi % 16 == 15 && self.expired() {
-                    break;
-                }
-                let v = self.score_change(unit, &m.change);
-                // Equal within rounding counts as equal: shorter then wins.
-                if improves(self.value, v) {
-                    continue;
-                }
-                let gain = m.gain * unit.len() as f64;
-                let better = match best {
-                    None => true,
-                    Some((bv, bg, _, _)) => {
-                        improves(v, bv) || (!improves(bv, v) && gain > bg + 1e-9)
-                    }
-                };
-                if better {
-                    best = Some((v, gain, ui, mi));
-                }
-            }
-            unit_moves.push(moves);
-        }
-        let Some((_, _, ui, mi)) = best else {
-            return false;
-        };
-        let m = unit_moves[ui][mi].clone();
-        self.commit_sub(&units[ui], &m);
-        self.committed();
-        true
-    }
-
-    /// One best-improvement replacement step. In joint mode the current routes are candidates
-    /// too. Returns `true` if a move was made.
-    fn replace_step(&mut self, mode: Mode) -> bool {
-        if self.expired() {
-            return false;
-        }
-        let units = self.units(mode);
-        let mut best: Option<(f64, usize, usize, Option<usize>)> = None; // value, unit, cand, from-slot
-        for (ui, unit) in units.iter().enumerate() {
-            if ui > 0 && self.expired() {
-                break;
-            }
-            let pair = self.slots[unit[0]].pair;
-            let cur = self.slots[unit[0]].path.clone();
-            let idx: Vec<usize> = (0..self.candidates[pair].len())
-                .filter(|&ci| self.candidates[pair][ci].path != cur)
-                .collect();
-            let values: Vec<f64> = if let Some(c) = self.whole_class(unit) {
-                let cur = self.ev.forbid(unit[0]).clone();
-                if self.deltas.len() > 1 << 14 {
-                    self.deltas.clear();
-                }
-                self.evaluations += idx.len() as u64;
-                let deadline = self.deadline;
-                let mut values = Vec::with_capacity(idx.len());
-                for &ci in &idx {
-                    if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
-                        break;
-                    }
-                    let to = &self.candidates[pair][ci].forbid;
-                    let key = (Arc::as_ptr(&cur) as usize, Arc::as_ptr(to) as usize);
-                    let d = self
-                        .deltas
-                        .entry(key)
-                        .or_insert_with(|| {
-                            let (added, removed) = sorted_difference(ids_of(to), ids_of(&cur));
-                            Arc::new(CachedDelta {
-                                _from: cur.clone(),
-                                _to: to.clone(),
-                                added,
-                                removed,
-                            })
-                        })
-                        .clone();
-                    let scorer = self.scorer.as_ref().expect("whole_class has a scorer");
-                    values.push(scorer.score_delta(c, &d.added, &d.removed));
-                }
-                values
-            } else if self.delta_mode() {
-                self.score_candidates(unit, pair, &idx)
-            } else {
-                idx.iter()
-                    .map(|&ci| {
-                        let f = self.candidates[pair][ci].forbid.clone();
-                        self.score_replace(unit, &f)
-                    })
-                    .collect()
-            };
-            for (&ci, &v) in idx.iter().zip(&values) {
-                if improves(v, best.map_or(self.value, |b| b.0)) {
-                    best = Some((v, ui, ci, None));
-                }
-            }
-            if mode == Mode::Joint {
-                for other in 0..self.slots.len() {
-                    if self.slots[other].pair != pair
-                        || self.slots[other].path == self.slots[unit[0]].path
-                    {
-                        continue;
-                    }
-                    let f = self.ev.forbid(other).clone();
-                    let v = self.score_replace(unit, &f);
-                    if improves(v, best.map_or(self.value, |b| b.0)) {
-                        best = Some((v, ui, 0, Some(other)));
-                    }
-                }
-            }
-        }
-        let Some((_, ui, ci, from)) = best else {
-            return false;
-        };
-        let unit = &units[ui];
-        let (path, forbid) = match from {
-            Some(o) => (self.slots[o].path.clone(), self.ev.forbid(o).clone()),
-            None => {
-                let c = &self.candidates[self.slots[unit[0]].pair][ci];
-                (c.path.clone(), c.forbid.clone())
-            }
-        };
-        for &s in unit {
-            self.set_slot_path(s, path.clone(), forbid.clone());
-        }
-        self.committed();
-        true
-    }
-
-    /// Uniform fixed models: `Survive_k` with each of `pair`'s candidates `idx` put in every
-    /// slot of `unit` ([`ExactEvaluator::score_replacements`]).
-    fn score_candidates(&mut self, unit: &[usize], pair: usize, idx: &[usize]) -> Vec<f64> {
-        let cands: Vec<Arc<Forbid>> = idx
-            .iter()
-            .map(|&ci| self.candidates[pair][ci].forbid.clone())
-            .collect();
-        let lists: Vec<&[u32]> = cands.iter().map(|f| ids_of(f)).collect();
-        self.evaluations += lists.len() as u64;
-        self.ev.score_replacements(unit, &lists, self.k)
-    }
-
-    /// Path replacement until no replacement improves.
-    pub fn replacement(&mut self, mode: Mode) {
-        while self.replace_step(mode) {}
-    }
-
     /// Local search to a local maximum: shortening (paper), or shortening and replacement
     /// alternated (joint).
     pub fn local_search(&mut self, mode: Mode) {
@@ -867,196 +456,6 @@ impl<'a> Improver<'a> {
             }
         }
     }
-
-    /// Weighted mode: the best move of `j` robots from one route to another route of their pair
-    /// (`j` in [`amounts`]); a route whose robots all leave frees its slot. Returns `true` if a
-    /// move was made.
-    fn transfer_step(&mut self) -> bool {
-        if self.expired() {
-            return false;
-        }
-        let n = self.slots.len();
-        let mut best: Option<(f64, usize, usize, usize)> = None;
-        for a in 0..n {
-            let wa = self.slots[a].weight;
-            if a > 0 && self.expired() {
-                break;
-            }
-            for b in 0..n {
-                if a == b
-                    || wa == 0
-                    || self.slots[b].weight == 0
-                    || self.slots[b].pair != self.slots[a].pair
-                    || self.slots[b].path == self.slots[a].path
-                {
-                    continue;
-                }
-                let wb = self.slots[b].weight;
-                // The amounts that bring either route to exactly k robots matter most: below
-                // them Survive_k often does not move at all.
-                let to_k = [self.k.checked_sub(wb), wa.checked_sub(self.k)];
-                for j in amounts(wa, true, &to_k) {
-                    let v = self.score_transfer(a, b, j);
-                    if improves(v, best.map_or(self.value, |x| x.0)) {
-                        best = Some((v, a, b, j));
-                    }
-                }
-            }
-        }
-        let Some((_, a, b, j)) = best else {
-            return false;
-        };
-        let (wa, wb) = (self.slots[a].weight, self.slots[b].weight);
-        self.set_weight(a, wa - j);
-        self.set_weight(b, wb + j);
-        self.committed();
-        true
-    }
-
-    /// `Survive_k` after moving `j` robots from slot `a` to slot `b`; restores the weights.
-    fn score_transfer(&mut self, a: usize, b: usize, j: usize) -> f64 {
-        self.evaluations += 1;
-        if let Some(sc) = &self.scorer {
-            let (ca, cb) = (self.class_of[a], self.class_of[b]);
-            if ca != usize::MAX && cb != usize::MAX {
-                let mut mult = sc.mult().to_vec();
-                mult[ca] -= j;
-                mult[cb] += j;
-                return sc.score_mult(&mult);
-            }
-        }
-        let (wa, wb) = (self.slots[a].weight, self.slots[b].weight);
-        self.ev.set_weight(a, wa - j);
-        self.ev.set_weight(b, wb + j);
-        let v = self.ev.survive_k(self.k);
-        self.ev.set_weight(a, wa);
-        self.ev.set_weight(b, wb);
-        v
-    }
-
-    /// Weighted mode, with a free slot: the best move of `j` robots from one route onto a
-    /// candidate route of their pair that no slot uses. Returns `true` if a move was made.
-    fn split_step(&mut self) -> bool {
-        if self.expired() {
-            return false;
-        }
-        let n = self.slots.len();
-        let Some(free) = (0..n).find(|&s| self.slots[s].weight == 0) else {
-            return false;
-        };
-        let mut best: Option<(f64, usize, usize, usize)> = None; // value, from, j, candidate
-        for a in 0..n {
-            let wa = self.slots[a].weight;
-            if wa < 2 || (a > 0 && self.expired()) {
-                continue;
-            }
-            let pair = self.slots[a].pair;
-            let idx: Vec<usize> = (0..self.candidates[pair].len())
-                .filter(|&ci| {
-                    let p = &self.candidates[pair][ci].path;
-                    !self
-                        .slots
-                        .iter()
-                        .any(|s| s.weight > 0 && s.pair == pair && &s.path == p)
-                })
-                .collect();
-            if idx.is_empty() {
-                continue;
-            }
-            let to_k = [Some(self.k), wa.checked_sub(self.k)];
-            for j in amounts(wa, false, &to_k) {
-                if self.expired() {
-                    break;
-                }
-                self.ev.set_weight(a, wa - j);
-                self.ev.set_weight(free, j);
-                let values: Vec<f64> = if self.delta_mode() {
-                    self.score_candidates(&[free], pair, &idx)
-                } else {
-                    let old = self.ev.forbid(free).clone();
-                    let vs = idx
-                        .iter()
-                        .map(|&ci| {
-                            self.ev
-                                .set_path(free, self.candidates[pair][ci].forbid.clone());
-                            self.eval()
-                        })
-                        .collect();
-                    self.ev.set_path(free, old);
-                    vs
-                };
-                self.ev.set_weight(a, wa);
-                self.ev.set_weight(free, 0);
-                for (&ci, &v) in idx.iter().zip(&values) {
-                    if improves(v, best.map_or(self.value, |x| x.0)) {
-                        best = Some((v, a, j, ci));
-                    }
-                }
-            }
-        }
-        let Some((_, a, j, ci)) = best else {
-            return false;
-        };
-        let pair = self.slots[a].pair;
-        let c = self.candidates[pair][ci].clone();
-        self.slots[free].pair = pair;
-        self.set_slot_path(free, c.path, c.forbid);
-        let wa = self.slots[a].weight;
-        self.set_weight(a, wa - j);
-        self.set_weight(free, j);
-        self.committed();
-        true
-    }
-
-    /// The escape move: reroute a random subpath of a random path (joint: of a random group)
-    /// through a random vertex near its middle.
-    pub fn escape<R: Rng>(&mut self, mode: Mode, rng: &mut R) {
-        let units = self.units(mode);
-        let pick: Vec<&Vec<usize>> = match mode {
-            Mode::Paper => units.iter().collect(),
-            Mode::Joint => {
-                let groups: Vec<&Vec<usize>> = units.iter().filter(|u| u.len() > 1).collect();
-                let singles: Vec<&Vec<usize>> = units
-                    .iter()
-                    .filter(|u| {
-                        u.len() == 1 && !units.iter().any(|g| g.len() > 1 && g.contains(&u[0]))
-                    })
-                    .collect();
-                groups.into_iter().chain(singles).collect()
-            }
-        };
-        let unit = pick[rng.random_range(0..pick.len())].clone();
-        let path = self.slots[unit[0]].path.clone();
-        let l = path.len();
-        if l < 2 {
-            return;
-        }
-        let a = rng.random_range(0..l - 1);
-        let b = rng.random_range(a + 1..l);
-        let mid = path[(a + b) / 2];
-        let hops = ((b - a) / 2).max(2);
-        let near = nearby(self.g, mid, hops);
-        let x = near[rng.random_range(0..near.len())];
-        let w = self.g.arc_lengths();
-        let (Some(p1), Some(p2)) = (
-            // Local detours: Dijkstra stopping at the target (what `shortest_path` runs on small
-            // graphs; on big ones its A* would first settle the whole graph from the target).
-            dijkstra(self.g, w, path[a], Some(x)).path_to(x),
-            dijkstra(self.g, w, x, Some(path[b])).path_to(path[b]),
-        ) else {
-            return;
-        };
-        let mut new_path = path[..a].to_vec();
-        new_path.extend_from_slice(&p1);
-        new_path.extend_from_slice(&p2[1..]);
-        new_path.extend_from_slice(&path[b + 1..]);
-        let forbid = Arc::new(self.model.forbid(self.g, &new_path, &mut self.scratch));
-        for &s in &unit {
-            self.set_slot_path(s, new_path.clone(), forbid.clone());
-        }
-        self.committed();
-    }
-
     /// Algorithm 1's loop: shorten to a local maximum, record it, escape; after `t` local maxima
     /// return the best recorded paths and their value.
     pub fn improve<R: Rng>(
@@ -1081,22 +480,6 @@ impl<'a> Improver<'a> {
         let (v, p) = best.expect("at least one local maximum");
         (p, v)
     }
-}
-
-/// Numbers of robots a transfer or split moves off a route of `w` robots: 1, 2, 4, …, half of
-/// them, the `extra` amounts, and (`all`) every one of them; always at least 1 and below `w`
-/// unless `all`.
-fn amounts(w: usize, all: bool, extra: &[Option<usize>]) -> Vec<usize> {
-    let mut v: Vec<usize> = std::iter::successors(Some(1usize), |&j| Some(j * 2))
-        .take_while(|&j| j < w)
-        .chain([w / 2])
-        .chain(all.then_some(w))
-        .chain(extra.iter().flatten().copied())
-        .filter(|&j| j >= 1 && (j < w || (all && j == w)))
-        .collect();
-    v.sort_unstable();
-    v.dedup();
-    v
 }
 
 fn ids_of(f: &Forbid) -> &[u32] {
@@ -1129,28 +512,6 @@ fn sorted_difference(a: &[u32], b: &[u32]) -> (Vec<u32>, Vec<u32>) {
     only_a.extend_from_slice(&a[i..]);
     only_b.extend_from_slice(&b[j..]);
     (only_a, only_b)
-}
-
-/// Vertices within `hops` edges of `v` (BFS), in BFS order.
-fn nearby(g: &Graph, v: VertexId, hops: usize) -> Vec<VertexId> {
-    let mut seen: HashMap<VertexId, usize> = HashMap::new();
-    seen.insert(v, 0);
-    let mut out = vec![v];
-    let mut i = 0;
-    while i < out.len() {
-        let u = out[i];
-        let d = seen[&u];
-        if d < hops {
-            for &w in g.neighbors(u) {
-                if let std::collections::hash_map::Entry::Vacant(e) = seen.entry(w) {
-                    e.insert(d + 1);
-                    out.push(w);
-                }
-            }
-        }
-        i += 1;
-    }
-    out
 }
 
 fn add_hits(model: &TrapModel, slot: &mut Slot, sign: i32) {

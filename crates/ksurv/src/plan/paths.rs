@@ -1,11 +1,13 @@
-//! Shortest paths on `G` with per-arc weights: Dijkstra (deterministic tie-breaking by vertex id)
-//! and a one-source search whose tree serves every subpath that starts at the source, and a
-//! goal-directed A* for big maps.
+//! Shortest paths on `G`, for every planner: Dijkstra with per-arc weights (deterministic
+//! tie-breaking by vertex id), a bounded Dijkstra by edge length whose tree serves every subpath
+//! that starts at its source ([`BoundedSearch`]), and a goal-directed A* for big maps.
 
 use crate::graph::{Graph, VertexId};
 use std::cmp::Ordering;
 
-#[derive(Copy, Clone, PartialEq)]
+/// A queued vertex with its distance: the one float ordering of the Dijkstra searches. It orders
+/// in reverse (nearest first, then smallest id), so that a max-heap pops the nearest.
+#[derive(Debug, Copy, Clone, PartialEq)]
 struct Item(f64, VertexId);
 impl Eq for Item {}
 impl Ord for Item {
@@ -31,6 +33,10 @@ struct Heap<T> {
 impl<T: Ord + Copy> Heap<T> {
     fn new() -> Self {
         Heap { items: Vec::new() }
+    }
+
+    fn clear(&mut self) {
+        self.items.clear();
     }
 
     fn push(&mut self, x: T) {
@@ -147,6 +153,125 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
         source,
         dist,
         parent,
+    }
+}
+
+/// A bounded shortest-path tree by edge length: the settled `(vertex, dist, parent)`, sorted by
+/// vertex (the source's parent is `u32::MAX`).
+#[derive(Debug)]
+pub(crate) struct LocalTree {
+    /// The distance bound it was grown to.
+    pub(crate) limit: f64,
+    nodes: Vec<(VertexId, f64, VertexId)>,
+}
+
+impl LocalTree {
+    /// `(dist, parent)` of `v`, or `None` when `v` was not settled.
+    pub(crate) fn get(&self, v: VertexId) -> Option<(f64, VertexId)> {
+        self.nodes
+            .binary_search_by_key(&v, |n| n.0)
+            .ok()
+            .map(|i| (self.nodes[i].1, self.nodes[i].2))
+    }
+
+    /// The tree path from `source` (the tree's source) to the settled vertex `t`.
+    pub(crate) fn path(&self, source: VertexId, t: VertexId) -> Vec<VertexId> {
+        let mut p = vec![t];
+        let mut v = t;
+        while v != source {
+            v = self.get(v).expect("in tree").1;
+            p.push(v);
+        }
+        p.reverse();
+        p
+    }
+}
+
+/// A reusable bounded Dijkstra by edge length: its per-vertex arrays are allocated once and
+/// reset over the vertices each search reached.
+///
+/// Unlike [`dijkstra`], a vertex's parent is the first vertex to reach it at its final distance
+/// (relaxation is strict); vertices leave the queue nearest first, then smallest id.
+#[derive(Debug)]
+pub(crate) struct BoundedSearch {
+    dist: Vec<f64>,
+    parent: Vec<VertexId>,
+    heap: Heap<Item>,
+}
+
+impl Default for BoundedSearch {
+    fn default() -> Self {
+        BoundedSearch {
+            dist: Vec::new(),
+            parent: Vec::new(),
+            heap: Heap::new(),
+        }
+    }
+}
+
+impl BoundedSearch {
+    /// The tree from `source` of the vertices within `limit` (plus `1e-9`) by edge length;
+    /// stops once `target` (if any) is settled.
+    ///
+    /// Complexity: `O((|V'| + |E'|) log |V'|)` over the vertices `V'` reached.
+    pub(crate) fn tree(
+        &mut self,
+        g: &Graph,
+        source: VertexId,
+        limit: f64,
+        target: Option<VertexId>,
+    ) -> LocalTree {
+        let n = g.num_vertices();
+        if self.dist.len() < n {
+            self.dist.resize(n, f64::INFINITY);
+            self.parent.resize(n, u32::MAX);
+        }
+        let heap = &mut self.heap;
+        heap.clear();
+        let mut settled = Vec::new();
+        let mut visited = vec![source];
+        self.dist[source as usize] = 0.0;
+        self.parent[source as usize] = u32::MAX;
+        heap.push(Item(0.0, source));
+        while let Some(Item(d, u)) = heap.pop() {
+            if d > self.dist[u as usize] {
+                continue;
+            }
+            settled.push((u, d, self.parent[u as usize]));
+            if Some(u) == target {
+                break;
+            }
+            for (w, len) in g.edges_of(u) {
+                let nd = d + len;
+                if nd <= limit + 1e-9 && nd < self.dist[w as usize] {
+                    if self.dist[w as usize].is_infinite() {
+                        visited.push(w);
+                    }
+                    self.dist[w as usize] = nd;
+                    self.parent[w as usize] = u;
+                    heap.push(Item(nd, w));
+                }
+            }
+        }
+        for &u in &visited {
+            self.dist[u as usize] = f64::INFINITY;
+        }
+        settled.sort_unstable_by_key(|n| n.0);
+        LocalTree {
+            limit,
+            nodes: settled,
+        }
+    }
+}
+
+/// A shortest path by edge length from `s` to `t` with [`BoundedSearch`]'s tie-breaking, or just
+/// `[t]` when `t` is unreachable.
+pub(crate) fn first_found_path(g: &Graph, s: VertexId, t: VertexId) -> Vec<VertexId> {
+    let tree = BoundedSearch::default().tree(g, s, f64::INFINITY, Some(t));
+    if tree.get(t).is_some() {
+        tree.path(s, t)
+    } else {
+        vec![t]
     }
 }
 
