@@ -14,10 +14,11 @@
 //! around it, so the value never falls, and a longer limit gives more rounds.
 
 use super::generate::{generate_with, Generator};
-use super::heuristic::{HeuristicOptions, Team, TeamRun};
+use super::heuristic::HeuristicOptions;
 use super::improve::Candidate;
 use super::paths::PathFinder;
 use super::safest::ArcTraps;
+use super::team::{Team, TeamRun};
 use crate::graph::VertexId;
 use crate::traps::ForbidScratch;
 use crate::Result;

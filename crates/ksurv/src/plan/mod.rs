@@ -1,7 +1,8 @@
 //! Planning (paper section V): the heuristic pipeline of Algorithm 1 and the complete search.
 //!
 //! * [`generate`], [`select`], [`improve`]: the three phases of the heuristic (V.B);
-//!   [`heuristic`] runs them in order.
+//!   [`heuristic`] runs them in order (with private helpers: `pool`, the candidate pool's
+//!   additions; `team`, one team's selection and local search; `anytime`, the restarts).
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
 //! * [`paths`]: shortest-path utilities shared by all of them.
@@ -16,6 +17,8 @@ pub mod improve;
 pub mod names;
 mod options;
 pub mod paths;
+mod pool;
 pub mod safest;
 pub mod score;
 pub mod select;
+mod team;

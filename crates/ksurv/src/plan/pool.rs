@@ -1,0 +1,155 @@
+//! ksurv's additions to the heuristic's candidate pool, and the pool's forbidden sets for
+//! survivability selection: risk-aware shortest paths (length plus a trap charge) and the
+//! safest-route candidates of [`super::safest`].
+
+use super::improve::Candidate;
+use super::paths::PathFinder;
+use crate::graph::VertexId;
+use crate::problem::{Problem, Robot};
+use crate::traps::{disc::build_disc, Forbid, ForbidScratch, TrapModel};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Forbidden sets as trap-id lists for survivability selection (variable-disc uses a fixed disc
+/// of its mean radius).
+pub(super) fn selection_forbids(
+    problem: &Problem,
+    paths: &[Vec<VertexId>],
+    forbids: &[Arc<Forbid>],
+) -> (Vec<Vec<u32>>, usize) {
+    match &problem.traps {
+        TrapModel::Fixed(f) => (forbids.iter().map(|f| ids(f).to_vec()).collect(), f.p.len()),
+        TrapModel::Variable(v) => (
+            forbids.iter().map(|f| ids(f).to_vec()).collect(),
+            v.shape_p.len(),
+        ),
+        TrapModel::VariableDisc(vd) => {
+            let model = TrapModel::Fixed(build_disc(&problem.map, vd.mean_radius, vd.p));
+            let mut scratch = ForbidScratch::default();
+            let fs = paths
+                .iter()
+                .map(|p| ids(&model.forbid(&problem.map.graph, p, &mut scratch)).to_vec())
+                .collect();
+            (fs, problem.map.graph.num_vertices())
+        }
+    }
+}
+
+fn ids(f: &Forbid) -> &[u32] {
+    match f {
+        Forbid::Fixed(v) | Forbid::Variable(v) => v,
+        Forbid::VariableDisc(_) => &[],
+    }
+}
+
+/// Per-vertex charge: each trap's `−ln(1 − p)` spread evenly over its vertices (the complete
+/// algorithm's lower-bound charge, paper V.A); `None` for the implicit variable-disc model.
+fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
+    let nv = problem.map.graph.num_vertices();
+    let mut c = vec![0.0; nv];
+    let mut spread = |vs: &[u32], p: f64| {
+        if vs.is_empty() {
+            return;
+        }
+        let w = (-(-p.min(1.0 - 1e-12)).ln_1p()) / vs.len() as f64;
+        vs.iter().for_each(|&v| c[v as usize] += w);
+    };
+    match &problem.traps {
+        TrapModel::Fixed(f) => return Some(f.vertex_charge(nv)),
+        TrapModel::Variable(v) => {
+            (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
+        }
+        TrapModel::VariableDisc(_) => return None,
+    }
+    Some(c)
+}
+
+/// ksurv's addition to the candidates (joint mode): shortest paths under `length + λ·charge`
+/// for a few trade-offs λ, so that safe routes of equal length are available to replacement.
+pub(super) fn add_risk_aware(
+    problem: &Problem,
+    pairs: &[Robot],
+    finders: &[PathFinder<'_>],
+    deadline: Option<Instant>,
+    candidates: &mut [Vec<Candidate>],
+    scratch: &mut ForbidScratch,
+) {
+    let Some(charge) = vertex_charge(problem) else {
+        return;
+    };
+    let g = &problem.map.graph;
+    let mean_len = if g.num_arcs() == 0 {
+        1.0
+    } else {
+        g.arc_lengths().iter().sum::<f64>() / g.num_arcs() as f64
+    };
+    for (pi, r) in pairs.iter().enumerate() {
+        // The generation's finder knows the goal's distances already.
+        let mut finder = finders[pi].sibling();
+        for lambda in [0.5, 2.0, 8.0, 32.0] {
+            let w: Vec<f64> = (0..g.num_arcs())
+                .map(|a| {
+                    g.arc_lengths()[a]
+                        + lambda * mean_len * charge[g.arc_target(a) as usize]
+                            / (1.0 + charge[g.arc_target(a) as usize])
+                })
+                .collect();
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return;
+            }
+            if let Ok(Some(p)) = finder.find(&w, r.start, r.goal, deadline) {
+                if !candidates[pi].iter().any(|c| c.path == p) {
+                    let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
+                    candidates[pi].push(Candidate { path: p, forbid });
+                }
+            }
+        }
+    }
+}
+
+/// Trade-offs `λ` of the safest-route candidates ([`super::safest::safest_routes`]).
+const SAFEST_LAMBDAS: [f64; 8] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 32.0, 1000.0];
+/// Diverse routes of the trap-space penalty, and its factor.
+const SAFEST_DIVERSE: usize = 4;
+const SAFEST_FACTOR: f64 = 3.0;
+
+/// ksurv's safest-route candidates (joint mode, [`super::safest`]) on maps of at most
+/// [`ASTAR_MIN_VERTICES`](super::paths::ASTAR_MIN_VERTICES) vertices whose arc risks are cheap
+/// enough to compute ([`super::safest::MAX_RISK_WORK`]).
+pub(super) fn add_safest(
+    problem: &Problem,
+    pairs: &[Robot],
+    deadline: Option<Instant>,
+    candidates: &mut [Vec<Candidate>],
+    scratch: &mut ForbidScratch,
+) {
+    let g = &problem.map.graph;
+    // Its searches are plain Dijkstras, many per route: on big maps they would cost seconds.
+    if g.num_vertices() > super::paths::ASTAR_MIN_VERTICES
+        || super::safest::risk_work(g, &problem.traps)
+            .is_none_or(|w| w > super::safest::MAX_RISK_WORK)
+    {
+        return;
+    }
+    let Some(table) = super::safest::ArcTraps::new(g, &problem.traps) else {
+        return;
+    };
+    for (pi, r) in pairs.iter().enumerate() {
+        let routes = super::safest::safest_routes(
+            g,
+            &table,
+            r.start,
+            r.goal,
+            &SAFEST_LAMBDAS,
+            SAFEST_DIVERSE,
+            SAFEST_FACTOR,
+            deadline,
+        );
+        for p in routes {
+            if !candidates[pi].iter().any(|c| c.path == p) {
+                let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
+                candidates[pi].push(Candidate { path: p, forbid });
+            }
+        }
+    }
+}
