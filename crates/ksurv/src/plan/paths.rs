@@ -1,6 +1,6 @@
 //! Shortest paths on `G`, for every planner: Dijkstra with per-arc weights (deterministic
 //! tie-breaking by vertex id), a bounded Dijkstra by edge length whose tree serves every subpath
-//! that starts at its source ([`BoundedSearch`]), and a goal-directed A* for big maps.
+//! that starts at its source (`BoundedSearch`), and a goal-directed A* for big maps.
 
 use crate::graph::{Graph, VertexId};
 use std::cmp::Ordering;
