@@ -78,10 +78,9 @@ fn main() {
             points: vec![(base_ms / s / 1e3, base / s)],
         });
     }
+    curves.extend(defaults);
     let chart = LogLog {
-        title: format!(
-            "mean Survive_k over seeds 1..{seeds} against the time limit (first point: no limit)"
-        ),
+        title: format!("mean Survive_k over seeds 1..{seeds} against --time-limit"),
         x_label: "seconds".into(),
         y_label: "mean Survive_k".into(),
         curves,

@@ -1,6 +1,6 @@
 //! The planner options' names: [`Display`](std::fmt::Display) and [`FromStr`] for
 //! [`Generator`], [`Selector`] and [`Mode`] (the SPEC's names, as in outputs and CLI flags),
-//! and, with the `clap` feature, clap's [`ValueEnum`](clap::ValueEnum) so that a command line
+//! and, with the `clap` feature, clap's `ValueEnum` so that a command line
 //! takes the library's enums as they are.
 
 use super::generate::Generator;
