@@ -1,0 +1,232 @@
+"""ksurv: plan paths for expendable robots through random traps, maximising k-survivability.
+
+Errors: bad input raises ``ValueError`` whose message is the one ``ksurv`` (the CLI) prints
+after ``error:``, of the form ``FILE: FIELD: what is wrong``. Problem files name themselves;
+problems built in code are ``<code>`` (or ``label=``); options of ``plan`` and ``evaluate`` are
+``<options>`` (named by their Python argument); paths given to ``evaluate`` are ``<paths>``.
+A problem or map file that does not exist raises ``FileNotFoundError`` (a subclass of
+``OSError``; other unreadable files raise ``OSError``), with the CLI's message and ``filename``
+set. Planning, evaluating, loading and rasterising release the GIL.
+"""
+
+import os
+from typing import List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Vertex = Union[int, Tuple[int, int], Tuple[float, float], Sequence[float]]
+_PathLike = Union[str, "os.PathLike[str]"]
+_Path = Union[Sequence[int], Sequence[Sequence[float]], npt.ArrayLike]
+_Generate = str  # "penalty" | "random-tree" | "k-shortest"
+_Select = str  # "first-n" | "random" | "remote-clique" | "remote-edge" | "remote-pseudoforest" | "survivability"
+
+class Problem:
+    """A kSP instance: map, trap model, robots and k (immutable)."""
+
+    @staticmethod
+    def from_file(path: _PathLike, k: Optional[int] = None) -> "Problem":
+        """Reads a problem file (docs/FORMATS.md); ``k`` overrides the file's k."""
+    @staticmethod
+    def grid(
+        occupancy: npt.ArrayLike,
+        start: _Vertex,
+        goal: _Vertex,
+        robots: int = 5,
+        k: int = 1,
+        radius: float = 5.0,
+        p: float = 0.004,
+        neighborhood: int = 4,
+        *,
+        model: str = "disc",
+        label: Optional[str] = None,
+    ) -> "Problem":
+        """A grid map from a 2-D numpy bool array (``True`` = blocked, indexed ``[y, x]``).
+
+        ``start`` and ``goal`` are cells ``(x, y)`` (or vertex ids); ``robots`` robots all go
+        from ``start`` to ``goal``. Traps: ``model="disc"`` (a disc of ``radius`` cells about
+        every free cell, each present with probability ``p``) or ``"variable-disc"``
+        (``radius`` is the mean radius). ``neighborhood`` is 4 or 8. The defaults are those of
+        ``ksurv plan --map``.
+        """
+    @staticmethod
+    def graph(
+        vertices: npt.ArrayLike,
+        edges: npt.ArrayLike,
+        start: _Vertex,
+        goal: _Vertex,
+        robots: int = 5,
+        k: int = 1,
+        radius: float = 5.0,
+        p: float = 0.004,
+        *,
+        model: str = "disc",
+        label: Optional[str] = None,
+    ) -> "Problem":
+        """An explicit graph: ``vertices`` ``(N, 2)`` coordinates, ``edges`` ``(M, 2)`` vertex
+        ids (length: the distance of the endpoints) or ``(M, 3)`` with lengths. ``start`` and
+        ``goal`` are vertex ids, or points ``(x, y)`` (their nearest vertex)."""
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+    @property
+    def k(self) -> int:
+        """The survivability parameter."""
+    @property
+    def label(self) -> str:
+        """The problem's name in error messages: its file, or ``<code>``."""
+    @property
+    def num_vertices(self) -> int: ...
+    @property
+    def num_edges(self) -> int: ...
+    @property
+    def grid_size(self) -> Optional[Tuple[int, int]]:
+        """``(width, height)`` of a grid map, else ``None``."""
+    @property
+    def robots(self) -> List[Tuple[int, int]]:
+        """Each robot's ``(start, goal)`` vertex ids."""
+    def path(self, vertices: _Path) -> List[int]:
+        """A path given by cells, points or ids, as vertex ids."""
+    def plan(
+        self,
+        k: Optional[int] = None,
+        seed: int = 1,
+        candidates: int = 100,
+        local_maxima: int = 3,
+        generate: _Generate = "penalty",
+        select: _Select = "first-n",
+        improve: str = "joint",
+        method: str = "heuristic",
+        time_limit: Optional[float] = None,
+        *,
+        penalty_factor: float = 2.0,
+        window: int = 24,
+        max_routes: int = 12,
+        node_limit: Optional[int] = None,
+    ) -> "Plan":
+        """Plans one path per robot maximising Survive_k, as ``ksurv plan`` does with the
+        same options: the same problem and seed give the same plan, bit for bit.
+
+        ``method="heuristic"`` is the paper's Algorithm 1 (``improve="joint"`` or
+        ``"paper"``); ``method="exact"`` is the complete search seeded with the heuristic
+        plan (at most 12 robots; ``node_limit`` and ``time_limit`` stop it with a proven
+        ``upper_bound``). ``time_limit`` (seconds) returns the best plan found so far.
+        ``k`` overrides the problem's k.
+        """
+    def evaluate(
+        self,
+        paths: Sequence[_Path],
+        k: Optional[int] = None,
+        method: str = "exact",
+        samples: int = 100_000,
+        seed: int = 1,
+    ) -> "Evaluation":
+        """``ksurv.evaluate(self, paths, ...)``."""
+
+class Plan:
+    """One path per robot, its exact survivor distribution and the planner's report."""
+
+    @property
+    def survivability(self) -> float:
+        """Survive_k: the probability that at least k robots arrive."""
+    @property
+    def distribution(self) -> List[float]:
+        """``distribution[j]``: the probability that exactly j robots arrive (j = 0..n)."""
+    @property
+    def paths(self) -> List[npt.NDArray[np.generic]]:
+        """Each path as an ``(L, 2)`` array: cells ``(x, y)`` (int64) on grid maps, map
+        coordinates (float64: graph coordinates, or ``[lon, lat]`` on OSM maps) otherwise."""
+    @property
+    def vertices(self) -> List[List[int]]:
+        """Each path as vertex ids."""
+    @property
+    def coords(self) -> List[List[Tuple[float, float]]]:
+        """Each path in map notation, as the JSON's ``coords`` (world metres on ROS maps)."""
+    @property
+    def survival(self) -> List[float]:
+        """Pr(P_i): the probability that each path alone is not blocked."""
+    @property
+    def lengths(self) -> List[float]: ...
+    @property
+    def optimal(self) -> bool:
+        """True only when the complete search proved the plan optimal."""
+    @property
+    def upper_bound(self) -> Optional[float]:
+        """The complete search's proven bound on the optimum; None for the heuristic."""
+    @property
+    def k(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def exact(self) -> bool: ...
+    @property
+    def evaluator(self) -> str: ...
+    @property
+    def phases(self) -> List[dict]:
+        """The planner's phases: ``{"name", "ms", "survivability"}``."""
+    @property
+    def stopped_early(self) -> bool:
+        """Did ``time_limit`` cut the plan short?"""
+    def to_json(self) -> str:
+        """The plan as ``ksurv plan`` writes it (only the phases' ``ms`` differ between runs)."""
+    def svg(self, traps_seed: int = 1) -> str:
+        """The picture of ``ksurv plan --svg`` as text."""
+    def render_svg(self, path: _PathLike, traps_seed: int = 1) -> None:
+        """Writes the picture of ``ksurv plan --svg PATH`` (same bytes)."""
+    def render_png(self, path: _PathLike, traps_seed: int = 1) -> None:
+        """Writes the picture of ``ksurv plan --png PATH`` (same bytes)."""
+    def evaluate(
+        self,
+        k: Optional[int] = None,
+        method: str = "exact",
+        samples: int = 100_000,
+        seed: int = 1,
+    ) -> "Evaluation":
+        """Evaluates the plan's paths again, e.g. by Monte Carlo."""
+
+class Evaluation:
+    """The survivor distribution of given paths (``ksurv eval``)."""
+
+    @property
+    def survivability(self) -> float: ...
+    @property
+    def distribution(self) -> List[float]: ...
+    @property
+    def survival(self) -> List[float]:
+        """Pr(P_i) of each path alone (exact for every method)."""
+    @property
+    def confidence_interval(self) -> Optional[Tuple[float, float]]:
+        """Monte Carlo: the 95% Wilson interval of Survive_k; else None."""
+    @property
+    def exact(self) -> bool: ...
+    @property
+    def evaluator(self) -> str: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def paths(self) -> List[npt.NDArray[np.generic]]: ...
+    @property
+    def vertices(self) -> List[List[int]]: ...
+    def to_json(self) -> str:
+        """The evaluation as ``ksurv eval`` writes it."""
+
+def evaluate(
+    problem: Problem,
+    paths: Sequence[_Path],
+    k: Optional[int] = None,
+    method: str = "exact",
+    samples: int = 100_000,
+    seed: int = 1,
+) -> Evaluation:
+    """The survivor distribution of one path per robot, as ``ksurv eval`` computes it.
+
+    ``paths``: what ``Plan.paths`` gives (``(L, 2)`` cells on grids, coordinates otherwise) or
+    lists of vertex ids. ``method``: ``"exact"`` (falls back to Monte Carlo, flagged
+    ``exact=False``, past its limits), ``"inclusion-exclusion"`` (the paper's formula) or
+    ``"monte-carlo"`` (``samples``, ``seed``; adds ``confidence_interval``). ``k`` overrides
+    the problem's k.
+    """

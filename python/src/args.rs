@@ -1,0 +1,164 @@
+//! Reading Python arguments: integers, vertices and numpy arrays, with ksurv's error messages
+//! (`ValueError("FILE: FIELD: what is wrong")`) instead of PyO3's `TypeError`/`OverflowError`.
+
+use crate::value_error;
+use ksurv::VertexRef;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyFloat, PyInt};
+
+/// The source named in errors about `plan` and `evaluate` options, as the library's
+/// [`ksurv::PlanOptions::validate`] names it.
+pub const OPTIONS: &str = "<options>";
+
+/// A short `repr` of a value for error messages.
+pub fn repr(obj: &Bound<'_, PyAny>) -> String {
+    let r = obj
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "?".into());
+    ksurv::error::excerpt(&r)
+}
+
+/// Is `obj` a Python or numpy integer (not a bool)?
+fn is_int(obj: &Bound<'_, PyAny>) -> bool {
+    if obj.is_instance_of::<PyBool>() {
+        return false;
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return true;
+    }
+    // numpy integer scalars and the like: integral (`__index__`), neither float nor bool.
+    !obj.is_instance_of::<PyFloat>()
+        && obj.hasattr("__index__").unwrap_or(false)
+        && !obj
+            .get_type()
+            .name()
+            .map(|n| n.to_string().starts_with("bool"))
+            .unwrap_or(true)
+}
+
+/// A non-negative integer, or a `ValueError` naming `file` and `field`.
+pub fn uint(obj: &Bound<'_, PyAny>, file: &str, field: &str) -> PyResult<u64> {
+    if is_int(obj) {
+        if let Ok(v) = obj.extract::<u64>() {
+            return Ok(v);
+        }
+    }
+    Err(value_error(
+        file,
+        field,
+        format!("{} is not a non-negative integer", repr(obj)),
+    ))
+}
+
+/// [`uint`] as a `usize`.
+pub fn usize_arg(obj: &Bound<'_, PyAny>, file: &str, field: &str) -> PyResult<usize> {
+    let v = uint(obj, file, field)?;
+    usize::try_from(v).map_err(|_| value_error(file, field, format!("{v} is too large")))
+}
+
+/// An optional [`usize_arg`].
+pub fn opt_usize(
+    obj: Option<&Bound<'_, PyAny>>,
+    file: &str,
+    field: &str,
+) -> PyResult<Option<usize>> {
+    match obj {
+        Some(o) if !o.is_none() => usize_arg(o, file, field).map(Some),
+        _ => Ok(None),
+    }
+}
+
+/// A finite or infinite float (ints accepted), or a `ValueError`.
+pub fn float(obj: &Bound<'_, PyAny>, file: &str, field: &str) -> PyResult<f64> {
+    if obj.is_instance_of::<PyBool>() {
+        return Err(value_error(
+            file,
+            field,
+            format!("{} is not a number", repr(obj)),
+        ));
+    }
+    obj.extract::<f64>()
+        .map_err(|_| value_error(file, field, format!("{} is not a number", repr(obj))))
+}
+
+/// An optional [`float`].
+pub fn opt_float(obj: Option<&Bound<'_, PyAny>>, file: &str, field: &str) -> PyResult<Option<f64>> {
+    match obj {
+        Some(o) if !o.is_none() => float(o, file, field).map(Some),
+        _ => Ok(None),
+    }
+}
+
+/// A vertex named in Python: an integer id, or a pair `(x, y)`: a cell when both are integers
+/// and `cells` (grid maps), else a point in the map's coordinates (its nearest vertex).
+pub fn vertex_ref(
+    obj: &Bound<'_, PyAny>,
+    cells: bool,
+    file: &str,
+    field: &str,
+) -> PyResult<VertexRef> {
+    if is_int(obj) {
+        let id = uint(obj, file, field)?;
+        return u32::try_from(id)
+            .map(VertexRef::Id)
+            .map_err(|_| value_error(file, field, format!("vertex id {id} is out of range")));
+    }
+    let bad = || {
+        value_error(
+            file,
+            field,
+            format!("{} is neither a vertex id nor a pair (x, y)", repr(obj)),
+        )
+    };
+    if obj.is_instance_of::<pyo3::types::PyString>() {
+        return Err(bad());
+    }
+    let items: Vec<Bound<'_, PyAny>> = match obj.try_iter() {
+        Ok(it) => it.collect::<PyResult<_>>().map_err(|_| bad())?,
+        Err(_) => return Err(bad()),
+    };
+    let [x, y] = items.as_slice() else {
+        return Err(bad());
+    };
+    if cells && is_int(x) && is_int(y) {
+        let (cx, cy) = (uint(x, file, field)?, uint(y, file, field)?);
+        return Ok(VertexRef::Cell(cx as usize, cy as usize));
+    }
+    let (fx, fy) = (float(x, file, field)?, float(y, file, field)?);
+    Ok(VertexRef::World(fx, fy))
+}
+
+/// `numpy.asarray(obj)`.
+pub fn asarray<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    obj.py().import("numpy")?.call_method1("asarray", (obj,))
+}
+
+/// The shape and dtype kind (`b`, `i`, `u`, `f`, ...) of a numpy array.
+pub fn shape_kind(arr: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, char)> {
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    Ok((shape, kind.chars().next().unwrap_or('?')))
+}
+
+/// The description of an array for error messages: `an int64 array of shape (3, 4)`.
+pub fn describe(arr: &Bound<'_, PyAny>) -> String {
+    let dtype = arr
+        .getattr("dtype")
+        .and_then(|d| d.str())
+        .map(|s| s.to_string())
+        .unwrap_or_else(|_| "?".into());
+    let shape = arr
+        .getattr("shape")
+        .and_then(|s| s.extract::<Vec<usize>>())
+        .map(|s| {
+            let parts: Vec<String> = s.iter().map(|d| d.to_string()).collect();
+            if parts.len() == 1 {
+                format!("({},)", parts[0])
+            } else {
+                format!("({})", parts.join(", "))
+            }
+        })
+        .unwrap_or_else(|_| "?".into());
+    format!("a {dtype} array of shape {shape}")
+}

@@ -1,0 +1,351 @@
+//! `ksurv.evaluate` and `ksurv.Evaluation`: the survivor distribution of given paths, as
+//! `ksurv eval` computes it.
+
+use crate::args::{self, asarray, describe, shape_kind, OPTIONS};
+use crate::{py_err_at, value_error};
+use ksurv::eval::Method;
+use ksurv::maps::MapKind;
+use ksurv::report::Report;
+use ksurv::VertexRef;
+use numpy::ndarray::Array2;
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+/// The source named in errors about the paths given to `evaluate` (the CLI names the paths
+/// file there).
+const PATHS: &str = "<paths>";
+
+/// The paths as numpy arrays: `(L, 2)` int64 cells on grid maps, float64 map coordinates
+/// otherwise.
+pub fn paths_arrays<'py>(
+    py: Python<'py>,
+    problem: &ksurv::Problem,
+    paths: &[Vec<u32>],
+) -> Vec<Bound<'py, PyAny>> {
+    let map = &problem.map;
+    paths
+        .iter()
+        .map(|p| match map.grid() {
+            Some(g) => {
+                let flat: Vec<i64> = p
+                    .iter()
+                    .flat_map(|&v| {
+                        let (x, y) = g.cell(v);
+                        [x as i64, y as i64]
+                    })
+                    .collect();
+                let a = Array2::from_shape_vec((p.len(), 2), flat).expect("L x 2");
+                PyArray2::from_owned_array(py, a).into_any()
+            }
+            None => {
+                let flat: Vec<f64> = p.iter().flat_map(|&v| map.vertex_notation(v)).collect();
+                let a = Array2::from_shape_vec((p.len(), 2), flat).expect("L x 2");
+                PyArray2::from_owned_array(py, a).into_any()
+            }
+        })
+        .collect()
+}
+
+/// One path given in Python as vertex ids (a 1-D integer sequence) or as an `(L, 2)` array of
+/// coordinates: cells `(x, y)` when integers on grid maps, `[lon, lat]` on OSM maps, points
+/// (their nearest vertex) otherwise. Errors name `file` and `field[j]`.
+pub fn one_path(
+    problem: &ksurv::Problem,
+    obj: &Bound<'_, PyAny>,
+    file: &str,
+    field: &str,
+) -> PyResult<Vec<u32>> {
+    let bad = |what: String| {
+        value_error(
+            file,
+            field,
+            format!("must be a list of vertex ids or an (L, 2) array of coordinates, got {what}"),
+        )
+    };
+    let arr = asarray(obj).map_err(|_| bad(args::repr(obj)))?;
+    let (shape, kind) = shape_kind(&arr)?;
+    let map = &problem.map;
+    let refs: Vec<VertexRef> = match (shape.as_slice(), kind) {
+        ([0], _) => Vec::new(),
+        ([_], 'i' | 'u') => {
+            let ids: Vec<i64> = arr.call_method0("tolist")?.extract()?;
+            ids.iter()
+                .enumerate()
+                .map(|(j, &id)| {
+                    u32::try_from(id).map(VertexRef::Id).map_err(|_| {
+                        value_error(
+                            file,
+                            &format!("{field}[{j}]"),
+                            format!("vertex {id} is not a non-negative integer id"),
+                        )
+                    })
+                })
+                .collect::<PyResult<_>>()?
+        }
+        ([_, 2], 'i' | 'u') if map.grid().is_some() => {
+            let cells: Vec<[i64; 2]> = arr.call_method0("tolist")?.extract()?;
+            cells
+                .iter()
+                .enumerate()
+                .map(
+                    |(j, &[x, y])| match (usize::try_from(x), usize::try_from(y)) {
+                        (Ok(x), Ok(y)) => Ok(VertexRef::Cell(x, y)),
+                        _ => Err(value_error(
+                            file,
+                            &format!("{field}[{j}]"),
+                            format!("cell [{x}, {y}] is outside the grid"),
+                        )),
+                    },
+                )
+                .collect::<PyResult<_>>()?
+        }
+        ([_, 2], 'i' | 'u' | 'f') => {
+            let points: Vec<[f64; 2]> = arr
+                .call_method1("astype", ("float64",))?
+                .call_method0("tolist")?
+                .extract()?;
+            let geo = matches!(map.kind, MapKind::Geo(_));
+            points
+                .iter()
+                .map(|&[x, y]| {
+                    if geo {
+                        VertexRef::LonLat(x, y)
+                    } else {
+                        VertexRef::World(x, y)
+                    }
+                })
+                .collect()
+        }
+        _ => return Err(bad(describe(&arr))),
+    };
+    refs.into_iter()
+        .enumerate()
+        .map(|(j, v)| {
+            map.vertex(v)
+                .map_err(|m| value_error(file, &format!("{field}[{j}]"), m))
+        })
+        .collect()
+}
+
+fn method_of(
+    method: &str,
+    samples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Method> {
+    let samples = match samples {
+        Some(s) if !s.is_none() => args::uint(s, OPTIONS, "samples")?,
+        _ => 100_000,
+    };
+    let seed = match seed {
+        Some(s) if !s.is_none() => args::uint(s, OPTIONS, "seed")?,
+        _ => 1,
+    };
+    match method {
+        "exact" => Ok(Method::Exact),
+        "inclusion-exclusion" => Ok(Method::InclusionExclusion),
+        "monte-carlo" => Ok(Method::MonteCarlo { samples, seed }),
+        m => Err(value_error(
+            OPTIONS,
+            "method",
+            format!(
+                "unknown method `{}` (expected one of: exact, inclusion-exclusion, monte-carlo)",
+                ksurv::error::excerpt(m)
+            ),
+        )),
+    }
+}
+
+/// Evaluates Python paths (see [`one_path`]).
+pub fn run(
+    py: Python<'_>,
+    problem: &Arc<ksurv::Problem>,
+    paths: &Bound<'_, PyAny>,
+    k: Option<&Bound<'_, PyAny>>,
+    method: &str,
+    samples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Evaluation> {
+    let k = match args::opt_usize(k, OPTIONS, "k")? {
+        Some(k) => k,
+        None => problem.k,
+    };
+    let method_checked = method_of(method, samples, seed)?;
+    if paths.is_instance_of::<pyo3::types::PyString>() {
+        return Err(value_error(
+            PATHS,
+            "paths",
+            "must be a list of paths, one per robot",
+        ));
+    }
+    let list: Vec<Bound<'_, PyAny>> = paths
+        .try_iter()
+        .and_then(|it| it.collect::<PyResult<_>>())
+        .map_err(|_| value_error(PATHS, "paths", "must be a list of paths, one per robot"))?;
+    let ids = list
+        .iter()
+        .enumerate()
+        .map(|(i, p)| one_path(problem, p, PATHS, &format!("paths[{i}]")))
+        .collect::<PyResult<Vec<_>>>()?;
+    evaluate_ids(py, problem, ids, k, method_checked)
+}
+
+/// Evaluates paths of vertex ids.
+pub fn run_ids(
+    py: Python<'_>,
+    problem: &Arc<ksurv::Problem>,
+    paths: Vec<Vec<u32>>,
+    k: usize,
+    method: &str,
+    samples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Evaluation> {
+    let method = method_of(method, samples, seed)?;
+    evaluate_ids(py, problem, paths, k, method)
+}
+
+fn evaluate_ids(
+    py: Python<'_>,
+    problem: &Arc<ksurv::Problem>,
+    paths: Vec<Vec<u32>>,
+    k: usize,
+    method: Method,
+) -> PyResult<Evaluation> {
+    crate::problem::check_k(k, problem.n())?;
+    if paths.len() != problem.n() {
+        return Err(value_error(
+            PATHS,
+            "paths",
+            format!(
+                "has {} paths, the problem has {} robots",
+                paths.len(),
+                problem.n()
+            ),
+        ));
+    }
+    for (i, p) in paths.iter().enumerate() {
+        problem
+            .check_path(i, p)
+            .map_err(|e| value_error(PATHS, &format!("paths[{i}]"), e))?;
+    }
+    let p: &ksurv::Problem = problem;
+    let result = py.detach(|| {
+        if method == Method::InclusionExclusion {
+            // Refused before anything is computed per path, as `ksurv eval` does.
+            ksurv::eval::inclusion_exclusion::check(paths.len())?;
+        }
+        let ev = ksurv::eval::evaluate(&p.traps, &p.map.graph, &paths, k, method)?;
+        Ok::<_, ksurv::Error>(Report::new(p, k, &paths, &ev))
+    });
+    let report = result.map_err(|e| py_err_at(e, PATHS, "paths"))?;
+    Ok(Evaluation {
+        problem: problem.clone(),
+        paths,
+        report,
+    })
+}
+
+/// Evaluates one path per robot (`paths`: what `Plan.paths` or `Plan.vertices` give) by
+/// `method`: `exact`, `inclusion-exclusion` or `monte-carlo` (`samples`, `seed`).
+#[pyfunction]
+#[pyo3(signature = (problem, paths, k=None, method="exact", samples=None, seed=None))]
+pub fn evaluate(
+    py: Python<'_>,
+    problem: &Bound<'_, crate::problem::Problem>,
+    paths: &Bound<'_, PyAny>,
+    k: Option<&Bound<'_, PyAny>>,
+    method: &str,
+    samples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Evaluation> {
+    run(py, &problem.get().inner, paths, k, method, samples, seed)
+}
+
+/// The survivor distribution of given paths.
+#[pyclass(frozen, module = "ksurv")]
+pub struct Evaluation {
+    problem: Arc<ksurv::Problem>,
+    paths: Vec<Vec<u32>>,
+    report: Report,
+}
+
+#[pymethods]
+impl Evaluation {
+    /// `Survive_k`: the probability that at least `k` robots arrive (estimated by Monte Carlo).
+    #[getter]
+    fn survivability(&self) -> f64 {
+        self.report.survivability
+    }
+
+    /// `distribution[j]`: the probability that exactly `j` robots arrive, `j = 0..=n`.
+    #[getter]
+    fn distribution(&self) -> Vec<f64> {
+        self.report.distribution.clone()
+    }
+
+    /// `Pr(P_i)` of each path alone (exact for every method).
+    #[getter]
+    fn survival(&self) -> Vec<f64> {
+        self.report.paths.iter().map(|p| p.survival).collect()
+    }
+
+    /// Monte Carlo only: the 95% Wilson interval `(low, high)` of `Survive_k`; else `None`.
+    #[getter]
+    fn confidence_interval(&self) -> Option<(f64, f64)> {
+        self.report.confidence_interval.map(|[a, b]| (a, b))
+    }
+
+    /// Are the figures exact? (`False` for Monte Carlo, and for exact evaluation's Monte Carlo
+    /// fallback on problems too large for it.)
+    #[getter]
+    fn exact(&self) -> bool {
+        self.report.exact
+    }
+
+    /// `subset-transform`, `window-sweep`, `inclusion-exclusion` or `monte-carlo`.
+    #[getter]
+    fn evaluator(&self) -> &'static str {
+        self.report.evaluator
+    }
+
+    /// The survivability parameter of `survivability`.
+    #[getter]
+    fn k(&self) -> usize {
+        self.report.k
+    }
+
+    /// Number of robots.
+    #[getter]
+    fn n(&self) -> usize {
+        self.report.n
+    }
+
+    /// The paths evaluated, as `Plan.paths` gives them.
+    #[getter]
+    fn paths<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyAny>> {
+        paths_arrays(py, &self.problem, &self.paths)
+    }
+
+    /// The paths evaluated, as vertex ids.
+    #[getter]
+    fn vertices(&self) -> Vec<Vec<u32>> {
+        self.paths.clone()
+    }
+
+    /// The evaluation as `ksurv eval` writes it (pretty JSON with a trailing newline).
+    fn to_json(&self) -> String {
+        self.report.to_json()
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.report;
+        let ci = match r.confidence_interval {
+            Some([a, b]) => format!(", 95% CI [{a:.6}, {b:.6}]"),
+            None => String::new(),
+        };
+        format!(
+            "<ksurv.Evaluation n = {}, k = {}, survivability = {:.6}{ci} ({})>",
+            r.n, r.k, r.survivability, r.evaluator
+        )
+    }
+}

@@ -1,0 +1,473 @@
+//! `Problem.plan` and `ksurv.Plan`: the heuristic planner or the complete search, with the
+//! report `ksurv plan` writes (built here as `crates/ksurv-cli/src/cmd/plan.rs` builds it).
+
+use crate::args::{self, OPTIONS};
+use crate::evaluate::paths_arrays;
+use crate::{py_err, py_err_at, value_error};
+use ksurv::eval::Method;
+use ksurv::plan::exact::{self, ExactOptions};
+use ksurv::plan::generate::Generator;
+use ksurv::plan::heuristic::{self, HeuristicOptions, DEFAULT_MAX_ROUTES};
+use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
+use ksurv::plan::names::DEFAULT_PENALTY_FACTOR;
+use ksurv::plan::select::Selector;
+use ksurv::report::{Phase, Report};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde_json::json;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Longest `time_limit` accepted, in seconds, as `ksurv plan --time-limit`.
+const MAX_TIME_LIMIT_S: f64 = 1e9;
+
+/// The options of `Problem.plan` as Python gave them.
+pub struct RawOptions<'a, 'py> {
+    pub k: Option<&'a Bound<'py, PyAny>>,
+    pub seed: Option<&'a Bound<'py, PyAny>>,
+    pub candidates: Option<&'a Bound<'py, PyAny>>,
+    pub local_maxima: Option<&'a Bound<'py, PyAny>>,
+    pub generate: &'a str,
+    pub select: &'a str,
+    pub improve: &'a str,
+    pub method: &'a str,
+    pub time_limit: Option<&'a Bound<'py, PyAny>>,
+    pub penalty_factor: Option<&'a Bound<'py, PyAny>>,
+    pub window: Option<&'a Bound<'py, PyAny>>,
+    pub max_routes: Option<&'a Bound<'py, PyAny>>,
+    pub node_limit: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// A checked plan request.
+pub struct Request {
+    k: usize,
+    opts: HeuristicOptions,
+    exact: bool,
+    /// `time_limit` as given, in seconds (the exact report echoes it).
+    time_limit_s: Option<f64>,
+    node_limit: Option<u64>,
+}
+
+fn name<T: std::str::FromStr>(s: &str, field: &str) -> PyResult<T>
+where
+    T::Err: std::fmt::Display,
+{
+    s.parse::<T>().map_err(|e| value_error(OPTIONS, field, e))
+}
+
+/// `time_limit` in seconds: positive, finite and at most [`MAX_TIME_LIMIT_S`].
+pub fn time_limit(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+    let Some(t) = args::opt_float(obj, OPTIONS, "time_limit")? else {
+        return Ok(None);
+    };
+    if !(t.is_finite() && t > 0.0) {
+        return Err(value_error(
+            OPTIONS,
+            "time_limit",
+            format!("{t} must be a positive number of seconds"),
+        ));
+    }
+    if t > MAX_TIME_LIMIT_S {
+        return Err(value_error(
+            OPTIONS,
+            "time_limit",
+            format!("{t} is over the limit of {MAX_TIME_LIMIT_S:e} seconds"),
+        ));
+    }
+    Ok(Some(t))
+}
+
+impl Request {
+    /// Checks the options; the library checks the rest ([`HeuristicOptions::validate`]).
+    pub fn parse(problem: &ksurv::Problem, o: RawOptions<'_, '_>) -> PyResult<Request> {
+        let k = match args::opt_usize(o.k, OPTIONS, "k")? {
+            Some(k) => {
+                crate::problem::check_k(k, problem.n())?;
+                k
+            }
+            None => problem.k,
+        };
+        let exact = match o.method {
+            "heuristic" => false,
+            "exact" => true,
+            m => {
+                return Err(value_error(
+                    OPTIONS,
+                    "method",
+                    format!(
+                        "unknown method `{}` (expected one of: heuristic, exact)",
+                        ksurv::error::excerpt(m)
+                    ),
+                ))
+            }
+        };
+        let mut generate: Generator = name(o.generate, "generate")?;
+        if let Generator::Penalty { factor } = &mut generate {
+            *factor = args::opt_float(o.penalty_factor, OPTIONS, "penalty_factor")?
+                .unwrap_or(DEFAULT_PENALTY_FACTOR);
+        }
+        let node_limit = match o.node_limit {
+            Some(n) if !n.is_none() => Some(args::uint(n, OPTIONS, "node_limit")?),
+            _ => None,
+        };
+        let time_limit_s = time_limit(o.time_limit)?;
+        let seed = match o.seed {
+            Some(s) if !s.is_none() => args::uint(s, OPTIONS, "seed")?,
+            _ => 1,
+        };
+        let opts = HeuristicOptions {
+            generate,
+            select: name::<Selector>(o.select, "select")?,
+            candidates: args::opt_usize(o.candidates, OPTIONS, "candidates")?.unwrap_or(100),
+            local_maxima: args::opt_usize(o.local_maxima, OPTIONS, "local_maxima")?.unwrap_or(3),
+            improve: name::<Mode>(o.improve, "improve")?,
+            seed,
+            window: args::opt_usize(o.window, OPTIONS, "window")?.unwrap_or(DEFAULT_WINDOW),
+            max_routes: args::opt_usize(o.max_routes, OPTIONS, "max_routes")?
+                .unwrap_or(DEFAULT_MAX_ROUTES),
+            time_limit: time_limit_s.map(Duration::from_secs_f64),
+        };
+        opts.validate().map_err(value_error_of)?;
+        Ok(Request {
+            k,
+            opts,
+            exact,
+            time_limit_s,
+            node_limit,
+        })
+    }
+}
+
+fn value_error_of(e: ksurv::Error) -> PyErr {
+    pyo3::exceptions::PyValueError::new_err(e.to_string())
+}
+
+/// The `method` block of the plan report (`ksurv plan`'s `method_json`).
+fn method_json(o: &HeuristicOptions) -> serde_json::Value {
+    let mut m = json!({
+        "name": "heuristic",
+        "generate": o.generate.name(),
+        "select": o.select.name(),
+        "candidates": o.candidates,
+        "local_maxima": o.local_maxima,
+        "improve": o.improve.name(),
+        "seed": o.seed,
+        "max_routes": o.max_routes,
+    });
+    if let Generator::Penalty { factor } = o.generate {
+        m["penalty_factor"] = json!(factor);
+    }
+    m
+}
+
+/// The heuristic plan and its report, as `ksurv plan` makes them.
+fn heuristic_report(
+    problem: &ksurv::Problem,
+    k: usize,
+    opts: &HeuristicOptions,
+) -> ksurv::Result<(Vec<Vec<u32>>, Report)> {
+    let out = heuristic::plan(problem, k, opts)?;
+    let mut report = Report::new(problem, k, &out.paths, &out.evaluation);
+    let mut method = method_json(opts);
+    if let Some(t) = opts.time_limit {
+        method["time_limit"] = json!(t.as_secs_f64());
+        method["stopped_early"] = json!(out.stopped_early);
+    }
+    report.method = Some(method);
+    report.phases = Some(out.phases);
+    Ok((out.paths, report))
+}
+
+/// The complete search seeded with the heuristic plan, as `ksurv plan --method exact`.
+fn exact_report(problem: &ksurv::Problem, r: &Request) -> ksurv::Result<(Vec<Vec<u32>>, Report)> {
+    let k = r.k;
+    let time_limit = r.opts.time_limit;
+    exact::check(problem, k)?;
+    let start = Instant::now();
+    let heuristic = heuristic::plan(problem, k, &r.opts)?;
+    let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
+    let eo = ExactOptions {
+        time_limit: time_limit.map(|t| {
+            t.saturating_sub(start.elapsed())
+                .max(Duration::from_millis(1))
+        }),
+        node_limit: r.node_limit,
+    };
+    let out = exact::solve(problem, k, &eo, Some(&heuristic.paths))?;
+    let ev = ksurv::eval::evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &out.paths,
+        k,
+        Method::Exact,
+    )?;
+    let mut report = Report::new(problem, k, &out.paths, &ev);
+    report.method = Some(json!({
+        "name": "exact",
+        "incumbent": method_json(&r.opts),
+        "time_limit": r.time_limit_s,
+        "node_limit": r.node_limit,
+        "nodes": out.nodes,
+    }));
+    report.phases = Some(vec![
+        Phase {
+            name: "heuristic".into(),
+            ms: (heuristic_ms * 1e3).round() / 1e3,
+            survivability: Some(heuristic.evaluation.survive_k(k)),
+        },
+        Phase {
+            name: "search".into(),
+            ms: (out.elapsed.as_secs_f64() * 1e6).round() / 1e3,
+            survivability: Some(out.survivability),
+        },
+    ]);
+    report.optimal = out.optimal;
+    report.upper_bound = Some(if out.optimal {
+        report.survivability
+    } else {
+        out.upper_bound.max(report.survivability)
+    });
+    Ok((out.paths, report))
+}
+
+/// Plans without the GIL.
+pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResult<Plan> {
+    let p: &ksurv::Problem = problem;
+    let result = py.detach(|| {
+        if r.exact {
+            exact_report(p, &r)
+        } else {
+            heuristic_report(p, r.k, &r.opts)
+        }
+    });
+    let (paths, report) = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
+    Ok(Plan {
+        problem: problem.clone(),
+        paths,
+        report,
+    })
+}
+
+/// A plan: one path per robot, its exact survivor distribution and the planner's report.
+#[pyclass(frozen, module = "ksurv")]
+pub struct Plan {
+    pub(crate) problem: Arc<ksurv::Problem>,
+    pub(crate) paths: Vec<Vec<u32>>,
+    pub(crate) report: Report,
+}
+
+/// The SVG of a problem and its paths, as `ksurv plan --svg` draws it.
+pub fn svg(
+    problem: &ksurv::Problem,
+    paths: &[Vec<u32>],
+    report: &Report,
+    traps_seed: u64,
+) -> String {
+    let opts = ksurv_render::RenderOptions {
+        traps_seed: Some(traps_seed),
+        survivability: Some(report.survivability),
+        k: Some(report.k),
+        ..Default::default()
+    };
+    ksurv_render::render_svg(problem, Some(paths), &opts)
+}
+
+/// Writes `bytes` to `path`; an I/O error as `OSError` with the CLI's message.
+fn write(path: &std::path::Path, bytes: &[u8]) -> PyResult<()> {
+    std::fs::write(path, bytes).map_err(|e| py_err(ksurv::Error::io(path.display(), e)))
+}
+
+fn traps_seed(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    match obj {
+        Some(s) if !s.is_none() => args::uint(s, OPTIONS, "traps_seed"),
+        _ => Ok(1),
+    }
+}
+
+#[pymethods]
+impl Plan {
+    /// `Survive_k` of the paths: the probability that at least `k` robots arrive.
+    #[getter]
+    fn survivability(&self) -> f64 {
+        self.report.survivability
+    }
+
+    /// `distribution[j]`: the probability that exactly `j` robots arrive, `j = 0..=n`.
+    #[getter]
+    fn distribution(&self) -> Vec<f64> {
+        self.report.distribution.clone()
+    }
+
+    /// Each robot's path as an `(L, 2)` numpy array: cells `(x, y)` (int64) on grid maps,
+    /// map coordinates (float64) otherwise.
+    #[getter]
+    fn paths<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyAny>> {
+        paths_arrays(py, &self.problem, &self.paths)
+    }
+
+    /// Each robot's path as vertex ids.
+    #[getter]
+    fn vertices(&self) -> Vec<Vec<u32>> {
+        self.paths.clone()
+    }
+
+    /// Each path in map notation (the JSON's `coords`: cells, world metres or `[lon, lat]`).
+    #[getter]
+    fn coords(&self) -> Vec<Vec<[f64; 2]>> {
+        self.report.paths.iter().map(|p| p.coords.clone()).collect()
+    }
+
+    /// `Pr(P_i)`: the probability that each path alone is not blocked.
+    #[getter]
+    fn survival(&self) -> Vec<f64> {
+        self.report.paths.iter().map(|p| p.survival).collect()
+    }
+
+    /// Each path's length (the sum of its edge lengths).
+    #[getter]
+    fn lengths(&self) -> Vec<f64> {
+        self.report.paths.iter().map(|p| p.length).collect()
+    }
+
+    /// `True` only when the complete search proved the plan optimal.
+    #[getter]
+    fn optimal(&self) -> bool {
+        self.report.optimal
+    }
+
+    /// The complete search's proven upper bound on the optimum (`None` for the heuristic).
+    #[getter]
+    fn upper_bound(&self) -> Option<f64> {
+        self.report.upper_bound
+    }
+
+    /// The survivability parameter the plan was made for.
+    #[getter]
+    fn k(&self) -> usize {
+        self.report.k
+    }
+
+    /// Number of robots.
+    #[getter]
+    fn n(&self) -> usize {
+        self.report.n
+    }
+
+    /// Are the figures exact? (`False`: a Monte Carlo estimate.)
+    #[getter]
+    fn exact(&self) -> bool {
+        self.report.exact
+    }
+
+    /// The evaluator of the figures (`subset-transform`, `window-sweep`, `monte-carlo`).
+    #[getter]
+    fn evaluator(&self) -> &'static str {
+        self.report.evaluator
+    }
+
+    /// The planner's phases: dicts with `name`, `ms` (wall clock) and `survivability`.
+    #[getter]
+    fn phases<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let phases = self.report.phases.as_deref().unwrap_or_default();
+        phases
+            .iter()
+            .map(|ph| {
+                let d = PyDict::new(py);
+                d.set_item("name", &ph.name)?;
+                d.set_item("ms", ph.ms)?;
+                d.set_item("survivability", ph.survivability)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Did `time_limit` cut the plan short?
+    #[getter]
+    fn stopped_early(&self) -> bool {
+        self.report
+            .method
+            .as_ref()
+            .and_then(|m| m.get("stopped_early"))
+            .and_then(|v| v.as_bool())
+            .unwrap_or(false)
+    }
+
+    /// The plan as `ksurv plan` writes it (pretty JSON with a trailing newline).
+    fn to_json(&self) -> String {
+        self.report.to_json()
+    }
+
+    /// The plan's picture as SVG text (the traps of the realisation `traps_seed`).
+    #[pyo3(signature = (traps_seed=None))]
+    fn svg(&self, traps_seed: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+        let seed = self::traps_seed(traps_seed)?;
+        Ok(svg(&self.problem, &self.paths, &self.report, seed))
+    }
+
+    /// Writes the plan's picture as SVG, as `ksurv plan --svg PATH`.
+    #[pyo3(signature = (path, traps_seed=None))]
+    fn render_svg(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        traps_seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let seed = self::traps_seed(traps_seed)?;
+        let text = py.detach(|| svg(&self.problem, &self.paths, &self.report, seed));
+        write(&path, text.as_bytes())
+    }
+
+    /// Writes the plan's picture as PNG, as `ksurv plan --png PATH`.
+    #[pyo3(signature = (path, traps_seed=None))]
+    fn render_png(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        traps_seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let seed = self::traps_seed(traps_seed)?;
+        let png = py
+            .detach(|| {
+                ksurv_render::svg_to_png(&svg(&self.problem, &self.paths, &self.report, seed))
+            })
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("rendering PNG: {e}")))?;
+        write(&path, &png)
+    }
+
+    /// Evaluates the plan's paths again (for example by Monte Carlo); see `ksurv.evaluate`.
+    #[pyo3(signature = (k=None, method="exact", samples=None, seed=None))]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        k: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        samples: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::evaluate::Evaluation> {
+        let k = match args::opt_usize(k, OPTIONS, "k")? {
+            Some(k) => k,
+            None => self.report.k,
+        };
+        crate::evaluate::run_ids(
+            py,
+            &self.problem,
+            self.paths.clone(),
+            k,
+            method,
+            samples,
+            seed,
+        )
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.report;
+        format!(
+            "<ksurv.Plan n = {}, k = {}, survivability = {:.6}{}>",
+            r.n,
+            r.k,
+            r.survivability,
+            if r.optimal { " (optimal)" } else { "" }
+        )
+    }
+}

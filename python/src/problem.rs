@@ -1,0 +1,436 @@
+//! `ksurv.Problem`: a problem file, a numpy occupancy grid or an explicit graph, with its traps,
+//! robots and `k`.
+
+use crate::args::{self, asarray, describe, shape_kind, OPTIONS};
+use crate::{py_err, value_error};
+use ksurv::maps::explicit::GraphSpec;
+use ksurv::maps::{MapKind, MapSource};
+use ksurv::problem::builder::DEFAULT_LABEL;
+use ksurv::{Neighborhood, ProblemBuilder};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A kSP instance: map, trap model, robots and k (immutable).
+#[pyclass(frozen, module = "ksurv")]
+pub struct Problem {
+    pub(crate) inner: Arc<ksurv::Problem>,
+}
+
+/// The trap model of `grid` and `graph`.
+fn traps(
+    b: ProblemBuilder,
+    model: &str,
+    radius: f64,
+    p: f64,
+    label: &str,
+) -> PyResult<ProblemBuilder> {
+    match model {
+        "disc" => Ok(b.disc_traps(radius, p)),
+        "variable-disc" => Ok(b.variable_disc_traps(radius, p)),
+        _ => Err(value_error(
+            label,
+            "traps.model",
+            format!(
+                "unknown model `{}` (expected one of: disc, variable-disc)",
+                ksurv::error::excerpt(model)
+            ),
+        )),
+    }
+}
+
+/// Robots, traps and k, then the build (without the GIL).
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    py: Python<'_>,
+    b: ProblemBuilder,
+    cells: bool,
+    start: &Bound<'_, PyAny>,
+    goal: &Bound<'_, PyAny>,
+    robots: Option<&Bound<'_, PyAny>>,
+    k: Option<&Bound<'_, PyAny>>,
+    radius: Option<&Bound<'_, PyAny>>,
+    p: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    label: &str,
+) -> PyResult<Problem> {
+    // The defaults of `ksurv plan --map`: 5 robots, k = 1, 5-disc traps with p = 0.004.
+    let start = args::vertex_ref(start, cells, label, "robots[0].start")?;
+    let goal = args::vertex_ref(goal, cells, label, "robots[0].goal")?;
+    let count = args::opt_usize(robots, label, "robots")?.unwrap_or(5);
+    let k = args::opt_usize(k, label, "k")?.unwrap_or(1);
+    let radius = args::opt_float(radius, label, "traps.radius")?.unwrap_or(5.0);
+    let p = args::opt_float(p, label, "traps.p")?.unwrap_or(0.004);
+    let b = traps(b, model, radius, p, label)?
+        .robots(count, start, goal)
+        .k(k)
+        .label(label);
+    let problem = py.detach(|| b.build()).map_err(py_err)?;
+    Ok(Problem {
+        inner: Arc::new(problem),
+    })
+}
+
+/// A grid's rows in MovingAI characters from a 2-D bool array (`True` = blocked, `[y, x]`).
+fn occupancy_rows(occupancy: &Bound<'_, PyAny>, label: &str) -> PyResult<Vec<String>> {
+    let arr = asarray(occupancy)?;
+    let (shape, kind) = shape_kind(&arr)?;
+    if shape.len() != 2 || kind != 'b' {
+        return Err(value_error(
+            label,
+            "occupancy",
+            format!(
+                "must be a 2-D numpy bool array (True = blocked, indexed [y, x]), got {}",
+                describe(&arr)
+            ),
+        ));
+    }
+    if shape[0] == 0 || shape[1] == 0 {
+        return Err(value_error(label, "occupancy", "the grid is empty"));
+    }
+    let cells = shape[0].saturating_mul(shape[1]);
+    if cells > ksurv::maps::MAX_CELLS {
+        return Err(value_error(
+            label,
+            "occupancy",
+            format!(
+                "{}x{} cells exceed the limit of {}",
+                shape[1],
+                shape[0],
+                ksurv::maps::MAX_CELLS
+            ),
+        ));
+    }
+    // C order, one byte a cell: the rows are a copy of the array's bytes.
+    let bytes: Vec<u8> = arr
+        .py()
+        .import("numpy")?
+        .call_method1("ascontiguousarray", (&arr, "uint8"))?
+        .call_method0("tobytes")?
+        .extract()?;
+    Ok(bytes
+        .chunks(shape[1])
+        .map(|row| {
+            row.iter()
+                .map(|&b| if b != 0 { '@' } else { '.' })
+                .collect()
+        })
+        .collect())
+}
+
+fn bad_edges(label: &str, got: &str) -> PyErr {
+    value_error(
+        label,
+        "map.graph.edges",
+        format!("must be an (M, 2) array of vertex ids, or (M, 3) with lengths, got {got}"),
+    )
+}
+
+/// An explicit graph's vertices `(N, 2)` and edges `(M, 2)` or `(M, 3)` (with lengths).
+fn graph_spec(
+    vertices: &Bound<'_, PyAny>,
+    edges: &Bound<'_, PyAny>,
+    label: &str,
+) -> PyResult<GraphSpec> {
+    let np = vertices.py().import("numpy")?;
+    let v = asarray(vertices)?;
+    let (shape, kind) = shape_kind(&v)?;
+    if !(shape.len() == 2 && shape[1] == 2 && matches!(kind, 'i' | 'u' | 'f')) {
+        return Err(value_error(
+            label,
+            "map.graph.vertices",
+            format!(
+                "must be an (N, 2) array of coordinates, got {}",
+                describe(&v)
+            ),
+        ));
+    }
+    let coords: Vec<[f64; 2]> = np
+        .call_method1("asarray", (&v, "float64"))?
+        .call_method0("tolist")?
+        .extract()?;
+    // One array when the rows have one length; else row by row (`(u, v)` mixed with
+    // `(u, v, length)`).
+    let rows: Vec<Vec<f64>> = match np.call_method1("asarray", (edges, "float64")) {
+        Ok(e) => {
+            let (shape, _) = shape_kind(&e)?;
+            let empty = shape.first() == Some(&0);
+            if !(empty || (shape.len() == 2 && matches!(shape[1], 2 | 3))) {
+                return Err(bad_edges(label, &describe(&asarray(edges)?)));
+            }
+            if empty {
+                Vec::new()
+            } else {
+                e.call_method0("tolist")?.extract()?
+            }
+        }
+        Err(_) => {
+            let items: Vec<Bound<'_, PyAny>> = edges
+                .try_iter()
+                .and_then(|it| it.collect::<PyResult<_>>())
+                .map_err(|_| bad_edges(label, &args::repr(edges)))?;
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| {
+                    let row: Vec<f64> = item.extract().map_err(|_| {
+                        value_error(
+                            label,
+                            &format!("map.graph.edges[{i}]"),
+                            format!("{} is not (u, v) or (u, v, length)", args::repr(item)),
+                        )
+                    })?;
+                    if !matches!(row.len(), 2 | 3) {
+                        return Err(value_error(
+                            label,
+                            &format!("map.graph.edges[{i}]"),
+                            format!("{} is not (u, v) or (u, v, length)", args::repr(item)),
+                        ));
+                    }
+                    Ok(row)
+                })
+                .collect::<PyResult<_>>()?
+        }
+    };
+    let mut out = Vec::with_capacity(rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        let id = |x: f64| {
+            if x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64 {
+                Ok(x as u64)
+            } else {
+                Err(value_error(
+                    label,
+                    &format!("map.graph.edges[{i}]"),
+                    format!("vertex {x} is not a non-negative integer id"),
+                ))
+            }
+        };
+        out.push((id(r[0])?, id(r[1])?, r.get(2).copied()));
+    }
+    Ok(GraphSpec {
+        vertices: coords,
+        edges: out,
+    })
+}
+
+#[pymethods]
+impl Problem {
+    /// Reads a problem file (SPEC section 3).
+    #[staticmethod]
+    #[pyo3(signature = (path, k=None))]
+    fn from_file(py: Python<'_>, path: PathBuf, k: Option<&Bound<'_, PyAny>>) -> PyResult<Problem> {
+        let k = args::opt_usize(k, OPTIONS, "k")?;
+        let mut problem = py
+            .detach(|| ksurv::Problem::from_file(&path))
+            .map_err(py_err)?;
+        if let Some(k) = k {
+            check_k(k, problem.n())?;
+            problem.k = k;
+        }
+        Ok(Problem {
+            inner: Arc::new(problem),
+        })
+    }
+
+    /// A grid from a 2-D numpy bool array (`True` = blocked, indexed `[y, x]`).
+    #[staticmethod]
+    #[pyo3(signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", label=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn grid(
+        py: Python<'_>,
+        occupancy: &Bound<'_, PyAny>,
+        start: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        robots: Option<&Bound<'_, PyAny>>,
+        k: Option<&Bound<'_, PyAny>>,
+        radius: Option<&Bound<'_, PyAny>>,
+        p: Option<&Bound<'_, PyAny>>,
+        neighborhood: Option<&Bound<'_, PyAny>>,
+        model: &str,
+        label: Option<String>,
+    ) -> PyResult<Problem> {
+        let label = label.unwrap_or_else(|| DEFAULT_LABEL.to_string());
+        let rows = occupancy_rows(occupancy, &label)?;
+        let degree = match neighborhood {
+            Some(n) if !n.is_none() => args::uint(n, &label, "map.neighborhood")?,
+            _ => 4,
+        };
+        let neighborhood = u8::try_from(degree)
+            .ok()
+            .and_then(Neighborhood::from_degree)
+            .ok_or_else(|| {
+                value_error(
+                    &label,
+                    "map.neighborhood",
+                    format!("{degree} must be 4 or 8"),
+                )
+            })?;
+        let b = ksurv::Problem::builder().source(MapSource::Grid {
+            rows,
+            neighborhood: neighborhood.degree(),
+        });
+        finish(
+            py, b, true, start, goal, robots, k, radius, p, model, &label,
+        )
+    }
+
+    /// An explicit graph: vertex coordinates `(N, 2)` and undirected edges `(M, 2)` (length:
+    /// the distance of the endpoints) or `(M, 3)` (with lengths).
+    #[staticmethod]
+    #[pyo3(signature = (vertices, edges, start, goal, robots=None, k=None, radius=None, p=None, *, model="disc", label=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn graph(
+        py: Python<'_>,
+        vertices: &Bound<'_, PyAny>,
+        edges: &Bound<'_, PyAny>,
+        start: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        robots: Option<&Bound<'_, PyAny>>,
+        k: Option<&Bound<'_, PyAny>>,
+        radius: Option<&Bound<'_, PyAny>>,
+        p: Option<&Bound<'_, PyAny>>,
+        model: &str,
+        label: Option<String>,
+    ) -> PyResult<Problem> {
+        let label = label.unwrap_or_else(|| DEFAULT_LABEL.to_string());
+        let spec = graph_spec(vertices, edges, &label)?;
+        let b = ksurv::Problem::builder().source(MapSource::Graph(spec));
+        finish(
+            py, b, false, start, goal, robots, k, radius, p, model, &label,
+        )
+    }
+
+    /// Number of robots.
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.n()
+    }
+
+    /// The survivability parameter.
+    #[getter]
+    fn k(&self) -> usize {
+        self.inner.k
+    }
+
+    /// Where the problem came from (the file, or `<code>`), as errors name it.
+    #[getter]
+    fn label(&self) -> &str {
+        &self.inner.file
+    }
+
+    /// Number of vertices of the graph.
+    #[getter]
+    fn num_vertices(&self) -> usize {
+        self.inner.map.graph.num_vertices()
+    }
+
+    /// Number of undirected edges of the graph.
+    #[getter]
+    fn num_edges(&self) -> usize {
+        self.inner.map.graph.num_edges()
+    }
+
+    /// `(width, height)` of a grid map, `None` for other maps.
+    #[getter]
+    fn grid_size(&self) -> Option<(usize, usize)> {
+        self.inner.map.grid().map(|g| (g.width, g.height))
+    }
+
+    /// Each robot's `(start, goal)` vertex ids.
+    #[getter]
+    fn robots(&self) -> Vec<(u32, u32)> {
+        self.inner
+            .robots
+            .iter()
+            .map(|r| (r.start, r.goal))
+            .collect()
+    }
+
+    /// A path named vertex by vertex (ids, cells on grids, points otherwise) as vertex ids.
+    fn path(&self, vertices: &Bound<'_, PyAny>) -> PyResult<Vec<u32>> {
+        crate::evaluate::one_path(&self.inner, vertices, "<path>", "path")
+    }
+
+    /// Plans paths maximising Survive_k; see the stubs (`ksurv.pyi`) for the options.
+    #[pyo3(signature = (k=None, seed=None, candidates=None, local_maxima=None, generate="penalty", select="first-n", improve="joint", method="heuristic", time_limit=None, *, penalty_factor=None, window=None, max_routes=None, node_limit=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        k: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+        candidates: Option<&Bound<'_, PyAny>>,
+        local_maxima: Option<&Bound<'_, PyAny>>,
+        generate: &str,
+        select: &str,
+        improve: &str,
+        method: &str,
+        time_limit: Option<&Bound<'_, PyAny>>,
+        penalty_factor: Option<&Bound<'_, PyAny>>,
+        window: Option<&Bound<'_, PyAny>>,
+        max_routes: Option<&Bound<'_, PyAny>>,
+        node_limit: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::plan::Plan> {
+        let request = crate::plan::Request::parse(
+            &self.inner,
+            crate::plan::RawOptions {
+                k,
+                seed,
+                candidates,
+                local_maxima,
+                generate,
+                select,
+                improve,
+                method,
+                time_limit,
+                penalty_factor,
+                window,
+                max_routes,
+                node_limit,
+            },
+        )?;
+        crate::plan::run(py, &self.inner, request)
+    }
+
+    /// Evaluates one path per robot; see `ksurv.evaluate`.
+    #[pyo3(signature = (paths, k=None, method="exact", samples=None, seed=None))]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        paths: &Bound<'_, PyAny>,
+        k: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        samples: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::evaluate::Evaluation> {
+        crate::evaluate::run(py, &self.inner, paths, k, method, samples, seed)
+    }
+
+    fn __repr__(&self) -> String {
+        let p = &self.inner;
+        let map = match &p.map.kind {
+            MapKind::Grid(g) => format!("{}x{} grid", g.width, g.height),
+            MapKind::Geo(_) => "OSM map".to_string(),
+            MapKind::Explicit => "graph".to_string(),
+        };
+        format!(
+            "<ksurv.Problem {}: {map}, {} vertices, n = {}, k = {}>",
+            p.file,
+            p.map.graph.num_vertices(),
+            p.n(),
+            p.k
+        )
+    }
+}
+
+/// `k` within `1..=n`, as an option of `from_file`, `plan` or `evaluate`.
+pub fn check_k(k: usize, n: usize) -> PyResult<()> {
+    if k < 1 || k > n {
+        return Err(value_error(
+            OPTIONS,
+            "k",
+            format!("k = {k} is outside 1..{n}"),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,29 @@
+"""The installed package: its stubs, its marker and its names."""
+
+import importlib.util
+import pathlib
+
+import ksurv
+
+
+def test_names():
+    for name in ("Problem", "Plan", "Evaluation", "evaluate", "__version__"):
+        assert hasattr(ksurv, name), name
+    assert ksurv.__version__ == "0.1.0"
+
+
+def test_stubs_and_py_typed_are_installed():
+    spec = importlib.util.find_spec("ksurv")
+    package = pathlib.Path(spec.origin).parent
+    assert (package / "py.typed").is_file()
+    stubs = (package / "__init__.pyi").read_text()
+    for name in ("class Problem", "class Plan", "class Evaluation", "def evaluate"):
+        assert name in stubs, name
+
+
+def test_stubs_name_every_public_method():
+    stubs = (pathlib.Path(__file__).parents[1] / "ksurv.pyi").read_text()
+    for cls in (ksurv.Problem, ksurv.Plan, ksurv.Evaluation):
+        for name in dir(cls):
+            if not name.startswith("_"):
+                assert f"def {name}(" in stubs, f"{cls.__name__}.{name} is not in ksurv.pyi"
