@@ -5,8 +5,11 @@ after ``error:``, of the form ``FILE: FIELD: what is wrong``. Problem files name
 problems built in code are ``<code>`` (or ``label=``); options of ``plan`` and ``evaluate`` are
 ``<options>`` (named by their Python argument); paths given to ``evaluate`` are ``<paths>``.
 A problem or map file that does not exist raises ``FileNotFoundError`` (a subclass of
-``OSError``; other unreadable files raise ``OSError``), with the CLI's message and ``filename``
-set. Planning, evaluating, loading and rasterising release the GIL.
+``OSError``; other unreadable files raise ``OSError``), with the CLI's message (as the exception's
+only argument, so ``str(e)`` is that message and ``e.filename`` is ``None``). Numbers and
+vertices of the wrong kind (a negative count, ``2.5`` robots, a string start) raise
+``ValueError`` too; a string option (``generate``, ``method``, ...) that is not a string raises
+``TypeError``. Planning, evaluating, loading and rasterising release the GIL.
 """
 
 import os

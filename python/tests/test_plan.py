@@ -226,3 +226,8 @@ def test_two_threads_plan_in_parallel_with_the_same_figures(demo):
     for t in threads:
         t.join()
     assert [results[1], results[2]] == serial
+
+
+def test_a_string_option_of_another_type_is_a_type_error(small):
+    with pytest.raises(TypeError):
+        small.plan(generate=3)

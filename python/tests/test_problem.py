@@ -185,3 +185,9 @@ def test_path_names_vertices():
     with pytest.raises(ValueError) as e:
         p.path([(1, 1)])
     assert str(e.value) == "<path>: path[0]: cell [1, 1] is blocked, not a free vertex"
+
+
+def test_from_file_k_out_of_range():
+    with pytest.raises(ValueError) as e:
+        ksurv.Problem.from_file(DEMO, k=6)
+    assert str(e.value) == "<options>: k: k = 6 is outside 1..5"
