@@ -71,7 +71,11 @@ fn main() {
         println!();
         curves.push(Curve {
             name: format!("k = {k}"),
-            points: limits.iter().zip(&means).map(|(&t, &m)| (t, m / s)).collect(),
+            points: limits
+                .iter()
+                .zip(&means)
+                .map(|(&t, &m)| (t, m / s))
+                .collect(),
         });
         defaults.push(Curve {
             name: format!("k = {k}, no limit (its mean time)"),
