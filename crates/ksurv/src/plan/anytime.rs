@@ -70,8 +70,6 @@ pub(super) fn restarts(
     let mut finders: Vec<Option<PathFinder<'_>>> =
         (0..team.candidates.len()).map(|_| None).collect();
     let mut scratch = ForbidScratch::default();
-    // The safening of the best plan's routes (small maps only, as in generation).
-    let table = safest_table(problem);
     for round in 1u64.. {
         if Instant::now() >= deadline {
             break;
@@ -100,7 +98,7 @@ pub(super) fn restarts(
             }
         }
         // Lengthening moves: each route of the best plan safened.
-        if let Some(table) = &table {
+        if let Some(table) = team.safest {
             add_safened(team, table, pair_of, &best.paths, &mut pool, Some(deadline));
         }
         if Instant::now() >= deadline {
@@ -130,17 +128,6 @@ pub(super) fn restarts(
         }
     }
     Ok(best)
-}
-
-/// The safest-route table of the problem, on maps where the planner builds it (see
-/// [`super::safest::MAX_RISK_WORK`]).
-pub(super) fn safest_table(problem: &crate::problem::Problem) -> Option<ArcTraps> {
-    let g = &problem.map.graph;
-    (g.num_vertices() <= super::paths::ASTAR_MIN_VERTICES
-        && super::safest::risk_work(g, &problem.traps)
-            .is_some_and(|w| w <= super::safest::MAX_RISK_WORK))
-    .then(|| ArcTraps::new(g, &problem.traps))
-    .flatten()
 }
 
 /// Adds to `pool` each distinct route of `paths` (robot `i` of pair `pair_of[i]`) safened
@@ -217,7 +204,7 @@ pub(super) fn polish(
     pair_of: &[usize],
     first: &TeamRun,
 ) -> Result<Option<Polished>> {
-    let Some(table) = safest_table(team.problem) else {
+    let Some(table) = team.safest else {
         return Ok(None);
     };
     let g = &team.problem.map.graph;
@@ -233,14 +220,7 @@ pub(super) fn polish(
         }
     }
     let before: Vec<usize> = pool.iter().map(Vec::len).collect();
-    add_safened(
-        team,
-        &table,
-        pair_of,
-        &first.paths,
-        &mut pool,
-        team.deadline,
-    );
+    add_safened(team, table, pair_of, &first.paths, &mut pool, team.deadline);
     if pool.iter().zip(&before).all(|(p, &b)| p.len() == b) {
         return Ok(None);
     }

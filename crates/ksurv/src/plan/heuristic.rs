@@ -13,6 +13,7 @@ use super::generate::{generate_with, Generator};
 use super::improve::{Candidate, Mode, DEFAULT_WINDOW};
 use super::paths::PathFinder;
 use super::pool::{add_risk_aware, add_safest};
+use super::safest::{planner_table, ArcTraps};
 use super::select::Selector;
 use super::team::Team;
 use crate::eval::{evaluate, Evaluation, Method};
@@ -144,6 +145,9 @@ pub struct Prepared {
     pub deadline: Option<Instant>,
     /// Did the deadline cut generation short?
     pub stopped_early: bool,
+    /// The safest-route table ([`super::safest::planner_table`], joint mode only), built once
+    /// here for the candidates and kept for the plan's polish and anytime rounds.
+    pub safest: Option<Arc<ArcTraps>>,
 }
 
 /// Runs the generation phase of [`plan`] (same seeding, same candidates).
@@ -254,8 +258,18 @@ pub fn prepare_with_progress(
             &mut scratch,
         );
     }
-    if opts.improve == Mode::Joint {
-        add_safest(problem, &pairs, deadline, &mut candidates, &mut scratch);
+    let safest = (opts.improve == Mode::Joint)
+        .then(|| planner_table(g, &problem.traps).map(Arc::new))
+        .flatten();
+    if let Some(table) = &safest {
+        add_safest(
+            problem,
+            table,
+            &pairs,
+            deadline,
+            &mut candidates,
+            &mut scratch,
+        );
     }
     if n > max && pairs.len() > max {
         return Err(Error::Limit(format!(
@@ -271,6 +285,7 @@ pub fn prepare_with_progress(
         ms: ms(t0),
         deadline,
         stopped_early,
+        safest,
     })
 }
 
@@ -310,6 +325,7 @@ pub fn plan_prepared_with_progress(
         ms: gen_ms,
         deadline,
         stopped_early: gen_stopped,
+        safest,
         ..
     } = prepared;
     if pair_of.len() != n || pair_of.iter().any(|&p| p >= candidates.len()) {
@@ -336,6 +352,7 @@ pub fn plan_prepared_with_progress(
         opts,
         candidates: &candidates,
         matrices: matrices.map(|(m, _)| m),
+        safest: safest.as_deref(),
         deadline,
         progress,
     };

@@ -113,31 +113,21 @@ const SAFEST_LAMBDAS: [f64; 8] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 32.0, 1000.0];
 const SAFEST_DIVERSE: usize = 4;
 const SAFEST_FACTOR: f64 = 3.0;
 
-/// ksurv's safest-route candidates (joint mode, [`super::safest`]) on maps of at most
-/// [`ASTAR_MIN_VERTICES`](super::paths::ASTAR_MIN_VERTICES) vertices whose arc risks are cheap
-/// enough to compute ([`super::safest::MAX_RISK_WORK`]).
+/// ksurv's safest-route candidates (joint mode, [`super::safest`]) from the planner's table
+/// ([`super::safest::planner_table`]).
 pub(super) fn add_safest(
     problem: &Problem,
+    table: &super::safest::ArcTraps,
     pairs: &[Robot],
     deadline: Option<Instant>,
     candidates: &mut [Vec<Candidate>],
     scratch: &mut ForbidScratch,
 ) {
     let g = &problem.map.graph;
-    // Its searches are plain Dijkstras, many per route: on big maps they would cost seconds.
-    if g.num_vertices() > super::paths::ASTAR_MIN_VERTICES
-        || super::safest::risk_work(g, &problem.traps)
-            .is_none_or(|w| w > super::safest::MAX_RISK_WORK)
-    {
-        return;
-    }
-    let Some(table) = super::safest::ArcTraps::new(g, &problem.traps) else {
-        return;
-    };
     for (pi, r) in pairs.iter().enumerate() {
         let routes = super::safest::safest_routes(
             g,
-            &table,
+            table,
             r.start,
             r.goal,
             &SAFEST_LAMBDAS,

@@ -115,6 +115,20 @@ impl ArcTraps {
     }
 }
 
+/// The table for the planner: built on maps of at most
+/// [`ASTAR_MIN_VERTICES`](super::paths::ASTAR_MIN_VERTICES) vertices whose trap lists are cheap
+/// enough to sweep ([`MAX_RISK_WORK`]); `None` elsewhere (the safest-route search runs plain
+/// Dijkstras, many per route, which would cost seconds on big maps) and for the variable-disc
+/// model.
+pub fn planner_table(g: &Graph, model: &TrapModel) -> Option<ArcTraps> {
+    if g.num_vertices() > super::paths::ASTAR_MIN_VERTICES
+        || risk_work(g, model).is_none_or(|w| w > MAX_RISK_WORK)
+    {
+        return None;
+    }
+    ArcTraps::new(g, model)
+}
+
 /// The estimated work of [`ArcTraps::new`]: `Σ_v deg(v) · |traps at v|`, from a sample of
 /// vertices; `None` when the model has no trap lists.
 pub fn risk_work(g: &Graph, model: &TrapModel) -> Option<f64> {
@@ -141,22 +155,27 @@ fn traps_at<'a>(model: &'a TrapModel, v: VertexId, buf: &'a mut Vec<u32>) -> Opt
     }
 }
 
-/// The exact union weight `Σ_{c ∈ F(P)} w_c` of a walk, with `mark` as scratch (all `false` on
-/// entry and exit).
-fn union_weight(t: &ArcTraps, weight: &[f64], path: &[VertexId], mark: &mut [bool]) -> f64 {
-    let mut total = 0.0;
-    for &v in path {
+/// Calls `f` once for each distinct trap that the vertices `vs` meet, with `mark` as scratch
+/// (all `false` on entry and exit).
+fn each_trap(t: &ArcTraps, vs: &[VertexId], mark: &mut [bool], mut f: impl FnMut(u32)) {
+    for &v in vs {
         for &c in t.at.row(v as usize) {
             if !std::mem::replace(&mut mark[c as usize], true) {
-                total += weight[c as usize];
+                f(c);
             }
         }
     }
-    for &v in path {
+    for &v in vs {
         for &c in t.at.row(v as usize) {
             mark[c as usize] = false;
         }
     }
+}
+
+/// The exact union weight `Σ_{c ∈ F(P)} w_c` of a walk (`mark` as in [`each_trap`]).
+fn union_weight(t: &ArcTraps, weight: &[f64], path: &[VertexId], mark: &mut [bool]) -> f64 {
+    let mut total = 0.0;
+    each_trap(t, path, mark, |c| total += weight[c as usize]);
     total
 }
 
@@ -241,12 +260,11 @@ pub fn safest_routes(
     }
     let mut mark = vec![false; table.weight.len()];
     // The safest so far, to be safened below.
-    let mut ranked: Vec<(f64, Vec<VertexId>)> = out
+    let safest = out
         .iter()
-        .map(|p| (union_weight(table, &table.weight, p, &mut mark), p.clone()))
-        .collect();
-    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let safest = ranked.into_iter().next().map(|r| r.1);
+        .map(|p| (union_weight(table, &table.weight, p, &mut mark), p))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, p)| p.clone());
     let top = lambdas.last().copied().unwrap_or(1.0);
     let mut last = out.last().cloned();
     for _ in 0..diverse {
@@ -254,20 +272,7 @@ pub fn safest_routes(
         if expired() {
             break;
         }
-        for &v in &p {
-            for &c in table.at.row(v as usize) {
-                if !std::mem::replace(&mut mark[c as usize], true) {
-                    weight[c as usize] *= factor;
-                }
-            }
-        }
-        p.iter().for_each(|&v| {
-            table
-                .at
-                .row(v as usize)
-                .iter()
-                .for_each(|&c| mark[c as usize] = false)
-        });
+        each_trap(table, &p, &mut mark, |c| weight[c as usize] *= factor);
         risk = table.risk(g, &weight);
         if let Some(q) = dijkstra(g, &mixed(&risk, top), s, Some(t)).path_to(t) {
             offer(q.clone(), &mut out);
@@ -285,8 +290,9 @@ pub fn safest_routes(
     out
 }
 
-/// Most passes of [`safen`] over the route's windows (a third and a fourth pass changed no
-/// plan on the paper's environments, seeds 1–10, k = 1–4).
+/// Most passes of [`safen`] over the route's windows. On the paper's environments (seeds 1–10,
+/// k = 1–4) a third and a fourth pass moved the default plans' mean `Survive_k` by 0.01 %
+/// (each plan within ±0.3 %), for about a fifth more instructions.
 pub const SAFEN_PASSES: usize = 2;
 
 /// Local search on a route's exact union (see the module doc): for windows of a half, a quarter
@@ -321,7 +327,7 @@ pub fn safen(
         .map(|(&l, r)| l + factor * r)
         .collect();
     let mut w = full.clone();
-    let mut zeroed: Vec<u32> = Vec::new();
+    let (mut zeroed, mut outside): (Vec<u32>, Vec<VertexId>) = (Vec::new(), Vec::new());
     for _pass in 0..SAFEN_PASSES {
         let mut improved = false;
         for div in [2usize, 4, 8] {
@@ -338,15 +344,11 @@ pub fn safen(
                 // Traps met outside the window cost nothing more.
                 w.copy_from_slice(&full);
                 zeroed.clear();
-                for &v in route[..=a].iter().chain(&route[b..]) {
-                    for &c in table.at.row(v as usize) {
-                        if !std::mem::replace(&mut mark[c as usize], true) {
-                            zeroed.push(c);
-                        }
-                    }
-                }
+                outside.clear();
+                outside.extend_from_slice(&route[..=a]);
+                outside.extend_from_slice(&route[b..]);
+                each_trap(table, &outside, &mut mark, |c| zeroed.push(c));
                 for &c in &zeroed {
-                    mark[c as usize] = false;
                     let x = factor * base[c as usize];
                     for &arc in table.arcs_of.row(c as usize) {
                         let arc = arc as usize;

@@ -23,6 +23,8 @@ pub(super) struct Team<'a> {
     pub(super) opts: &'a HeuristicOptions,
     pub(super) candidates: &'a [Vec<Candidate>],
     pub(super) matrices: Option<&'a [Vec<f64>]>,
+    /// The safest-route table, when the map has one ([`super::safest::planner_table`]).
+    pub(super) safest: Option<&'a super::safest::ArcTraps>,
     pub(super) deadline: Option<Instant>,
     pub(super) progress: &'a dyn Progress,
 }
