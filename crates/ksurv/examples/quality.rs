@@ -3,6 +3,9 @@
 //! robots on the best single route any of them found. Prints a Markdown table and a summary.
 //!
 //! `cargo run --release -p ksurv --example quality -- [SEEDS] [TIME_LIMIT_S]`
+//!
+//! With `QUALITY_DEFAULT_ONLY=1` set, it prints only `seed k default ms time-limited` per line
+//! (no big configurations), for quick comparisons of planner changes.
 
 use ksurv::eval::{evaluate, Method};
 use ksurv::graph::VertexId;
@@ -44,14 +47,9 @@ fn main() -> Result<(), ksurv::Error> {
         for k in 1..=4 {
             let problem = ksurv::paper::environment(seed, 5, k);
             let g = &problem.map.graph;
-            let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
-            let d0 = HeuristicOptions::default();
             let base = HeuristicOptions {
                 seed,
-                local_maxima: env("KS_LM").map_or(d0.local_maxima, |v| v as usize),
-                candidates: env("KS_W").map_or(d0.candidates, |v| v as usize),
-                generate: env("KS_PF").map_or(d0.generate, |f| Generator::Penalty { factor: f }),
-                ..d0
+                ..Default::default()
             };
             let t = Instant::now();
             let default = plan(&problem, k, &base)?;
