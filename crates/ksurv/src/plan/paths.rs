@@ -5,19 +5,26 @@
 use crate::graph::{Graph, VertexId};
 use std::cmp::Ordering;
 
-/// A queued vertex with its distance: the one float ordering of the Dijkstra searches. It orders
-/// in reverse (nearest first, then smallest id), so that a max-heap pops the nearest.
-#[derive(Debug, Copy, Clone, PartialEq)]
-struct Item(f64, VertexId);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
+/// A queued vertex with its distance: the one ordering of the Dijkstra searches, nearest first,
+/// then smallest id. Distances are sums of non-negative weights, whose bit patterns order as the
+/// numbers do, so the item is one integer, `!(bits(d) · 2³² + v)`, and a max-heap of these pops
+/// the nearest (a comparison is one 128-bit compare, not two float ones).
+#[derive(Debug, Copy, Clone, PartialEq, Eq, PartialOrd, Ord)]
+struct Item(u128);
+
+impl Item {
+    fn new(d: f64, v: VertexId) -> Item {
+        debug_assert!(d >= 0.0, "a negative distance {d}");
+        // `+ 0.0` turns a negative zero into zero.
+        Item(!((((d + 0.0).to_bits() as u128) << 32) | v as u128))
     }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+
+    fn dist(self) -> f64 {
+        f64::from_bits(((!self.0) >> 32) as u64)
+    }
+
+    fn vertex(self) -> VertexId {
+        !self.0 as u32
     }
 }
 
@@ -55,30 +62,42 @@ impl<T: Ord + Copy> Heap<T> {
 
     fn pop(&mut self) -> Option<T> {
         let last = self.items.pop()?;
-        if self.items.is_empty() {
+        let items = &mut self.items[..];
+        let n = items.len();
+        if n == 0 {
             return Some(last);
         }
-        let top = self.items[0];
-        let n = self.items.len();
+        let top = items[0];
         let mut i = 0;
         loop {
             let first = 4 * i + 1;
-            if first >= n {
-                break;
-            }
-            let mut best = first;
-            for c in first + 1..(first + 4).min(n) {
-                if self.items[c] > self.items[best] {
-                    best = c;
+            // The largest child (the first of equals), four at a time where all four exist.
+            let (best, item) = if let Some(kids) = items.get(first..first + 4) {
+                let (mut best, mut item) = (0, kids[0]);
+                for (c, &x) in kids.iter().enumerate().skip(1) {
+                    if x > item {
+                        (best, item) = (c, x);
+                    }
                 }
-            }
-            if self.items[best] <= last {
+                (first + best, item)
+            } else if first < n {
+                let mut best = first;
+                for c in first + 1..n {
+                    if items[c] > items[best] {
+                        best = c;
+                    }
+                }
+                (best, items[best])
+            } else {
+                break;
+            };
+            if item <= last {
                 break;
             }
-            self.items[i] = self.items[best];
+            items[i] = item;
             i = best;
         }
-        self.items[i] = last;
+        items[i] = last;
         Some(top)
     }
 }
@@ -129,8 +148,9 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
     let mut done = vec![false; n];
     let mut heap = Heap::new();
     dist[source as usize] = 0.0;
-    heap.push(Item(0.0, source));
-    while let Some(Item(d, u)) = heap.pop() {
+    heap.push(Item::new(0.0, source));
+    while let Some(item) = heap.pop() {
+        let (d, u) = (item.dist(), item.vertex());
         if done[u as usize] {
             continue;
         }
@@ -145,7 +165,7 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
             if nd < *dv || (nd == *dv && !done[v as usize] && u < parent[v as usize]) {
                 *dv = nd;
                 parent[v as usize] = u;
-                heap.push(Item(nd, v));
+                heap.push(Item::new(nd, v));
             }
         }
     }
@@ -153,6 +173,96 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
         source,
         dist,
         parent,
+    }
+}
+
+/// A reusable [`dijkstra`] to one target: its per-vertex arrays are allocated once and reset
+/// by epoch stamps, so that the many short searches of the safest-route local search
+/// ([`super::safest::safen`]) do not each allocate and clear `|V|` entries. It finds the path
+/// [`dijkstra`] finds (the same order of settling and the same ties).
+#[derive(Debug, Clone, Default)]
+pub struct Dijkstra {
+    dist: Vec<f64>,
+    parent: Vec<VertexId>,
+    /// `2·epoch` when reached, `2·epoch + 1` when settled.
+    stamp: Vec<u32>,
+    epoch: u32,
+    heap: Vec<Item>,
+}
+
+impl Dijkstra {
+    /// The shortest `s`–`t` path under weights `w` (indexed like [`Graph::arc_lengths`]),
+    /// source first, or `None` when `t` is unreachable.
+    ///
+    /// Complexity: `O((|V'| + |E'|) log |V'|)` for the vertices `V'` nearer than `t`; `O(|V|)`
+    /// the first time only.
+    ///
+    /// ```
+    /// use ksurv::graph::Graph;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0), (0, 2, 5.0)]);
+    /// let mut d = ksurv::plan::paths::Dijkstra::default();
+    /// assert_eq!(d.path(&g, g.arc_lengths(), 0, 2), Some(vec![0, 1, 2]));
+    /// ```
+    pub fn path(
+        &mut self,
+        g: &Graph,
+        w: &[f64],
+        s: VertexId,
+        t: VertexId,
+    ) -> Option<Vec<VertexId>> {
+        let n = g.num_vertices();
+        if self.stamp.len() != n || self.epoch >= u32::MAX / 2 - 1 {
+            self.dist = vec![f64::INFINITY; n];
+            self.parent = vec![u32::MAX; n];
+            self.stamp = vec![0; n];
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
+        let mut heap = Heap {
+            items: std::mem::take(&mut self.heap),
+        };
+        heap.clear();
+        self.dist[s as usize] = 0.0;
+        self.parent[s as usize] = u32::MAX;
+        self.stamp[s as usize] = open;
+        heap.push(Item::new(0.0, s));
+        let mut found = false;
+        while let Some(item) = heap.pop() {
+            let (d, u) = (item.dist(), item.vertex());
+            if self.stamp[u as usize] == closed {
+                continue;
+            }
+            self.stamp[u as usize] = closed;
+            if u == t {
+                found = true;
+                break;
+            }
+            for a in g.arc_range(u) {
+                let v = g.arc_target(a) as usize;
+                let nd = d + w[a];
+                let reached = self.stamp[v] >= open;
+                let dv = if reached { self.dist[v] } else { f64::INFINITY };
+                if nd < dv || (nd == dv && self.stamp[v] == open && u < self.parent[v]) {
+                    self.dist[v] = nd;
+                    self.parent[v] = u;
+                    self.stamp[v] = open;
+                    heap.push(Item::new(nd, v as VertexId));
+                }
+            }
+        }
+        self.heap = heap.items;
+        if !found {
+            return None;
+        }
+        let mut p = vec![t];
+        let mut v = t;
+        while v != s {
+            v = self.parent[v as usize];
+            p.push(v);
+        }
+        p.reverse();
+        Some(p)
     }
 }
 
@@ -232,8 +342,9 @@ impl BoundedSearch {
         let mut visited = vec![source];
         self.dist[source as usize] = 0.0;
         self.parent[source as usize] = u32::MAX;
-        heap.push(Item(0.0, source));
-        while let Some(Item(d, u)) = heap.pop() {
+        heap.push(Item::new(0.0, source));
+        while let Some(item) = heap.pop() {
+            let (d, u) = (item.dist(), item.vertex());
             if d > self.dist[u as usize] {
                 continue;
             }
@@ -249,7 +360,7 @@ impl BoundedSearch {
                     }
                     self.dist[w as usize] = nd;
                     self.parent[w as usize] = u;
-                    heap.push(Item(nd, w));
+                    heap.push(Item::new(nd, w));
                 }
             }
         }
@@ -581,6 +692,40 @@ impl<'g> PathFinder<'g> {
 mod tests {
     use super::Heap;
     use rand::{Rng, SeedableRng};
+
+    /// The reusable search finds what a fresh [`super::dijkstra`] finds, on random weights with
+    /// many ties, search after search on the same buffers.
+    #[test]
+    fn reusable_dijkstra_finds_the_fresh_searchs_paths() {
+        let map = crate::maps::grid::from_rows(
+            &[
+                "......".into(),
+                ".@@...".into(),
+                "...@..".into(),
+                "......".into(),
+            ],
+            8,
+            "x",
+            "grid",
+        )
+        .unwrap();
+        let g = &map.graph;
+        let mut d = super::Dijkstra::default();
+        for seed in 0..100u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let w: Vec<f64> = (0..g.num_arcs())
+                .map(|_| rng.random_range(1..4u32) as f64)
+                .collect();
+            let n = g.num_vertices() as u32;
+            let (s, t) = (rng.random_range(0..n), rng.random_range(0..n));
+            let fresh = super::dijkstra(g, &w, s, Some(t)).path_to(t);
+            assert_eq!(
+                d.path(g, &w, s, t),
+                fresh,
+                "seed {seed}: {s} -> {t}, weights {w:?}"
+            );
+        }
+    }
 
     /// The 4-ary heap pops exactly what the standard binary heap pops, duplicates included,
     /// with pushes and pops interleaved.

@@ -21,7 +21,7 @@
 //! The candidates are evaluated exactly by the local search that uses them, so the bound only
 //! guides the search.
 
-use super::paths::dijkstra;
+use super::paths::{dijkstra, Dijkstra};
 use crate::graph::{Graph, VertexId};
 use crate::traps::{Csr, TrapModel};
 use std::time::Instant;
@@ -303,8 +303,12 @@ pub const SAFEN_PASSES: usize = 2;
 /// of the route does not meet; the detour is kept (loops removed) when the route's exact union
 /// weight under `base` falls. Repeats while a pass improves, at most [`SAFEN_PASSES`] passes.
 ///
-/// Complexity: per window, one Dijkstra and `O(Σ_c |arcs_of(c)|)` over the traps met outside
-/// the window (the arcs whose weight changes).
+/// The window's arc weights are kept up to date as it slides ([`Outside`]): a step changes only
+/// the arcs that enter the traps whose count of outside vertices falls to or rises from zero.
+///
+/// Complexity: per window, one Dijkstra, plus `O(Σ_c |arcs_of(c)|)` over the traps that the
+/// window's step uncovers or covers (over all traps met outside the window at the first window
+/// of each size, and after each improvement).
 pub fn safen(
     g: &Graph,
     table: &ArcTraps,
@@ -320,19 +324,16 @@ pub fn safen(
         return route;
     }
     let factor = 1000.0 * length / best;
-    // Arc weights with every trap counted; a window's weights subtract the traps met outside.
-    let full: Vec<f64> = len
-        .iter()
-        .zip(table.risk(g, base))
-        .map(|(&l, r)| l + factor * r)
-        .collect();
-    let mut w = full.clone();
-    let (mut zeroed, mut outside): (Vec<u32>, Vec<VertexId>) = (Vec::new(), Vec::new());
+    // The window's arc weights: the traps met outside it cost nothing more.
+    let mut out = Outside::new(table, len, base.iter().map(|&b| factor * b).collect());
+    let mut search = Dijkstra::default();
     for _pass in 0..SAFEN_PASSES {
         let mut improved = false;
         for div in [2usize, 4, 8] {
             let span = (route.len() / div).max(5);
             let mut a = 0;
+            // The window `out` describes: `None` after a change of route.
+            let mut at: Option<(usize, usize)> = None;
             while a + span < route.len() + span / 2 {
                 if deadline.is_some_and(|d| Instant::now() >= d) {
                     return route;
@@ -341,28 +342,33 @@ pub fn safen(
                 if b <= a + 1 {
                     break;
                 }
-                // Traps met outside the window cost nothing more.
-                w.copy_from_slice(&full);
-                zeroed.clear();
-                outside.clear();
-                outside.extend_from_slice(&route[..=a]);
-                outside.extend_from_slice(&route[b..]);
-                each_trap(table, &outside, &mut mark, |c| zeroed.push(c));
-                for &c in &zeroed {
-                    let x = factor * base[c as usize];
-                    for &arc in table.arcs_of.row(c as usize) {
-                        let arc = arc as usize;
-                        w[arc] = (w[arc] - x).max(len[arc]);
+                match at {
+                    Some((a0, b0)) if a0 <= a && a < b0 && b0 <= b => {
+                        // Outside was `..=a0` and `b0..`; now `..=a` and `b..`.
+                        route[a0 + 1..=a].iter().for_each(|&v| out.moved(v, true));
+                        route[b0..b].iter().for_each(|&v| out.moved(v, false));
+                    }
+                    _ => {
+                        out.reset();
+                        route[..=a].iter().for_each(|&v| out.moved(v, true));
+                        route[b..].iter().for_each(|&v| out.moved(v, true));
                     }
                 }
-                if let Some(detour) = dijkstra(g, &w, route[a], Some(route[b])).path_to(route[b]) {
-                    let mut cand = route[..a].to_vec();
-                    cand.extend_from_slice(&detour);
-                    cand.extend_from_slice(&route[b + 1..]);
-                    let cand = loop_free(cand);
-                    let u = union_weight(table, base, &cand, &mut mark);
-                    if u < best * (1.0 - 1e-12) {
-                        (best, route, improved) = (u, cand, true);
+                out.settle();
+                at = Some((a, b));
+                if let Some(detour) = search.path(g, &out.w, route[a], route[b]) {
+                    if detour[..] != route[a..=b] {
+                        let mut cand = route[..a].to_vec();
+                        cand.extend_from_slice(&detour);
+                        cand.extend_from_slice(&route[b + 1..]);
+                        let whole = cand.len();
+                        let cand = loop_free(cand);
+                        let u = union_weight(table, base, &cand, &mut mark);
+                        if u < best * (1.0 - 1e-12) {
+                            // Without a loop cut, the outside is the same vertices.
+                            at = (cand.len() == whole).then_some((a, a + detour.len() - 1));
+                            (best, route, improved) = (u, cand, true);
+                        }
                     }
                 }
                 a += span.div_ceil(2);
@@ -373,4 +379,151 @@ pub fn safen(
         }
     }
     route
+}
+
+/// The arc weights of a [`safen`] window: `len + Σ charge_c` over each arc's new traps `c` that
+/// no vertex outside the window meets, kept as vertices join and leave the outside. An arc whose
+/// traps changed is summed again from its row, so the weights are those of a fresh sum, bit for
+/// bit, whatever the order of the moves (exact ties stay ties).
+struct Outside<'t> {
+    table: &'t ArcTraps,
+    len: &'t [f64],
+    /// `factor · base_c` of each trap.
+    charge: Vec<f64>,
+    /// Outside vertices at each trap.
+    count: Vec<u32>,
+    /// The window's arc weights (up to date after [`Outside::settle`]).
+    w: Vec<f64>,
+    /// The weights with no vertex outside.
+    full: Vec<f64>,
+    /// Arcs to sum again, and a flag per arc.
+    dirty: Vec<u32>,
+    is_dirty: Vec<bool>,
+}
+
+impl<'t> Outside<'t> {
+    fn new(table: &'t ArcTraps, len: &'t [f64], charge: Vec<f64>) -> Outside<'t> {
+        let nt = table.weight.len();
+        let mut out = Outside {
+            table,
+            len,
+            charge,
+            count: vec![0; nt],
+            w: Vec::new(),
+            full: Vec::new(),
+            dirty: Vec::new(),
+            is_dirty: vec![false; len.len()],
+        };
+        out.full = (0..len.len()).map(|arc| out.sum(arc)).collect();
+        out.w = out.full.clone();
+        out
+    }
+
+    /// `len + Σ charge_c` over the arc's new traps that no outside vertex meets.
+    fn sum(&self, arc: usize) -> f64 {
+        let mut x = self.len[arc];
+        for &c in self.table.new.row(arc) {
+            if self.count[c as usize] == 0 {
+                x += self.charge[c as usize];
+            }
+        }
+        x
+    }
+
+    /// No vertex outside: every trap counted.
+    fn reset(&mut self) {
+        self.count.iter_mut().for_each(|c| *c = 0);
+        self.w.copy_from_slice(&self.full);
+        for &arc in &self.dirty {
+            self.is_dirty[arc as usize] = false;
+        }
+        self.dirty.clear();
+    }
+
+    /// `v` joins (`add`) or leaves the outside.
+    fn moved(&mut self, v: VertexId, add: bool) {
+        for &c in self.table.at.row(v as usize) {
+            let n = &mut self.count[c as usize];
+            let flips = if add {
+                *n += 1;
+                *n == 1
+            } else {
+                *n -= 1;
+                *n == 0
+            };
+            if flips {
+                for &arc in self.table.arcs_of.row(c as usize) {
+                    if !std::mem::replace(&mut self.is_dirty[arc as usize], true) {
+                        self.dirty.push(arc);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Sums again the arcs whose traps changed.
+    fn settle(&mut self) {
+        for i in 0..self.dirty.len() {
+            let arc = self.dirty[i] as usize;
+            self.w[arc] = self.sum(arc);
+            self.is_dirty[arc] = false;
+        }
+        self.dirty.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ArcTraps, Outside};
+    use crate::graph::VertexId;
+    use crate::traps::TrapModel;
+    use rand::{Rng, SeedableRng};
+
+    /// The window weights kept by [`Outside`] as vertices join and leave are, bit for bit, the
+    /// sums over the traps that no outside vertex meets, computed afresh.
+    #[test]
+    fn kept_window_weights_are_fresh_sums() {
+        let rows: Vec<String> = ["........", ".@@.....", "....@...", "........", "..@....."]
+            .iter()
+            .map(|r| r.to_string())
+            .collect();
+        let map = crate::maps::grid::from_rows(&rows, 8, "x", "grid").unwrap();
+        let g = &map.graph;
+        let model = TrapModel::Fixed(crate::traps::disc::build_disc(&map, 1.5, 0.1));
+        let table = ArcTraps::new(g, &model).unwrap();
+        let nv = g.num_vertices() as VertexId;
+        for seed in 0..50u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let charge: Vec<f64> = (0..table.weight.len())
+                .map(|_| rng.random_range(0.01..3.0))
+                .collect();
+            let mut out = Outside::new(&table, g.arc_lengths(), charge.clone());
+            let mut outside = vec![0u32; nv as usize];
+            for _ in 0..40 {
+                let v = rng.random_range(0..nv);
+                let add = outside[v as usize] == 0 || rng.random_bool(0.5);
+                if add {
+                    outside[v as usize] += 1;
+                } else {
+                    outside[v as usize] -= 1;
+                }
+                out.moved(v, add);
+                out.settle();
+                for arc in 0..g.num_arcs() {
+                    let mut fresh = g.arc_lengths()[arc];
+                    for &c in table.new.row(arc) {
+                        let met = (0..nv).any(|u| {
+                            outside[u as usize] > 0 && table.at.row(u as usize).contains(&c)
+                        });
+                        if !met {
+                            fresh += charge[c as usize];
+                        }
+                    }
+                    assert_eq!(out.w[arc], fresh, "seed {seed}, arc {arc}, outside {outside:?}");
+                }
+            }
+            out.reset();
+            assert_eq!(out.w, out.full, "seed {seed}");
+        }
+    }
 }
