@@ -6,7 +6,7 @@ mod common;
 use common::simple_paths;
 use ksurv::graph::VertexId;
 use ksurv::maps::grid;
-use ksurv::plan::safest::{safen, safest_routes, ArcTraps};
+use ksurv::plan::safest::{flip_corners, safen, safest_routes, ArcTraps, SAFEN_WINDOWS};
 use ksurv::traps::{FixedTraps, TrapModel};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -114,7 +114,7 @@ fn safest_routes_are_valid_and_safen_never_raises_the_union() {
             found_optimum += 1;
         }
         for p in all.iter().take(20) {
-            let q = safen(&g, &table, &table.weight, p.clone(), None);
+            let q = safen(&g, &table, &table.weight, p.clone(), &SAFEN_WINDOWS, None);
             assert!(
                 is_path(&g, &q, s, t),
                 "safen gave {q:?} from {p:?} on {desc}"
@@ -132,4 +132,43 @@ fn safest_routes_are_valid_and_safen_never_raises_the_union() {
         found_optimum * 10 >= instances * 9,
         "{found_optimum} of {instances}"
     );
+}
+
+/// The corner flips keep a simple path between the same ends and never raise its exact union;
+/// on every simple path of seeded tiny grids with random traps and random trap weights, against
+/// the union summed from the definition.
+#[test]
+fn corner_flips_keep_a_path_and_never_raise_the_union() {
+    let (mut flipped, mut checked) = (0, 0);
+    for seed in 0..200u64 {
+        let Some((g, model, desc)) = instance(seed) else {
+            continue;
+        };
+        let table = ArcTraps::new(&g, &model).unwrap();
+        let (s, t) = (0, g.num_vertices() as VertexId - 1);
+        for p in simple_paths(&g, s, t).into_iter().take(30) {
+            let q = flip_corners(&g, &table, &table.weight, p.clone());
+            checked += 1;
+            assert!(
+                is_path(&g, &q, s, t),
+                "flips gave {q:?} from {p:?} on {desc}"
+            );
+            assert_eq!(
+                q.len(),
+                p.len(),
+                "flips changed the length: {p:?} -> {q:?} on {desc}"
+            );
+            let (before, after) = (union(&table, &p), union(&table, &q));
+            assert!(
+                after <= before + 1e-12,
+                "flips raised the union {before} -> {after}: {p:?} -> {q:?} on {desc}"
+            );
+            if after < before - 1e-12 {
+                flipped += 1;
+            }
+        }
+    }
+    println!("corner flips lowered the union of {flipped} of {checked} paths");
+    // The test can fail: some flip must lower some union.
+    assert!(flipped > 0 && checked >= 1000, "{flipped} of {checked}");
 }

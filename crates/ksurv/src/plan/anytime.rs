@@ -17,13 +17,14 @@ use super::generate::{generate_with, Generator};
 use super::heuristic::HeuristicOptions;
 use super::improve::Candidate;
 use super::paths::PathFinder;
-use super::safest::ArcTraps;
+use super::safest::{safen, ArcTraps, SAFEN_LIGHT, SAFEN_WINDOWS};
 use super::team::{Team, TeamRun};
 use crate::graph::VertexId;
 use crate::traps::ForbidScratch;
 use crate::Result;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -131,9 +132,7 @@ pub(super) fn restarts(
 }
 
 /// Adds to `pool` each distinct route of `paths` (robot `i` of pair `pair_of[i]`) safened
-/// ([`super::safest::safen`], a move that may lengthen the route): a route of several robots
-/// alone, a route of one away from the plan's other routes (their traps' weights times
-/// [`super::safest::APART`]).
+/// ([`safened_routes`]).
 fn add_safened(
     team: &Team<'_>,
     table: &ArcTraps,
@@ -143,44 +142,70 @@ fn add_safened(
     deadline: Option<Instant>,
 ) {
     let problem = team.problem;
-    let g = &problem.map.graph;
     let mut scratch = ForbidScratch::default();
+    let mut cache = HashMap::new();
+    for (pi, _, p) in safened_routes(team, table, pair_of, paths, &mut cache, deadline) {
+        if !pool[pi].iter().any(|c| c.path == p) {
+            let forbid = Arc::new(problem.traps.forbid(&problem.map.graph, &p, &mut scratch));
+            pool[pi].push(Candidate { path: p, forbid });
+        }
+    }
+}
+
+/// Each distinct route of `paths` (robot `i` of pair `pair_of[i]`) safened
+/// ([`super::safest::safen`], a move that may lengthen the route): a route of several robots
+/// alone, a route of one away from the plan's other routes (their traps' weights times
+/// [`super::safest::APART`]). Returns `(pair, route, safened route)`, in the order of the
+/// routes; stops at `deadline`. Routes of several robots are safened with the windows
+/// [`SAFEN_WINDOWS`], routes of one with the lighter [`SAFEN_LIGHT`]. `alone` keeps the routes
+/// safened for themselves (by whether shared, and route), from one call to the next: a route
+/// found there is not safened again, nor is one that safening returned (it would mostly return
+/// itself).
+fn safened_routes(
+    team: &Team<'_>,
+    table: &ArcTraps,
+    pair_of: &[usize],
+    paths: &[Vec<VertexId>],
+    alone: &mut HashMap<(bool, Vec<VertexId>), Vec<VertexId>>,
+    deadline: Option<Instant>,
+) -> Vec<(usize, Vec<VertexId>, Vec<VertexId>)> {
+    let g = &team.problem.map.graph;
     let mut routes: Vec<(usize, &Vec<VertexId>)> = pair_of.iter().copied().zip(paths).collect();
     routes.sort();
     routes.dedup();
+    let mut out = Vec::new();
     for &(pi, route) in &routes {
-        let mut apart = table.weight.clone();
-        for &(_, other) in routes.iter().filter(|o| o.1 != route) {
-            for &v in other {
-                for &c in table.at.row(v as usize) {
-                    apart[c as usize] = table.weight[c as usize] * super::safest::APART;
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
+        }
+        // A route of several robots is safened for itself; a route of one robot both for
+        // itself and away from the others.
+        let shared = paths.iter().filter(|p| *p == route).count() > 1;
+        let safer = match alone.get(&(shared, route.clone())) {
+            Some(p) => p.clone(),
+            None => {
+                let windows: &[usize] = if shared { &SAFEN_WINDOWS } else { &SAFEN_LIGHT };
+                let p = safen(g, table, &table.weight, route.clone(), windows, deadline);
+                alone.insert((shared, route.clone()), p.clone());
+                alone.insert((shared, p.clone()), p.clone());
+                p
+            }
+        };
+        out.push((pi, route.clone(), safer));
+        if !shared && routes.len() > 1 {
+            let mut apart = table.weight.clone();
+            for &(_, other) in routes.iter().filter(|o| o.1 != route) {
+                for &v in other {
+                    for &c in table.at.row(v as usize) {
+                        apart[c as usize] = table.weight[c as usize] * super::safest::APART;
+                    }
                 }
             }
-        }
-        // A route of several robots is safened for itself, a route of one robot away from the
-        // others (both ways did no better on the paper's environments).
-        let shared = pair_of
-            .iter()
-            .zip(paths)
-            .filter(|(_, p)| *p == route)
-            .count()
-            > 1;
-        let bases: Vec<&Vec<f64>> = if shared || routes.len() == 1 {
-            vec![&table.weight]
-        } else {
-            vec![&apart]
-        };
-        for base in bases {
-            if deadline.is_some_and(|d| Instant::now() >= d) {
-                return;
-            }
-            let p = super::safest::safen(g, table, base, route.clone(), deadline);
-            if !pool[pi].iter().any(|c| c.path == p) {
-                let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
-                pool[pi].push(Candidate { path: p, forbid });
-            }
+            let p = safen(g, table, &apart, route.clone(), &SAFEN_LIGHT, deadline);
+            out.push((pi, route.clone(), p));
         }
     }
+    out
 }
 
 /// A polished plan ([`polish`]).
@@ -193,12 +218,18 @@ pub(super) struct Polished {
     pub evaluations: u64,
 }
 
+/// Most rounds of [`polish`].
+const POLISH_ROUNDS: usize = 2;
+
 /// The default plan's last step: the routes of `first` safened once more, after local search
 /// moved them (alone for a route of several robots, away from the other routes for a route of
-/// one), offered to a replacement whose only candidates are those routes and `first`'s own.
-/// `None` when the map has no safest-route table or nothing improved.
+/// one). First each route moves with all its robots to its safened route, where that raises
+/// `Survive_k` (a move that replacing one robot at a time cannot make, when a safer route
+/// helps only with all its robots on it); then a replacement whose only candidates are those
+/// routes and the plan's own. Repeats while a round improves, at most [`POLISH_ROUNDS`]
+/// rounds. `None` when the map has no safest-route table or nothing improved.
 ///
-/// Errors only as [`Team::replace_only`] does.
+/// Errors only as [`Team::replace_only`] and the evaluation do.
 pub(super) fn polish(
     team: &Team<'_>,
     pair_of: &[usize],
@@ -207,24 +238,64 @@ pub(super) fn polish(
     let Some(table) = team.safest else {
         return Ok(None);
     };
-    let g = &team.problem.map.graph;
-    let mut pool: Vec<Vec<Candidate>> = vec![Vec::new(); team.candidates.len()];
-    let mut scratch = ForbidScratch::default();
-    for (&pi, p) in pair_of.iter().zip(&first.paths) {
-        if !pool[pi].iter().any(|c| &c.path == p) {
-            let forbid = Arc::new(team.problem.traps.forbid(g, p, &mut scratch));
-            pool[pi].push(Candidate {
-                path: p.clone(),
-                forbid,
-            });
+    let problem = team.problem;
+    let g = &problem.map.graph;
+    let (mut paths, mut value) = (first.paths.clone(), first.value);
+    let mut evaluations = 0;
+    let mut cache = HashMap::new();
+    for _round in 0..POLISH_ROUNDS {
+        let start = value;
+        let moves = safened_routes(team, table, pair_of, &paths, &mut cache, team.deadline);
+        if moves.iter().all(|(_, r, s)| r == s) {
+            break;
+        }
+        for (pi, route, safer) in moves.iter().filter(|(_, r, s)| r != s) {
+            if team.deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
+            let mut moved = paths.clone();
+            for (p, &pj) in moved.iter_mut().zip(pair_of) {
+                if pj == *pi && p == route {
+                    p.clone_from(safer);
+                }
+            }
+            let v = crate::eval::evaluate(
+                &problem.traps,
+                g,
+                &moved,
+                team.k,
+                crate::eval::Method::Exact,
+            )?
+            .survive_k(team.k);
+            evaluations += 1;
+            if v > value {
+                (paths, value) = (moved, v);
+            }
+        }
+        let mut pool: Vec<Vec<Candidate>> = vec![Vec::new(); team.candidates.len()];
+        let mut scratch = ForbidScratch::default();
+        let offered = pair_of
+            .iter()
+            .zip(&paths)
+            .chain(moves.iter().map(|(pi, _, s)| (pi, s)));
+        for (&pi, p) in offered {
+            if !pool[pi].iter().any(|c| &c.path == p) {
+                let forbid = Arc::new(problem.traps.forbid(g, p, &mut scratch));
+                pool[pi].push(Candidate {
+                    path: p.clone(),
+                    forbid,
+                });
+            }
+        }
+        let (replaced, v, more) = team.replace_only(pair_of, &paths, pool)?;
+        evaluations += more;
+        if v > value {
+            (paths, value) = (replaced, v);
+        }
+        if value <= start {
+            break;
         }
     }
-    let before: Vec<usize> = pool.iter().map(Vec::len).collect();
-    add_safened(team, table, pair_of, &first.paths, &mut pool, team.deadline);
-    if pool.iter().zip(&before).all(|(p, &b)| p.len() == b) {
-        return Ok(None);
-    }
-    let (paths, value, evaluations) = team.replace_only(pair_of, &first.paths, pool)?;
     Ok((value > first.value).then_some(Polished {
         paths,
         value,

@@ -277,14 +277,20 @@ pub fn safest_routes(
         if let Some(q) = dijkstra(g, &mixed(&risk, top), s, Some(t)).path_to(t) {
             offer(q.clone(), &mut out);
             if !expired() {
-                offer(safen(g, table, &weight, q.clone(), deadline), &mut out);
+                offer(
+                    safen(g, table, &weight, q.clone(), &SAFEN_WINDOWS, deadline),
+                    &mut out,
+                );
             }
             last = Some(q);
         }
     }
     if let Some(p) = safest {
         if !expired() {
-            offer(safen(g, table, &table.weight, p, deadline), &mut out);
+            offer(
+                safen(g, table, &table.weight, p, &SAFEN_WINDOWS, deadline),
+                &mut out,
+            );
         }
     }
     out
@@ -293,7 +299,15 @@ pub fn safest_routes(
 /// Most passes of [`safen`] over the route's windows. On the paper's environments (seeds 1–10,
 /// k = 1–4) a third and a fourth pass moved the default plans' mean `Survive_k` by 0.01 %
 /// (each plan within ±0.3 %), for about a fifth more instructions.
-pub const SAFEN_PASSES: usize = 2;
+pub const SAFEN_PASSES: usize = 1;
+
+/// The windows of [`safen`], as fractions of the route (`d` for `1/d`): a half, a quarter and an
+/// eighth.
+pub const SAFEN_WINDOWS: [usize; 3] = [2, 4, 8];
+
+/// Lighter windows (a half and a quarter) for the default plan's polish of routes of one robot,
+/// which it safens twice (alone and away from the others) in each round.
+pub const SAFEN_LIGHT: [usize; 2] = [2, 4];
 
 /// Local search on a route's exact union (see the module doc): for windows of a half, a quarter
 /// and an eighth of the route (at least 4 arcs), stepping by half a window, the window is
@@ -314,6 +328,7 @@ pub fn safen(
     table: &ArcTraps,
     base: &[f64],
     mut route: Vec<VertexId>,
+    windows: &[usize],
     deadline: Option<Instant>,
 ) -> Vec<VertexId> {
     let len = g.arc_lengths();
@@ -329,7 +344,7 @@ pub fn safen(
     let mut search = Dijkstra::default();
     for _pass in 0..SAFEN_PASSES {
         let mut improved = false;
-        for div in [2usize, 4, 8] {
+        for &div in windows {
             let span = (route.len() / div).max(5);
             let mut a = 0;
             // The window `out` describes: `None` after a change of route.
@@ -363,8 +378,27 @@ pub fn safen(
                         cand.extend_from_slice(&route[b + 1..]);
                         let whole = cand.len();
                         let cand = loop_free(cand);
-                        let u = union_weight(table, base, &cand, &mut mark);
-                        if u < best * (1.0 - 1e-12) {
+                        // Without a loop cut, only the window's own traps change.
+                        let u = if cand.len() == whole {
+                            let inside = |vs: &[VertexId], mark: &mut [bool]| {
+                                let mut x = 0.0;
+                                each_trap(table, vs, mark, |c| {
+                                    if out.count[c as usize] == 0 {
+                                        x += base[c as usize];
+                                    }
+                                });
+                                x
+                            };
+                            let fresh = inside(&detour[1..detour.len() - 1], &mut mark);
+                            best + (fresh - inside(&route[a + 1..b], &mut mark))
+                        } else {
+                            union_weight(table, base, &cand, &mut mark)
+                        };
+                        // The union of a kept route is summed afresh.
+                        let kept = (u < best * (1.0 - 1e-12))
+                            .then(|| union_weight(table, base, &cand, &mut mark))
+                            .filter(|&u| u < best * (1.0 - 1e-12));
+                        if let Some(u) = kept {
                             // Without a loop cut, the outside is the same vertices.
                             at = (cand.len() == whole).then_some((a, a + detour.len() - 1));
                             (best, route, improved) = (u, cand, true);
@@ -378,7 +412,163 @@ pub fn safen(
             break;
         }
     }
+    flip_corners(g, table, base, route)
+}
+
+/// Exact local search on a route's corners (the end of [`safen`]): wherever the route runs
+/// `p` steps one way and then `q` steps another (`p`, `q` up to the straight runs around a
+/// turn), the other two sides of that parallelogram are tried, the same number of steps, and
+/// the one that lowers the route's exact union weight under `base` most is taken, until no
+/// corner improves. The window search of [`safen`] misses these: its bound counts a trap twice
+/// where a path leaves it and comes back, so between two routes of equal bound it may keep the
+/// one whose exact union is larger. The moves need the sides' vertices at the same coordinate
+/// offsets, as on grid maps; elsewhere there are none.
+///
+/// Complexity: per sweep, `O(Σ_corners p·q·(p+q)·t)` with `t` the traps at a vertex.
+pub fn flip_corners(
+    g: &Graph,
+    table: &ArcTraps,
+    base: &[f64],
+    mut route: Vec<VertexId>,
+) -> Vec<VertexId> {
+    const SWEEPS: usize = 8;
+    let step = |u: VertexId, v: VertexId| {
+        let (a, b) = (g.coord(u), g.coord(v));
+        [b[0] - a[0], b[1] - a[1]]
+    };
+    // The neighbour of `u` at offset `d`, if any.
+    let toward = |u: VertexId, d: [f64; 2]| {
+        let a = g.coord(u);
+        g.neighbors(u).iter().copied().find(|&v| {
+            let b = g.coord(v);
+            (b[0] - a[0] - d[0]).abs() < 1e-9 && (b[1] - a[1] - d[1]).abs() < 1e-9
+        })
+    };
+    let mut count = vec![0u32; table.weight.len()];
+    let mut on = vec![0u32; g.num_vertices()];
+    for &v in &route {
+        on[v as usize] += 1;
+        for &c in table.at.row(v as usize) {
+            count[c as usize] += 1;
+        }
+    }
+    let mut alt: Vec<VertexId> = Vec::new();
+    for _ in 0..SWEEPS {
+        let mut improved = false;
+        let mut t = 1;
+        while t + 1 < route.len() {
+            let (a, b) = (step(route[t - 1], route[t]), step(route[t], route[t + 1]));
+            if a == b {
+                t += 1;
+                continue;
+            }
+            let run_in = (1..=t)
+                .take_while(|&i| step(route[t - i], route[t - i + 1]) == a)
+                .count();
+            let run_out = (t + 1..route.len())
+                .take_while(|&i| step(route[i - 1], route[i]) == b)
+                .count();
+            // The best flip at this corner: (gain, start, end, interior).
+            let mut best: Option<(f64, usize, usize, Vec<VertexId>)> = None;
+            for p in 1..=run_in {
+                for q in 1..=run_out {
+                    let (s, e) = (t - p, t + q);
+                    alt.clear();
+                    let mut u = route[s];
+                    let ok =
+                        (0..q)
+                            .map(|_| b)
+                            .chain((0..p).map(|_| a))
+                            .all(|d| match toward(u, d) {
+                                Some(v) => {
+                                    alt.push(v);
+                                    u = v;
+                                    true
+                                }
+                                None => false,
+                            });
+                    // The far corner ends at `route[e]`; the new vertices must be off the route.
+                    if !ok || alt.pop() != Some(route[e]) || alt.iter().any(|&v| on[v as usize] > 0)
+                    {
+                        continue;
+                    }
+                    let gain = flip_gain(table, base, &mut count, &route[s + 1..e], &alt);
+                    if gain > 1e-12 * (1.0 + gain.abs()) && best.as_ref().is_none_or(|x| gain > x.0)
+                    {
+                        best = Some((gain, s, e, alt.clone()));
+                    }
+                }
+            }
+            if let Some((_, s, e, interior)) = best {
+                for &v in &route[s + 1..e] {
+                    on[v as usize] -= 1;
+                    table
+                        .at
+                        .row(v as usize)
+                        .iter()
+                        .for_each(|&c| count[c as usize] -= 1);
+                }
+                for &v in &interior {
+                    on[v as usize] += 1;
+                    table
+                        .at
+                        .row(v as usize)
+                        .iter()
+                        .for_each(|&c| count[c as usize] += 1);
+                }
+                route.splice(s + 1..e, interior);
+                improved = true;
+            }
+            t += 1;
+        }
+        if !improved {
+            break;
+        }
+    }
     route
+}
+
+/// The fall of the union weight under `base` when the route vertices `old` (counted in
+/// `count`, traps met per trap) give way to `new`; `count` is as before on return.
+fn flip_gain(
+    table: &ArcTraps,
+    base: &[f64],
+    count: &mut [u32],
+    old: &[VertexId],
+    new: &[VertexId],
+) -> f64 {
+    let mut gain = 0.0;
+    for &v in old {
+        for &c in table.at.row(v as usize) {
+            count[c as usize] -= 1;
+            if count[c as usize] == 0 {
+                gain += base[c as usize];
+            }
+        }
+    }
+    for &v in new {
+        for &c in table.at.row(v as usize) {
+            if count[c as usize] == 0 {
+                gain -= base[c as usize];
+            }
+            count[c as usize] += 1;
+        }
+    }
+    for &v in new {
+        table
+            .at
+            .row(v as usize)
+            .iter()
+            .for_each(|&c| count[c as usize] -= 1);
+    }
+    for &v in old {
+        table
+            .at
+            .row(v as usize)
+            .iter()
+            .for_each(|&c| count[c as usize] += 1);
+    }
+    gain
 }
 
 /// The arc weights of a [`safen`] window: `len + Σ charge_c` over each arc's new traps `c` that
@@ -519,7 +709,10 @@ mod tests {
                             fresh += charge[c as usize];
                         }
                     }
-                    assert_eq!(out.w[arc], fresh, "seed {seed}, arc {arc}, outside {outside:?}");
+                    assert_eq!(
+                        out.w[arc], fresh,
+                        "seed {seed}, arc {arc}, outside {outside:?}"
+                    );
                 }
             }
             out.reset();
