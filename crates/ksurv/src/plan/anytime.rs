@@ -218,6 +218,54 @@ pub(super) struct Polished {
     pub evaluations: u64,
 }
 
+/// Starts of the search for one safe route that [`polish`] gathers robots on.
+const GATHER_STARTS: usize = 6;
+
+/// The safest route [`polish`] finds for pair `pi`: the [`GATHER_STARTS`] candidates of the
+/// pool with the smallest union weight, each safened alone with the full windows (cached in
+/// `alone` as in [`safened_routes`]), the safest of the results; `None` for an empty pool.
+fn gather_route(
+    team: &Team<'_>,
+    table: &ArcTraps,
+    pi: usize,
+    alone: &mut HashMap<(bool, Vec<VertexId>), Vec<VertexId>>,
+) -> Option<Vec<VertexId>> {
+    let g = &team.problem.map.graph;
+    let mut starts: Vec<(f64, &Vec<VertexId>)> = team.candidates[pi]
+        .iter()
+        .map(|c| (table.union(&table.weight, &c.path), &c.path))
+        .collect();
+    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best: Option<(f64, Vec<VertexId>)> = None;
+    for (_, start) in starts.into_iter().take(GATHER_STARTS) {
+        if team.deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
+        }
+        let key = (true, start.clone());
+        let p = match alone.get(&key) {
+            Some(p) => p.clone(),
+            None => {
+                let p = safen(
+                    g,
+                    table,
+                    &table.weight,
+                    start.clone(),
+                    &SAFEN_WINDOWS,
+                    team.deadline,
+                );
+                alone.insert(key, p.clone());
+                alone.insert((true, p.clone()), p.clone());
+                p
+            }
+        };
+        let u = table.union(&table.weight, &p);
+        if best.as_ref().is_none_or(|b| u < b.0) {
+            best = Some((u, p));
+        }
+    }
+    best.map(|b| b.1)
+}
+
 /// Most rounds of [`polish`].
 const POLISH_ROUNDS: usize = 2;
 
@@ -243,9 +291,33 @@ pub(super) fn polish(
     let (mut paths, mut value) = (first.paths.clone(), first.value);
     let mut evaluations = 0;
     let mut cache = HashMap::new();
+    let mut gathered: HashMap<usize, Option<Vec<VertexId>>> = HashMap::new();
     for _round in 0..POLISH_ROUNDS {
         let start = value;
-        let moves = safened_routes(team, table, pair_of, &paths, &mut cache, team.deadline);
+        let mut moves = safened_routes(team, table, pair_of, &paths, &mut cache, team.deadline);
+        // A route of several robots may also move to the safest route found.
+        let mut shared: Vec<(usize, &Vec<VertexId>)> = Vec::new();
+        for (i, p) in paths.iter().enumerate() {
+            let many = paths.iter().filter(|q| *q == p).count() > 1;
+            if many && !shared.iter().any(|s| s.1 == p) {
+                shared.push((pair_of[i], p));
+            }
+        }
+        let shared: Vec<(usize, Vec<VertexId>)> =
+            shared.into_iter().map(|(pi, p)| (pi, p.clone())).collect();
+        for (pi, route) in shared {
+            let gather = match gathered.get(&pi) {
+                Some(r) => r.clone(),
+                None => {
+                    let r = gather_route(team, table, pi, &mut cache);
+                    gathered.insert(pi, r.clone());
+                    r
+                }
+            };
+            if let Some(r) = gather {
+                moves.push((pi, route, r));
+            }
+        }
         if moves.iter().all(|(_, r, s)| r == s) {
             break;
         }

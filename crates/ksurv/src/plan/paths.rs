@@ -210,6 +210,27 @@ impl Dijkstra {
         s: VertexId,
         t: VertexId,
     ) -> Option<Vec<VertexId>> {
+        self.path_within(g, w, s, t, |_| true)
+    }
+
+    /// [`Dijkstra::path`] through the vertices that `within` admits only (`s` is always
+    /// admitted): the search reaches no other vertex, so it costs what the admitted region
+    /// costs.
+    ///
+    /// ```
+    /// use ksurv::graph::Graph;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0), (0, 2, 5.0)]);
+    /// let mut d = ksurv::plan::paths::Dijkstra::default();
+    /// assert_eq!(d.path_within(&g, g.arc_lengths(), 0, 2, |v| v != 1), Some(vec![0, 2]));
+    /// ```
+    pub fn path_within(
+        &mut self,
+        g: &Graph,
+        w: &[f64],
+        s: VertexId,
+        t: VertexId,
+        within: impl Fn(VertexId) -> bool,
+    ) -> Option<Vec<VertexId>> {
         let n = g.num_vertices();
         if self.stamp.len() != n || self.epoch >= u32::MAX / 2 - 1 {
             self.dist = vec![f64::INFINITY; n];
@@ -240,6 +261,9 @@ impl Dijkstra {
             }
             for a in g.arc_range(u) {
                 let v = g.arc_target(a) as usize;
+                if !within(v as VertexId) {
+                    continue;
+                }
                 let nd = d + w[a];
                 let reached = self.stamp[v] >= open;
                 let dv = if reached { self.dist[v] } else { f64::INFINITY };

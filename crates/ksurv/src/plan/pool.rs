@@ -110,7 +110,7 @@ pub(super) fn add_risk_aware(
 /// Trade-offs `λ` of the safest-route candidates ([`super::safest::safest_routes`]).
 const SAFEST_LAMBDAS: [f64; 8] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 32.0, 1000.0];
 /// Diverse routes of the trap-space penalty, and its factor.
-const SAFEST_DIVERSE: usize = 4;
+const SAFEST_DIVERSE: usize = 8;
 const SAFEST_FACTOR: f64 = 3.0;
 
 /// ksurv's safest-route candidates (joint mode, [`super::safest`]) from the planner's table

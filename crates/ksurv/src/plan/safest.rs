@@ -107,6 +107,22 @@ impl ArcTraps {
         })
     }
 
+    /// The exact union weight `Σ_{c ∈ F(P)} base_c` of the walk `path`.
+    ///
+    /// ```
+    /// use ksurv::traps::{FixedTraps, TrapModel};
+    /// use ksurv::graph::Graph;
+    /// use ksurv::plan::safest::ArcTraps;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
+    /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![0, 1], 0.5), (vec![2], 0.5)], 3).unwrap());
+    /// let t = ArcTraps::new(&g, &model).unwrap();
+    /// assert_eq!(t.union(&[1.0, 2.0], &[0, 1]), 1.0);
+    /// assert_eq!(t.union(&[1.0, 2.0], &[0, 1, 2]), 3.0);
+    /// ```
+    pub fn union(&self, base: &[f64], path: &[VertexId]) -> f64 {
+        union_weight(self, base, path, &mut vec![false; self.weight.len()])
+    }
+
     /// Each arc's risk under trap weights `weight`: the summed weight of its new traps.
     pub fn risk(&self, g: &Graph, weight: &[f64]) -> Vec<f64> {
         (0..g.num_arcs())
@@ -278,7 +294,7 @@ pub fn safest_routes(
             offer(q.clone(), &mut out);
             if !expired() {
                 offer(
-                    safen(g, table, &weight, q.clone(), &SAFEN_WINDOWS, deadline),
+                    safen(g, table, &weight, q.clone(), &SAFEN_LIGHT, deadline),
                     &mut out,
                 );
             }
@@ -300,6 +316,13 @@ pub fn safest_routes(
 /// k = 1–4) a third and a fourth pass moved the default plans' mean `Survive_k` by 0.01 %
 /// (each plan within ±0.3 %), for about a fifth more instructions.
 pub const SAFEN_PASSES: usize = 1;
+
+/// The longest detour [`safen`] looks for, as a multiple of the window's length: its search
+/// stays inside the ellipse of the vertices whose straight-line distances to the window's ends
+/// sum to at most that, so that on a big map it costs what the window's surroundings cost, not
+/// the whole map. (On maps whose arc lengths are at least the straight-line distances, as on
+/// grids and road maps, every such detour lies in the ellipse.)
+pub const DETOUR: f64 = 1.5;
 
 /// The windows of [`safen`], as fractions of the route (`d` for `1/d`): a half, a quarter and an
 /// eighth.
@@ -371,7 +394,16 @@ pub fn safen(
                 }
                 out.settle();
                 at = Some((a, b));
-                if let Some(detour) = search.path(g, &out.w, route[a], route[b]) {
+                // Detours of at most DETOUR times the window's length: the vertices whose
+                // distances to the window's ends sum to no more (as the crow flies).
+                let (ea, eb) = (g.coord(route[a]), g.coord(route[b]));
+                let reach = DETOUR * path_sum(g, &route[a..=b], len);
+                let within = |v: VertexId| {
+                    let c = g.coord(v);
+                    let (xa, ya, xb, yb) = (c[0] - ea[0], c[1] - ea[1], c[0] - eb[0], c[1] - eb[1]);
+                    (xa * xa + ya * ya).sqrt() + (xb * xb + yb * yb).sqrt() <= reach
+                };
+                if let Some(detour) = search.path_within(g, &out.w, route[a], route[b], within) {
                     if detour[..] != route[a..=b] {
                         let mut cand = route[..a].to_vec();
                         cand.extend_from_slice(&detour);
