@@ -187,3 +187,42 @@ fn default_beats_both_baselines_on_the_paper_environment() {
         );
     }
 }
+
+/// Issue I, at `k = n`: the default plan is at least as good as all `n` robots on the safest of
+/// the safest-route candidates, each safened (every robot must arrive, so one shared route is
+/// what the plan should find), on two seeds of the paper's environment.
+#[test]
+fn at_k_equal_n_the_default_is_at_least_the_safest_safened_candidate() {
+    use ksurv::plan::safest::{safen, safest_routes, ArcTraps, SAFEN_WINDOWS};
+    for seed in 1..=2u64 {
+        let problem = ksurv::paper::environment(seed, 5, 5);
+        let g = &problem.map.graph;
+        let out = plan(
+            &problem,
+            5,
+            &HeuristicOptions {
+                seed,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let value = out.evaluation.survive_k(5);
+        let table = ArcTraps::new(g, &problem.traps).unwrap();
+        let r = &problem.robots[0];
+        let lambdas = [0.25, 1.0, 4.0, 32.0, 1000.0];
+        let mut best: f64 = 0.0;
+        for route in safest_routes(g, &table, r.start, r.goal, &lambdas, 4, 3.0, None) {
+            let route = safen(g, &table, &table.weight, route, &SAFEN_WINDOWS, None);
+            let team = vec![route; 5];
+            best = best.max(
+                evaluate(&problem.traps, g, &team, 5, Method::Exact)
+                    .unwrap()
+                    .survive_k(5),
+            );
+        }
+        assert!(
+            value >= best * (1.0 - 1e-12),
+            "seed {seed}: default {value} below five robots on one safened route {best}"
+        );
+    }
+}

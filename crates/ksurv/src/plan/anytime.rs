@@ -6,12 +6,15 @@
 //! and twice the candidates and local maxima of the round before (up to 16 times the options'),
 //! adds it to the first pool (which holds the safest-route candidates), together with the routes
 //! of the best plan safened ([`super::safest::safen`], a move that may lengthen the route), and
-//! runs selection and local search again, seeded with the best plan so far. Without a time
-//! limit, [`polish`] is the default plan's one such step: its routes safened and offered to a
-//! replacement. (Restarts from a fresh selection
-//! instead, or every other round, did slightly worse over the paper's environments.) The local search
-//! starts from that plan and only accepts improvements, and its escapes are perturbations
-//! around it, so the value never falls, and a longer limit gives more rounds.
+//! runs selection and local search again, seeded with the best plan so far. (Restarts from a
+//! fresh selection instead, or every other round, did slightly worse over the paper's
+//! environments.) The local search starts from that plan and only accepts improvements, and its
+//! escapes are perturbations around it, so the value never falls, and a longer limit gives more
+//! rounds.
+//!
+//! [`polish`] is the default plan's last step, with or without a limit: its routes safened,
+//! moved with all their robots, gathered on the safest route found, and offered to a
+//! replacement.
 
 use super::generate::{generate_with, Generator};
 use super::heuristic::HeuristicOptions;
@@ -20,7 +23,7 @@ use super::paths::PathFinder;
 use super::safest::{safen, ArcTraps, SAFEN_LIGHT, SAFEN_WINDOWS};
 use super::team::{Team, TeamRun};
 use crate::graph::VertexId;
-use crate::traps::ForbidScratch;
+use crate::traps::{Forbid, ForbidScratch};
 use crate::Result;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -218,12 +221,20 @@ pub(super) struct Polished {
     pub evaluations: u64,
 }
 
-/// Starts of the search for one safe route that [`polish`] gathers robots on.
-const GATHER_STARTS: usize = 6;
+/// Starts of the search for one safe route that [`polish`] gathers robots on: the safest
+/// candidates, then candidates apart from the starts before them.
+const GATHER_STARTS: usize = 7;
+const GATHER_SAFEST: usize = 3;
 
-/// The safest route [`polish`] finds for pair `pi`: the [`GATHER_STARTS`] candidates of the
-/// pool with the smallest union weight, each safened alone with the full windows (cached in
-/// `alone` as in [`safened_routes`]), the safest of the results; `None` for an empty pool.
+/// Most share of its traps that a start of [`gather_route`] may have in common with an earlier
+/// start (the starts should lie in different corridors: safening converges within one).
+const GATHER_OVERLAP: f64 = 0.5;
+
+/// The safest route [`polish`] finds for pair `pi`: up to [`GATHER_STARTS`] candidates of the
+/// pool, the smallest union weight first: the [`GATHER_SAFEST`] safest, then those sharing at
+/// most [`GATHER_OVERLAP`] of their traps with every earlier start; each safened alone with
+/// every window (cached in `alone` as in [`safened_routes`]); the safest of the results. `None`
+/// for an empty pool.
 fn gather_route(
     team: &Team<'_>,
     table: &ArcTraps,
@@ -231,13 +242,32 @@ fn gather_route(
     alone: &mut HashMap<(bool, Vec<VertexId>), Vec<VertexId>>,
 ) -> Option<Vec<VertexId>> {
     let g = &team.problem.map.graph;
-    let mut starts: Vec<(f64, &Vec<VertexId>)> = team.candidates[pi]
+    let ids = |c: &Candidate| match &*c.forbid {
+        Forbid::Fixed(v) | Forbid::Variable(v) => v.clone(),
+        Forbid::VariableDisc(_) => Vec::new(),
+    };
+    let mut order: Vec<(f64, &Candidate)> = team.candidates[pi]
         .iter()
-        .map(|c| (table.union(&table.weight, &c.path), &c.path))
+        .map(|c| (table.union(&table.weight, &c.path), c))
         .collect();
-    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut starts: Vec<(Vec<u32>, &Vec<VertexId>)> = Vec::new();
+    for (_, c) in order {
+        if starts.len() == GATHER_STARTS {
+            break;
+        }
+        let traps = ids(c);
+        let apart = starts.len() < GATHER_SAFEST
+            || starts.iter().all(|(other, _)| {
+                let common = sorted_common(&traps, other) as f64;
+                common <= GATHER_OVERLAP * traps.len().min(other.len()) as f64
+            });
+        if apart {
+            starts.push((traps, &c.path));
+        }
+    }
     let mut best: Option<(f64, Vec<VertexId>)> = None;
-    for (_, start) in starts.into_iter().take(GATHER_STARTS) {
+    for (_, start) in starts {
         if team.deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
@@ -264,6 +294,23 @@ fn gather_route(
         }
     }
     best.map(|b| b.1)
+}
+
+/// The number of values two sorted lists share.
+fn sorted_common(a: &[u32], b: &[u32]) -> usize {
+    let (mut i, mut j, mut n) = (0, 0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                n += 1;
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    n
 }
 
 /// Most rounds of [`polish`].

@@ -15,8 +15,10 @@
 //!   avoids them where it can;
 //! * then [`safen`], a local search on the exact union: each window of the route is replaced by
 //!   the detour that meets the fewest traps the rest of the route does not meet already, when
-//!   the route's exact survival rises. Detours may be longer: this is the move that leaves or
-//!   avoids a cluster of discs.
+//!   the route's exact survival rises. Detours may be longer (up to [`DETOUR`] times the
+//!   window): this is the move that leaves or avoids a cluster of discs. It ends with
+//!   [`flip_corners`], an exact search over the other sides of the route's corners, which the
+//!   window search's bound can miss.
 //!
 //! The candidates are evaluated exactly by the local search that uses them, so the bound only
 //! guides the search.
