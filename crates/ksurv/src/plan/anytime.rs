@@ -6,7 +6,8 @@
 //! and twice the candidates and local maxima of the round before (up to 16 times the options'),
 //! adds it to the first pool (which holds the safest-route candidates), together with the routes
 //! of the best plan safened ([`super::safest::safen`], a move that may lengthen the route), and
-//! runs selection and local search again, seeded with the best plan so far. (Restarts from a
+//! runs selection and local search again, seeded with the best plan so far, then [`polish`]
+//! against the round's pool. (Restarts from a
 //! fresh selection instead, or every other round, did slightly worse over the paper's
 //! environments.) The local search starts from that plan and only accepts improvements, and its
 //! escapes are perturbations around it, so the value never falls, and a longer limit gives more
@@ -104,6 +105,23 @@ pub(super) fn restarts(
         // Lengthening moves: each route of the best plan safened.
         if let Some(table) = team.safest {
             add_safened(team, table, pair_of, &best.paths, &mut pool, Some(deadline));
+            // A kick for the routes of several robots: safened under randomly perturbed
+            // weights, then for themselves; all of the route's robots move when it pays.
+            let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
+            rng.set_stream(round + 1);
+            let (paths, value, evaluations) = kick_shared(
+                team,
+                table,
+                pair_of,
+                &best.paths,
+                best.value,
+                &mut rng,
+                Some(deadline),
+            )?;
+            best.evaluations += evaluations;
+            if value > best.value {
+                (best.paths, best.value) = (paths, value);
+            }
         }
         if Instant::now() >= deadline {
             break;
@@ -119,8 +137,16 @@ pub(super) fn restarts(
             matrices: None,
             ..*team
         };
-        let run = restart.run(pair_of, Some(&best.paths))?;
+        let mut run = restart.run(pair_of, Some(&best.paths))?;
         best.evaluations += run.evaluations;
+        // The round's plan polished against the round's pool (its gathering starts differ).
+        if !run.stopped_early {
+            if let Some(better) = polish(&restart, pair_of, &run)? {
+                best.evaluations += better.evaluations;
+                run.paths = better.paths;
+                run.value = better.value;
+            }
+        }
         if run.value > best.value {
             best.paths = run.paths;
             best.value = run.value;
@@ -132,6 +158,71 @@ pub(super) fn restarts(
         }
     }
     Ok(best)
+}
+
+/// How far [`kick_shared`] perturbs each trap weight: a factor drawn from `1 ± KICK`.
+const KICK: f64 = 0.5;
+
+/// Each route of several robots in `paths` (value `value`) safened under trap weights perturbed
+/// by random factors in `1 ± KICK`, then safened for itself; every robot of the route moves to
+/// the result when that raises `Survive_k`. Returns the plan, its value and the evaluations.
+///
+/// Errors only as the evaluation does.
+#[allow(clippy::too_many_arguments)]
+fn kick_shared(
+    team: &Team<'_>,
+    table: &ArcTraps,
+    pair_of: &[usize],
+    paths: &[Vec<VertexId>],
+    value: f64,
+    rng: &mut ChaCha8Rng,
+    deadline: Option<Instant>,
+) -> Result<(Vec<Vec<VertexId>>, f64, u64)> {
+    use rand::Rng;
+    let problem = team.problem;
+    let g = &problem.map.graph;
+    let (mut paths, mut value) = (paths.to_vec(), value);
+    let mut evaluations = 0;
+    let mut shared: Vec<(usize, Vec<VertexId>)> = Vec::new();
+    for (i, p) in paths.iter().enumerate() {
+        if paths.iter().filter(|q| *q == p).count() > 1 && !shared.iter().any(|s| &s.1 == p) {
+            shared.push((pair_of[i], p.clone()));
+        }
+    }
+    for (pi, route) in shared {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
+        }
+        let noisy: Vec<f64> = table
+            .weight
+            .iter()
+            .map(|&w| w * rng.random_range(1.0 - KICK..1.0 + KICK))
+            .collect();
+        let kicked = safen(g, table, &noisy, route.clone(), &SAFEN_WINDOWS, deadline);
+        let p = safen(g, table, &table.weight, kicked, &SAFEN_WINDOWS, deadline);
+        if p == route {
+            continue;
+        }
+        let mut moved = paths.clone();
+        for (q, &pj) in moved.iter_mut().zip(pair_of) {
+            if pj == pi && *q == route {
+                q.clone_from(&p);
+            }
+        }
+        let v = crate::eval::evaluate(
+            &problem.traps,
+            g,
+            &moved,
+            team.k,
+            crate::eval::Method::Exact,
+        )?
+        .survive_k(team.k);
+        evaluations += 1;
+        if v > value {
+            (paths, value) = (moved, v);
+        }
+    }
+    Ok((paths, value, evaluations))
 }
 
 /// Adds to `pool` each distinct route of `paths` (robot `i` of pair `pair_of[i]`) safened
@@ -414,6 +505,14 @@ pub(super) fn polish(
         if value <= start {
             break;
         }
+    }
+    // One kick of the routes of several robots (the restart rounds kick again, each its own).
+    let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
+    let (kicked, v, more) =
+        kick_shared(team, table, pair_of, &paths, value, &mut rng, team.deadline)?;
+    evaluations += more;
+    if v > value {
+        (paths, value) = (kicked, v);
     }
     Ok((value > first.value).then_some(Polished {
         paths,
