@@ -160,6 +160,48 @@ pub(super) fn restarts(
     Ok(best)
 }
 
+/// The distinct routes of several robots in `paths` (robot `i` of pair `pair_of[i]`), with
+/// their pair, in the order of their first robot.
+fn shared_routes(pair_of: &[usize], paths: &[Vec<VertexId>]) -> Vec<(usize, Vec<VertexId>)> {
+    let mut shared: Vec<(usize, Vec<VertexId>)> = Vec::new();
+    for (i, p) in paths.iter().enumerate() {
+        if paths.iter().filter(|q| *q == p).count() > 1 && !shared.iter().any(|s| &s.1 == p) {
+            shared.push((pair_of[i], p.clone()));
+        }
+    }
+    shared
+}
+
+/// The plan `paths` with every robot of pair `pi` on `route` moved to `to`, and its
+/// `Survive_k`.
+///
+/// Errors only as the evaluation does.
+fn move_route(
+    team: &Team<'_>,
+    pair_of: &[usize],
+    paths: &[Vec<VertexId>],
+    pi: usize,
+    route: &[VertexId],
+    to: &[VertexId],
+) -> Result<(Vec<Vec<VertexId>>, f64)> {
+    let mut moved = paths.to_vec();
+    for (p, &pj) in moved.iter_mut().zip(pair_of) {
+        if pj == pi && p.as_slice() == route {
+            *p = to.to_vec();
+        }
+    }
+    let problem = team.problem;
+    let v = crate::eval::evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &moved,
+        team.k,
+        crate::eval::Method::Exact,
+    )?
+    .survive_k(team.k);
+    Ok((moved, v))
+}
+
 /// How far [`kick_shared`] perturbs each trap weight: a factor drawn from `1 ± KICK`.
 const KICK: f64 = 0.5;
 
@@ -183,13 +225,7 @@ fn kick_shared(
     let g = &problem.map.graph;
     let (mut paths, mut value) = (paths.to_vec(), value);
     let mut evaluations = 0;
-    let mut shared: Vec<(usize, Vec<VertexId>)> = Vec::new();
-    for (i, p) in paths.iter().enumerate() {
-        if paths.iter().filter(|q| *q == p).count() > 1 && !shared.iter().any(|s| &s.1 == p) {
-            shared.push((pair_of[i], p.clone()));
-        }
-    }
-    for (pi, route) in shared {
+    for (pi, route) in shared_routes(pair_of, &paths) {
         if deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
@@ -203,20 +239,7 @@ fn kick_shared(
         if p == route {
             continue;
         }
-        let mut moved = paths.clone();
-        for (q, &pj) in moved.iter_mut().zip(pair_of) {
-            if pj == pi && *q == route {
-                q.clone_from(&p);
-            }
-        }
-        let v = crate::eval::evaluate(
-            &problem.traps,
-            g,
-            &moved,
-            team.k,
-            crate::eval::Method::Exact,
-        )?
-        .survive_k(team.k);
+        let (moved, v) = move_route(team, pair_of, &paths, pi, &route, &p)?;
         evaluations += 1;
         if v > value {
             (paths, value) = (moved, v);
@@ -434,16 +457,7 @@ pub(super) fn polish(
         let start = value;
         let mut moves = safened_routes(team, table, pair_of, &paths, &mut cache, team.deadline);
         // A route of several robots may also move to the safest route found.
-        let mut shared: Vec<(usize, &Vec<VertexId>)> = Vec::new();
-        for (i, p) in paths.iter().enumerate() {
-            let many = paths.iter().filter(|q| *q == p).count() > 1;
-            if many && !shared.iter().any(|s| s.1 == p) {
-                shared.push((pair_of[i], p));
-            }
-        }
-        let shared: Vec<(usize, Vec<VertexId>)> =
-            shared.into_iter().map(|(pi, p)| (pi, p.clone())).collect();
-        for (pi, route) in shared {
+        for (pi, route) in shared_routes(pair_of, &paths) {
             let gather = match gathered.get(&pi) {
                 Some(r) => r.clone(),
                 None => {
@@ -463,20 +477,7 @@ pub(super) fn polish(
             if team.deadline.is_some_and(|d| Instant::now() >= d) {
                 break;
             }
-            let mut moved = paths.clone();
-            for (p, &pj) in moved.iter_mut().zip(pair_of) {
-                if pj == *pi && p == route {
-                    p.clone_from(safer);
-                }
-            }
-            let v = crate::eval::evaluate(
-                &problem.traps,
-                g,
-                &moved,
-                team.k,
-                crate::eval::Method::Exact,
-            )?
-            .survive_k(team.k);
+            let (moved, v) = move_route(team, pair_of, &paths, *pi, route, safer)?;
             evaluations += 1;
             if v > value {
                 (paths, value) = (moved, v);

@@ -182,12 +182,50 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
 /// [`dijkstra`] finds (the same order of settling and the same ties).
 #[derive(Debug, Clone, Default)]
 pub struct Dijkstra {
+    marks: Stamps,
+    heap: Vec<Item>,
+}
+
+/// Per-vertex distances and parents of the reusable searches ([`Dijkstra`], [`AStar`]), reset in
+/// `O(1)` per search by epoch stamps.
+#[derive(Debug, Clone, Default)]
+struct Stamps {
     dist: Vec<f64>,
     parent: Vec<VertexId>,
     /// `2·epoch` when reached, `2·epoch + 1` when settled.
     stamp: Vec<u32>,
     epoch: u32,
-    heap: Vec<Item>,
+}
+
+impl Stamps {
+    /// A new search from `s` on `n` vertices: `(open, closed)`, the stamps of this search's
+    /// reached and settled vertices (the arrays are allocated the first time only).
+    fn begin(&mut self, n: usize, s: VertexId) -> (u32, u32) {
+        if self.stamp.len() != n || self.epoch >= u32::MAX / 2 - 1 {
+            self.dist = vec![f64::INFINITY; n];
+            self.parent = vec![u32::MAX; n];
+            self.stamp = vec![0; n];
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
+        self.dist[s as usize] = 0.0;
+        self.parent[s as usize] = u32::MAX;
+        self.stamp[s as usize] = open;
+        (open, closed)
+    }
+
+    /// The tree path from `s` to the reached vertex `t`, source first.
+    fn path(&self, s: VertexId, t: VertexId) -> Vec<VertexId> {
+        let mut p = vec![t];
+        let mut v = t;
+        while v != s {
+            v = self.parent[v as usize];
+            p.push(v);
+        }
+        p.reverse();
+        p
+    }
 }
 
 impl Dijkstra {
@@ -231,30 +269,20 @@ impl Dijkstra {
         t: VertexId,
         within: impl Fn(VertexId) -> bool,
     ) -> Option<Vec<VertexId>> {
-        let n = g.num_vertices();
-        if self.stamp.len() != n || self.epoch >= u32::MAX / 2 - 1 {
-            self.dist = vec![f64::INFINITY; n];
-            self.parent = vec![u32::MAX; n];
-            self.stamp = vec![0; n];
-            self.epoch = 0;
-        }
-        self.epoch += 1;
-        let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
+        let (open, closed) = self.marks.begin(g.num_vertices(), s);
+        let m = &mut self.marks;
         let mut heap = Heap {
             items: std::mem::take(&mut self.heap),
         };
         heap.clear();
-        self.dist[s as usize] = 0.0;
-        self.parent[s as usize] = u32::MAX;
-        self.stamp[s as usize] = open;
         heap.push(Item::new(0.0, s));
         let mut found = false;
         while let Some(item) = heap.pop() {
             let (d, u) = (item.dist(), item.vertex());
-            if self.stamp[u as usize] == closed {
+            if m.stamp[u as usize] == closed {
                 continue;
             }
-            self.stamp[u as usize] = closed;
+            m.stamp[u as usize] = closed;
             if u == t {
                 found = true;
                 break;
@@ -265,28 +293,18 @@ impl Dijkstra {
                     continue;
                 }
                 let nd = d + w[a];
-                let reached = self.stamp[v] >= open;
-                let dv = if reached { self.dist[v] } else { f64::INFINITY };
-                if nd < dv || (nd == dv && self.stamp[v] == open && u < self.parent[v]) {
-                    self.dist[v] = nd;
-                    self.parent[v] = u;
-                    self.stamp[v] = open;
+                let reached = m.stamp[v] >= open;
+                let dv = if reached { m.dist[v] } else { f64::INFINITY };
+                if nd < dv || (nd == dv && m.stamp[v] == open && u < m.parent[v]) {
+                    m.dist[v] = nd;
+                    m.parent[v] = u;
+                    m.stamp[v] = open;
                     heap.push(Item::new(nd, v as VertexId));
                 }
             }
         }
         self.heap = heap.items;
-        if !found {
-            return None;
-        }
-        let mut p = vec![t];
-        let mut v = t;
-        while v != s {
-            v = self.parent[v as usize];
-            p.push(v);
-        }
-        p.reverse();
-        Some(p)
+        found.then(|| self.marks.path(s, t))
     }
 }
 
@@ -513,11 +531,7 @@ impl PartialOrd for Open {
 /// (by epoch stamps), so that many searches on a big graph do not each clear `|V|` entries.
 #[derive(Debug, Clone, Default)]
 pub struct AStar {
-    dist: Vec<f64>,
-    parent: Vec<VertexId>,
-    /// `2·epoch` when reached, `2·epoch + 1` when settled.
-    stamp: Vec<u32>,
-    epoch: u32,
+    marks: Stamps,
     /// Vertices settled by all searches so far.
     pub settled: u64,
 }
@@ -550,19 +564,8 @@ impl AStar {
         t: VertexId,
         deadline: Option<std::time::Instant>,
     ) -> Result<Option<Vec<VertexId>>, Expired> {
-        let n = g.num_vertices();
-        if self.stamp.len() != n || self.epoch >= u32::MAX / 2 - 1 {
-            self.dist = vec![f64::INFINITY; n];
-            self.parent = vec![u32::MAX; n];
-            self.stamp = vec![0; n];
-            self.epoch = 0;
-        }
-        self.epoch += 1;
-        let (open, closed) = (2 * self.epoch, 2 * self.epoch + 1);
+        let (open, closed) = self.marks.begin(g.num_vertices(), s);
         let mut heap = Heap::new();
-        self.dist[s as usize] = 0.0;
-        self.parent[s as usize] = u32::MAX;
-        self.stamp[s as usize] = open;
         heap.push(Open {
             f: h(s),
             g: 0.0,
@@ -570,19 +573,12 @@ impl AStar {
         });
         let mut settled = 0u32;
         while let Some(Open { g: d, v: u, .. }) = heap.pop() {
-            if self.stamp[u as usize] == closed || d > self.dist[u as usize] {
+            if self.marks.stamp[u as usize] == closed || d > self.marks.dist[u as usize] {
                 continue;
             }
-            self.stamp[u as usize] = closed;
+            self.marks.stamp[u as usize] = closed;
             if u == t {
-                let mut p = vec![t];
-                let mut v = t;
-                while v != s {
-                    v = self.parent[v as usize];
-                    p.push(v);
-                }
-                p.reverse();
-                return Ok(Some(p));
+                return Ok(Some(self.marks.path(s, t)));
             }
             settled += 1;
             self.settled += 1;
@@ -595,24 +591,24 @@ impl AStar {
                 let v = g.arc_target(a);
                 let nd = d + w[a];
                 let vi = v as usize;
-                let dv = if self.stamp[vi] >= open {
-                    self.dist[vi]
+                let dv = if self.marks.stamp[vi] >= open {
+                    self.marks.dist[vi]
                 } else {
                     f64::INFINITY
                 };
                 if nd < dv {
                     // A settled vertex is reopened only if rounding made the estimate
                     // inconsistent by an ulp.
-                    self.dist[vi] = nd;
-                    self.parent[vi] = u;
-                    self.stamp[vi] = open;
+                    self.marks.dist[vi] = nd;
+                    self.marks.parent[vi] = u;
+                    self.marks.stamp[vi] = open;
                     heap.push(Open {
                         f: nd + h(v),
                         g: nd,
                         v,
                     });
-                } else if nd == dv && self.stamp[vi] == open && u < self.parent[vi] {
-                    self.parent[vi] = u;
+                } else if nd == dv && self.marks.stamp[vi] == open && u < self.marks.parent[vi] {
+                    self.marks.parent[vi] = u;
                 }
             }
         }
