@@ -1,6 +1,7 @@
 //! Issue I's quality table: on the paper's environment (seeds 1..=S, n = 5, k = 1..=4), the
 //! default plan against configurations with a 10× or larger budget, `--time-limit 1`, and n
-//! robots on the best single route any of them found. Prints a Markdown table and a summary.
+//! robots on the best single route found by the default and the 10× configurations, and by the
+//! time-limited plan. Prints a Markdown table and a summary.
 //!
 //! `cargo run --release -p ksurv --example quality -- [SEEDS] [TIME_LIMIT_S]`
 //!
@@ -39,10 +40,11 @@ fn main() -> Result<(), ksurv::Error> {
             },
         ),
     ];
-    println!("| seed | k | default | ms | time-limit {limit} s | best 10× config | which | best single route | default / best other |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| seed | k | default | ms | time-limit {limit} s | best 10× config | which | best single route × 5 (10×) | (time-limit) | default / best other |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let (mut worst, mut sum, mut cells) = (f64::INFINITY, 0.0, 0);
-    let (mut tl_wins, mut tl_losses, mut single_ok) = (0, 0, 0);
+    let (mut tl_wins, mut tl_losses, mut single_ok, mut single_ok_all) = (0, 0, 0, 0);
+    let (mut big_wins, mut tl_wins_there) = (0, 0);
     for seed in 1..=seeds {
         for k in 1..=4 {
             let problem = ksurv::paper::environment(seed, 5, k);
@@ -68,9 +70,8 @@ fn main() -> Result<(), ksurv::Error> {
                 println!("{seed} {k} {d} {ms:.1} {tl}");
                 continue;
             }
-            let mut routes: Vec<Vec<VertexId>> = Vec::new();
-            routes.extend(default.paths.iter().cloned());
-            routes.extend(timed.paths.iter().cloned());
+            // Routes of the default and the 10× configurations, and of the time-limited plan.
+            let mut routes: Vec<Vec<VertexId>> = default.paths.clone();
             let (mut best, mut which) = (0.0, "");
             for (name, opts) in &configs {
                 let out = plan(&problem, k, &HeuristicOptions { seed, ..*opts })?;
@@ -80,14 +81,19 @@ fn main() -> Result<(), ksurv::Error> {
                 }
                 routes.extend(out.paths);
             }
+            let single_of = |routes: &[Vec<VertexId>]| -> Result<f64, ksurv::Error> {
+                let mut single: f64 = 0.0;
+                for r in routes {
+                    let team = vec![r.clone(); 5];
+                    single = single
+                        .max(evaluate(&problem.traps, g, &team, k, Method::Exact)?.survive_k(k));
+                }
+                Ok(single)
+            };
             routes.sort();
             routes.dedup();
-            let mut single: f64 = 0.0;
-            for r in &routes {
-                let team = vec![r.clone(); 5];
-                single =
-                    single.max(evaluate(&problem.traps, g, &team, k, Method::Exact)?.survive_k(k));
-            }
+            let single = single_of(&routes)?;
+            let single_tl = single_of(&timed.paths)?;
             let best_other = best.max(tl);
             let ratio = d / best_other;
             worst = worst.min(ratio);
@@ -99,19 +105,25 @@ fn main() -> Result<(), ksurv::Error> {
             if tl < d * (1.0 - 1e-9) {
                 tl_losses += 1;
             }
-            if k < 4 || d >= single * (1.0 - 1e-12) {
-                single_ok += 1;
+            if best > d * (1.0 + 1e-9) {
+                big_wins += 1;
+                if tl > d * (1.0 + 1e-9) {
+                    tl_wins_there += 1;
+                }
+            }
+            if k == 4 {
+                single_ok += usize::from(d >= single * (1.0 - 1e-12));
+                single_ok_all += usize::from(d >= single.max(single_tl) * (1.0 - 1e-12));
             }
             println!(
-                "| {seed} | {k} | {d:.4} | {ms:.0} | {tl:.4} | {best:.4} | {which} | {single:.4} | {ratio:.4} |"
+                "| {seed} | {k} | {d:.4} | {ms:.0} | {tl:.4} | {best:.4} | {which} | {single:.4} | {single_tl:.4} | {ratio:.4} |"
             );
         }
     }
     println!();
     println!(
-        "default / best other: mean {:.4}, worst {worst:.4}; time-limit {limit} s above the default in {tl_wins} of {cells}, below in {tl_losses}; k = n - 1 at least the best single route in {} of {seeds}",
+        "default / best other: mean {:.4}, worst {worst:.4}; time-limit {limit} s above the default in {tl_wins} of {cells}, below in {tl_losses}, above it in {tl_wins_there} of the {big_wins} cells where a 10x configuration is; k = n - 1 at least the best single route of the 10x configurations in {single_ok} of {seeds}, of those and the time-limited plan in {single_ok_all} of {seeds}",
         sum / cells as f64,
-        single_ok - (cells - seeds as usize)
     );
     Ok(())
 }
