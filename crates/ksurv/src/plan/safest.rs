@@ -315,8 +315,9 @@ pub fn safest_routes(
 }
 
 /// Most passes of [`safen`] over the route's windows. On the paper's environments (seeds 1–10,
-/// k = 1–4) a third and a fourth pass moved the default plans' mean `Survive_k` by 0.01 %
-/// (each plan within ±0.3 %), for about a fifth more instructions.
+/// k = 1–4, with the corner flips) a second pass raised the default plans' mean `Survive_k` by
+/// 0.1 % at k = 1 and 4 and less at k = 2 and 3, for about 18 % more instructions; a second pass
+/// brings about 2 % of the union weight that safening removes, the first the rest.
 pub const SAFEN_PASSES: usize = 1;
 
 /// The longest detour [`safen`] looks for, as a multiple of the window's length: its search
