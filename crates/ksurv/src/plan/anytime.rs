@@ -427,6 +427,10 @@ fn sorted_common(a: &[u32], b: &[u32]) -> usize {
     n
 }
 
+/// Kicks ([`kick_shared`]) at the end of [`polish`] when `k ≥ n − 1`, where the plan is in
+/// effect one shared route and its safety is the whole objective (one kick otherwise).
+const GATHERED_KICKS: usize = 6;
+
 /// Most rounds of [`polish`].
 const POLISH_ROUNDS: usize = 2;
 
@@ -507,13 +511,20 @@ pub(super) fn polish(
             break;
         }
     }
-    // One kick of the routes of several robots (the restart rounds kick again, each its own).
+    // Kicks of the routes of several robots (the restart rounds kick again, each its own).
     let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
-    let (kicked, v, more) =
-        kick_shared(team, table, pair_of, &paths, value, &mut rng, team.deadline)?;
-    evaluations += more;
-    if v > value {
-        (paths, value) = (kicked, v);
+    let kicks = if team.k + 1 >= pair_of.len() {
+        GATHERED_KICKS
+    } else {
+        1
+    };
+    for _ in 0..kicks {
+        let (kicked, v, more) =
+            kick_shared(team, table, pair_of, &paths, value, &mut rng, team.deadline)?;
+        evaluations += more;
+        if v > value {
+            (paths, value) = (kicked, v);
+        }
     }
     Ok((value > first.value).then_some(Polished {
         paths,
