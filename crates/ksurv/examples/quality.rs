@@ -1,9 +1,11 @@
-//! Issue I's quality table: on the paper's environment (seeds 1..=S, n = 5, k = 1..=4), the
+//! Issue I's quality table: on the paper's environment (seeds 1..=S, n = 5, k = 1..=4 unless
+//! told otherwise), the
 //! default plan against configurations with a 10× or larger budget, `--time-limit 1`, and n
 //! robots on the best single route found by the default and the 10× configurations, and by the
 //! time-limited plan. Prints a Markdown table and a summary.
 //!
-//! `cargo run --release -p ksurv --example quality -- [SEEDS] [TIME_LIMIT_S]`
+//! `cargo run --release -p ksurv --example quality -- [SEEDS] [TIME_LIMIT_S] [K_MIN] [K_MAX]`
+//! (defaults 10, 1, 1, 4; `-- 10 1 5 5` gives the k = n rows).
 //!
 //! With `QUALITY_DEFAULT_ONLY=1` set, it prints only `seed k default ms time-limited` per line
 //! (no big configurations), for quick comparisons of planner changes.
@@ -18,6 +20,16 @@ fn main() -> Result<(), ksurv::Error> {
     let mut args = std::env::args().skip(1);
     let seeds: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(10);
     let limit: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let k_min: usize = args
+        .next()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+        .clamp(1, 5);
+    let k_max: usize = args
+        .next()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4)
+        .clamp(k_min, 5);
     let big = |generate| HeuristicOptions {
         generate,
         candidates: 400,
@@ -44,9 +56,9 @@ fn main() -> Result<(), ksurv::Error> {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let (mut worst, mut sum, mut cells) = (f64::INFINITY, 0.0, 0);
     let (mut tl_wins, mut tl_losses, mut single_ok, mut single_ok_all) = (0, 0, 0, 0);
-    let (mut big_wins, mut tl_wins_there) = (0, 0);
+    let (mut big_wins, mut tl_wins_there, mut single_cells) = (0, 0, 0);
     for seed in 1..=seeds {
-        for k in 1..=4 {
+        for k in k_min..=k_max {
             let problem = ksurv::paper::environment(seed, 5, k);
             let g = &problem.map.graph;
             let base = HeuristicOptions {
@@ -111,7 +123,8 @@ fn main() -> Result<(), ksurv::Error> {
                     tl_wins_there += 1;
                 }
             }
-            if k == 4 {
+            if k >= 4 {
+                single_cells += 1;
                 single_ok += usize::from(d >= single * (1.0 - 1e-12));
                 single_ok_all += usize::from(d >= single.max(single_tl) * (1.0 - 1e-12));
             }
@@ -122,7 +135,7 @@ fn main() -> Result<(), ksurv::Error> {
     }
     println!();
     println!(
-        "default / best other: mean {:.4}, worst {worst:.4}; time-limit {limit} s above the default in {tl_wins} of {cells}, below in {tl_losses}, above it in {tl_wins_there} of the {big_wins} cells where a 10x configuration is; k = n - 1 at least the best single route of the 10x configurations in {single_ok} of {seeds}, of those and the time-limited plan in {single_ok_all} of {seeds}",
+        "default / best other: mean {:.4}, worst {worst:.4}; time-limit {limit} s above the default in {tl_wins} of {cells}, below in {tl_losses}, above it in {tl_wins_there} of the {big_wins} cells where a 10x configuration is; k >= n - 1 at least the best single route of the 10x configurations in {single_ok} of {single_cells}, of those and the time-limited plan in {single_ok_all} of {single_cells}",
         sum / cells as f64,
     );
     Ok(())

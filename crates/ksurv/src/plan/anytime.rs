@@ -116,6 +116,7 @@ pub(super) fn restarts(
                 &best.paths,
                 best.value,
                 &mut rng,
+                KICK,
                 Some(deadline),
             )?;
             best.evaluations += evaluations;
@@ -202,11 +203,11 @@ fn move_route(
     Ok((moved, v))
 }
 
-/// How far [`kick_shared`] perturbs each trap weight: a factor drawn from `1 ± KICK`.
+/// How far [`kick_shared`] perturbs each trap weight by default: a factor drawn from `1 ± KICK`.
 const KICK: f64 = 0.5;
 
 /// Each route of several robots in `paths` (value `value`) safened under trap weights perturbed
-/// by random factors in `1 ± KICK`, then safened for itself; every robot of the route moves to
+/// by random factors in `1 ± scale`, then safened for itself; every robot of the route moves to
 /// the result when that raises `Survive_k`. Returns the plan, its value and the evaluations.
 ///
 /// Errors only as the evaluation does.
@@ -218,6 +219,7 @@ fn kick_shared(
     paths: &[Vec<VertexId>],
     value: f64,
     rng: &mut ChaCha8Rng,
+    scale: f64,
     deadline: Option<Instant>,
 ) -> Result<(Vec<Vec<VertexId>>, f64, u64)> {
     use rand::Rng;
@@ -232,7 +234,7 @@ fn kick_shared(
         let noisy: Vec<f64> = table
             .weight
             .iter()
-            .map(|&w| w * rng.random_range(1.0 - KICK..1.0 + KICK))
+            .map(|&w| w * rng.random_range(1.0 - scale..1.0 + scale))
             .collect();
         let kicked = safen(g, table, &noisy, route.clone(), &SAFEN_WINDOWS, deadline);
         let p = safen(g, table, &table.weight, kicked, &SAFEN_WINDOWS, deadline);
@@ -431,6 +433,11 @@ fn sorted_common(a: &[u32], b: &[u32]) -> usize {
 /// effect one shared route and its safety is the whole objective (one kick otherwise).
 const GATHERED_KICKS: usize = 6;
 
+/// The perturbation scales of those kicks, in turn. Over seeds 1..10 of the paper's environment
+/// at k = 4 and 5 these found routes at least as safe as six kicks of scale [`KICK`] on every
+/// seed, and safer on seeds 2 and 7; twelve kicks of scale [`KICK`] found nothing more than six.
+const GATHERED_SCALES: [f64; 3] = [KICK, 0.8, 0.95];
+
 /// Most rounds of [`polish`].
 const POLISH_ROUNDS: usize = 2;
 
@@ -513,14 +520,23 @@ pub(super) fn polish(
     }
     // Kicks of the routes of several robots (the restart rounds kick again, each its own).
     let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
-    let kicks = if team.k + 1 >= pair_of.len() {
-        GATHERED_KICKS
-    } else {
-        1
-    };
-    for _ in 0..kicks {
-        let (kicked, v, more) =
-            kick_shared(team, table, pair_of, &paths, value, &mut rng, team.deadline)?;
+    let gathered = team.k + 1 >= pair_of.len();
+    for i in 0..if gathered { GATHERED_KICKS } else { 1 } {
+        let scale = if gathered {
+            GATHERED_SCALES[i % GATHERED_SCALES.len()]
+        } else {
+            KICK
+        };
+        let (kicked, v, more) = kick_shared(
+            team,
+            table,
+            pair_of,
+            &paths,
+            value,
+            &mut rng,
+            scale,
+            team.deadline,
+        )?;
         evaluations += more;
         if v > value {
             (paths, value) = (kicked, v);
