@@ -530,3 +530,25 @@ fn add_hits(model: &TrapModel, slot: &mut Slot, sign: i32) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::sorted_difference;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The merge against set differences from the definition.
+        #[test]
+        fn sorted_difference_is_the_set_differences(
+            a in proptest::collection::btree_set(0u32..200, 0..80),
+            b in proptest::collection::btree_set(0u32..200, 0..80),
+        ) {
+            let (va, vb): (Vec<u32>, Vec<u32>) = (a.iter().copied().collect(), b.iter().copied().collect());
+            let (only_a, only_b) = sorted_difference(&va, &vb);
+            let want_a: Vec<u32> = a.difference(&b).copied().collect();
+            let want_b: Vec<u32> = b.difference(&a).copied().collect();
+            prop_assert_eq!(&only_a, &want_a, "a = {:?}, b = {:?}", va, vb);
+            prop_assert_eq!(&only_b, &want_b, "a = {:?}, b = {:?}", va, vb);
+        }
+    }
+}
