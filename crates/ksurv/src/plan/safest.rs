@@ -506,8 +506,21 @@ pub fn flip_corners(
             // The best flip at this corner: (gain, start, end, interior).
             let mut best: Option<(f64, usize, usize, Vec<VertexId>)> = None;
             for p in 1..=run_in {
+                // The fall of the union from taking out the sides `route[s + 1..e]`, kept as
+                // `q` grows (each `q` takes out one more vertex, in the route's order, so the
+                // sum is term for term that of taking the side out at once).
+                let mut fall = 0.0;
+                take_out(table, base, &mut count, &route[t - p + 1..=t], &mut fall);
                 for q in 1..=run_out {
                     let (s, e) = (t - p, t + q);
+                    if q > 1 {
+                        take_out(table, base, &mut count, &route[e - 1..e], &mut fall);
+                    }
+                    // The new sides only add traps, so the fall bounds the gain: below the
+                    // best so far (or the threshold), the flip cannot be taken.
+                    if fall <= best.as_ref().map_or(1e-12, |x| x.0) {
+                        continue;
+                    }
                     alt.clear();
                     let mut u = route[s];
                     let ok =
@@ -527,11 +540,18 @@ pub fn flip_corners(
                     {
                         continue;
                     }
-                    let gain = flip_gain(table, base, &mut count, &route[s + 1..e], &alt);
+                    let gain = flip_gain(table, base, &mut count, fall, &alt);
                     if gain > 1e-12 * (1.0 + gain.abs()) && best.as_ref().is_none_or(|x| gain > x.0)
                     {
                         best = Some((gain, s, e, alt.clone()));
                     }
+                }
+                for &v in &route[t - p + 1..t + run_out] {
+                    table
+                        .at
+                        .row(v as usize)
+                        .iter()
+                        .for_each(|&c| count[c as usize] += 1);
                 }
             }
             if let Some((_, s, e, interior)) = best {
@@ -563,24 +583,30 @@ pub fn flip_corners(
     route
 }
 
-/// The fall of the union weight under `base` when the route vertices `old` (counted in
-/// `count`, traps met per trap) give way to `new`; `count` is as before on return.
-fn flip_gain(
-    table: &ArcTraps,
-    base: &[f64],
-    count: &mut [u32],
-    old: &[VertexId],
-    new: &[VertexId],
-) -> f64 {
-    let mut gain = 0.0;
+/// Takes the route vertices `old` out of `count` (traps met per trap), adding to `fall` the
+/// weight under `base` of each trap no vertex meets any more.
+fn take_out(table: &ArcTraps, base: &[f64], count: &mut [u32], old: &[VertexId], fall: &mut f64) {
     for &v in old {
         for &c in table.at.row(v as usize) {
             count[c as usize] -= 1;
             if count[c as usize] == 0 {
-                gain += base[c as usize];
+                *fall += base[c as usize];
             }
         }
     }
+}
+
+/// The fall of the union weight under `base` when the vertices `new` join a route whose
+/// `count` already lacks the vertices they replace (whose removal made the union fall by
+/// `fall`); `count` is as before on return.
+fn flip_gain(
+    table: &ArcTraps,
+    base: &[f64],
+    count: &mut [u32],
+    fall: f64,
+    new: &[VertexId],
+) -> f64 {
+    let mut gain = fall;
     for &v in new {
         for &c in table.at.row(v as usize) {
             if count[c as usize] == 0 {
@@ -595,13 +621,6 @@ fn flip_gain(
             .row(v as usize)
             .iter()
             .for_each(|&c| count[c as usize] -= 1);
-    }
-    for &v in old {
-        table
-            .at
-            .row(v as usize)
-            .iter()
-            .for_each(|&c| count[c as usize] += 1);
     }
     gain
 }
