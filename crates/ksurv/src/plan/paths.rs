@@ -269,6 +269,32 @@ impl Dijkstra {
         t: VertexId,
         within: impl Fn(VertexId) -> bool,
     ) -> Option<Vec<VertexId>> {
+        self.path_within_by(g, |a| w[a], s, t, within)
+    }
+
+    /// [`Dijkstra::path_within`] with the arc weights given by `w(arc)`, asked only for the arcs
+    /// into vertices `within` (so that a caller can compute them lazily).
+    ///
+    /// ```
+    /// use ksurv::graph::Graph;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0), (0, 2, 5.0)]);
+    /// let mut d = ksurv::plan::paths::Dijkstra::default();
+    /// let mut asked = 0;
+    /// let w = |a: usize| {
+    ///     asked += 1;
+    ///     g.arc_lengths()[a]
+    /// };
+    /// assert_eq!(d.path_within_by(&g, w, 0, 2, |_| true), Some(vec![0, 1, 2]));
+    /// assert!(asked > 0);
+    /// ```
+    pub fn path_within_by(
+        &mut self,
+        g: &Graph,
+        mut w: impl FnMut(usize) -> f64,
+        s: VertexId,
+        t: VertexId,
+        within: impl Fn(VertexId) -> bool,
+    ) -> Option<Vec<VertexId>> {
         let (open, closed) = self.marks.begin(g.num_vertices(), s);
         let m = &mut self.marks;
         let mut heap = Heap {
@@ -292,7 +318,7 @@ impl Dijkstra {
                 if !within(v as VertexId) {
                     continue;
                 }
-                let nd = d + w[a];
+                let nd = d + w(a);
                 let reached = m.stamp[v] >= open;
                 let dv = if reached { m.dist[v] } else { f64::INFINITY };
                 if nd < dv || (nd == dv && m.stamp[v] == open && u < m.parent[v]) {

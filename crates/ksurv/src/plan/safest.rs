@@ -395,7 +395,6 @@ pub fn safen(
                         route[b..].iter().for_each(|&v| out.moved(v, true));
                     }
                 }
-                out.settle();
                 at = Some((a, b));
                 // Detours of at most DETOUR times the window's length: the vertices whose
                 // distances to the window's ends sum to no more (as the crow flies).
@@ -406,7 +405,9 @@ pub fn safen(
                     let (xa, ya, xb, yb) = (c[0] - ea[0], c[1] - ea[1], c[0] - eb[0], c[1] - eb[1]);
                     (xa * xa + ya * ya).sqrt() + (xb * xb + yb * yb).sqrt() <= reach
                 };
-                if let Some(detour) = search.path_within(g, &out.w, route[a], route[b], within) {
+                if let Some(detour) =
+                    search.path_within_by(g, |arc| out.weight(arc), route[a], route[b], within)
+                {
                     if detour[..] != route[a..=b] {
                         let mut cand = route[..a].to_vec();
                         cand.extend_from_slice(&detour);
@@ -626,9 +627,12 @@ fn flip_gain(
 }
 
 /// The arc weights of a [`safen`] window: `len + Σ charge_c` over each arc's new traps `c` that
-/// no vertex outside the window meets, kept as vertices join and leave the outside. An arc whose
-/// traps changed is summed again from its row, so the weights are those of a fresh sum, bit for
-/// bit, whatever the order of the moves (exact ties stay ties).
+/// no vertex outside the window meets, kept as vertices join and leave the outside. Weights are
+/// summed only when the window's search asks for them: an arc none of whose traps changed
+/// since the last [`Outside::reset`] has its full weight (summed once), the others are summed
+/// from their rows and kept until a trap of theirs changes again. So the weights are those of a
+/// fresh sum, bit for bit, whatever the order of the moves (exact ties stay ties), and arcs the
+/// search never reaches are never summed.
 struct Outside<'t> {
     table: &'t ArcTraps,
     len: &'t [f64],
@@ -636,31 +640,40 @@ struct Outside<'t> {
     charge: Vec<f64>,
     /// Outside vertices at each trap.
     count: Vec<u32>,
-    /// The window's arc weights (up to date after [`Outside::settle`]).
-    w: Vec<f64>,
-    /// The weights with no vertex outside.
-    full: Vec<f64>,
-    /// Arcs to sum again, and a flag per arc.
-    dirty: Vec<u32>,
-    is_dirty: Vec<bool>,
+    /// Each arc's weights, in one place for the search's scattered reads.
+    arcs: Vec<ArcWeight>,
+    /// Never 0 (the mark of nothing).
+    epoch: u32,
+}
+
+/// One arc's entry in [`Outside`].
+#[derive(Clone, Copy)]
+struct ArcWeight {
+    /// The weight with no vertex outside (NaN until summed).
+    full: f64,
+    /// The weight for the current outside, where `kept` is the epoch.
+    w: f64,
+    /// The epoch in which a trap of the arc last changed.
+    changed: u32,
+    kept: u32,
 }
 
 impl<'t> Outside<'t> {
     fn new(table: &'t ArcTraps, len: &'t [f64], charge: Vec<f64>) -> Outside<'t> {
-        let nt = table.weight.len();
-        let mut out = Outside {
+        let unknown = ArcWeight {
+            full: f64::NAN,
+            w: 0.0,
+            changed: 0,
+            kept: 0,
+        };
+        Outside {
             table,
             len,
             charge,
-            count: vec![0; nt],
-            w: Vec::new(),
-            full: Vec::new(),
-            dirty: Vec::new(),
-            is_dirty: vec![false; len.len()],
-        };
-        out.full = (0..len.len()).map(|arc| out.sum(arc)).collect();
-        out.w = out.full.clone();
-        out
+            count: vec![0; table.weight.len()],
+            arcs: vec![unknown; len.len()],
+            epoch: 1,
+        }
     }
 
     /// `len + Σ charge_c` over the arc's new traps that no outside vertex meets.
@@ -674,14 +687,38 @@ impl<'t> Outside<'t> {
         x
     }
 
+    /// The weight of `arc` for the current outside.
+    fn weight(&mut self, arc: usize) -> f64 {
+        let e = self.arcs[arc];
+        if e.changed != self.epoch {
+            // No trap of the arc met outside (all were 0 at the reset, none changed since).
+            if e.full.is_nan() {
+                let full = self.sum(arc);
+                self.arcs[arc].full = full;
+                return full;
+            }
+            e.full
+        } else if e.kept != self.epoch {
+            let w = self.sum(arc);
+            let slot = &mut self.arcs[arc];
+            (slot.w, slot.kept) = (w, self.epoch);
+            w
+        } else {
+            e.w
+        }
+    }
+
     /// No vertex outside: every trap counted.
     fn reset(&mut self) {
         self.count.iter_mut().for_each(|c| *c = 0);
-        self.w.copy_from_slice(&self.full);
-        for &arc in &self.dirty {
-            self.is_dirty[arc as usize] = false;
+        if self.epoch == u32::MAX {
+            self.arcs
+                .iter_mut()
+                .for_each(|a| (a.changed, a.kept) = (0, 0));
+            self.epoch = 1;
+        } else {
+            self.epoch += 1;
         }
-        self.dirty.clear();
     }
 
     /// `v` joins (`add`) or leaves the outside.
@@ -697,22 +734,11 @@ impl<'t> Outside<'t> {
             };
             if flips {
                 for &arc in self.table.arcs_of.row(c as usize) {
-                    if !std::mem::replace(&mut self.is_dirty[arc as usize], true) {
-                        self.dirty.push(arc);
-                    }
+                    let slot = &mut self.arcs[arc as usize];
+                    (slot.changed, slot.kept) = (self.epoch, 0);
                 }
             }
         }
-    }
-
-    /// Sums again the arcs whose traps changed.
-    fn settle(&mut self) {
-        for i in 0..self.dirty.len() {
-            let arc = self.dirty[i] as usize;
-            self.w[arc] = self.sum(arc);
-            self.is_dirty[arc] = false;
-        }
-        self.dirty.clear();
     }
 }
 
@@ -752,7 +778,7 @@ mod tests {
                     outside[v as usize] -= 1;
                 }
                 out.moved(v, add);
-                out.settle();
+                // All weights were kept from the moves before: this one must have renewed them.
                 for arc in 0..g.num_arcs() {
                     let mut fresh = g.arc_lengths()[arc];
                     for &c in table.new.row(arc) {
@@ -764,13 +790,21 @@ mod tests {
                         }
                     }
                     assert_eq!(
-                        out.w[arc], fresh,
+                        out.weight(arc),
+                        fresh,
                         "seed {seed}, arc {arc}, outside {outside:?}"
                     );
                 }
             }
             out.reset();
-            assert_eq!(out.w, out.full, "seed {seed}");
+            for arc in 0..g.num_arcs() {
+                let full = table
+                    .new
+                    .row(arc)
+                    .iter()
+                    .fold(g.arc_lengths()[arc], |x, &c| x + charge[c as usize]);
+                assert_eq!(out.weight(arc), full, "seed {seed}, arc {arc} after reset");
+            }
         }
     }
 }
