@@ -343,12 +343,14 @@ pub const SAFEN_LIGHT: [usize; 2] = [2, 4];
 /// of the route does not meet; the detour is kept (loops removed) when the route's exact union
 /// weight under `base` falls. Repeats while a pass improves, at most [`SAFEN_PASSES`] passes.
 ///
-/// The window's arc weights are kept up to date as it slides ([`Outside`]): a step changes only
-/// the arcs that enter the traps whose count of outside vertices falls to or rises from zero.
+/// The window's arc weights are summed lazily and kept as it slides ([`Outside`]): only the arcs
+/// its search reaches are summed, and a step invalidates only the arcs that enter the traps
+/// whose count of outside vertices falls to or rises from zero.
 ///
-/// Complexity: per window, one Dijkstra, plus `O(Σ_c |arcs_of(c)|)` over the traps that the
-/// window's step uncovers or covers (over all traps met outside the window at the first window
-/// of each size, and after each improvement).
+/// Complexity: per window, one Dijkstra inside the detour ellipse (each arc it reaches summed
+/// over its new traps at most once until invalidated), plus `O(Σ_c |arcs_of(c)|)` over the
+/// traps that the window's step uncovers or covers (over all traps met outside the window at the
+/// first window of each size, and after each improvement that cuts a loop).
 pub fn safen(
     g: &Graph,
     table: &ArcTraps,
