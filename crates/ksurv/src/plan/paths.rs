@@ -162,10 +162,13 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
             let v = g.arc_target(a);
             let nd = d + w[a];
             let dv = &mut dist[v as usize];
-            if nd < *dv || (nd == *dv && !done[v as usize] && u < parent[v as usize]) {
+            if nd < *dv {
                 *dv = nd;
                 parent[v as usize] = u;
                 heap.push(Item::new(nd, v));
+            } else if nd == *dv && !done[v as usize] && u < parent[v as usize] {
+                // A tie: the smaller parent, and no second item (`(nd, v)` is in the heap).
+                parent[v as usize] = u;
             }
         }
     }
@@ -321,11 +324,14 @@ impl Dijkstra {
                 let nd = d + w(a);
                 let reached = m.stamp[v] >= open;
                 let dv = if reached { m.dist[v] } else { f64::INFINITY };
-                if nd < dv || (nd == dv && m.stamp[v] == open && u < m.parent[v]) {
+                if nd < dv {
                     m.dist[v] = nd;
                     m.parent[v] = u;
                     m.stamp[v] = open;
                     heap.push(Item::new(nd, v as VertexId));
+                } else if nd == dv && m.stamp[v] == open && u < m.parent[v] {
+                    // A tie: the smaller parent, and no second item (`(nd, v)` is in the heap).
+                    m.parent[v] = u;
                 }
             }
         }
