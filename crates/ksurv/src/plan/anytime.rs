@@ -300,16 +300,7 @@ fn safened_routes(
         // A route of several robots is safened for itself; a route of one robot both for
         // itself and away from the others.
         let shared = paths.iter().filter(|p| *p == route).count() > 1;
-        let safer = match alone.get(&(shared, route.clone())) {
-            Some(p) => p.clone(),
-            None => {
-                let windows: &[usize] = if shared { &SAFEN_WINDOWS } else { &SAFEN_LIGHT };
-                let p = safen(g, table, &table.weight, route.clone(), windows, deadline);
-                alone.insert((shared, route.clone()), p.clone());
-                alone.insert((shared, p.clone()), p.clone());
-                p
-            }
-        };
+        let safer = safened_alone(g, table, alone, shared, route, deadline);
         out.push((pi, route.clone(), safer));
         if !shared && routes.len() > 1 {
             let mut apart = table.weight.clone();
@@ -325,6 +316,27 @@ fn safened_routes(
         }
     }
     out
+}
+
+/// `route` safened for itself, with [`SAFEN_WINDOWS`] for a route of several robots (`shared`)
+/// and [`SAFEN_LIGHT`] for a route of one, through the cache `alone` (by whether shared, and
+/// route): a route found there is not safened again, nor is one that safening returned.
+fn safened_alone(
+    g: &crate::graph::Graph,
+    table: &ArcTraps,
+    alone: &mut HashMap<(bool, Vec<VertexId>), Vec<VertexId>>,
+    shared: bool,
+    route: &[VertexId],
+    deadline: Option<Instant>,
+) -> Vec<VertexId> {
+    if let Some(p) = alone.get(&(shared, route.to_vec())) {
+        return p.clone();
+    }
+    let windows: &[usize] = if shared { &SAFEN_WINDOWS } else { &SAFEN_LIGHT };
+    let p = safen(g, table, &table.weight, route.to_vec(), windows, deadline);
+    alone.insert((shared, route.to_vec()), p.clone());
+    alone.insert((shared, p.clone()), p.clone());
+    p
 }
 
 /// A polished plan ([`polish`]).
@@ -387,23 +399,7 @@ fn gather_route(
         if team.deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
-        let key = (true, start.clone());
-        let p = match alone.get(&key) {
-            Some(p) => p.clone(),
-            None => {
-                let p = safen(
-                    g,
-                    table,
-                    &table.weight,
-                    start.clone(),
-                    &SAFEN_WINDOWS,
-                    team.deadline,
-                );
-                alone.insert(key, p.clone());
-                alone.insert((true, p.clone()), p.clone());
-                p
-            }
-        };
+        let p = safened_alone(g, table, alone, true, start, team.deadline);
         let u = table.union(&table.weight, &p);
         if best.as_ref().is_none_or(|b| u < b.0) {
             best = Some((u, p));
@@ -520,9 +516,9 @@ pub(super) fn polish(
     }
     // Kicks of the routes of several robots (the restart rounds kick again, each its own).
     let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
-    let gathered = team.k + 1 >= pair_of.len();
-    for i in 0..if gathered { GATHERED_KICKS } else { 1 } {
-        let scale = if gathered {
+    let one_route = team.k + 1 >= pair_of.len();
+    for i in 0..if one_route { GATHERED_KICKS } else { 1 } {
+        let scale = if one_route {
             GATHERED_SCALES[i % GATHERED_SCALES.len()]
         } else {
             KICK

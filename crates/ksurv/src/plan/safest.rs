@@ -484,12 +484,8 @@ pub fn flip_corners(
     };
     let mut count = vec![0u32; table.weight.len()];
     let mut on = vec![0u32; g.num_vertices()];
-    for &v in &route {
-        on[v as usize] += 1;
-        for &c in table.at.row(v as usize) {
-            count[c as usize] += 1;
-        }
-    }
+    route.iter().for_each(|&v| on[v as usize] += 1);
+    shift_traps(table, &mut count, &route, true);
     let mut alt: Vec<VertexId> = Vec::new();
     for _ in 0..SWEEPS {
         let mut improved = false;
@@ -549,31 +545,13 @@ pub fn flip_corners(
                         best = Some((gain, s, e, alt.clone()));
                     }
                 }
-                for &v in &route[t - p + 1..t + run_out] {
-                    table
-                        .at
-                        .row(v as usize)
-                        .iter()
-                        .for_each(|&c| count[c as usize] += 1);
-                }
+                shift_traps(table, &mut count, &route[t - p + 1..t + run_out], true);
             }
             if let Some((_, s, e, interior)) = best {
-                for &v in &route[s + 1..e] {
-                    on[v as usize] -= 1;
-                    table
-                        .at
-                        .row(v as usize)
-                        .iter()
-                        .for_each(|&c| count[c as usize] -= 1);
-                }
-                for &v in &interior {
-                    on[v as usize] += 1;
-                    table
-                        .at
-                        .row(v as usize)
-                        .iter()
-                        .for_each(|&c| count[c as usize] += 1);
-                }
+                route[s + 1..e].iter().for_each(|&v| on[v as usize] -= 1);
+                interior.iter().for_each(|&v| on[v as usize] += 1);
+                shift_traps(table, &mut count, &route[s + 1..e], false);
+                shift_traps(table, &mut count, &interior, true);
                 route.splice(s + 1..e, interior);
                 improved = true;
             }
@@ -618,14 +596,21 @@ fn flip_gain(
             count[c as usize] += 1;
         }
     }
-    for &v in new {
-        table
-            .at
-            .row(v as usize)
-            .iter()
-            .for_each(|&c| count[c as usize] -= 1);
-    }
+    shift_traps(table, count, new, false);
     gain
+}
+
+/// Adds the vertices `vs` to `count` (traps met per trap), or takes them out.
+fn shift_traps(table: &ArcTraps, count: &mut [u32], vs: &[VertexId], add: bool) {
+    for &v in vs {
+        for &c in table.at.row(v as usize) {
+            if add {
+                count[c as usize] += 1;
+            } else {
+                count[c as usize] -= 1;
+            }
+        }
+    }
 }
 
 /// The arc weights of a [`safen`] window: `len + Σ charge_c` over each arc's new traps `c` that
