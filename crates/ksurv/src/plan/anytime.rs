@@ -22,6 +22,7 @@ use super::heuristic::HeuristicOptions;
 use super::improve::Candidate;
 use super::paths::PathFinder;
 use super::safest::{safen, ArcTraps, SAFEN_LIGHT, SAFEN_WINDOWS};
+use super::slide::slide_steps;
 use super::team::{Team, TeamRun};
 use crate::graph::VertexId;
 use crate::traps::{Forbid, ForbidScratch};
@@ -237,7 +238,12 @@ fn kick_shared(
             .map(|&w| w * rng.random_range(1.0 - scale..1.0 + scale))
             .collect();
         let kicked = safen(g, table, &noisy, route.clone(), &SAFEN_WINDOWS, deadline);
-        let p = safen(g, table, &table.weight, kicked, &SAFEN_WINDOWS, deadline);
+        let p = slide_steps(
+            g,
+            table,
+            &table.weight,
+            safen(g, table, &table.weight, kicked, &SAFEN_WINDOWS, deadline),
+        );
         if p == route {
             continue;
         }
@@ -311,7 +317,12 @@ fn safened_routes(
                     }
                 }
             }
-            let p = safen(g, table, &apart, route.clone(), &SAFEN_LIGHT, deadline);
+            let p = slide_steps(
+                g,
+                table,
+                &apart,
+                safen(g, table, &apart, route.clone(), &SAFEN_LIGHT, deadline),
+            );
             out.push((pi, route.clone(), p));
         }
     }
@@ -333,7 +344,12 @@ fn safened_alone(
         return p.clone();
     }
     let windows: &[usize] = if shared { &SAFEN_WINDOWS } else { &SAFEN_LIGHT };
-    let p = safen(g, table, &table.weight, route.to_vec(), windows, deadline);
+    let p = slide_steps(
+        g,
+        table,
+        &table.weight,
+        safen(g, table, &table.weight, route.to_vec(), windows, deadline),
+    );
     alone.insert((shared, route.to_vec()), p.clone());
     alone.insert((shared, p.clone()), p.clone());
     p

@@ -21,4 +21,5 @@ mod pool;
 pub mod safest;
 pub mod score;
 pub mod select;
+pub mod slide;
 mod team;

@@ -24,6 +24,7 @@
 //! guides the search.
 
 use super::paths::{dijkstra, Dijkstra};
+use super::slide::slide_steps;
 use crate::graph::{Graph, VertexId};
 use crate::traps::{Csr, TrapModel};
 use std::time::Instant;
@@ -306,7 +307,12 @@ pub fn safest_routes(
     if let Some(p) = safest {
         if !expired() {
             offer(
-                safen(g, table, &table.weight, p, &SAFEN_WINDOWS, deadline),
+                slide_steps(
+                    g,
+                    table,
+                    &table.weight,
+                    safen(g, table, &table.weight, p, &SAFEN_WINDOWS, deadline),
+                ),
                 &mut out,
             );
         }
@@ -601,7 +607,7 @@ fn flip_gain(
 }
 
 /// Adds the vertices `vs` to `count` (traps met per trap), or takes them out.
-fn shift_traps(table: &ArcTraps, count: &mut [u32], vs: &[VertexId], add: bool) {
+pub(super) fn shift_traps(table: &ArcTraps, count: &mut [u32], vs: &[VertexId], add: bool) {
     for &v in vs {
         for &c in table.at.row(v as usize) {
             if add {
