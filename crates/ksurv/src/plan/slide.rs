@@ -378,7 +378,7 @@ mod tests {
             .collect();
         rows[0].replace_range(0..1, ".");
         rows[h - 1].replace_range(w - 1..w, ".");
-        let neighbours = if seed % 3 == 0 { 8 } else { 4 };
+        let neighbours = if seed.is_multiple_of(3) { 8 } else { 4 };
         let map = crate::maps::grid::from_rows(&rows, neighbours, "x", "grid").unwrap();
         let radius = rng.random_range(0.5..2.5);
         let model = TrapModel::Fixed(crate::traps::disc::build_disc(&map, radius, 0.1));
@@ -490,16 +490,16 @@ mod tests {
             let ctx = format!("seed {seed}: {route:?} -> {out:?}");
             assert_eq!(out.first(), route.first(), "{ctx}");
             assert_eq!(out.last(), route.last(), "{ctx}");
-            assert!(
-                out.windows(2).all(|w| g.arc(w[0], w[1]).is_some()),
-                "{ctx}"
-            );
+            assert!(out.windows(2).all(|w| g.arc(w[0], w[1]).is_some()), "{ctx}");
             let distinct: BTreeSet<VertexId> = out.iter().copied().collect();
             assert_eq!(distinct.len(), out.len(), "{ctx}");
             let (a, b) = (union(&table, &base, &route), union(&table, &base, &out));
             assert!(b <= a + 1e-9, "{ctx}: {a} -> {b}");
             lowered += usize::from(b < a - 1e-9);
         }
-        assert!(lowered > 10, "slides lowered the union of only {lowered} routes");
+        assert!(
+            lowered > 10,
+            "slides lowered the union of only {lowered} routes"
+        );
     }
 }
