@@ -214,7 +214,8 @@ impl<'a> Slides<'a> {
                 shift_traps(self.table, &mut self.count, &route[i + 1..=j], false);
                 shift_traps(self.table, &mut self.count, &moved, true);
                 route.splice(i + 1..=j, moved);
-                self.index(route);
+                // The steps `i..=j` turned (step `d` moved to `i`), vertices `i + 1..=j` moved.
+                self.reindex(route, i, j + 1);
                 improved = true;
             }
         }
@@ -298,32 +299,53 @@ impl<'a> Slides<'a> {
     /// Positions, steps and moved vertices of `route`; `false` when it has more than
     /// [`MAX_DIRECTIONS`] distinct steps.
     fn index(&mut self, route: &[VertexId]) -> bool {
-        for (t, &v) in route.iter().enumerate() {
-            self.pos[v as usize] = t as u32;
-        }
         let g = self.g;
         self.dirs.clear();
-        self.steps.clear();
-        self.back.clear();
         for w in route.windows(2) {
             let (a, b) = (g.coord(w[0]), g.coord(w[1]));
             let d = [b[0] - a[0], b[1] - a[1]];
-            let at = match self.dirs.iter().position(|&e| e == d) {
-                Some(at) => at,
-                None if self.dirs.len() < MAX_DIRECTIONS => {
-                    self.dirs.push(d);
-                    self.dirs.len() - 1
+            if !self.dirs.contains(&d) {
+                if self.dirs.len() == MAX_DIRECTIONS {
+                    return false;
                 }
-                None => return false,
-            };
-            self.steps.push(at as u8);
-            self.back
-                .push(g.arc(w[1], w[0]).expect("an arc back") as u32);
+                self.dirs.push(d);
+            }
         }
-        self.moves.clear();
-        for &v in route {
-            for di in 0..self.dirs.len() {
-                let m = match self.toward(v, self.dirs[di]) {
+        let (n, nd) = (route.len(), self.dirs.len());
+        self.steps.resize(n - 1, 0);
+        self.back.resize(n - 1, 0);
+        let none = Move {
+            to: 0,
+            arc: NONE,
+            back: NONE,
+            linked: false,
+        };
+        self.moves.resize(n * nd, none);
+        self.reindex(route, 0, n - 1);
+        true
+    }
+
+    /// [`Slides::index`] of the vertices `route[from..=to]`, the only ones a slide changed
+    /// (it keeps the route's length and its set of steps).
+    fn reindex(&mut self, route: &[VertexId], from: usize, to: usize) {
+        let g = self.g;
+        let nd = self.dirs.len();
+        for t in from..=to {
+            let v = route[t];
+            self.pos[v as usize] = t as u32;
+            if let Some(&next) = route.get(t + 1) {
+                let (a, b) = (g.coord(v), g.coord(next));
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let at = self
+                    .dirs
+                    .iter()
+                    .position(|&e| e == d)
+                    .expect("a known step");
+                self.steps[t] = at as u8;
+                self.back[t] = g.arc(next, v).expect("an arc back") as u32;
+            }
+            for di in 0..nd {
+                self.moves[t * nd + di] = match self.toward(v, self.dirs[di]) {
                     Some((arc, to)) => Move {
                         to,
                         arc: arc as u32,
@@ -337,18 +359,16 @@ impl<'a> Slides<'a> {
                         linked: false,
                     },
                 };
-                self.moves.push(m);
             }
         }
-        let nd = self.dirs.len();
-        for t in 0..route.len() - 1 {
+        // Links of the moved steps `t → t + 1`, which depend on both ends.
+        for t in from.saturating_sub(1)..to.min(route.len() - 1) {
             for di in 0..nd {
                 let (a, b) = (self.moves[t * nd + di], self.moves[(t + 1) * nd + di]);
                 self.moves[t * nd + di].linked =
                     a.arc != NONE && b.arc != NONE && g.arc(a.to, b.to).is_some();
             }
         }
-        true
     }
 }
 
