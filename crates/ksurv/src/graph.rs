@@ -14,6 +14,8 @@ pub struct Graph {
     offsets: Vec<u32>,
     targets: Vec<VertexId>,
     lengths: Vec<f64>,
+    /// The one length of every edge, when they all have the same (as on a 4-neighbour grid).
+    uniform: Option<f64>,
 }
 
 impl Graph {
@@ -88,12 +90,31 @@ impl Graph {
         lengths.truncate(write);
         targets.shrink_to_fit();
         lengths.shrink_to_fit();
+        let uniform = lengths
+            .first()
+            .copied()
+            .filter(|&l| lengths.iter().all(|&w| w == l));
         Graph {
             coords,
             offsets,
             targets,
             lengths,
+            uniform,
         }
+    }
+
+    /// The length of every edge, when all edges have the same length (as on a 4-neighbour
+    /// grid); `None` otherwise or without edges.
+    ///
+    /// ```
+    /// use ksurv::graph::Graph;
+    /// let g = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 1.0)]);
+    /// assert_eq!(g.uniform_length(), Some(1.0));
+    /// let h = Graph::from_edges(vec![[0.0, 0.0]; 3], &[(0, 1, 1.0), (1, 2, 2.0)]);
+    /// assert_eq!(h.uniform_length(), None);
+    /// ```
+    pub fn uniform_length(&self) -> Option<f64> {
+        self.uniform
     }
 
     /// Number of vertices `|V|`.

@@ -381,6 +381,9 @@ pub(crate) struct BoundedSearch {
     dist: Vec<f64>,
     parent: Vec<VertexId>,
     heap: Heap<Item>,
+    /// The breadth-first search's current and next levels (graphs of one edge length).
+    level: Vec<VertexId>,
+    next: Vec<VertexId>,
 }
 
 impl Default for BoundedSearch {
@@ -389,6 +392,8 @@ impl Default for BoundedSearch {
             dist: Vec::new(),
             parent: Vec::new(),
             heap: Heap::new(),
+            level: Vec::new(),
+            next: Vec::new(),
         }
     }
 }
@@ -397,7 +402,10 @@ impl BoundedSearch {
     /// The tree from `source` of the vertices within `limit` (plus `1e-9`) by edge length;
     /// stops once `target` (if any) is settled.
     ///
-    /// Complexity: `O((|V'| + |E'|) log |V'|)` over the vertices `V'` reached.
+    /// Complexity: `O((|V'| + |E'|) log |V'|)` over the vertices `V'` reached; on a graph whose
+    /// edges all have one length ([`Graph::uniform_length`]), a breadth-first search whose
+    /// levels are each taken in id order: the same tree, settled in the same order, with a sort
+    /// of each level instead of the heap.
     pub(crate) fn tree(
         &mut self,
         g: &Graph,
@@ -410,12 +418,38 @@ impl BoundedSearch {
             self.dist.resize(n, f64::INFINITY);
             self.parent.resize(n, u32::MAX);
         }
-        let heap = &mut self.heap;
-        heap.clear();
         let mut settled = Vec::new();
         let mut visited = vec![source];
         self.dist[source as usize] = 0.0;
         self.parent[source as usize] = u32::MAX;
+        match g.uniform_length() {
+            Some(len) => {
+                self.breadth_first(g, source, len, limit, target, &mut settled, &mut visited)
+            }
+            None => self.by_heap(g, source, limit, target, &mut settled, &mut visited),
+        }
+        for &u in &visited {
+            self.dist[u as usize] = f64::INFINITY;
+        }
+        settled.sort_unstable_by_key(|n| n.0);
+        LocalTree {
+            limit,
+            nodes: settled,
+        }
+    }
+
+    /// [`BoundedSearch::tree`]'s search with the heap, on any graph (`source` is queued at 0).
+    fn by_heap(
+        &mut self,
+        g: &Graph,
+        source: VertexId,
+        limit: f64,
+        target: Option<VertexId>,
+        settled: &mut Vec<(VertexId, f64, VertexId)>,
+        visited: &mut Vec<VertexId>,
+    ) {
+        let heap = &mut self.heap;
+        heap.clear();
         heap.push(Item::new(0.0, source));
         while let Some(item) = heap.pop() {
             let (d, u) = (item.dist(), item.vertex());
@@ -438,14 +472,66 @@ impl BoundedSearch {
                 }
             }
         }
-        for &u in &visited {
-            self.dist[u as usize] = f64::INFINITY;
+    }
+}
+
+impl BoundedSearch {
+    /// [`BoundedSearch::tree`] on a graph whose edges all have length `len`, level by level.
+    /// The heap settles a level in id order (nearest first, then smallest id; every vertex of a
+    /// level has the same distance, the same sum of `len`s), so a vertex's parent there, the
+    /// first settled vertex to reach it, is its smallest-id neighbour on the level before; and
+    /// when the search stops at `target`, the settled vertices of its level are those of a
+    /// smaller id. Both are taken here without ordering the levels.
+    #[allow(clippy::too_many_arguments)]
+    fn breadth_first(
+        &mut self,
+        g: &Graph,
+        source: VertexId,
+        len: f64,
+        limit: f64,
+        target: Option<VertexId>,
+        settled: &mut Vec<(VertexId, f64, VertexId)>,
+        visited: &mut Vec<VertexId>,
+    ) {
+        let (mut level, mut next) = (
+            std::mem::take(&mut self.level),
+            std::mem::take(&mut self.next),
+        );
+        level.clear();
+        level.push(source);
+        let mut d = 0.0;
+        while !level.is_empty() {
+            if let Some(t) = target.filter(|&t| self.dist[t as usize] == d) {
+                settled.extend(
+                    level
+                        .iter()
+                        .filter(|&&u| u <= t)
+                        .map(|&u| (u, d, self.parent[u as usize])),
+                );
+                break;
+            }
+            let nd = d + len;
+            next.clear();
+            for &u in &level {
+                settled.push((u, d, self.parent[u as usize]));
+                if nd <= limit + 1e-9 {
+                    for &w in g.neighbors(u) {
+                        let dw = self.dist[w as usize];
+                        if dw.is_infinite() {
+                            visited.push(w);
+                            self.dist[w as usize] = nd;
+                            self.parent[w as usize] = u;
+                            next.push(w);
+                        } else if dw == nd && u < self.parent[w as usize] {
+                            self.parent[w as usize] = u;
+                        }
+                    }
+                }
+            }
+            std::mem::swap(&mut level, &mut next);
+            d = nd;
         }
-        settled.sort_unstable_by_key(|n| n.0);
-        LocalTree {
-            limit,
-            nodes: settled,
-        }
+        (self.level, self.next) = (level, next);
     }
 }
 
@@ -742,6 +828,61 @@ impl<'g> PathFinder<'g> {
 
 #[cfg(test)]
 mod tests {
+    /// On grids (one edge length), the breadth-first trees are the heap's: the same settled
+    /// vertices, distances and parents, bit for bit, with and without a target and a bound.
+    #[test]
+    fn breadth_first_trees_are_the_heaps() {
+        use super::{BoundedSearch, Graph, VertexId};
+        use rand::{Rng, SeedableRng};
+        let mut checked = 0;
+        for seed in 0..60u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let (w, h) = (rng.random_range(2..16), rng.random_range(2..16));
+            let rows: Vec<String> = (0..h)
+                .map(|_| {
+                    (0..w)
+                        .map(|_| if rng.random_bool(0.2) { '@' } else { '.' })
+                        .collect()
+                })
+                .collect();
+            let Ok(map) = crate::maps::grid::from_rows(&rows, 4, "x", "grid") else {
+                continue;
+            };
+            let g: &Graph = &map.graph;
+            if g.num_vertices() < 2 || g.uniform_length().is_none() {
+                continue;
+            }
+            let n = g.num_vertices() as VertexId;
+            let (mut bfs, mut heap) = (BoundedSearch::default(), BoundedSearch::default());
+            for _ in 0..20 {
+                let s = rng.random_range(0..n);
+                let limit = if rng.random_bool(0.3) {
+                    f64::INFINITY
+                } else {
+                    rng.random_range(0..20) as f64
+                };
+                let target = rng.random_bool(0.5).then(|| rng.random_range(0..n));
+                let a = bfs.tree(g, s, limit, target);
+                let (mut settled, mut visited) = (Vec::new(), vec![s]);
+                heap.dist.resize(g.num_vertices(), f64::INFINITY);
+                heap.parent.resize(g.num_vertices(), u32::MAX);
+                heap.dist[s as usize] = 0.0;
+                heap.parent[s as usize] = u32::MAX;
+                heap.by_heap(g, s, limit, target, &mut settled, &mut visited);
+                for &u in &visited {
+                    heap.dist[u as usize] = f64::INFINITY;
+                }
+                settled.sort_unstable_by_key(|x| x.0);
+                assert_eq!(
+                    a.nodes, settled,
+                    "seed {seed}, grid {rows:?}, source {s}, limit {limit}, target {target:?}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{checked}");
+    }
+
     use super::Heap;
     use rand::{Rng, SeedableRng};
 
