@@ -118,6 +118,7 @@ pub(super) fn restarts(
                 best.value,
                 &mut rng,
                 KICK,
+                2,
                 Some(deadline),
             )?;
             best.evaluations += evaluations;
@@ -207,9 +208,10 @@ fn move_route(
 /// How far [`kick_shared`] perturbs each trap weight by default: a factor drawn from `1 ± KICK`.
 const KICK: f64 = 0.5;
 
-/// Each route of several robots in `paths` (value `value`) safened under trap weights perturbed
-/// by random factors in `1 ± scale`, then safened for itself; every robot of the route moves to
-/// the result when that raises `Survive_k`. Returns the plan, its value and the evaluations.
+/// Each route of at least `least` (≥ 2) robots in `paths` (value `value`) safened under trap
+/// weights perturbed by random factors in `1 ± scale`, then safened for itself and slid
+/// ([`slide_steps`]); every robot of the route moves to the result when that raises
+/// `Survive_k`. Returns the plan, its value and the evaluations.
 ///
 /// Errors only as the evaluation does.
 #[allow(clippy::too_many_arguments)]
@@ -221,6 +223,7 @@ fn kick_shared(
     value: f64,
     rng: &mut ChaCha8Rng,
     scale: f64,
+    least: usize,
     deadline: Option<Instant>,
 ) -> Result<(Vec<Vec<VertexId>>, f64, u64)> {
     use rand::Rng;
@@ -229,6 +232,9 @@ fn kick_shared(
     let (mut paths, mut value) = (paths.to_vec(), value);
     let mut evaluations = 0;
     for (pi, route) in shared_routes(pair_of, &paths) {
+        if paths.iter().filter(|p| **p == route).count() < least {
+            continue;
+        }
         if deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
@@ -442,13 +448,21 @@ fn sorted_common(a: &[u32], b: &[u32]) -> usize {
 }
 
 /// Kicks ([`kick_shared`]) at the end of [`polish`] when `k ≥ n − 1`, where the plan is in
-/// effect one shared route and its safety is the whole objective (one kick otherwise).
+/// effect one shared route and its safety is the whole objective, and when one route carries
+/// at least `k ≥` [`CARRIED_MIN_K`] robots (one kick otherwise).
 const GATHERED_KICKS: usize = 6;
 
 /// The perturbation scales of those kicks, in turn. Over seeds 1..10 of the paper's environment
 /// at k = 4 and 5 these found routes at least as safe as six kicks of scale [`KICK`] on every
 /// seed, and safer on seeds 2 and 7; twelve kicks of scale [`KICK`] found nothing more than six.
 const GATHERED_SCALES: [f64; 3] = [KICK, 0.8, 0.95];
+
+/// The least `k` at which a plan whose route carries at least `k` robots (below `k = n − 1`)
+/// also gets [`GATHERED_KICKS`] kicks, of that route only after the first: its safety is most
+/// of `Survive_k` there too. (Over seeds 1..10 of the paper's environment at k = 3, this found
+/// the k = 4 plan's safer route on seeds 2 and 7, +1.2 % and +0.8 %; from k = 2 the same kicks
+/// cost about 22 ms a plan.)
+const CARRIED_MIN_K: usize = 3;
 
 /// Most rounds of [`polish`].
 const POLISH_ROUNDS: usize = 2;
@@ -533,12 +547,24 @@ pub(super) fn polish(
     // Kicks of the routes of several robots (the restart rounds kick again, each its own).
     let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
     let one_route = team.k + 1 >= pair_of.len();
-    for i in 0..if one_route { GATHERED_KICKS } else { 1 } {
-        let scale = if one_route {
+    let carries = |paths: &[Vec<VertexId>]| {
+        paths
+            .iter()
+            .any(|p| paths.iter().filter(|q| *q == p).count() >= team.k)
+    };
+    let carried = !one_route && team.k >= CARRIED_MIN_K && carries(&paths);
+    for i in 0..if one_route || carried {
+        GATHERED_KICKS
+    } else {
+        1
+    } {
+        let scale = if one_route || carried {
             GATHERED_SCALES[i % GATHERED_SCALES.len()]
         } else {
             KICK
         };
+        // After the first kick, a plan carried by one route kicks only that route.
+        let least = if carried && i > 0 { team.k } else { 2 };
         let (kicked, v, more) = kick_shared(
             team,
             table,
@@ -547,6 +573,7 @@ pub(super) fn polish(
             value,
             &mut rng,
             scale,
+            least,
             team.deadline,
         )?;
         evaluations += more;

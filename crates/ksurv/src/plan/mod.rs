@@ -5,6 +5,8 @@
 //!   additions; `team`, one team's selection and local search; `anytime`, the restarts).
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
+//! * [`slide`]: step slides, an exact move on a route's trap union that shifts a stretch of it
+//!   sideways by one step.
 //! * [`paths`]: shortest-path utilities shared by all of them.
 //! * [`score`]: fast exact scoring of local moves (uniform fixed traps).
 //! * [`names`]: the options' names (`Display`, `FromStr`, clap's `ValueEnum`).
