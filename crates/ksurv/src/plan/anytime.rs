@@ -249,6 +249,7 @@ fn kick_shared(
             table,
             &table.weight,
             safen(g, table, &table.weight, kicked, &SAFEN_WINDOWS, deadline),
+            deadline,
         );
         if p == route {
             continue;
@@ -328,6 +329,7 @@ fn safened_routes(
                 table,
                 &apart,
                 safen(g, table, &apart, route.clone(), &SAFEN_LIGHT, deadline),
+                deadline,
             );
             out.push((pi, route.clone(), p));
         }
@@ -355,6 +357,7 @@ fn safened_alone(
         table,
         &table.weight,
         safen(g, table, &table.weight, route.to_vec(), windows, deadline),
+        deadline,
     );
     alone.insert((shared, route.to_vec()), p.clone());
     alone.insert((shared, p.clone()), p.clone());

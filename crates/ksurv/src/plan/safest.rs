@@ -312,6 +312,7 @@ pub fn safest_routes(
                     table,
                     &table.weight,
                     safen(g, table, &table.weight, p, &SAFEN_WINDOWS, deadline),
+                    deadline,
                 ),
                 &mut out,
             );

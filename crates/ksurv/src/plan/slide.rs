@@ -12,6 +12,7 @@
 
 use super::safest::{shift_traps, ArcTraps};
 use crate::graph::{Graph, VertexId};
+use std::time::Instant;
 
 /// The longest stretch (in vertices) a slide translates, so that a sweep costs
 /// `O(route · MAX_SLIDE)` moves on a long route of a big map, not `O(route²)`.
@@ -37,8 +38,8 @@ const CUT: f64 = 4.0;
 /// elsewhere there are (almost) none.
 ///
 /// Arguments: the graph, the trap table, the weights `base` of the union (the table's own, or
-/// raised ones) and the route. Returns the route, whose union weight under `base` is never
-/// higher.
+/// raised ones), the route, and when to stop (checked at each vertex of a sweep). Returns the
+/// route, whose union weight under `base` is never higher.
 ///
 /// Complexity: per sweep, `O(|route| · MAX_SLIDE · s · (deg + t))`, `s` the distinct steps of the
 /// route (4 on a 4-neighbour grid), `deg` the degree and `t` the new traps of an arc (for a
@@ -57,13 +58,14 @@ const CUT: f64 = 4.0;
 /// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![1], 0.5)], 6).unwrap());
 /// let t = ArcTraps::new(&g, &model).unwrap();
 /// // 0 → 1 → 2 → 5 meets the trap; the slide takes the down step first: 0 → 3 → 4 → 5.
-/// assert_eq!(slide_steps(&g, &t, &t.weight, vec![0, 1, 2, 5]), vec![0, 3, 4, 5]);
+/// assert_eq!(slide_steps(&g, &t, &t.weight, vec![0, 1, 2, 5], None), vec![0, 3, 4, 5]);
 /// ```
 pub fn slide_steps(
     g: &Graph,
     table: &ArcTraps,
     base: &[f64],
     mut route: Vec<VertexId>,
+    deadline: Option<Instant>,
 ) -> Vec<VertexId> {
     if route.len() < 3 {
         return route;
@@ -75,7 +77,7 @@ pub fn slide_steps(
         let mut improved = false;
         for _ in 0..2 {
             route.reverse();
-            improved |= s.sweep(&mut route);
+            improved |= s.sweep(&mut route, deadline);
         }
         if !improved {
             break;
@@ -180,13 +182,16 @@ impl<'a> Slides<'a> {
     /// One sweep over `route` (each `i`, the best slide of a later step to it); `true` when a
     /// slide was taken. `false` at once when the route has more than [`MAX_DIRECTIONS`]
     /// distinct steps.
-    fn sweep(&mut self, route: &mut Vec<VertexId>) -> bool {
+    fn sweep(&mut self, route: &mut Vec<VertexId>, deadline: Option<Instant>) -> bool {
         if !self.index(route) {
             return false;
         }
         let mut improved = false;
         let mut seen: Vec<u8> = Vec::new();
         for i in 0..route.len().saturating_sub(2) {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return improved;
+            }
             let last = (i + MAX_SLIDE).min(route.len() - 2);
             seen.clear();
             for &d in &self.steps[i + 1..=last] {
@@ -506,7 +511,7 @@ mod tests {
         let mut lowered = 0;
         for seed in 0..400u64 {
             let (g, table, base, route) = instance(seed);
-            let out = slide_steps(&g, &table, &base, route.clone());
+            let out = slide_steps(&g, &table, &base, route.clone(), None);
             let ctx = format!("seed {seed}: {route:?} -> {out:?}");
             assert_eq!(out.first(), route.first(), "{ctx}");
             assert_eq!(out.last(), route.last(), "{ctx}");
