@@ -57,6 +57,8 @@ fn main() -> Result<(), ksurv::Error> {
     let (mut worst, mut sum, mut cells) = (f64::INFINITY, 0.0, 0);
     let (mut tl_wins, mut tl_losses, mut single_ok, mut single_ok_all) = (0, 0, 0, 0);
     let (mut big_wins, mut tl_wins_there, mut single_cells) = (0, 0, 0);
+    // Cells where a 10× configuration is above the default and the time limit is not.
+    let mut misses: Vec<String> = Vec::new();
     for seed in 1..=seeds {
         for k in k_min..=k_max {
             let problem = ksurv::paper::environment(seed, 5, k);
@@ -121,6 +123,10 @@ fn main() -> Result<(), ksurv::Error> {
                 big_wins += 1;
                 if tl > d * (1.0 + 1e-9) {
                     tl_wins_there += 1;
+                } else {
+                    misses.push(format!(
+                        "seed {seed} k {k}: {which} {best:.6} against {d:.6}"
+                    ));
                 }
             }
             if k >= 4 {
@@ -138,5 +144,8 @@ fn main() -> Result<(), ksurv::Error> {
         "default / best other: mean {:.4}, worst {worst:.4}; time-limit {limit} s above the default in {tl_wins} of {cells}, below in {tl_losses}, above it in {tl_wins_there} of the {big_wins} cells where a 10x configuration is; k >= n - 1 at least the best single route of the 10x configurations in {single_ok} of {single_cells}, of those and the time-limited plan in {single_ok_all} of {single_cells}",
         sum / cells as f64,
     );
+    for m in &misses {
+        println!("* time limit not above the default where a 10x configuration is: {m}");
+    }
     Ok(())
 }
