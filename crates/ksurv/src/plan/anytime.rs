@@ -451,9 +451,11 @@ fn sorted_common(a: &[u32], b: &[u32]) -> usize {
 }
 
 /// Kicks ([`kick_shared`]) at the end of [`polish`] when `k ≥ n − 1`, where the plan is in
-/// effect one shared route and its safety is the whole objective, and when one route carries
-/// at least `k ≥` [`CARRIED_MIN_K`] robots (one kick otherwise).
-const GATHERED_KICKS: usize = 6;
+/// effect one shared route and its safety is the whole objective (one kick otherwise, or
+/// [`CARRIED_KICKS`]). Eight: over seeds 1..10 of the paper's environment at k = 4 and 5, the
+/// eighth found seed 7's safest route (0.1249, one disc cell fewer than 0.1244), and twelve
+/// found nothing more; each kick costs about 2 ms.
+const GATHERED_KICKS: usize = 8;
 
 /// The perturbation scales of those kicks, in turn. Over seeds 1..10 of the paper's environment
 /// at k = 4 and 5 these found routes at least as safe as six kicks of scale [`KICK`] on every
@@ -461,11 +463,15 @@ const GATHERED_KICKS: usize = 6;
 const GATHERED_SCALES: [f64; 3] = [KICK, 0.8, 0.95];
 
 /// The least `k` at which a plan whose route carries at least `k` robots (below `k = n − 1`)
-/// also gets [`GATHERED_KICKS`] kicks, of that route only after the first: its safety is most
+/// also gets [`CARRIED_KICKS`] kicks, of that route only after the first: its safety is most
 /// of `Survive_k` there too. (Over seeds 1..10 of the paper's environment at k = 3, this found
 /// the k = 4 plan's safer route on seeds 2 and 7, +1.2 % and +0.8 %; from k = 2 the same kicks
 /// cost about 22 ms a plan.)
 const CARRIED_MIN_K: usize = 3;
+
+/// Kicks at the end of [`polish`] for a plan carried by one route ([`CARRIED_MIN_K`]), at the
+/// scales [`GATHERED_SCALES`] in turn: six found the k = 3 routes of seeds 2 and 7.
+const CARRIED_KICKS: usize = 6;
 
 /// Most rounds of [`polish`].
 const POLISH_ROUNDS: usize = 2;
@@ -556,11 +562,14 @@ pub(super) fn polish(
             .any(|p| paths.iter().filter(|q| *q == p).count() >= team.k)
     };
     let carried = !one_route && team.k >= CARRIED_MIN_K && carries(&paths);
-    for i in 0..if one_route || carried {
+    let kicks = if one_route {
         GATHERED_KICKS
+    } else if carried {
+        CARRIED_KICKS
     } else {
         1
-    } {
+    };
+    for i in 0..kicks {
         let scale = if one_route || carried {
             GATHERED_SCALES[i % GATHERED_SCALES.len()]
         } else {
