@@ -52,7 +52,10 @@ def test_monte_carlo(demo, demo_plan):
     assert not ev.exact and ev.evaluator == "monte-carlo"
     low, high = ev.confidence_interval
     assert low <= ev.survivability <= high
-    assert low <= demo_plan.survivability <= high
+    # The exact value within 2.5 half-widths of the 95 % interval (about 5 standard errors): a
+    # fixed seed's interval misses it for one plan in twenty, this bound for one in a million.
+    half = (high - low) / 2
+    assert abs(ev.survivability - demo_plan.survivability) <= 2.5 * half
     assert sum(ev.distribution) == pytest.approx(1)
     assert ev.survival == demo_plan.survival  # exact for every method
     same = ksurv.evaluate(demo, demo_plan.paths, k=2, method="monte-carlo", samples=50_000, seed=3)
