@@ -164,12 +164,20 @@ pub(super) fn restarts(
 }
 
 /// The distinct routes of several robots in `paths` (robot `i` of pair `pair_of[i]`), with
-/// their pair, in the order of their first robot.
-fn shared_routes(pair_of: &[usize], paths: &[Vec<VertexId>]) -> Vec<(usize, Vec<VertexId>)> {
-    let mut shared: Vec<(usize, Vec<VertexId>)> = Vec::new();
+/// their pair and their number of robots, in the order of their first robot.
+///
+/// Complexity: `O(n · L)` for `n` robots on routes of `L` vertices (hashed, so that 10 000
+/// robots cost what their routes do, not `n²` comparisons).
+fn shared_routes(pair_of: &[usize], paths: &[Vec<VertexId>]) -> Vec<(usize, Vec<VertexId>, usize)> {
+    let mut count: HashMap<&[VertexId], usize> = HashMap::new();
+    for p in paths {
+        *count.entry(p.as_slice()).or_default() += 1;
+    }
+    let mut shared = Vec::new();
     for (i, p) in paths.iter().enumerate() {
-        if paths.iter().filter(|q| *q == p).count() > 1 && !shared.iter().any(|s| &s.1 == p) {
-            shared.push((pair_of[i], p.clone()));
+        // The first robot of a route takes its count out, so each route comes once.
+        if let Some(c) = count.remove(p.as_slice()).filter(|&c| c > 1) {
+            shared.push((pair_of[i], p.clone(), c));
         }
     }
     shared
@@ -231,8 +239,8 @@ fn kick_shared(
     let g = &problem.map.graph;
     let (mut paths, mut value) = (paths.to_vec(), value);
     let mut evaluations = 0;
-    for (pi, route) in shared_routes(pair_of, &paths) {
-        if paths.iter().filter(|p| **p == route).count() < least {
+    for (pi, route, robots) in shared_routes(pair_of, &paths) {
+        if robots < least {
             continue;
         }
         if deadline.is_some_and(|d| Instant::now() >= d) {
@@ -503,7 +511,7 @@ pub(super) fn polish(
         let start = value;
         let mut moves = safened_routes(team, table, pair_of, &paths, &mut cache, team.deadline);
         // A route of several robots may also move to the safest route found.
-        for (pi, route) in shared_routes(pair_of, &paths) {
+        for (pi, route, _) in shared_routes(pair_of, &paths) {
             let gather = match gathered.get(&pi) {
                 Some(r) => r.clone(),
                 None => {
@@ -556,12 +564,9 @@ pub(super) fn polish(
     // Kicks of the routes of several robots (the restart rounds kick again, each its own).
     let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
     let one_route = team.k + 1 >= pair_of.len();
-    let carries = |paths: &[Vec<VertexId>]| {
-        paths
-            .iter()
-            .any(|p| paths.iter().filter(|q| *q == p).count() >= team.k)
-    };
-    let carried = !one_route && team.k >= CARRIED_MIN_K && carries(&paths);
+    let carried = !one_route
+        && team.k >= CARRIED_MIN_K
+        && shared_routes(pair_of, &paths).iter().any(|s| s.2 >= team.k);
     let kicks = if one_route {
         GATHERED_KICKS
     } else if carried {
