@@ -350,7 +350,7 @@ pub const SAFEN_LIGHT: [usize; 2] = [2, 4];
 /// of the route does not meet; the detour is kept (loops removed) when the route's exact union
 /// weight under `base` falls. Repeats while a pass improves, at most [`SAFEN_PASSES`] passes.
 ///
-/// The window's arc weights are summed lazily and kept as it slides ([`Outside`]): only the arcs
+/// The window's arc weights are summed lazily and kept as it slides (`Outside`): only the arcs
 /// its search reaches are summed, and a step invalidates only the arcs that enter the traps
 /// whose count of outside vertices falls to or rises from zero.
 ///

@@ -33,13 +33,15 @@ const CUT: f64 = 4.0;
 /// `d` right after `v_i` and not at `v_j` (its stretch `v_{i+1}..=v_j` replaced by
 /// `v_i + d..=v_{j−1} + d`), and the same on the reversed route (the step taken later). The
 /// slide that lowers the exact union weight under `base` most at each `i` is taken, while a
-/// sweep improves (at most 8 sweeps). The new vertices must be off the rest of the route, so it
-/// stays simple. The moves need vertices at the same coordinate offsets, as on grid maps;
-/// elsewhere there are (almost) none.
+/// sweep improves (at most 8 sweeps). The new vertices must be off the rest of the route, so a
+/// simple route stays simple. A trial stops growing its stretch past `CUT` (so the search is
+/// a heuristic, not every slide). The moves need vertices at the same coordinate offsets, as on
+/// grid maps; a route with more than [`MAX_DIRECTIONS`] distinct steps (a road map's) is
+/// returned as it is.
 ///
 /// Arguments: the graph, the trap table, the weights `base` of the union (the table's own, or
-/// raised ones), the route, and when to stop (checked at each vertex of a sweep). Returns the
-/// route, whose union weight under `base` is never higher.
+/// raised ones), a simple route, and when to stop (checked at each vertex of a sweep). Returns
+/// the route, whose union weight under `base` is never higher.
 ///
 /// Complexity: per sweep, `O(|route| · MAX_SLIDE · s · (deg + t))`, `s` the distinct steps of the
 /// route (4 on a 4-neighbour grid), `deg` the degree and `t` the new traps of an arc (for a
