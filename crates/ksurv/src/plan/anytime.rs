@@ -575,11 +575,8 @@ pub(super) fn polish(
         1
     };
     for i in 0..kicks {
-        let scale = if one_route || carried {
-            GATHERED_SCALES[i % GATHERED_SCALES.len()]
-        } else {
-            KICK
-        };
+        // The first scale is KICK, so a single kick is the restart rounds' kick.
+        let scale = GATHERED_SCALES[i % GATHERED_SCALES.len()];
         // After the first kick, a plan carried by one route kicks only that route.
         let least = if carried && i > 0 { team.k } else { 2 };
         let (kicked, v, more) = kick_shared(

@@ -402,16 +402,28 @@ impl BoundedSearch {
     /// The tree from `source` of the vertices within `limit` (plus `1e-9`) by edge length;
     /// stops once `target` (if any) is settled.
     ///
-    /// Complexity: `O((|V'| + |E'|) log |V'|)` over the vertices `V'` reached; on a graph whose
-    /// edges all have one length ([`Graph::uniform_length`]), a breadth-first search whose
-    /// levels are each taken in id order: the same tree, settled in the same order, with a sort
-    /// of each level instead of the heap.
+    /// Complexity: `O((|V'| + |E'|) log |V'|)` over the vertices `V'` reached; `O(|V'| + |E'|)`
+    /// on a graph whose edges all have one length ([`Graph::uniform_length`]), searched breadth
+    /// first ([`BoundedSearch::breadth_first`]) to the same tree.
     pub(crate) fn tree(
         &mut self,
         g: &Graph,
         source: VertexId,
         limit: f64,
         target: Option<VertexId>,
+    ) -> LocalTree {
+        self.grow(g, source, limit, target, g.uniform_length())
+    }
+
+    /// [`BoundedSearch::tree`], breadth first when every edge has length `uniform`, with the
+    /// heap otherwise.
+    fn grow(
+        &mut self,
+        g: &Graph,
+        source: VertexId,
+        limit: f64,
+        target: Option<VertexId>,
+        uniform: Option<f64>,
     ) -> LocalTree {
         let n = g.num_vertices();
         if self.dist.len() < n {
@@ -422,7 +434,7 @@ impl BoundedSearch {
         let mut visited = vec![source];
         self.dist[source as usize] = 0.0;
         self.parent[source as usize] = u32::MAX;
-        match g.uniform_length() {
+        match uniform {
             Some(len) => {
                 self.breadth_first(g, source, len, limit, target, &mut settled, &mut visited)
             }
@@ -473,9 +485,7 @@ impl BoundedSearch {
             }
         }
     }
-}
 
-impl BoundedSearch {
     /// [`BoundedSearch::tree`] on a graph whose edges all have length `len`, level by level.
     /// The heap settles a level in id order (nearest first, then smallest id; every vertex of a
     /// level has the same distance, the same sum of `len`s), so a vertex's parent there, the
@@ -863,18 +873,9 @@ mod tests {
                 };
                 let target = rng.random_bool(0.5).then(|| rng.random_range(0..n));
                 let a = bfs.tree(g, s, limit, target);
-                let (mut settled, mut visited) = (Vec::new(), vec![s]);
-                heap.dist.resize(g.num_vertices(), f64::INFINITY);
-                heap.parent.resize(g.num_vertices(), u32::MAX);
-                heap.dist[s as usize] = 0.0;
-                heap.parent[s as usize] = u32::MAX;
-                heap.by_heap(g, s, limit, target, &mut settled, &mut visited);
-                for &u in &visited {
-                    heap.dist[u as usize] = f64::INFINITY;
-                }
-                settled.sort_unstable_by_key(|x| x.0);
+                let b = heap.grow(g, s, limit, target, None);
                 assert_eq!(
-                    a.nodes, settled,
+                    a.nodes, b.nodes,
                     "seed {seed}, grid {rows:?}, source {s}, limit {limit}, target {target:?}"
                 );
                 checked += 1;

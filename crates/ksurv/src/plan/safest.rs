@@ -477,18 +477,8 @@ pub fn flip_corners(
     mut route: Vec<VertexId>,
 ) -> Vec<VertexId> {
     const SWEEPS: usize = 8;
-    let step = |u: VertexId, v: VertexId| {
-        let (a, b) = (g.coord(u), g.coord(v));
-        [b[0] - a[0], b[1] - a[1]]
-    };
-    // The neighbour of `u` at offset `d`, if any.
-    let toward = |u: VertexId, d: [f64; 2]| {
-        let a = g.coord(u);
-        g.neighbors(u).iter().copied().find(|&v| {
-            let b = g.coord(v);
-            (b[0] - a[0] - d[0]).abs() < 1e-9 && (b[1] - a[1] - d[1]).abs() < 1e-9
-        })
-    };
+    let step = |u: VertexId, v: VertexId| offset(g, u, v);
+    let toward = |u: VertexId, d: [f64; 2]| arc_toward(g, u, d).map(|(_, v)| v);
     let mut count = vec![0u32; table.weight.len()];
     let mut on = vec![0u32; g.num_vertices()];
     route.iter().for_each(|&v| on[v as usize] += 1);
@@ -605,6 +595,22 @@ fn flip_gain(
     }
     shift_traps(table, count, new, false);
     gain
+}
+
+/// The coordinate offset of the step `u → v`.
+pub(super) fn offset(g: &Graph, u: VertexId, v: VertexId) -> [f64; 2] {
+    let (a, b) = (g.coord(u), g.coord(v));
+    [b[0] - a[0], b[1] - a[1]]
+}
+
+/// The arc from `u` to its neighbour at coordinate offset `d` (to 1e-9), and that neighbour:
+/// the first in `u`'s (sorted) neighbour list.
+pub(super) fn arc_toward(g: &Graph, u: VertexId, d: [f64; 2]) -> Option<(usize, VertexId)> {
+    g.arc_range(u).find_map(|arc| {
+        let v = g.arc_target(arc);
+        let e = offset(g, u, v);
+        ((e[0] - d[0]).abs() < 1e-9 && (e[1] - d[1]).abs() < 1e-9).then_some((arc, v))
+    })
 }
 
 /// Adds the vertices `vs` to `count` (traps met per trap), or takes them out.

@@ -10,7 +10,7 @@
 //! of the route out at one place and puts it in at another, so that the stretch in between is
 //! translated by `d` (or by `−d`), at the same number of steps.
 
-use super::safest::{shift_traps, ArcTraps};
+use super::safest::{arc_toward, offset, shift_traps, ArcTraps};
 use crate::graph::{Graph, VertexId};
 use std::time::Instant;
 
@@ -146,17 +146,6 @@ impl<'a> Slides<'a> {
             log: Vec::new(),
             cut,
         }
-    }
-
-    /// The arc from `u` to its neighbour at offset `d`, and that neighbour.
-    fn toward(&self, u: VertexId, d: [f64; 2]) -> Option<(usize, VertexId)> {
-        let a = self.g.coord(u);
-        self.g.arc_range(u).find_map(|arc| {
-            let v = self.g.arc_target(arc);
-            let b = self.g.coord(v);
-            ((b[0] - a[0] - d[0]).abs() < 1e-9 && (b[1] - a[1] - d[1]).abs() < 1e-9)
-                .then_some((arc, v))
-        })
     }
 
     /// Traps of arc `arc`'s new traps joining (`add`) or leaving the count; returns the fall
@@ -309,8 +298,7 @@ impl<'a> Slides<'a> {
         let g = self.g;
         self.dirs.clear();
         for w in route.windows(2) {
-            let (a, b) = (g.coord(w[0]), g.coord(w[1]));
-            let d = [b[0] - a[0], b[1] - a[1]];
+            let d = offset(g, w[0], w[1]);
             if !self.dirs.contains(&d) {
                 if self.dirs.len() == MAX_DIRECTIONS {
                     return false;
@@ -341,8 +329,7 @@ impl<'a> Slides<'a> {
             let v = route[t];
             self.pos[v as usize] = t as u32;
             if let Some(&next) = route.get(t + 1) {
-                let (a, b) = (g.coord(v), g.coord(next));
-                let d = [b[0] - a[0], b[1] - a[1]];
+                let d = offset(g, v, next);
                 let at = self
                     .dirs
                     .iter()
@@ -352,7 +339,7 @@ impl<'a> Slides<'a> {
                 self.back[t] = g.arc(next, v).expect("an arc back") as u32;
             }
             for di in 0..nd {
-                self.moves[t * nd + di] = match self.toward(v, self.dirs[di]) {
+                self.moves[t * nd + di] = match arc_toward(g, v, self.dirs[di]) {
                     Some((arc, to)) => Move {
                         to,
                         arc: arc as u32,
