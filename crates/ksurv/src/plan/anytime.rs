@@ -17,6 +17,7 @@
 //! moved with all their robots, gathered on the safest route found, and offered to a
 //! replacement.
 
+use super::beam::{union_beam, BEAM_WIDTH};
 use super::generate::{generate_with, Generator};
 use super::heuristic::HeuristicOptions;
 use super::improve::Candidate;
@@ -387,15 +388,23 @@ pub(super) struct Polished {
 const GATHER_STARTS: usize = 7;
 const GATHER_SAFEST: usize = 3;
 
+/// The starts when the union beam ([`union_beam`]) ran: its route and the two safest
+/// candidates. Over seeds 1..10 of the paper's environment at k = 1..5 these gave every plan of
+/// the seven starts with the beam (and raised six of the 50 plans above the seven starts
+/// without it), at about the seven starts' cost.
+const GATHER_BEAM_STARTS: usize = 2;
+
 /// Most share of its traps that a start of [`gather_route`] may have in common with an earlier
 /// start (the starts should lie in different corridors: safening converges within one).
 const GATHER_OVERLAP: f64 = 0.5;
 
-/// The safest route [`polish`] finds for pair `pi`: up to [`GATHER_STARTS`] candidates of the
-/// pool, the smallest union weight first: the [`GATHER_SAFEST`] safest, then those sharing at
-/// most [`GATHER_OVERLAP`] of their traps with every earlier start; each safened alone with
-/// every window (cached in `alone` as in [`safened_routes`]); the safest of the results. `None`
-/// for an empty pool.
+/// The safest route [`polish`] finds for pair `pi`: the union beam's route ([`union_beam`] at
+/// width [`BEAM_WIDTH`], between the candidates' ends) and the [`GATHER_BEAM_STARTS`] safest
+/// candidates of the pool; or where the beam does not run (a big map), up to [`GATHER_STARTS`]
+/// candidates, the smallest union weight first: the [`GATHER_SAFEST`] safest, then those
+/// sharing at most [`GATHER_OVERLAP`] of their traps with every earlier start. Each start is
+/// safened alone with every window (cached in `alone` as in [`safened_routes`]); returns the
+/// safest of the results, `None` for an empty pool.
 fn gather_route(
     team: &Team<'_>,
     table: &ArcTraps,
@@ -403,6 +412,9 @@ fn gather_route(
     alone: &mut HashMap<(bool, Vec<VertexId>), Vec<VertexId>>,
 ) -> Option<Vec<VertexId>> {
     let g = &team.problem.map.graph;
+    let route = &team.candidates[pi].first()?.path;
+    let (s, t) = (*route.first()?, *route.last()?);
+    let beamed = union_beam(g, table, &table.weight, s, t, BEAM_WIDTH, team.deadline).map(|b| b.0);
     let ids = |c: &Candidate| match &*c.forbid {
         Forbid::Fixed(v) | Forbid::Variable(v) => v.clone(),
         Forbid::VariableDisc(_) => Vec::new(),
@@ -412,9 +424,14 @@ fn gather_route(
         .map(|c| (table.union(&table.weight, &c.path), c))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let most = if beamed.is_some() {
+        GATHER_BEAM_STARTS
+    } else {
+        GATHER_STARTS
+    };
     let mut starts: Vec<(Vec<u32>, &Vec<VertexId>)> = Vec::new();
     for (_, c) in order {
-        if starts.len() == GATHER_STARTS {
+        if starts.len() == most {
             break;
         }
         let traps = ids(c);
@@ -428,7 +445,7 @@ fn gather_route(
         }
     }
     let mut best: Option<(f64, Vec<VertexId>)> = None;
-    for (_, start) in starts {
+    for start in starts.iter().map(|s| s.1).chain(&beamed) {
         if team.deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
@@ -507,6 +524,7 @@ pub(super) fn polish(
     let mut evaluations = 0;
     let mut cache = HashMap::new();
     let mut gathered: HashMap<usize, Option<Vec<VertexId>>> = HashMap::new();
+    let one_route = team.k + 1 >= pair_of.len();
     for _round in 0..POLISH_ROUNDS {
         let start = value;
         let mut moves = safened_routes(team, table, pair_of, &paths, &mut cache, team.deadline);
@@ -563,7 +581,6 @@ pub(super) fn polish(
     }
     // Kicks of the routes of several robots (the restart rounds kick again, each its own).
     let mut rng = ChaCha8Rng::seed_from_u64(team.opts.seed ^ 0x5AFE);
-    let one_route = team.k + 1 >= pair_of.len();
     let carried = !one_route
         && team.k >= CARRIED_MIN_K
         && shared_routes(pair_of, &paths).iter().any(|s| s.2 >= team.k);

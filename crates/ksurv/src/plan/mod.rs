@@ -5,6 +5,7 @@
 //!   additions; `team`, one team's selection and local search; `anytime`, the restarts).
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
+//! * [`beam`]: the union beam, a best-first search for the safest route on exact trap unions.
 //! * [`slide`]: step slides, an exact move on a route's trap union that shifts a stretch of it
 //!   sideways by one step.
 //! * [`paths`]: shortest-path utilities shared by all of them.
@@ -12,6 +13,7 @@
 //! * [`names`]: the options' names (`Display`, `FromStr`, clap's `ValueEnum`).
 
 mod anytime;
+pub mod beam;
 pub mod exact;
 pub mod generate;
 pub mod heuristic;
@@ -25,3 +27,5 @@ pub mod score;
 pub mod select;
 pub mod slide;
 mod team;
+#[cfg(test)]
+mod test_grids;

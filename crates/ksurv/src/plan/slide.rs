@@ -372,7 +372,7 @@ mod tests {
     use crate::graph::{Graph, VertexId};
     use crate::plan::paths::dijkstra;
     use crate::plan::safest::{shift_traps, ArcTraps};
-    use crate::traps::TrapModel;
+    use crate::plan::test_grids::{self, union};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
     use std::collections::BTreeSet;
@@ -382,25 +382,7 @@ mod tests {
     /// under random arc lengths).
     fn instance(seed: u64) -> (Graph, ArcTraps, Vec<f64>, Vec<VertexId>) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let (w, h) = (rng.random_range(4..14), rng.random_range(3..12));
-        let mut rows: Vec<String> = (0..h)
-            .map(|_| {
-                (0..w)
-                    .map(|_| if rng.random_bool(0.1) { '@' } else { '.' })
-                    .collect()
-            })
-            .collect();
-        rows[0].replace_range(0..1, ".");
-        rows[h - 1].replace_range(w - 1..w, ".");
-        let neighbours = if seed.is_multiple_of(3) { 8 } else { 4 };
-        let map = crate::maps::grid::from_rows(&rows, neighbours, "x", "grid").unwrap();
-        let radius = rng.random_range(0.5..2.5);
-        let model = TrapModel::Fixed(crate::traps::disc::build_disc(&map, radius, 0.1));
-        let g = map.graph;
-        let table = ArcTraps::new(&g, &model).unwrap();
-        let base: Vec<f64> = (0..table.weight.len())
-            .map(|_| rng.random_range(0.01..1.0))
-            .collect();
+        let (g, table, base) = test_grids::grid(&mut rng, seed, 4..14, 3..12, 0.1, 0.5..2.5);
         let lengths: Vec<f64> = (0..g.num_arcs())
             .map(|_| rng.random_range(1.0..4.0))
             .collect();
@@ -409,15 +391,6 @@ mod tests {
             .path_to(t)
             .unwrap_or_else(|| vec![0]);
         (g, table, base, route)
-    }
-
-    /// The exact union weight of `route` under `base`, from the vertices' trap lists.
-    fn union(table: &ArcTraps, base: &[f64], route: &[VertexId]) -> f64 {
-        let traps: BTreeSet<u32> = route
-            .iter()
-            .flat_map(|&v| table.at.row(v as usize).iter().copied())
-            .collect();
-        traps.iter().map(|&c| base[c as usize]).sum()
     }
 
     /// `route[i]`'s neighbour at offset `d`, by coordinates.

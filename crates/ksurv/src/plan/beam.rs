@@ -1,0 +1,253 @@
+//! Union beam (issue I): a best-first search for the safest route that keeps each partial
+//! route's exact trap union, not a sum of vertex risks.
+//!
+//! The safest route is a minimum-union problem (a route's survival is `∏_{c ∈ F(P)} (1 − p_c)`).
+//! Dijkstra on per-arc risks ([`safest_routes`](super::safest::safest_routes),
+//! [`safen`](super::safest::safen)) counts a disc twice where a route leaves it and comes back,
+//! so between two ways around an obstacle it may keep the worse. Here each label is a partial
+//! route with the set of traps it meets (a bitset), labels are expanded in order of their exact
+//! union weight (which never falls along a route), a label whose trap set holds another's at the
+//! same vertex is dropped (it can only do worse), and each vertex is expanded from at most
+//! `width` labels. With no width limit this is exact (label-setting on a monotone objective with
+//! exact dominance); with a small width it is a beam. On the paper's environment at width 4,
+//! followed by [`safen`](super::safest::safen) and [`slide_steps`](super::slide::slide_steps),
+//! it found seed 4's safest route (489 disc cells against the default plan's 490), which only a
+//! one-second search had found.
+
+use super::safest::ArcTraps;
+use crate::graph::{Graph, VertexId};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::time::Instant;
+
+/// Labels expanded per vertex by the planner's beam: at width 4 the beam takes about 3 ms on
+/// the paper's environment, and its routes (safened and slid) matched or beat the wider widths
+/// 8, 16 and 32 there on seeds 1..10.
+pub const BEAM_WIDTH: usize = 4;
+
+/// Most `width · vertices · ⌈traps / 64⌉` words of bitsets [`union_beam`] may hold (32 MiB):
+/// the beam runs where its memory stays small, as on the paper's environment (400 000 words at
+/// width 4), and returns `None` on big maps.
+pub const MAX_BEAM_WORDS: usize = 1 << 22;
+
+/// A partial route.
+struct Label {
+    v: VertexId,
+    /// The label this one extends (`u32::MAX` at the start).
+    parent: u32,
+    /// Its exact union weight under `base`.
+    w: f64,
+}
+
+/// The route from `s` to `t` of least exact union weight under `base` that a best-first search
+/// on exact unions finds, expanding each vertex from at most `width` labels (see the module doc;
+/// `usize::MAX` makes it exact).
+///
+/// Arguments: the graph, the trap table, trap weights `base` (non-negative, indexed like
+/// `table.weight`), the ends, the width, and when to stop (checked every 256 expansions).
+/// Returns the route (simple: a loop never lowers a union, and dominance drops it) and its union
+/// weight; `None` when `t` is unreachable, the deadline passes, or the bitsets would exceed
+/// [`MAX_BEAM_WORDS`] at a finite width.
+///
+/// Complexity: `O(L · (words + deg · (t + labels_at · words)))` for `L ≤ width · V` expanded
+/// labels, `words = ⌈traps / 64⌉`, `t` an arc's new traps and `labels_at` the labels kept at a
+/// vertex; memory `O(L · deg · words)`.
+///
+/// ```
+/// use ksurv::graph::Graph;
+/// use ksurv::plan::beam::union_beam;
+/// use ksurv::plan::safest::ArcTraps;
+/// use ksurv::traps::{FixedTraps, TrapModel};
+/// // A 3 × 2 grid: 0 1 2 on top, 3 4 5 below; one trap holds vertex 1.
+/// let edges = [(0, 1, 1.0), (1, 2, 1.0), (3, 4, 1.0), (4, 5, 1.0), (0, 3, 1.0), (1, 4, 1.0), (2, 5, 1.0)];
+/// let coords = vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0], [1.0, 1.0], [2.0, 1.0]];
+/// let g = Graph::from_edges(coords, &edges);
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![1], 0.5)], 6).unwrap());
+/// let t = ArcTraps::new(&g, &model).unwrap();
+/// let (route, w) = union_beam(&g, &t, &t.weight, 0, 2, 4, None).unwrap();
+/// assert_eq!((route, w), (vec![0, 3, 4, 5, 2], 0.0));
+/// ```
+pub fn union_beam(
+    g: &Graph,
+    table: &ArcTraps,
+    base: &[f64],
+    s: VertexId,
+    t: VertexId,
+    width: usize,
+    deadline: Option<Instant>,
+) -> Option<(Vec<VertexId>, f64)> {
+    let words = base.len().div_ceil(64);
+    if width != usize::MAX
+        && width.saturating_mul(g.num_vertices()).saturating_mul(words) > MAX_BEAM_WORDS
+    {
+        return None;
+    }
+    let mut labels: Vec<Label> = Vec::new();
+    // Label `i`'s traps: `bits[i · words..(i + 1) · words]`.
+    let mut bits: Vec<u64> = Vec::new();
+    // The labels expanded at each vertex (for dominance; at most `width`).
+    let mut at: Vec<Vec<u32>> = vec![Vec::new(); g.num_vertices()];
+    let mut w0 = 0.0;
+    bits.resize(words, 0);
+    for &c in table.at.row(s as usize) {
+        let (i, m) = (c as usize / 64, 1u64 << (c % 64));
+        if bits[i] & m == 0 {
+            bits[i] |= m;
+            w0 += base[c as usize];
+        }
+    }
+    labels.push(Label {
+        v: s,
+        parent: u32::MAX,
+        w: w0,
+    });
+    // Ordered by union weight (non-negative, so its bits order like it), then steps, then id.
+    let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
+    heap.push(Reverse((w0.to_bits(), 0, 0)));
+    let mut scratch = vec![0u64; words];
+    let mut pops = 0u32;
+    while let Some(Reverse((_, steps, id))) = heap.pop() {
+        pops = pops.wrapping_add(1);
+        if pops.is_multiple_of(256) && deadline.is_some_and(|d| Instant::now() >= d) {
+            return None;
+        }
+        let v = labels[id as usize].v;
+        if at[v as usize].len() >= width || dominated(&labels, &bits, words, &at[v as usize], id) {
+            continue;
+        }
+        at[v as usize].push(id);
+        if v == t {
+            let mut route = Vec::new();
+            let mut x = id;
+            while x != u32::MAX {
+                route.push(labels[x as usize].v);
+                x = labels[x as usize].parent;
+            }
+            route.reverse();
+            return Some((route, labels[id as usize].w));
+        }
+        let from = id as usize * words;
+        for a in g.arc_range(v) {
+            let u = g.arc_target(a);
+            if at[u as usize].len() >= width {
+                continue;
+            }
+            scratch.copy_from_slice(&bits[from..from + words]);
+            let mut w = labels[id as usize].w;
+            for &c in table.new.row(a) {
+                let (i, m) = (c as usize / 64, 1u64 << (c % 64));
+                if scratch[i] & m == 0 {
+                    scratch[i] |= m;
+                    w += base[c as usize];
+                }
+            }
+            let nid = labels.len() as u32;
+            labels.push(Label {
+                v: u,
+                parent: id,
+                w,
+            });
+            bits.extend_from_slice(&scratch);
+            if dominated(&labels, &bits, words, &at[u as usize], nid) {
+                labels.pop();
+                bits.truncate(nid as usize * words);
+                continue;
+            }
+            heap.push(Reverse((w.to_bits(), steps + 1, nid)));
+        }
+    }
+    None
+}
+
+/// Is label `id` dominated by one of the labels `others` (expanded at its vertex): one that
+/// meets a subset of its traps? (A subset weighs no more, so heavier labels are not compared.)
+fn dominated(labels: &[Label], bits: &[u64], words: usize, others: &[u32], id: u32) -> bool {
+    let w = labels[id as usize].w;
+    let mine = &bits[id as usize * words..(id as usize + 1) * words];
+    others.iter().any(|&o| {
+        let theirs = &bits[o as usize * words..(o as usize + 1) * words];
+        labels[o as usize].w <= w + 1e-9 * (1.0 + w)
+            && theirs.iter().zip(mine).all(|(x, y)| x & !y == 0)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::union_beam;
+    use crate::graph::{Graph, VertexId};
+    use crate::plan::safest::ArcTraps;
+    use crate::plan::test_grids::{self, union};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use std::collections::BTreeSet;
+
+    /// A small random grid (4 or 8 neighbours, obstacles) with disc traps of random weights.
+    fn instance(seed: u64) -> (Graph, ArcTraps, Vec<f64>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        test_grids::grid(&mut rng, seed, 2..6, 2..5, 0.15, 0.5..2.0)
+    }
+
+    /// The least union weight over every simple path from `v` to `t` (depth-first enumeration).
+    fn least_union(
+        g: &Graph,
+        table: &ArcTraps,
+        base: &[f64],
+        path: &mut Vec<VertexId>,
+        t: VertexId,
+    ) -> Option<f64> {
+        let v = *path.last().expect("a start");
+        if v == t {
+            return Some(union(table, base, path));
+        }
+        let mut best: Option<f64> = None;
+        for &u in g.neighbors(v) {
+            if path.contains(&u) {
+                continue;
+            }
+            path.push(u);
+            if let Some(w) = least_union(g, table, base, path, t) {
+                best = Some(best.map_or(w, |b: f64| b.min(w)));
+            }
+            path.pop();
+        }
+        best
+    }
+
+    /// With no width limit the beam is exact: its union weight is the least over all simple
+    /// paths (enumerated), and at every width its route is a simple path from `s` to `t` whose
+    /// reported weight is its union weight, never below that least.
+    #[test]
+    fn unlimited_beam_is_the_least_union_of_all_simple_paths() {
+        let mut checked = 0;
+        for seed in 0..300u64 {
+            let (g, table, base) = instance(seed);
+            let t = g.num_vertices() as VertexId - 1;
+            let least = least_union(&g, &table, &base, &mut vec![0], t);
+            for width in [1, 2, 4, usize::MAX] {
+                let found = union_beam(&g, &table, &base, 0, t, width, None);
+                let ctx = format!("seed {seed}, width {width}: {found:?}, least {least:?}");
+                match (&found, least) {
+                    (None, None) => {}
+                    (Some((route, w)), Some(least)) => {
+                        assert_eq!(route.first(), Some(&0), "{ctx}");
+                        assert_eq!(route.last(), Some(&t), "{ctx}");
+                        assert!(
+                            route.windows(2).all(|p| g.arc(p[0], p[1]).is_some()),
+                            "{ctx}"
+                        );
+                        let distinct: BTreeSet<VertexId> = route.iter().copied().collect();
+                        assert_eq!(distinct.len(), route.len(), "{ctx}");
+                        assert!((union(&table, &base, route) - w).abs() < 1e-9, "{ctx}");
+                        assert!(*w >= least - 1e-9, "{ctx}");
+                        if width == usize::MAX {
+                            assert!((w - least).abs() < 1e-9, "{ctx}");
+                            checked += 1;
+                        }
+                    }
+                    _ => panic!("{ctx}"),
+                }
+            }
+        }
+        assert!(checked > 200, "too few reachable instances: {checked}");
+    }
+}
