@@ -11,8 +11,8 @@
 //! `width` labels. With no width limit this is exact (label-setting on a monotone objective with
 //! exact dominance); with a small width it is a beam. On the paper's environment at width 4,
 //! followed by [`safen`](super::safest::safen) and [`slide_steps`](super::slide::slide_steps),
-//! it found seed 4's safest route (489 disc cells against the default plan's 490), which only a
-//! one-second search had found.
+//! it found seed 4's safest route (489 trap cells against the default plan's 490), which only a
+//! one-second search had found before.
 
 use super::safest::ArcTraps;
 use crate::graph::{Graph, VertexId};
@@ -20,14 +20,16 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
-/// Labels expanded per vertex by the planner's beam: at width 4 the beam takes about 3 ms on
-/// the paper's environment, and its routes (safened and slid) matched or beat the wider widths
-/// 8, 16 and 32 there on seeds 1..10.
+/// Labels expanded per vertex by the planner's beam. On seeds 1..10 of the paper's environment
+/// (k = 2..5) width 4 gave the default plans the highest mean `Survive_k` of widths 2, 3, 4 and
+/// 6 (6 no higher); the beam takes about 2 ms there (a mean of 2.1 ms over those seeds).
 pub const BEAM_WIDTH: usize = 4;
 
-/// Most `width · vertices · ⌈traps / 64⌉` words of bitsets [`union_beam`] may hold (32 MiB):
-/// the beam runs where its memory stays small, as on the paper's environment (400 000 words at
-/// width 4), and returns `None` on big maps.
+/// Most `width · arcs · ⌈traps / 64⌉` words of bitsets [`union_beam`] may hold (32 MiB): each
+/// vertex is expanded at most `width` times and each expansion makes at most one label per arc,
+/// so this bounds its memory. The beam runs where that stays small, as on the paper's
+/// environment (about 1.4 million words at width 4), and returns `None` on bigger maps (from a side
+/// of about 65 cells on a 4-neighbour grid with a trap at every cell).
 pub const MAX_BEAM_WORDS: usize = 1 << 22;
 
 /// A partial route.
@@ -46,7 +48,7 @@ struct Label {
 /// Arguments: the graph, the trap table, trap weights `base` (non-negative, indexed like
 /// `table.weight`), the ends, the width, and when to stop (checked every 256 expansions).
 /// Returns the route (simple: a loop never lowers a union, and dominance drops it) and its union
-/// weight; `None` when `t` is unreachable, the deadline passes, or the bitsets would exceed
+/// weight; `None` when `t` is unreachable, the deadline passes, or the bitsets could exceed
 /// [`MAX_BEAM_WORDS`] at a finite width.
 ///
 /// Complexity: `O(L · (words + deg · (t + labels_at · words)))` for `L ≤ width · V` expanded
@@ -78,7 +80,7 @@ pub fn union_beam(
 ) -> Option<(Vec<VertexId>, f64)> {
     let words = base.len().div_ceil(64);
     if width != usize::MAX
-        && width.saturating_mul(g.num_vertices()).saturating_mul(words) > MAX_BEAM_WORDS
+        && width.saturating_mul(g.num_arcs()).saturating_mul(words) > MAX_BEAM_WORDS
     {
         return None;
     }
