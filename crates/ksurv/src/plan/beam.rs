@@ -39,6 +39,8 @@ struct Label {
     parent: u32,
     /// Its exact union weight under `base`.
     w: f64,
+    /// The weight of the goal's traps it has not met (0 unless the search estimates them).
+    h: f64,
 }
 
 /// The route from `s` to `t` of least exact union weight under `base` that a best-first search
@@ -84,12 +86,95 @@ pub fn union_beam(
     {
         return None;
     }
+    match best_first(g, table, base, (s, t), width, false, deadline, usize::MAX) {
+        Outcome::Found(route, w) => Some((route, w)),
+        Outcome::Stopped(_) | Outcome::Unreachable => None,
+    }
+}
+
+/// A proven lower bound on the least union weight under `base` of any route from `s` to `t`
+/// (the exact least weight when the search finishes): the union beam with no width limit,
+/// ordered by the union weight plus the weight of the goal's traps not met yet (every route
+/// meets them, so the order is an A* one with a consistent estimate), stopped at `deadline` or
+/// once it holds `max_labels` labels; then the least priority of the open labels bounds every
+/// route's weight from below. `f64::INFINITY` when `t` is unreachable. It serves the complete
+/// method's per-path bound ([`crate::plan::exact`]).
+///
+/// Complexity: as [`union_beam`] with `L ≤ max_labels` labels; memory
+/// `O(max_labels · ⌈traps / 64⌉)` words.
+///
+/// ```
+/// use ksurv::graph::Graph;
+/// use ksurv::plan::beam::union_lower_bound;
+/// use ksurv::plan::safest::ArcTraps;
+/// use ksurv::traps::{FixedTraps, TrapModel};
+/// // A path 0 - 1 - 2 whose middle vertex holds a trap of weight −ln(1 − 0.5).
+/// let g = Graph::from_edges(vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], &[(0, 1, 1.0), (1, 2, 1.0)]);
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![1], 0.5)], 3).unwrap());
+/// let t = ArcTraps::new(&g, &model).unwrap();
+/// assert!((union_lower_bound(&g, &t, &t.weight, 0, 2, None, 100) - 2f64.ln()).abs() < 1e-12);
+/// ```
+pub fn union_lower_bound(
+    g: &Graph,
+    table: &ArcTraps,
+    base: &[f64],
+    s: VertexId,
+    t: VertexId,
+    deadline: Option<Instant>,
+    max_labels: usize,
+) -> f64 {
+    match best_first(
+        g,
+        table,
+        base,
+        (s, t),
+        usize::MAX,
+        true,
+        deadline,
+        max_labels,
+    ) {
+        Outcome::Found(_, w) => w,
+        Outcome::Stopped(lb) => lb,
+        Outcome::Unreachable => f64::INFINITY,
+    }
+}
+
+/// How [`best_first`] ended.
+enum Outcome {
+    /// The route it found to the goal, and its union weight.
+    Found(Vec<VertexId>, f64),
+    /// Stopped by the deadline or the label budget, at a label of this priority (no open label
+    /// has a lower one).
+    Stopped(f64),
+    /// The goal is unreachable.
+    Unreachable,
+}
+
+/// The best-first search on exact unions behind [`union_beam`] (`goal_estimate` off: ordered by
+/// union weight) and [`union_lower_bound`] (on: plus the goal's traps not met yet), from
+/// `ends.0` to `ends.1`.
+#[allow(clippy::too_many_arguments)]
+fn best_first(
+    g: &Graph,
+    table: &ArcTraps,
+    base: &[f64],
+    (s, t): (VertexId, VertexId),
+    width: usize,
+    goal_estimate: bool,
+    deadline: Option<Instant>,
+    max_labels: usize,
+) -> Outcome {
+    let words = base.len().div_ceil(64);
+    let mut at_goal = vec![false; if goal_estimate { base.len() } else { 0 }];
+    for &c in table.at.row(t as usize).iter().filter(|_| goal_estimate) {
+        at_goal[c as usize] = true;
+    }
     let mut labels: Vec<Label> = Vec::new();
     // Label `i`'s traps: `bits[i · words..(i + 1) · words]`.
     let mut bits: Vec<u64> = Vec::new();
     // The labels expanded at each vertex (for dominance; at most `width`).
     let mut at: Vec<Vec<u32>> = vec![Vec::new(); g.num_vertices()];
-    let mut w0 = 0.0;
+    let (mut w0, mut h0) = (0.0, 0.0);
     bits.resize(words, 0);
     for &c in table.at.row(s as usize) {
         let (i, m) = (c as usize / 64, 1u64 << (c % 64));
@@ -98,20 +183,29 @@ pub fn union_beam(
             w0 += base[c as usize];
         }
     }
+    for &c in table.at.row(t as usize).iter().filter(|_| goal_estimate) {
+        if bits[c as usize / 64] & (1u64 << (c % 64)) == 0 {
+            h0 += base[c as usize];
+        }
+    }
     labels.push(Label {
         v: s,
         parent: u32::MAX,
         w: w0,
+        h: h0,
     });
-    // Ordered by union weight (non-negative, so its bits order like it), then steps, then id.
+    // Ordered by priority `w + h` (non-negative, so its bits order like it), then steps, then
+    // id.
     let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
-    heap.push(Reverse((w0.to_bits(), 0, 0)));
+    heap.push(Reverse(((w0 + h0).to_bits(), 0, 0)));
     let mut scratch = vec![0u64; words];
     let mut pops = 0u32;
-    while let Some(Reverse((_, steps, id))) = heap.pop() {
+    while let Some(Reverse((key, steps, id))) = heap.pop() {
         pops = pops.wrapping_add(1);
-        if pops.is_multiple_of(256) && deadline.is_some_and(|d| Instant::now() >= d) {
-            return None;
+        if labels.len() >= max_labels
+            || pops.is_multiple_of(256) && deadline.is_some_and(|d| Instant::now() >= d)
+        {
+            return Outcome::Stopped(f64::from_bits(key));
         }
         let v = labels[id as usize].v;
         if at[v as usize].len() >= width || dominated(&labels, &bits, words, &at[v as usize], id) {
@@ -126,7 +220,7 @@ pub fn union_beam(
                 x = labels[x as usize].parent;
             }
             route.reverse();
-            return Some((route, labels[id as usize].w));
+            return Outcome::Found(route, labels[id as usize].w);
         }
         let from = id as usize * words;
         for a in g.arc_range(v) {
@@ -135,12 +229,15 @@ pub fn union_beam(
                 continue;
             }
             scratch.copy_from_slice(&bits[from..from + words]);
-            let mut w = labels[id as usize].w;
+            let (mut w, mut h) = (labels[id as usize].w, labels[id as usize].h);
             for &c in table.new.row(a) {
                 let (i, m) = (c as usize / 64, 1u64 << (c % 64));
                 if scratch[i] & m == 0 {
                     scratch[i] |= m;
                     w += base[c as usize];
+                    if goal_estimate && at_goal[c as usize] {
+                        h = (h - base[c as usize]).max(0.0);
+                    }
                 }
             }
             let nid = labels.len() as u32;
@@ -148,6 +245,7 @@ pub fn union_beam(
                 v: u,
                 parent: id,
                 w,
+                h,
             });
             bits.extend_from_slice(&scratch);
             if dominated(&labels, &bits, words, &at[u as usize], nid) {
@@ -155,10 +253,10 @@ pub fn union_beam(
                 bits.truncate(nid as usize * words);
                 continue;
             }
-            heap.push(Reverse((w.to_bits(), steps + 1, nid)));
+            heap.push(Reverse(((w + h).to_bits(), steps + 1, nid)));
         }
     }
-    None
+    Outcome::Unreachable
 }
 
 /// Is label `id` dominated by one of the labels `others` (expanded at its vertex): one that
@@ -175,7 +273,7 @@ fn dominated(labels: &[Label], bits: &[u64], words: usize, others: &[u32], id: u
 
 #[cfg(test)]
 mod tests {
-    use super::union_beam;
+    use super::{union_beam, union_lower_bound};
     use crate::graph::{Graph, VertexId};
     use crate::plan::safest::ArcTraps;
     use crate::plan::test_grids::{self, union};
@@ -187,6 +285,19 @@ mod tests {
     fn instance(seed: u64) -> (Graph, ArcTraps, Vec<f64>) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         test_grids::grid(&mut rng, seed, 2..6, 2..5, 0.15, 0.5..2.0)
+    }
+
+    /// 300 seeded instances with their goal (the last vertex) and the least union weight of a
+    /// route from vertex 0 to it (`None` when unreachable).
+    #[allow(clippy::type_complexity)]
+    fn instances() -> impl Iterator<Item = (u64, Graph, ArcTraps, Vec<f64>, VertexId, Option<f64>)>
+    {
+        (0..300u64).map(|seed| {
+            let (g, table, base) = instance(seed);
+            let t = g.num_vertices() as VertexId - 1;
+            let least = least_union(&g, &table, &base, &mut vec![0], t);
+            (seed, g, table, base, t, least)
+        })
     }
 
     /// The least union weight over every simple path from `v` to `t` (depth-first enumeration).
@@ -221,10 +332,7 @@ mod tests {
     #[test]
     fn unlimited_beam_is_the_least_union_of_all_simple_paths() {
         let mut checked = 0;
-        for seed in 0..300u64 {
-            let (g, table, base) = instance(seed);
-            let t = g.num_vertices() as VertexId - 1;
-            let least = least_union(&g, &table, &base, &mut vec![0], t);
+        for (seed, g, table, base, t, least) in instances() {
             for width in [1, 2, 4, usize::MAX] {
                 let found = union_beam(&g, &table, &base, 0, t, width, None);
                 let ctx = format!("seed {seed}, width {width}: {found:?}, least {least:?}");
@@ -251,5 +359,35 @@ mod tests {
             }
         }
         assert!(checked > 200, "too few reachable instances: {checked}");
+    }
+
+    /// The lower bound never exceeds the least union over all simple paths, equals it when the
+    /// search finishes, and is then infinite exactly when the goal is unreachable.
+    #[test]
+    fn union_lower_bound_is_below_every_path_and_exact_when_finished() {
+        let (mut finished, mut cut) = (0, 0);
+        for (seed, g, table, base, t, least) in instances() {
+            for max_labels in [2, 8, 32, usize::MAX] {
+                let lb = union_lower_bound(&g, &table, &base, 0, t, None, max_labels);
+                let ctx = format!("seed {seed}, labels {max_labels}: {lb} against {least:?}");
+                match least {
+                    None if max_labels == usize::MAX => assert_eq!(lb, f64::INFINITY, "{ctx}"),
+                    None => {}
+                    Some(least) => {
+                        assert!(lb <= least + 1e-9, "{ctx}");
+                        if max_labels == usize::MAX {
+                            assert!((lb - least).abs() < 1e-9, "{ctx}");
+                            finished += 1;
+                        } else if lb < least - 1e-9 {
+                            cut += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            finished > 200 && cut > 100,
+            "finished {finished}, cut short {cut}"
+        );
     }
 }

@@ -55,6 +55,18 @@
 //!   the child's own value. Charges are fixed-point integers rounded down (exact, reversible
 //!   sums, never above the real charge).
 //!
+//! **Union bound.** Every completion is a whole path from `s_i` to `g_i`, and `−ln Pr(P) ≥
+//! Σ_{t ∈ F(P)} w_t` (for variable traps, summed over the shapes met, as above), so `L_i` is also
+//! at least the least union weight `W_i` of any such path. Before the search,
+//! [`union_lower_bound`](super::beam::union_lower_bound) bounds `W_i` from below: a best-first
+//! search on exact trap sets (bitsets, subset dominance, no width limit) ordered by the union
+//! weight plus the goal's traps not yet met; stopped early, its least open priority is below
+//! every path's union weight. The root's `L_i` (hence every node's) is raised to it, shrunk by
+//! `1e-9` against rounding. It takes [`UNION_BOUND_SHARE`] of the time limit, all robots
+//! together (one search per distinct pair; without a time limit it stops at an 8 MiB budget of
+//! bitsets, so the result does not depend on the machine's speed), and is left out (0) for the
+//! variable-disc model and maps whose trap lists are too large to sweep.
+//!
 //! **Variable traps.** A shape `j` of a variable trap that a path meets in addition, when it
 //! already meets shapes of total probability `s` of that trap, lowers its survival by the factor
 //! `(1 − s − p_j)/(1 − s) ≤ 1 − p_j`, and `1 − Σ p_j ≤ Π (1 − p_j)`: every newly met shape adds at
@@ -114,11 +126,12 @@
 //! 4-connected grids, corner to corner, disc traps with `p = 0.1`, on a shared 2-core machine):
 //! n = 2, k = 1 proves 9×9 within 10 s for radius 1 (1.4 M nodes) and for radius 2 (3.8 M nodes),
 //! and 10×10 for radius 1 in 22 s (7.5 M nodes). n = 3 proves 6×6 for k = 1 and k = 2, and 8×8
-//! for k = 3. On the paper's 50×50 environment (n = 5), 60 s certifies only loose gaps
-//! (upper bounds 0.70–0.88). The per-path bound is the weak part there: for n = 1 it certifies
-//! 0.50 after 10 s against a best path of 0.083, i.e. it credits a path with under a third of
-//! the trap weight (`−ln`) it needs, and five such optimistic paths leave room for almost
-//! anything.
+//! for k = 3. On the paper's 50×50 environment (n = 5, seed 1), 60 s certifies only loose
+//! gaps: upper bounds 0.87 / 0.86 / 0.58 / 0.43 at k = 1..4 against plans of 0.35 / 0.22 /
+//! 0.13 / 0.13 (0.87 / 0.86 / 0.84 / 0.69 before the union bound). The per-path bound is the
+//! weak part there: before the union bound, for n = 1 it certified 0.50 after 10 s against a
+//! best path of 0.083, i.e. it credited a path with under a third of the trap weight (`−ln`) it
+//! needs; the union bound proves about half of the best route's weight in 5 s.
 //!
 //! ```
 //! use ksurv::plan::exact::{solve, ExactOptions};
@@ -283,14 +296,21 @@ pub fn solve_with_progress(
     let units = units::Units::new(model, graph)?;
     let robots: Vec<(VertexId, VertexId)> =
         problem.robots.iter().map(|r| (r.start, r.goal)).collect();
+    let union_lb = union_bounds(
+        problem,
+        &robots,
+        opts.time_limit
+            .map(|t| started + t.mul_f64(UNION_BOUND_SHARE)),
+    );
     let settings = Settings {
-        time_limit: opts.time_limit,
+        time_limit: opts.time_limit.map(|t| t.saturating_sub(started.elapsed())),
         node_limit: opts.node_limit,
         arena_max: search::ARENA_MAX,
     };
     let found = Search::new(
         model, graph, &units, &robots, k, incumbent, settings, progress,
     )?
+    .with_union_bounds(union_lb)
     .run();
     let (paths, survivability) = match found.paths {
         Some(p) => (p, found.value),
@@ -315,6 +335,58 @@ pub fn solve_with_progress(
         nodes: found.nodes,
         elapsed: started.elapsed(),
     })
+}
+
+/// The share of the time limit that the per-path union bounds ([`union_bounds`]) may take, all
+/// robots together.
+pub const UNION_BOUND_SHARE: f64 = 0.1;
+
+/// Most words of bitsets the union bound of one robot may hold: 128 MiB with a time limit, 8 MiB
+/// without one (where the bound must not depend on the machine's speed, so only this budget
+/// stops it).
+const UNION_BOUND_WORDS: [usize; 2] = [1 << 24, 1 << 20];
+
+/// Each robot's proven lower bound on the trap weight `−ln Pr` of any path from its start to its
+/// goal ([`union_lower_bound`](super::beam::union_lower_bound), one search per distinct pair,
+/// stopped at `deadline` or at its memory budget), shrunk by a relative `1e-9` against rounding;
+/// `0` where the trap model has no trap lists (the variable-disc model) or they are too large to
+/// sweep. Every completion of a path meets at least that weight, so the search's per-path bound
+/// takes the larger of its own and this one (see the module doc).
+fn union_bounds(
+    problem: &Problem,
+    robots: &[(VertexId, VertexId)],
+    deadline: Option<Instant>,
+) -> Vec<f64> {
+    use super::safest::{risk_work, ArcTraps, MAX_RISK_WORK};
+    let g = &problem.map.graph;
+    let table = risk_work(g, &problem.traps)
+        .filter(|&w| w <= MAX_RISK_WORK)
+        .and_then(|_| ArcTraps::new(g, &problem.traps));
+    let Some(table) = table else {
+        return vec![0.0; robots.len()];
+    };
+    let words = table.weight.len().div_ceil(64).max(1);
+    let budget = UNION_BOUND_WORDS[usize::from(deadline.is_none())] / words;
+    let mut found: Vec<((VertexId, VertexId), f64)> = Vec::new();
+    robots
+        .iter()
+        .map(|&pair| {
+            if let Some(&(_, lb)) = found.iter().find(|f| f.0 == pair) {
+                return lb;
+            }
+            let lb = super::beam::union_lower_bound(
+                g,
+                &table,
+                &table.weight,
+                pair.0,
+                pair.1,
+                deadline,
+                budget,
+            ) * (1.0 - 1e-9);
+            found.push((pair, lb));
+            lb
+        })
+        .collect()
 }
 
 fn evaluate(problem: &Problem, paths: &[Vec<VertexId>], k: usize) -> Result<f64> {

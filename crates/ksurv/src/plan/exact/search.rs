@@ -102,6 +102,9 @@ pub(crate) struct Search<'a> {
     /// Per path: lower bound on `−ln Pr` of its completion.
     lb: Vec<f64>,
     root_lb: Vec<f64>,
+    /// Per path: a lower bound on `−ln Pr` of any path between its ends (the exact union
+    /// bound), which every node's per-path bound is raised to.
+    union_lb: Vec<f64>,
     // Scratch.
     f: Vec<f64>,
     tmp: Vec<f64>,
@@ -190,6 +193,7 @@ impl<'a> Search<'a> {
             dual: Dual::new(n, k, units.monotone),
             lb: vec![0.0; n],
             root_lb: vec![0.0; n],
+            union_lb: vec![0.0; n],
             f: vec![0.0; 1 << n],
             tmp: Vec::new(),
             hhat: vec![0.0; n],
@@ -274,6 +278,14 @@ impl<'a> Search<'a> {
     }
 
     /// Runs the branch and bound from the root.
+    /// Per path, a lower bound on `−ln Pr` of any path between its ends, which every node's
+    /// per-path bound is raised to (zeros leave the search as it is).
+    pub fn with_union_bounds(mut self, union_lb: Vec<f64>) -> Self {
+        debug_assert_eq!(union_lb.len(), self.n);
+        self.union_lb = union_lb;
+        self
+    }
+
     pub fn run(mut self) -> Found {
         self.nodes = 1;
         self.refresh_root();

@@ -313,10 +313,12 @@ impl Search<'_> {
         for i in 0..self.n {
             let base = self.single_log(i) + self.goal_part(i);
             self.lb[i] = match self.rest(i, f64::INFINITY) {
-                Rest::Lb(d) => base + d,
+                Rest::Lb(d) => (base + d).max(self.union_lb[i]),
                 Rest::Dead => f64::INFINITY,
             };
         }
+        // Children take the larger of their parent's bound and their own, so the union bound
+        // reaches every node.
         self.root_lb = self.lb.clone();
     }
 }
