@@ -349,8 +349,8 @@ const UNION_BOUND_WORDS: [usize; 2] = [1 << 24, 1 << 20];
 /// Each robot's proven lower bound on the trap weight `−ln Pr` of any path from its start to its
 /// goal ([`union_lower_bound`](super::beam::union_lower_bound), one search per distinct pair,
 /// stopped at `deadline` or at its memory budget), shrunk by a relative `1e-9` against rounding;
-/// `0` where the trap model has no trap lists (the variable-disc model) or they are too large to
-/// sweep. Every completion of a path meets at least that weight, so the search's per-path bound
+/// `0` where the trap model has no trap lists (the variable-disc model), they are too large to
+/// sweep, or the budget holds fewer labels than the map has vertices. Every completion of a path meets at least that weight, so the search's per-path bound
 /// takes the larger of its own and this one (see the module doc).
 fn union_bounds(
     problem: &Problem,
@@ -359,14 +359,21 @@ fn union_bounds(
 ) -> Vec<f64> {
     use super::safest::{risk_work, ArcTraps, MAX_RISK_WORK};
     let g = &problem.map.graph;
+    // The table's traps: fixed traps, or variable traps' shapes.
+    let traps = match &problem.traps {
+        crate::traps::TrapModel::Fixed(f) => f.p.len(),
+        crate::traps::TrapModel::Variable(v) => v.shape_p.len(),
+        crate::traps::TrapModel::VariableDisc(_) => return vec![0.0; robots.len()],
+    };
+    let words = traps.div_ceil(64).max(1);
+    let budget = UNION_BOUND_WORDS[usize::from(deadline.is_none())] / words;
+    // A budget of fewer labels than vertices proves next to nothing (a big map): no table.
     let table = risk_work(g, &problem.traps)
-        .filter(|&w| w <= MAX_RISK_WORK)
+        .filter(|&w| w <= MAX_RISK_WORK && budget >= g.num_vertices())
         .and_then(|_| ArcTraps::new(g, &problem.traps));
     let Some(table) = table else {
         return vec![0.0; robots.len()];
     };
-    let words = table.weight.len().div_ceil(64).max(1);
-    let budget = UNION_BOUND_WORDS[usize::from(deadline.is_none())] / words;
     let mut found: Vec<((VertexId, VertexId), f64)> = Vec::new();
     robots
         .iter()
