@@ -56,16 +56,19 @@
 //!   sums, never above the real charge).
 //!
 //! **Union bound.** Every completion is a whole path from `s_i` to `g_i`, and `−ln Pr(P) ≥
-//! Σ_{t ∈ F(P)} w_t` (for variable traps, summed over the shapes met, as above), so `L_i` is also
+//! Σ_{t ∈ F(P)} w_t` (for variable traps, summed over the shapes met, as below), so `L_i` is also
 //! at least the least union weight `W_i` of any such path. Before the search,
 //! [`union_lower_bound`](super::beam::union_lower_bound) bounds `W_i` from below: a best-first
-//! search on exact trap sets (bitsets, subset dominance, no width limit) ordered by the union
-//! weight plus the goal's traps not yet met; stopped early, its least open priority is below
-//! every path's union weight. The root's `L_i` (hence every node's) is raised to it, shrunk by
-//! `1e-9` against rounding. It takes [`UNION_BOUND_SHARE`] of the time limit, all robots
-//! together (one search per distinct pair; without a time limit it stops at an 8 MiB budget of
-//! bitsets, so the result does not depend on the machine's speed), and is left out (0) for the
-//! variable-disc model and maps whose trap lists are too large to sweep.
+//! search on exact trap sets (bitsets, subset dominance, no width limit), an A* search whose
+//! admissible estimate counts the goal's traps not yet met and, on a chain of breadth-first
+//! levels ahead of the partial path whose trap sets are disjoint, each level's least vertex
+//! trap weight; stopped early, its least open priority is below every path's union weight. The
+//! root's `L_i` (hence every node's) is raised to it, shrunk by `1e-9` against rounding. It
+//! takes [`UNION_BOUND_SHARE`] of the time limit, all robots together (one search per distinct
+//! pair; without a time limit it stops at an 8 MiB budget of bitsets, so the result does not
+//! depend on the machine's speed), and is left out (0) for the variable-disc model, for trap
+//! lists too large to sweep, and where the budget holds fewer labels than the map has
+//! vertices.
 //!
 //! **Variable traps.** A shape `j` of a variable trap that a path meets in addition, when it
 //! already meets shapes of total probability `s` of that trap, lowers its survival by the factor
@@ -122,16 +125,18 @@
 //!
 //! # Reach
 //!
-//! Measured with `cargo run --release -p ksurv --example exact_gap -- scan` (square open
-//! 4-connected grids, corner to corner, disc traps with `p = 0.1`, on a shared 2-core machine):
+//! Measured (before the union bound) with `cargo run --release -p ksurv --example exact_gap --
+//! scan` (square open 4-connected grids, corner to corner, disc traps with `p = 0.1`, on a
+//! shared 2-core machine):
 //! n = 2, k = 1 proves 9×9 within 10 s for radius 1 (1.4 M nodes) and for radius 2 (3.8 M nodes),
 //! and 10×10 for radius 1 in 22 s (7.5 M nodes). n = 3 proves 6×6 for k = 1 and k = 2, and 8×8
 //! for k = 3. On the paper's 50×50 environment (n = 5, seed 1), 60 s certifies only loose
-//! gaps: upper bounds 0.87 / 0.86 / 0.58 / 0.43 at k = 1..4 against plans of 0.35 / 0.22 /
+//! gaps: upper bounds 0.76 / 0.62 / 0.41 / 0.31 at k = 1..4 against plans of 0.35 / 0.22 /
 //! 0.13 / 0.13 (0.87 / 0.86 / 0.84 / 0.69 before the union bound). The per-path bound is the
 //! weak part there: before the union bound, for n = 1 it certified 0.50 after 10 s against a
 //! best path of 0.083, i.e. it credited a path with under a third of the trap weight (`−ln`) it
-//! needs; the union bound proves about half of the best route's weight in 5 s.
+//! needs; the union bound proves about two thirds of the best route's weight (348 of its 512
+//! trap cells) in 5 s.
 //!
 //! ```
 //! use ksurv::plan::exact::{solve, ExactOptions};
@@ -337,7 +342,7 @@ pub fn solve_with_progress(
     })
 }
 
-/// The share of the time limit that the per-path union bounds ([`union_bounds`]) may take, all
+/// The share of the time limit that the per-path union bounds (see the module doc) may take, all
 /// robots together.
 pub const UNION_BOUND_SHARE: f64 = 0.1;
 
