@@ -155,8 +155,9 @@ pub fn union_lower_bound(
 enum Outcome {
     /// The route it found to the goal, and its union weight.
     Found(Vec<VertexId>, f64),
-    /// Stopped by the deadline or the label budget, at a label of this priority (no open label
-    /// has a lower one).
+    /// Stopped by the deadline or the label budget: the highest least open priority it saw (a
+    /// lower bound on every route's weight when the estimate is admissible and the width
+    /// unlimited).
     Stopped(f64),
     /// The goal is unreachable.
     Unreachable,
