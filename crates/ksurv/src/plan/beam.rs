@@ -13,6 +13,10 @@
 //! followed by [`safen`](super::safest::safen) and [`slide_steps`](super::slide::slide_steps),
 //! it found seed 4's safest route (489 trap cells against the default plan's 490), which only a
 //! one-second search had found before.
+//!
+//! The same search with no width limit, as an A* search with an admissible estimate, gives
+//! [`union_lower_bound`]: stopped early, it still proves a lower bound on every route's union,
+//! which the complete method ([`crate::plan::exact`]) uses as a per-path bound.
 
 use super::safest::ArcTraps;
 use crate::graph::{Graph, VertexId};
