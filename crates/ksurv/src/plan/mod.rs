@@ -5,7 +5,8 @@
 //!   additions; `team`, one team's selection and local search; `anytime`, the restarts).
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
-//! * [`beam`]: the union beam, a best-first search for the safest route on exact trap unions.
+//! * [`beam`]: the union beam, a best-first search for the safest route on exact trap unions,
+//!   and its unlimited form, a lower bound on any route's union for [`exact`].
 //! * [`slide`]: step slides, an exact move on a route's trap union that shifts a stretch of it
 //!   sideways by one step.
 //! * [`paths`]: shortest-path utilities shared by all of them.
