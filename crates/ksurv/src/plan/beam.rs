@@ -57,8 +57,8 @@ struct Label {
 /// Arguments: the graph, the trap table, trap weights `base` (non-negative, indexed like
 /// `table.weight`), the ends, the width, and when to stop (checked every 256 expansions).
 /// Returns the route (simple: a loop never lowers a union, and dominance drops it) and its union
-/// weight; `None` when `t` is unreachable, the deadline passes, or the bitsets could exceed
-/// [`MAX_BEAM_WORDS`] at a finite width.
+/// weight; `None` when `t` is unreachable (or every way to it was cut by the width), the
+/// deadline passes, or the bitsets could exceed [`MAX_BEAM_WORDS`] at a finite width.
 ///
 /// Complexity: `O(L · (words + deg · (t + labels_at · words)))` for `L ≤ width · V` expanded
 /// labels, `words = ⌈traps / 64⌉`, `t` an arc's new traps and `labels_at` the labels kept at a
@@ -205,7 +205,7 @@ fn best_first(
         }
     }
     let levels = if goal_estimate {
-        Levels::new(g, table, base, s, t)
+        Levels::new(g, table, base, s, t, &at_goal)
     } else {
         Levels::default()
     };
@@ -308,7 +308,15 @@ struct Levels {
 }
 
 impl Levels {
-    fn new(g: &Graph, table: &ArcTraps, base: &[f64], s: VertexId, t: VertexId) -> Levels {
+    /// `at_goal[c]`: does the goal hold trap `c`?
+    fn new(
+        g: &Graph,
+        table: &ArcTraps,
+        base: &[f64],
+        s: VertexId,
+        t: VertexId,
+        at_goal: &[bool],
+    ) -> Levels {
         let n = g.num_vertices();
         let mut level = vec![u32::MAX; n];
         let mut queue = std::collections::VecDeque::from([s]);
@@ -325,7 +333,7 @@ impl Levels {
             return Levels::default();
         };
         let top = goal as usize;
-        // Each trap's lowest level, whether the goal holds it; each level's lowest trap level,
+        // Each trap's lowest level; each level's lowest trap level,
         // whether it shares a trap with the goal, and the least trap weight of its vertices.
         let mut low = vec![u32::MAX; base.len()];
         for v in (0..n).filter(|&v| level[v] != u32::MAX) {
@@ -333,12 +341,6 @@ impl Levels {
                 low[c as usize] = low[c as usize].min(level[v]);
             }
         }
-        let mut at_goal = vec![false; base.len()];
-        table
-            .at
-            .row(t as usize)
-            .iter()
-            .for_each(|&c| at_goal[c as usize] = true);
         let (mut lo, mut goalish, mut least) = (
             vec![u32::MAX; top + 1],
             vec![false; top + 1],

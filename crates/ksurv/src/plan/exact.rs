@@ -355,8 +355,9 @@ const UNION_BOUND_WORDS: [usize; 2] = [1 << 24, 1 << 20];
 /// goal ([`union_lower_bound`](super::beam::union_lower_bound), one search per distinct pair,
 /// stopped at `deadline` or at its memory budget), shrunk by a relative `1e-9` against rounding;
 /// `0` where the trap model has no trap lists (the variable-disc model), they are too large to
-/// sweep, or the budget holds fewer labels than the map has vertices. Every completion of a path meets at least that weight, so the search's per-path bound
-/// takes the larger of its own and this one (see the module doc).
+/// sweep, or the budget holds fewer labels than the map has vertices. Every completion of a
+/// path meets at least that weight, so the search's per-path bound takes the larger of its own
+/// and this one (see the module doc).
 fn union_bounds(
     problem: &Problem,
     robots: &[(VertexId, VertexId)],

@@ -277,7 +277,6 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Runs the branch and bound from the root.
     /// Per path, a lower bound on `−ln Pr` of any path between its ends, which every node's
     /// per-path bound is raised to (zeros leave the search as it is).
     pub fn with_union_bounds(mut self, union_lb: Vec<f64>) -> Self {
@@ -286,6 +285,7 @@ impl<'a> Search<'a> {
         self
     }
 
+    /// Runs the branch and bound from the root.
     pub fn run(mut self) -> Found {
         self.nodes = 1;
         self.refresh_root();
