@@ -769,7 +769,7 @@ fn brute_force_of(problem: &Problem, paths: &[Vec<u32>]) -> Vec<f64> {
                 o
             })
             .collect(),
-        TrapModel::VariableDisc(_) => unreachable!("not used here"),
+        TrapModel::VariableDisc(_) | TrapModel::Composite(_) => unreachable!("not used here"),
     };
     let masks: Vec<u64> = paths
         .iter()

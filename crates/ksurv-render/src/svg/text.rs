@@ -78,6 +78,18 @@ pub(super) fn describe_traps(spec: &TrapSpec) -> String {
         }
         TrapSpec::Fixed(t) => format!("{} fixed traps", t.len()),
         TrapSpec::Variable(t) => format!("{} variable traps", t.len()),
+        TrapSpec::HazardDisc { p, lethality } => {
+            format!("a hazard at every vertex, p = {p}, lethality {lethality}")
+        }
+        TrapSpec::Hazards { profiles, hazards } => match profiles.as_slice() {
+            [one] => format!("{} hazards, lethality {one}", hazards.len()),
+            _ => format!("{} hazards, {} profiles", hazards.len(), profiles.len()),
+        },
+        TrapSpec::List(specs) => specs
+            .iter()
+            .map(describe_traps)
+            .collect::<Vec<_>>()
+            .join("; "),
     }
 }
 

@@ -24,7 +24,7 @@
 use super::classes::{Blocked, Classes};
 pub use super::subsets::{mobius_supersets, zeta_subsets};
 use super::MAX_EXACT_PATHS;
-use crate::traps::{FixedTraps, Forbid, TrapModel, VariableDisc, VariableTraps};
+use crate::traps::{Composite, FixedTraps, Forbid, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -64,6 +64,7 @@ enum Kind<'m> {
     Fixed(&'m FixedTraps, FixedState),
     Variable(&'m VariableTraps),
     VariableDisc(&'m VariableDisc),
+    Composite(&'m Composite),
 }
 
 #[derive(Debug, Clone)]
@@ -151,6 +152,16 @@ impl<'m> ExactEvaluator<'m> {
             }
             TrapModel::Variable(v) => Kind::Variable(v),
             TrapModel::VariableDisc(vd) => Kind::VariableDisc(vd),
+            TrapModel::Composite(c) => {
+                let robots: usize = weights.iter().sum();
+                if robots > MAX_EXACT_PATHS {
+                    return Err(Error::Limit(format!(
+                        "exact evaluation under a composite model supports at most \
+                         {MAX_EXACT_PATHS} robots, got {robots}"
+                    )));
+                }
+                Kind::Composite(c)
+            }
         };
         let h = hash_forbid(&empty);
         Ok(ExactEvaluator {
@@ -324,6 +335,7 @@ impl<'m> ExactEvaluator<'m> {
             Kind::Fixed(model, st) => self.fixed_distribution(model, st, &classes),
             Kind::Variable(v) => self.variable_distribution(v, &classes),
             Kind::VariableDisc(vd) => self.variable_disc_distribution(vd, &classes),
+            Kind::Composite(c) => self.composite_distribution(c, &classes),
         };
         for x in &mut d {
             *x = x.clamp(0.0, 1.0);
@@ -516,6 +528,24 @@ impl<'m> ExactEvaluator<'m> {
     }
 }
 
+impl ExactEvaluator<'_> {
+    /// The lattice transform of [`super::lattice`] over the classes. At most
+    /// [`MAX_EXACT_PATHS`] robots (checked when built), so the lattice fits.
+    fn composite_distribution(&self, c: &Composite, cl: &Classes) -> Vec<f64> {
+        let reps: Vec<&crate::traps::CompositeForbid> = cl
+            .representatives()
+            .iter()
+            .map(|&i| match &*self.forbids[i] {
+                Forbid::Composite(f) => &**f,
+                _ => unreachable!("set_path checks the model of every set"),
+            })
+            .collect();
+        // More robots than the limit only through `set_weight`: no figure, rather than a wrong one.
+        super::lattice::distribution(c, &reps, &cl.mult)
+            .unwrap_or_else(|_| vec![f64::NAN; self.robots() + 1])
+    }
+}
+
 fn add_outcome(outcomes: &mut Vec<(u32, f64)>, mask: u32, p: f64) {
     match outcomes.iter_mut().find(|o| o.0 == mask) {
         Some(o) => o.1 += p,
@@ -533,6 +563,16 @@ fn hash_forbid(f: &Forbid) -> u64 {
         Forbid::Fixed(v) => (1u64, v),
         Forbid::Variable(v) => (2, v),
         Forbid::VariableDisc(v) => (3, v),
+        Forbid::Composite(c) => {
+            let parts = c.parts.iter().fold(0u64, |h, f| {
+                (h.rotate_left(7) ^ hash_forbid(f)).wrapping_mul(K)
+            });
+            let ids = c
+                .exposure
+                .iter()
+                .fold(parts, |h, &(id, l)| h.wrapping_add(id as u64 ^ l));
+            return (ids ^ c.exposure.len() as u64).wrapping_mul(K);
+        }
     };
     let sum = ids.iter().fold(0u64, |a, &x| a.wrapping_add(x as u64));
     let squares = ids

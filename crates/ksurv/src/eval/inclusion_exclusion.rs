@@ -82,6 +82,32 @@ fn all_survive(bound: &Bound<'_>, mask: u64) -> f64 {
             }
             m.survival(&min)
         }
+        Bound::Composite(c, sets) => {
+            let chosen: Vec<&crate::traps::CompositeForbid> = (0..sets.len())
+                .filter(|&i| mask >> i & 1 == 1)
+                .map(|i| sets[i])
+                .collect();
+            let all = (1u64 << chosen.len()) - 1;
+            let mut prob = 1.0;
+            for (k, m) in c.parts.iter().enumerate() {
+                let part = m
+                    .bind(chosen.iter().map(|f| &f.parts[k]))
+                    .expect("the composite's check covers its parts");
+                prob *= all_survive(&part, all);
+            }
+            // Each hazard: absent, or present and every chosen robot escapes it.
+            let mut escape: std::collections::BTreeMap<u32, f64> = Default::default();
+            for f in &chosen {
+                for &(h, l) in &f.exposure {
+                    *escape.entry(h).or_insert(1.0) *= 1.0 - f64::from_bits(l);
+                }
+            }
+            for (h, s) in escape {
+                let p = c.field.hazards[h as usize].p;
+                prob *= 1.0 - p + p * s;
+            }
+            prob
+        }
     }
 }
 

@@ -14,6 +14,7 @@
 mod classes;
 pub mod exact;
 pub mod inclusion_exclusion;
+pub mod lattice;
 pub mod monte_carlo;
 mod subsets;
 pub mod window;

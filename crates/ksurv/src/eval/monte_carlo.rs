@@ -105,6 +105,12 @@ enum Sampler {
     },
     /// Variable discs: per centre the per-path `jmin`; any centre can block.
     VariableDisc { p: f64, q: f64, jmin: Vec<Vec<u32>> },
+    /// A composite model: each part's sampler, and each hazard met as its presence `p` and the
+    /// survival `1 − ℓ` of every distinct path within its reach.
+    Composite {
+        parts: Vec<Sampler>,
+        hazards: Vec<(f64, Vec<(usize, f64)>)>,
+    },
 }
 
 /// Most samples one estimate draws (about a minute per path on one core at the most).
@@ -168,12 +174,14 @@ pub fn estimate_until(
     let sampler = build(&model.bind(distinct.iter().map(|f| &**f))?);
     let words = distinct.len().div_ceil(64).max(1);
     let chunks = samples.div_ceil(CHUNK);
+    let soft = matches!(&sampler, Sampler::Composite { hazards, .. } if !hazards.is_empty());
     let chunk = |c: u64, counts: &mut Vec<u64>, blocked: &mut Vec<u64>| {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(c);
+        let mut surv = vec![1.0f64; if soft { distinct.len() } else { 0 }];
         for _ in 0..CHUNK.min(samples - c * CHUNK) {
             blocked.iter_mut().for_each(|w| *w = 0);
-            sample(&sampler, &mut rng, blocked);
+            sample(&sampler, &mut rng, blocked, &mut surv);
             let mut lost = 0;
             for (wi, &word) in blocked.iter().enumerate() {
                 let mut x = word;
@@ -181,6 +189,13 @@ pub fn estimate_until(
                     lost += weight[wi * 64 + x.trailing_zeros() as usize];
                     x &= x - 1;
                 }
+            }
+            // Soft hazards: each robot of a path not blocked dies apart, with `1 − surv`.
+            for (i, s) in surv.iter_mut().enumerate() {
+                if *s < 1.0 && blocked[i / 64] >> (i % 64) & 1 == 0 {
+                    lost += (0..weight[i]).filter(|_| rng.random::<f64>() >= *s).count();
+                }
+                *s = 1.0;
             }
             counts[n - lost] += 1;
         }
@@ -277,6 +292,31 @@ fn build(bound: &Bound<'_>) -> Sampler {
                 jmin,
             }
         }
+        Bound::Composite(c, fs) => {
+            let parts = c
+                .parts
+                .iter()
+                .enumerate()
+                .map(|(k, m)| {
+                    let sets: Vec<&Forbid> = fs.iter().map(|f| &f.parts[k]).collect();
+                    build(
+                        &m.bind(sets)
+                            .expect("the composite's check covers its parts"),
+                    )
+                })
+                .collect();
+            let mut met: std::collections::BTreeMap<u32, Vec<(usize, f64)>> = Default::default();
+            for (i, f) in fs.iter().enumerate() {
+                for &(h, l) in &f.exposure {
+                    met.entry(h).or_default().push((i, 1.0 - f64::from_bits(l)));
+                }
+            }
+            let hazards = met
+                .into_iter()
+                .map(|(h, list)| (c.field.hazards[h as usize].p, list))
+                .collect();
+            Sampler::Composite { parts, hazards }
+        }
     }
 }
 
@@ -297,8 +337,20 @@ fn skip<R: Rng>(p: f64, rng: &mut R) -> u64 {
     }
 }
 
-fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64]) {
+fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64]) {
     match s {
+        Sampler::Composite { parts, hazards } => {
+            for part in parts {
+                sample(part, rng, blocked, surv);
+            }
+            for (p, list) in hazards {
+                if rng.random::<f64>() < *p {
+                    for &(i, s) in list {
+                        surv[i] *= s;
+                    }
+                }
+            }
+        }
         Sampler::Fixed {
             traps,
             masks,

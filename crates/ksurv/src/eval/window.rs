@@ -152,7 +152,7 @@ fn groups(model: &TrapModel, classes: &[&Forbid]) -> Option<Groups> {
             }
             Some(out)
         }
-        Bound::VariableDisc(..) => None,
+        Bound::VariableDisc(..) | Bound::Composite(..) => None,
     }
 }
 

@@ -417,7 +417,7 @@ fn gather_route(
     let beamed = union_beam(g, table, &table.weight, s, t, BEAM_WIDTH, team.deadline).map(|b| b.0);
     let ids = |c: &Candidate| match &*c.forbid {
         Forbid::Fixed(v) | Forbid::Variable(v) => v.clone(),
-        Forbid::VariableDisc(_) => Vec::new(),
+        Forbid::VariableDisc(_) | Forbid::Composite(_) => Vec::new(),
     };
     let mut order: Vec<(f64, &Candidate)> = team.candidates[pi]
         .iter()

@@ -369,7 +369,9 @@ fn union_bounds(
     let traps = match &problem.traps {
         crate::traps::TrapModel::Fixed(f) => f.p.len(),
         crate::traps::TrapModel::Variable(v) => v.shape_p.len(),
-        crate::traps::TrapModel::VariableDisc(_) => return vec![0.0; robots.len()],
+        crate::traps::TrapModel::VariableDisc(_) | crate::traps::TrapModel::Composite(_) => {
+            return vec![0.0; robots.len()]
+        }
     };
     let words = traps.div_ceil(64).max(1);
     let budget = UNION_BOUND_WORDS[usize::from(deadline.is_none())] / words;

@@ -32,13 +32,43 @@ pub(super) fn selection_forbids(
                 .collect();
             (fs, problem.map.graph.num_vertices())
         }
+        // Hazard ids within reach, after the ids of each fixed or variable part.
+        TrapModel::Composite(c) => {
+            let sizes: Vec<usize> = c
+                .parts
+                .iter()
+                .map(|m| match m {
+                    TrapModel::Fixed(f) => f.p.len(),
+                    TrapModel::Variable(v) => v.shape_p.len(),
+                    _ => 0,
+                })
+                .collect();
+            let total = sizes.iter().sum::<usize>() + c.field.len();
+            let fs = forbids
+                .iter()
+                .map(|f| {
+                    let Forbid::Composite(f) = &**f else {
+                        return Vec::new();
+                    };
+                    let mut out = Vec::new();
+                    let mut offset = 0u32;
+                    for (part, &size) in f.parts.iter().zip(&sizes) {
+                        out.extend(ids(part).iter().map(|&t| t + offset));
+                        offset += size as u32;
+                    }
+                    out.extend(f.exposure.iter().map(|&(h, _)| h + offset));
+                    out
+                })
+                .collect();
+            (fs, total)
+        }
     }
 }
 
 fn ids(f: &Forbid) -> &[u32] {
     match f {
         Forbid::Fixed(v) | Forbid::Variable(v) => v,
-        Forbid::VariableDisc(_) => &[],
+        Forbid::VariableDisc(_) | Forbid::Composite(_) => &[],
     }
 }
 
@@ -60,6 +90,27 @@ fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
             (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
         }
         TrapModel::VariableDisc(_) => return None,
+        TrapModel::Composite(comp) => {
+            let field = comp.field.vertex_charge(&problem.map.graph);
+            field
+                .iter()
+                .enumerate()
+                .for_each(|(v, &w)| spread(&[v as u32], -(-w).exp_m1()));
+            for part in &comp.parts {
+                match part {
+                    TrapModel::Fixed(f) => {
+                        let pc = f.vertex_charge(nv);
+                        pc.iter()
+                            .enumerate()
+                            .for_each(|(v, &w)| spread(&[v as u32], -(-w).exp_m1()));
+                    }
+                    TrapModel::Variable(v) => {
+                        (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
+                    }
+                    _ => {}
+                }
+            }
+        }
     }
     Some(c)
 }

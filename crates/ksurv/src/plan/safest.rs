@@ -75,7 +75,7 @@ impl ArcTraps {
         let weight: Vec<f64> = match model {
             TrapModel::Fixed(f) => f.p.iter().map(|&p| w(p)).collect(),
             TrapModel::Variable(v) => v.shape_p.iter().map(|&p| w(p)).collect(),
-            TrapModel::VariableDisc(_) => return None,
+            TrapModel::VariableDisc(_) | TrapModel::Composite(_) => return None,
         };
         let mut buf = Vec::new();
         let mut at = Csr::default();
@@ -170,7 +170,7 @@ fn traps_at<'a>(model: &'a TrapModel, v: VertexId, buf: &'a mut Vec<u32>) -> Opt
     match model {
         TrapModel::Fixed(f) => Some(f.traps_at(v, buf)),
         TrapModel::Variable(m) => Some(m.incidence.row(v as usize)),
-        TrapModel::VariableDisc(_) => None,
+        TrapModel::VariableDisc(_) | TrapModel::Composite(_) => None,
     }
 }
 

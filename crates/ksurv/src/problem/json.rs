@@ -478,7 +478,7 @@ fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
             ))
         }
     };
-    validate_traps(&spec, map.graph.num_vertices(), file)?;
+    validate_traps(&spec, map.graph.num_vertices(), file, "traps")?;
     Ok(spec)
 }
 

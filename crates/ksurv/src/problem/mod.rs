@@ -18,6 +18,7 @@ use crate::maps::{Map, Resolved, VertexRef};
 use crate::plan::exact::{self, ExactOptions, ExactOutcome};
 use crate::plan::heuristic::{self, HeuristicOptions, PlanOutcome};
 use crate::progress::Progress;
+use crate::traps::hazard::{Hazard, Profile};
 use crate::traps::{self, FixedTraps, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
 
@@ -86,6 +87,24 @@ pub enum TrapSpec {
     Fixed(Vec<(Vec<VertexId>, f64)>),
     /// Explicit variable traps, each a list of `(vertices, p)` shapes.
     Variable(Vec<Vec<(Vec<VertexId>, f64)>>),
+    /// Every vertex the centre of a hazard of presence `p` and one lethality profile (SPEC
+    /// section 6; a `step` profile of peak 1 is exactly [`TrapSpec::Disc`]).
+    HazardDisc {
+        /// Presence of each hazard.
+        p: f64,
+        /// The lethality profile.
+        lethality: Profile,
+    },
+    /// Hazards at given points, in map coordinates (the `hazards`, `raster` and `geojson`
+    /// models, resolved).
+    Hazards {
+        /// The distinct profiles.
+        profiles: Vec<Profile>,
+        /// The hazards; their profile ids index `profiles`.
+        hazards: Vec<Hazard>,
+    },
+    /// Several models, all independent.
+    List(Vec<TrapSpec>),
 }
 
 impl TrapSpec {
@@ -103,6 +122,18 @@ impl TrapSpec {
             }),
             TrapSpec::Fixed(t) => TrapModel::Fixed(FixedTraps::new(t.clone(), n)?),
             TrapSpec::Variable(t) => TrapModel::Variable(VariableTraps::new(t.clone(), n)?),
+            TrapSpec::HazardDisc { p, lethality } => match lethality.step_radius() {
+                Some(radius) if lethality.is_hard() => {
+                    TrapModel::Fixed(traps::disc::build_disc(map, radius, *p))
+                }
+                _ => traps::composite::hazard_disc(map, *p, lethality),
+            },
+            TrapSpec::Hazards { profiles, hazards } => {
+                traps::composite::hazards(map, profiles.clone(), hazards.clone())?
+            }
+            TrapSpec::List(specs) => {
+                traps::composite::list(specs.iter().map(|s| s.build(map)).collect::<Result<_>>()?)
+            }
         })
     }
 
@@ -111,6 +142,7 @@ impl TrapSpec {
         match self {
             TrapSpec::Disc { radius, .. } => Some(*radius),
             TrapSpec::VariableDisc { mean_radius, .. } => Some(*mean_radius),
+            TrapSpec::HazardDisc { lethality, .. } => Some(lethality.reach()),
             _ => None,
         }
     }
@@ -195,13 +227,13 @@ impl Problem {
                 ));
             }
         }
-        validate_traps(&trap_spec, nv, file)?;
-        if let TrapSpec::Disc { radius, .. } = trap_spec {
+        validate_traps(&trap_spec, nv, file, "traps")?;
+        if let Some((radius, field)) = disc_radius(&trap_spec, "traps") {
             let size = traps::disc::membership_estimate(&map, radius) / nv.max(1) as f64;
             if size > traps::disc::MAX_DISC_SIZE as f64 {
                 return Err(Error::input(
                     file,
-                    "traps.radius",
+                    field,
                     format!(
                         "radius {radius} makes each disc hold about {size:.3e} vertices, over the limit of {}",
                         traps::disc::MAX_DISC_SIZE
@@ -425,7 +457,25 @@ pub enum PathError {
     },
 }
 
-fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
+/// The radius of every model that puts a disc about each vertex, and its field, for the
+/// disc-size limit (the first one over it is reported).
+fn disc_radius(spec: &TrapSpec, at: &str) -> Option<(f64, String)> {
+    match spec {
+        TrapSpec::Disc { radius, .. } => Some((*radius, format!("{at}.radius"))),
+        TrapSpec::HazardDisc { lethality, .. } => {
+            Some((lethality.reach(), format!("{at}.lethality.radius")))
+        }
+        TrapSpec::List(specs) => specs
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| disc_radius(s, &format!("{at}[{i}]")))
+            .max_by(|a, b| a.0.total_cmp(&b.0)),
+        _ => None,
+    }
+}
+
+/// Checks a spec's values; `at` is its field (`traps`, or `traps[i]` in a list).
+fn validate_traps(spec: &TrapSpec, nv: usize, file: &str, at: &str) -> Result<()> {
     let check_p = |p: f64, field: &str| {
         if !(0.0..=1.0).contains(&p) {
             return Err(Error::input(
@@ -449,30 +499,78 @@ fn validate_traps(spec: &TrapSpec, nv: usize, file: &str) -> Result<()> {
             if !(r.is_finite() && *r >= 0.0) {
                 return Err(Error::input(
                     file,
-                    "traps.radius",
+                    format!("{at}.radius"),
                     format!("radius {r} must be a finite non-negative number"),
                 ));
             }
-            check_p(*p, "traps.p")
+            check_p(*p, &format!("{at}.p"))
         }
         TrapSpec::Fixed(ts) => ts.iter().enumerate().try_for_each(|(i, (vs, p))| {
-            check_p(*p, &format!("traps.traps[{i}].p"))?;
-            check_ids(vs, &format!("traps.traps[{i}].vertices"))
+            check_p(*p, &format!("{at}.traps[{i}].p"))?;
+            check_ids(vs, &format!("{at}.traps[{i}].vertices"))
         }),
         TrapSpec::Variable(ts) => ts.iter().enumerate().try_for_each(|(i, shapes)| {
             for (j, (vs, p)) in shapes.iter().enumerate() {
-                check_p(*p, &format!("traps.traps[{i}].shapes[{j}].p"))?;
-                check_ids(vs, &format!("traps.traps[{i}].shapes[{j}].vertices"))?;
+                check_p(*p, &format!("{at}.traps[{i}].shapes[{j}].p"))?;
+                check_ids(vs, &format!("{at}.traps[{i}].shapes[{j}].vertices"))?;
             }
             let sum: f64 = shapes.iter().map(|s| s.1).sum();
             if sum > 1.0 + 1e-12 {
                 return Err(Error::input(
                     file,
-                    format!("traps.traps[{i}].shapes"),
+                    format!("{at}.traps[{i}].shapes"),
                     format!("shape probabilities sum to {sum}, over 1"),
                 ));
             }
             Ok(())
         }),
+        TrapSpec::HazardDisc { p, lethality } => {
+            check_p(*p, &format!("{at}.p"))?;
+            check_profile(lethality, file, &format!("{at}.lethality"))
+        }
+        TrapSpec::Hazards { profiles, hazards } => {
+            for (i, pr) in profiles.iter().enumerate() {
+                check_profile(pr, file, &format!("{at}.profiles[{i}]"))?;
+            }
+            for (i, h) in hazards.iter().enumerate() {
+                check_p(h.p, &format!("{at}.hazards[{i}].p"))?;
+                if !(h.at.iter().all(|x| x.is_finite())) {
+                    return Err(Error::input(
+                        file,
+                        format!("{at}.hazards[{i}].at"),
+                        "must be a finite point",
+                    ));
+                }
+                if h.profile as usize >= profiles.len() {
+                    return Err(Error::input(
+                        file,
+                        format!("{at}.hazards[{i}]"),
+                        format!("profile {} is out of range", h.profile),
+                    ));
+                }
+            }
+            Ok(())
+        }
+        TrapSpec::List(specs) => {
+            if specs.is_empty() {
+                return Err(Error::input(file, at, "a list of models must not be empty"));
+            }
+            specs.iter().enumerate().try_for_each(|(i, s)| {
+                if matches!(s, TrapSpec::List(_)) {
+                    return Err(Error::input(
+                        file,
+                        format!("{at}[{i}]"),
+                        "a list of models may not hold another list",
+                    ));
+                }
+                validate_traps(s, nv, file, &format!("{at}[{i}]"))
+            })
+        }
     }
+}
+
+/// A profile's parameters, with the profile's field in the error.
+fn check_profile(p: &Profile, file: &str, field: &str) -> Result<()> {
+    p.check()
+        .map_err(|(key, m)| Error::input(file, format!("{field}.{key}"), m))
 }

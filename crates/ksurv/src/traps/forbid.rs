@@ -1,7 +1,10 @@
 //! Forbidden sets `Forbid(P) = {i | P ∩ F_i ≠ ∅}`: computing them for a path, reading them by
 //! the model ([`TrapModel::survival`]) and binding them to it ([`TrapModel::bind`]).
 
-use super::{disc, Csr, FixedTraps, Membership, TrapModel, VariableDisc, VariableTraps};
+use super::{
+    disc, Composite, CompositeForbid, Csr, FixedTraps, Membership, TrapModel, VariableDisc,
+    VariableTraps,
+};
 use crate::graph::{Graph, VertexId};
 use crate::{Error, Result};
 
@@ -16,6 +19,8 @@ pub enum Bound<'a> {
     /// The radius at which each centre's disc first meets the path, for every centre (or none
     /// for a path that meets no disc).
     VariableDisc(&'a VariableDisc, Vec<&'a [u32]>),
+    /// The sets of a composite model.
+    Composite(&'a Composite, Vec<&'a CompositeForbid>),
 }
 
 /// The forbidden set of one path.
@@ -27,13 +32,17 @@ pub enum Forbid {
     Variable(Vec<u32>),
     /// For every centre `c`, the smallest integer radius at which a disc at `c` meets the path.
     VariableDisc(Vec<u32>),
+    /// One set per part of a composite model, and the path's hazard exposure.
+    Composite(Box<CompositeForbid>),
 }
 
 impl Forbid {
-    /// The entries: trap ids, shape ids, or the radius for every centre.
+    /// The entries: trap ids, shape ids, or the radius for every centre (none for a composite
+    /// set, whose entries are its parts and exposure).
     pub fn ids(&self) -> &[u32] {
         match self {
             Forbid::Fixed(v) | Forbid::Variable(v) | Forbid::VariableDisc(v) => v,
+            Forbid::Composite(_) => &[],
         }
     }
 
@@ -43,19 +52,27 @@ impl Forbid {
             Forbid::Fixed(_) => "fixed",
             Forbid::Variable(_) => "variable",
             Forbid::VariableDisc(_) => "variable-disc",
+            Forbid::Composite(_) => "composite",
         }
     }
 
-    /// Number of entries (traps, shapes or centres).
+    /// Number of entries (traps, shapes or centres; for a composite set, the parts' entries
+    /// and the hazards within reach).
     pub fn len(&self) -> usize {
         match self {
             Forbid::Fixed(v) | Forbid::Variable(v) | Forbid::VariableDisc(v) => v.len(),
+            Forbid::Composite(c) => {
+                c.parts.iter().map(Forbid::len).sum::<usize>() + c.exposure.len()
+            }
         }
     }
 
     /// `true` when the path meets no trap.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        match self {
+            Forbid::Composite(c) => c.is_empty(),
+            _ => self.len() == 0,
+        }
     }
 }
 
@@ -66,6 +83,8 @@ pub struct ForbidScratch {
     bits: Vec<u64>,
     pub(super) dist2: Vec<f64>,
     row: Vec<u32>,
+    /// Closest squared distance to each hazard (all infinite between calls).
+    pub(super) hazard_best: Vec<f64>,
 }
 
 /// A bitset of ids with the range of words touched, for unions of rows.
@@ -189,6 +208,7 @@ impl TrapModel {
             TrapModel::VariableDisc(_) => {
                 Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
             }
+            TrapModel::Composite(c) => Forbid::Composite(Box::new(c.forbid(graph, path, scratch))),
         }
     }
 
@@ -202,6 +222,10 @@ impl TrapModel {
             TrapModel::Fixed(f) => f.survival(forbid.ids()),
             TrapModel::Variable(v) => v.survival(forbid.ids()),
             TrapModel::VariableDisc(m) => m.survival(forbid.ids()),
+            TrapModel::Composite(c) => match forbid {
+                Forbid::Composite(f) => c.survival(f),
+                _ => 1.0,
+            },
         }
     }
 
@@ -211,6 +235,7 @@ impl TrapModel {
             TrapModel::Fixed(_) => Forbid::Fixed(Vec::new()),
             TrapModel::Variable(_) => Forbid::Variable(Vec::new()),
             TrapModel::VariableDisc(_) => Forbid::VariableDisc(Vec::new()),
+            TrapModel::Composite(c) => Forbid::Composite(Box::new(c.empty_forbid())),
         }
     }
 
@@ -229,6 +254,7 @@ impl TrapModel {
             (TrapModel::Fixed(f), Forbid::Fixed(_)) => ("trap", f.p.len()),
             (TrapModel::Variable(v), Forbid::Variable(_)) => ("shape", v.shape_p.len()),
             (TrapModel::VariableDisc(_), Forbid::VariableDisc(_)) => return Ok(()),
+            (TrapModel::Composite(c), Forbid::Composite(f)) => return c.check(f),
             _ => {
                 return Err(Error::input(
                     "<forbidden set>",
@@ -265,8 +291,9 @@ impl TrapModel {
     /// assert!(m.bind(&[Forbid::VariableDisc(vec![1, 2])]).is_err());
     /// ```
     pub fn bind<'a>(&'a self, sets: impl IntoIterator<Item = &'a Forbid>) -> Result<Bound<'a>> {
+        let sets: Vec<&'a Forbid> = sets.into_iter().collect();
         let ids = sets
-            .into_iter()
+            .iter()
             .map(|f| self.check(f).map(|()| f.ids()))
             .collect::<Result<Vec<&[u32]>>>()?;
         Ok(match self {
@@ -285,6 +312,15 @@ impl TrapModel {
                 }
                 Bound::VariableDisc(m, ids)
             }
+            TrapModel::Composite(c) => Bound::Composite(
+                c,
+                sets.iter()
+                    .filter_map(|f| match f {
+                        Forbid::Composite(f) => Some(&**f),
+                        _ => None,
+                    })
+                    .collect(),
+            ),
         })
     }
 }

@@ -11,14 +11,20 @@
 //!   `Pr(c blocks P) = Σ_{j ≥ jmin} p·q(1−q)^j = p(1−q)^jmin`, with the tail of radii past the
 //!   farthest vertex merged exactly (no truncation).
 //!
+//! * [`Composite`]: several of these at once, and hazards whose lethality falls with distance
+//!   ([`hazard`]), all independent.
+//!
 //! [`TrapModel::forbid`] computes a path's [`Forbid`] set, [`TrapModel::survival`] reads it and
 //! [`TrapModel::bind`] checks sets against their model (in `forbid.rs`); [`Csr`] holds the
 //! indexes (in `csr.rs`).
 
+pub mod composite;
 mod csr;
 pub mod disc;
 mod forbid;
+pub mod hazard;
 
+pub use composite::{Composite, CompositeForbid};
 pub use csr::Csr;
 pub use forbid::{Bound, Forbid, ForbidScratch};
 
@@ -325,6 +331,8 @@ pub enum TrapModel {
     Variable(VariableTraps),
     /// The implicit variable-disc model.
     VariableDisc(VariableDisc),
+    /// Several independent models, or hazards whose lethality falls with distance.
+    Composite(Box<Composite>),
 }
 
 /// One trap in effect in a sampled realisation, for drawing.
@@ -381,8 +389,17 @@ impl TrapModel {
                     }
                 }
             }
+            TrapModel::Composite(c) => out = c.sample_realisation(graph, rng),
         }
         out
+    }
+
+    /// Is this a composite model (a list of models, or soft hazards)?
+    pub fn composite(&self) -> Option<&Composite> {
+        match self {
+            TrapModel::Composite(c) => Some(c),
+            _ => None,
+        }
     }
 
     /// Number of independent traps in the model on this graph.
@@ -391,6 +408,9 @@ impl TrapModel {
             TrapModel::Fixed(f) => f.p.len(),
             TrapModel::Variable(v) => v.num_traps(),
             TrapModel::VariableDisc(_) => graph.num_vertices(),
+            TrapModel::Composite(c) => {
+                c.parts.iter().map(|m| m.num_traps(graph)).sum::<usize>() + c.field.len()
+            }
         }
     }
 }

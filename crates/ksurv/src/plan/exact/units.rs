@@ -128,6 +128,11 @@ impl<'a> Units<'a> {
                 })
             }
             TrapModel::VariableDisc(m) => variable_disc(graph, m.p, |j| m.tail(j)),
+            TrapModel::Composite(_) => Err(Error::Limit(
+                "the complete search does not support lists of trap models or soft hazards; \
+                 plan them with the heuristic"
+                    .into(),
+            )),
         }
     }
 }

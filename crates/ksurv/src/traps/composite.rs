@@ -1,0 +1,231 @@
+//! Several independent trap models at once, and soft hazards (SPEC sections 3 and 6).
+//!
+//! A problem's `traps` may be a list of models, whose traps and hazards are all independent, and
+//! it may hold hazards whose lethality falls with distance. Both are bound to one [`Composite`]:
+//! the classic models as they are (each with its own forbidden sets), and every hazard that is
+//! not exactly a fixed trap in one [`HazardField`]. (A `step` hazard of peak 1 is a fixed trap
+//! over the vertices within its radius and is bound as one, so that robots on one route keep
+//! their shared fate and the classic evaluators and planner machinery serve it.)
+//!
+//! A path's [`CompositeForbid`] is the forbidden set of each part and its hazard [`Exposure`].
+//! The exact distribution over such sets is computed in `eval::lattice`.
+
+use super::disc::SpatialHash;
+use super::hazard::{Exposure, Hazard, HazardField, Profile};
+use super::{ActiveTrap, FixedTraps, Forbid, ForbidScratch, TrapModel};
+use crate::graph::{Graph, VertexId};
+use crate::maps::Map;
+use crate::{Error, Result};
+use rand::Rng;
+
+/// Independent classic models and soft hazards, bound to one map.
+#[derive(Debug, Clone)]
+pub struct Composite {
+    /// The classic models (fixed, variable, variable-disc), never a composite.
+    pub parts: Vec<TrapModel>,
+    /// The hazards that are not fixed traps.
+    pub field: HazardField,
+}
+
+/// The forbidden set of one path under a [`Composite`]: one set per part and the exposure to
+/// the hazards.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct CompositeForbid {
+    /// The forbidden set of each part, in the order of [`Composite::parts`].
+    pub parts: Vec<Forbid>,
+    /// The hazards within reach, with their lethality at the closest approach.
+    pub exposure: Exposure,
+}
+
+impl CompositeForbid {
+    /// `true` when the path meets no trap and no hazard.
+    pub fn is_empty(&self) -> bool {
+        self.exposure.is_empty() && self.parts.iter().all(Forbid::is_empty)
+    }
+}
+
+impl Composite {
+    /// The forbidden sets and the exposure of a path.
+    ///
+    /// Complexity: each part's, plus `O(|P| · h)` for `h` hazards within reach of a vertex.
+    pub fn forbid(
+        &self,
+        graph: &Graph,
+        path: &[VertexId],
+        scratch: &mut ForbidScratch,
+    ) -> CompositeForbid {
+        let parts = self
+            .parts
+            .iter()
+            .map(|m| m.forbid(graph, path, scratch))
+            .collect();
+        let exposure = self.field.exposure(graph, path, &mut scratch.hazard_best);
+        CompositeForbid { parts, exposure }
+    }
+
+    /// `Pr(P)`: the path escapes every part's traps and survives every hazard.
+    pub fn survival(&self, f: &CompositeForbid) -> f64 {
+        let parts: f64 = self
+            .parts
+            .iter()
+            .zip(&f.parts)
+            .map(|(m, s)| m.survival(s))
+            .product();
+        parts * self.field.log_survival(&f.exposure).exp()
+    }
+
+    /// The set of a path that meets nothing.
+    pub fn empty_forbid(&self) -> CompositeForbid {
+        CompositeForbid {
+            parts: self.parts.iter().map(TrapModel::empty_forbid).collect(),
+            exposure: Vec::new(),
+        }
+    }
+
+    /// Checks that `f` is a set of this composite: one set per part, each the part's, and
+    /// hazard ids the field has.
+    pub fn check(&self, f: &CompositeForbid) -> Result<()> {
+        if f.parts.len() != self.parts.len() {
+            return Err(Error::input(
+                "<forbidden set>",
+                "",
+                format!(
+                    "{} part sets for a model of {} parts",
+                    f.parts.len(),
+                    self.parts.len()
+                ),
+            ));
+        }
+        for (m, s) in self.parts.iter().zip(&f.parts) {
+            m.check(s)?;
+        }
+        match f
+            .exposure
+            .iter()
+            .find(|&&(h, l)| h as usize >= self.field.len() || !valid_lethality(l))
+        {
+            Some((h, _)) => Err(Error::input(
+                "<forbidden set>",
+                "",
+                format!(
+                    "hazard {h} is out of range or its lethality is not in (0, 1] (the model has {})",
+                    self.field.len()
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Samples one realisation: each part's traps in effect, then each hazard present (drawn
+    /// as a disc of its reach).
+    pub fn sample_realisation<R: Rng>(&self, graph: &Graph, rng: &mut R) -> Vec<ActiveTrap> {
+        let mut out: Vec<ActiveTrap> = self
+            .parts
+            .iter()
+            .flat_map(|m| m.sample_realisation(graph, rng))
+            .collect();
+        for h in &self.field.hazards {
+            if rng.random::<f64>() < h.p {
+                let reach = self.field.profiles[h.profile as usize].reach();
+                out.push(ActiveTrap {
+                    disc: Some((h.at, reach)),
+                    vertices: Vec::new(),
+                });
+            }
+        }
+        out
+    }
+}
+
+fn valid_lethality(bits: u64) -> bool {
+    let l = f64::from_bits(bits);
+    l > 0.0 && l <= 1.0
+}
+
+/// A hazard of presence `p` and profile `profile` about every vertex (the `disc` model with
+/// a `lethality`). The caller binds a `step` profile of peak 1 as the classic disc model.
+pub fn hazard_disc(map: &Map, p: f64, profile: &Profile) -> TrapModel {
+    let graph = &map.graph;
+    let hazards = (0..graph.num_vertices() as VertexId)
+        .map(|v| Hazard {
+            at: graph.coord(v),
+            p,
+            profile: 0,
+        })
+        .collect();
+    TrapModel::Composite(Box::new(Composite {
+        parts: Vec::new(),
+        field: HazardField::new(vec![profile.clone()], hazards),
+    }))
+}
+
+/// Binds hazards at points: those of a `step` profile of peak 1 become fixed traps over the
+/// vertices within their radius (in their order), the others one [`HazardField`]. Hazards
+/// that are all hard give a plain fixed model.
+///
+/// Complexity: `O(h · m)` for `h` hazards and `m` vertices within the largest reach.
+pub fn hazards(map: &Map, profiles: Vec<Profile>, hazards: Vec<Hazard>) -> Result<TrapModel> {
+    let graph = &map.graph;
+    let (hard, soft): (Vec<Hazard>, Vec<Hazard>) = hazards
+        .into_iter()
+        .partition(|h| profiles[h.profile as usize].is_hard());
+    let mut parts = Vec::new();
+    if !hard.is_empty() {
+        let reach = hard
+            .iter()
+            .map(|h| profiles[h.profile as usize].reach())
+            .fold(0.0, f64::max);
+        let vhash = SpatialHash::new(graph.coords(), reach.max(1e-6));
+        let traps = hard
+            .iter()
+            .map(|h| {
+                let mut vs = Vec::new();
+                let r = profiles[h.profile as usize].reach();
+                vhash.for_each_within(graph.coords(), h.at, r, |v| vs.push(v));
+                vs.sort_unstable();
+                (vs, h.p)
+            })
+            .collect();
+        parts.push(TrapModel::Fixed(FixedTraps::new(
+            traps,
+            graph.num_vertices(),
+        )?));
+    }
+    if soft.is_empty() {
+        return Ok(parts.pop().expect("hard hazards give a fixed part"));
+    }
+    Ok(TrapModel::Composite(Box::new(Composite {
+        parts,
+        field: HazardField::new(profiles, soft),
+    })))
+}
+
+/// Binds a list of independent models as one: composites are flattened (their parts kept,
+/// their hazards merged into one field); a list of one classic model is that model.
+pub fn list(models: Vec<TrapModel>) -> TrapModel {
+    let mut parts = Vec::new();
+    let mut profiles: Vec<Profile> = Vec::new();
+    let mut hazards: Vec<Hazard> = Vec::new();
+    for m in models {
+        match m {
+            TrapModel::Composite(c) => {
+                let Composite { parts: ps, field } = *c;
+                parts.extend(ps);
+                let offset = profiles.len() as u32;
+                hazards.extend(field.hazards.iter().map(|h| Hazard {
+                    profile: h.profile + offset,
+                    ..*h
+                }));
+                profiles.extend(field.profiles);
+            }
+            other => parts.push(other),
+        }
+    }
+    if hazards.is_empty() && parts.len() == 1 {
+        return parts.pop().expect("one part");
+    }
+    TrapModel::Composite(Box::new(Composite {
+        parts,
+        field: HazardField::new(profiles, hazards),
+    }))
+}
