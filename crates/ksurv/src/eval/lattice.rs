@@ -362,7 +362,7 @@ fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: &mut Factor
                 .map(|&(h, l)| (h, a as u32, f64::from_bits(l))),
         );
     }
-    met.sort_unstable_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+    met.sort_unstable_by_key(|x| (x.0, x.1));
     let mut i = 0;
     let mut powers: Vec<Vec<f64>> = Vec::new();
     while i < met.len() {

@@ -5,7 +5,7 @@
 //! map's own notation and resolved through [`Map::resolve_vertex`].
 
 use super::strict::{allow_keys, as_index, as_number, join, object, read_json, required};
-use super::{validate_traps, Problem, Robot, Snap, TrapSpec, MAX_ROBOTS};
+use super::{hazards, validate_traps, Problem, Robot, Snap, TrapSpec, MAX_ROBOTS};
 use crate::graph::VertexId;
 use crate::maps::{self, explicit::GraphSpec, grid::GridFrame, Map, MapKind, MapSource, Snapper};
 use crate::{Error, Result};
@@ -39,7 +39,7 @@ impl Problem {
         let map_v = required(top, "map", file, "")?;
         let source = parse_map_source(map_v, base, file)?;
         let map = maps::load(&source, file)?;
-        let trap_spec = parse_traps(required(top, "traps", file, "")?, &map, file)?;
+        let trap_spec = parse_traps(required(top, "traps", file, "")?, &map, base, file)?;
         let tolerance = maps::snap_tolerance(&source, &map);
         let snapper = map.snapper(tolerance.unwrap_or(0.0));
         let (robots, snaps) = parse_robots(required(top, "robots", file, "")?, &snapper, file)?;
@@ -402,33 +402,42 @@ fn parse_shape(v: &Value, map: &Map, file: &str, field: &str) -> Result<(Vec<Ver
     Ok((vs, p))
 }
 
-fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
-    let o = object(v, file, "traps")?;
-    let model = required(o, "model", file, "traps")?
+/// One trap model; `at` is its field (`traps`, or `traps[i]` in a list).
+fn parse_model(v: &Value, map: &Map, base: &Path, file: &str, at: &str) -> Result<TrapSpec> {
+    let o = object(v, file, at)?;
+    let model = required(o, "model", file, at)?
         .as_str()
-        .ok_or_else(|| Error::input(file, "traps.model", "must be a string"))?;
-    let num = |key: &str| -> Result<f64> {
-        as_number(
-            required(o, key, file, "traps")?,
-            file,
-            &format!("traps.{key}"),
-        )
-    };
+        .ok_or_else(|| Error::input(file, join(at, "model"), "must be a string"))?;
+    let num =
+        |key: &str| -> Result<f64> { as_number(required(o, key, file, at)?, file, &join(at, key)) };
     let spec = match model {
+        "disc" if o.contains_key("lethality") => {
+            if o.contains_key("radius") {
+                return Err(Error::input(
+                    file,
+                    join(at, "radius"),
+                    "give `radius` (a step of peak 1) or `lethality`, not both",
+                ));
+            }
+            hazards::parse_disc_field(o, file, at)?
+        }
+        "hazards" => hazards::parse_hazards(o, map, file, at)?,
+        "raster" => hazards::parse_raster(o, map, base, file, at)?,
+        "geojson" => hazards::parse_geojson(o, map, base, file, at)?,
         "disc" => {
-            allow_keys(o, &["model", "radius", "p"], file, "traps")?;
+            allow_keys(o, &["model", "radius", "p"], file, at)?;
             TrapSpec::Disc {
                 radius: num("radius")?,
                 p: num("p")?,
             }
         }
         "variable-disc" => {
-            allow_keys(o, &["model", "mean_radius", "p"], file, "traps")?;
+            allow_keys(o, &["model", "mean_radius", "p"], file, at)?;
             let mean_radius = num("mean_radius")?;
             if mean_radius < 0.0 {
                 return Err(Error::input(
                     file,
-                    "traps.mean_radius",
+                    join(at, "mean_radius"),
                     format!("{mean_radius} must be non-negative"),
                 ));
             }
@@ -438,21 +447,21 @@ fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
             }
         }
         "fixed" | "variable" => {
-            allow_keys(o, &["model", "traps"], file, "traps")?;
-            let list = required(o, "traps", file, "traps")?
+            allow_keys(o, &["model", "traps"], file, at)?;
+            let list = required(o, "traps", file, at)?
                 .as_array()
-                .ok_or_else(|| Error::input(file, "traps.traps", "must be a list"))?;
+                .ok_or_else(|| Error::input(file, join(at, "traps"), "must be a list"))?;
             if model == "fixed" {
                 let ts = list
                     .iter()
                     .enumerate()
-                    .map(|(i, t)| parse_shape(t, map, file, &format!("traps.traps[{i}]")))
+                    .map(|(i, t)| parse_shape(t, map, file, &format!("{at}.traps[{i}]")))
                     .collect::<Result<_>>()?;
                 TrapSpec::Fixed(ts)
             } else {
                 let mut ts = Vec::with_capacity(list.len());
                 for (i, t) in list.iter().enumerate() {
-                    let field = format!("traps.traps[{i}]");
+                    let field = format!("{at}.traps[{i}]");
                     let to = object(t, file, &field)?;
                     allow_keys(to, &["shapes"], file, &field)?;
                     let sf = format!("{field}.shapes");
@@ -473,11 +482,29 @@ fn parse_traps(v: &Value, map: &Map, file: &str) -> Result<TrapSpec> {
         other => {
             return Err(Error::input(
                 file,
-                "traps.model",
-                format!("unknown model `{other}` (expected disc, variable-disc, fixed, variable)"),
+                join(at, "model"),
+                format!("unknown model `{other}` (expected disc, variable-disc, fixed, variable, hazards, raster, geojson)"),
             ))
         }
     };
+    validate_traps(&spec, map.graph.num_vertices(), file, at)?;
+    Ok(spec)
+}
+
+/// The `traps` value: one model, or a list of independent models (a GeoJSON layer's points
+/// and zones are two of them).
+fn parse_traps(v: &Value, map: &Map, base: &Path, file: &str) -> Result<TrapSpec> {
+    let Some(list) = v.as_array() else {
+        return parse_model(v, map, base, file, "traps");
+    };
+    let mut specs = Vec::with_capacity(list.len());
+    for (i, m) in list.iter().enumerate() {
+        match parse_model(m, map, base, file, &format!("traps[{i}]"))? {
+            TrapSpec::List(inner) => specs.extend(inner),
+            one => specs.push(one),
+        }
+    }
+    let spec = TrapSpec::List(specs);
     validate_traps(&spec, map.graph.num_vertices(), file, "traps")?;
     Ok(spec)
 }

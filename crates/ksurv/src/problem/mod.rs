@@ -6,10 +6,12 @@
 //! ([`Problem::plan`], [`Problem::solve`]) and evaluate ([`Problem::evaluate`]).
 
 pub mod builder;
+mod hazards;
 pub mod json;
 mod strict;
 
 pub use builder::ProblemBuilder;
+pub use hazards::parse_profile;
 pub use strict::read_json;
 
 use crate::eval::{self, Evaluation, Method};
