@@ -23,6 +23,7 @@ pub mod names;
 mod options;
 pub mod paths;
 mod pool;
+pub mod rings;
 pub mod safest;
 pub mod score;
 pub mod select;

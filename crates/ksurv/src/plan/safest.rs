@@ -24,6 +24,7 @@
 //! guides the search.
 
 use super::paths::{dijkstra, Dijkstra};
+use super::rings::TrapLists;
 use super::slide::slide_steps;
 use crate::graph::{Graph, VertexId};
 use crate::traps::{Csr, TrapModel};
@@ -54,7 +55,8 @@ pub struct ArcTraps {
 }
 
 impl ArcTraps {
-    /// Builds the table; `None` for the implicit variable-disc model.
+    /// Builds the table; `None` for the implicit variable-disc model. Soft hazards are listed
+    /// as nested rings ([`super::rings`]).
     ///
     /// Complexity: `O(Σ_v deg(v) · |traps at v|)`.
     ///
@@ -71,17 +73,14 @@ impl ArcTraps {
     /// assert_eq!(t.new.row(g.arc(2, 1).unwrap()), &[0]);
     /// ```
     pub fn new(g: &Graph, model: &TrapModel) -> Option<ArcTraps> {
-        let w = |p: f64| -(-p.min(1.0 - 1e-12)).ln_1p();
-        let weight: Vec<f64> = match model {
-            TrapModel::Fixed(f) => f.p.iter().map(|&p| w(p)).collect(),
-            TrapModel::Variable(v) => v.shape_p.iter().map(|&p| w(p)).collect(),
-            TrapModel::VariableDisc(_) | TrapModel::Composite(_) => return None,
-        };
-        let mut buf = Vec::new();
+        let lists = TrapLists::new(model)?;
+        let (mut buf, mut row) = (Vec::new(), Vec::new());
         let mut at = Csr::default();
         for v in 0..g.num_vertices() as VertexId {
-            at.push_row(traps_at(model, v, &mut buf)?);
+            lists.row(g, v, &mut buf, &mut row);
+            at.push_row(&row);
         }
+        let weight = lists.weight;
         let mut new = Csr::default();
         // Traps at `u` are stamped `u + 1`.
         let mut stamp = vec![0u32; weight.len()];
@@ -157,21 +156,15 @@ pub fn risk_work(g: &Graph, model: &TrapModel) -> Option<f64> {
     }
     let sample = nv.min(256);
     let step = nv / sample;
-    let mut buf = Vec::new();
+    let lists = TrapLists::new(model)?;
+    let (mut buf, mut row) = (Vec::new(), Vec::new());
     let mut total = 0.0;
     for i in 0..sample {
         let v = (i * step) as VertexId;
-        total += (traps_at(model, v, &mut buf)?.len() * g.neighbors(v).len()) as f64;
+        lists.row(g, v, &mut buf, &mut row);
+        total += (row.len() * g.neighbors(v).len()) as f64;
     }
     Some(total / sample as f64 * nv as f64)
-}
-
-fn traps_at<'a>(model: &'a TrapModel, v: VertexId, buf: &'a mut Vec<u32>) -> Option<&'a [u32]> {
-    match model {
-        TrapModel::Fixed(f) => Some(f.traps_at(v, buf)),
-        TrapModel::Variable(m) => Some(m.incidence.row(v as usize)),
-        TrapModel::VariableDisc(_) | TrapModel::Composite(_) => None,
-    }
 }
 
 /// Calls `f` once for each distinct trap that the vertices `vs` meet, with `mark` as scratch

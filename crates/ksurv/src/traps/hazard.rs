@@ -94,6 +94,21 @@ impl Profile {
         (self.peak * base).clamp(0.0, 1.0)
     }
 
+    /// The non-increasing envelope `max_{d' ≥ d} ℓ(d')`: `ℓ` itself except for tables that
+    /// rise with distance somewhere.
+    pub fn envelope(&self, d: f64) -> f64 {
+        let here = self.lethality(d);
+        match &self.shape {
+            Shape::Table { distances, values } => distances
+                .iter()
+                .zip(values)
+                .filter(|(&x, _)| x >= d)
+                .map(|(_, &v)| (self.peak * v).clamp(0.0, 1.0))
+                .fold(here, f64::max),
+            _ => here,
+        }
+    }
+
     /// The distance past which `ℓ` is 0 (tolerance included).
     pub fn reach(&self) -> f64 {
         match &self.shape {
