@@ -9,3 +9,4 @@ pub mod pictures;
 pub mod plan;
 pub mod progress;
 pub mod render;
+pub mod trap_flags;

@@ -2,6 +2,7 @@
 //! complete search; from a problem file or from flags.
 
 use super::common;
+use super::trap_flags;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use ksurv::plan::generate::Generator;
@@ -51,6 +52,21 @@ pub struct ProblemFlags {
     /// refused for explicit trap lists.
     #[arg(long)]
     pub p: Option<f64>,
+    /// Lethality profile of the disc model's hazards instead of its radius (SPEC section 6):
+    /// `step:R[:PEAK]`, `linear:R[:PEAK]`, `exponential:S:R[:PEAK]`, `table:D,..:V,..[:PEAK]`,
+    /// e.g. `linear:4`, `exponential:1.5:6`, `step:2:0.6`. With --risk: each cell's profile.
+    /// Refused for other models.
+    #[arg(long)]
+    pub lethality: Option<String>,
+    /// Risk raster (grey PNG or PGM, one pixel per cell of a grid or ROS map): a hazard at each
+    /// cell of value v > 0, present with probability P_MAX · v / maxval, with the --lethality
+    /// profile. Replaces the problem's traps.
+    #[arg(long)]
+    pub risk: Option<PathBuf>,
+    /// Presence of a risk pixel at full value [default with --risk: 1]. Applies to --risk or a
+    /// problem's `raster` model.
+    #[arg(long)]
+    pub p_max: Option<f64>,
     /// Grid neighbourhood, 4 or 8 [default: 4] (MovingAI, inline and ROS grids only). With
     /// PROBLEM: overrides `map.neighborhood`.
     #[arg(long)]
@@ -107,6 +123,12 @@ impl ProblemFlags {
                 "--p",
                 self.p,
                 self.p.is_none_or(|p| (0.0..=1.0).contains(&p)),
+                "in [0, 1]",
+            ),
+            (
+                "--p-max",
+                self.p_max,
+                self.p_max.is_none_or(|p| (0.0..=1.0).contains(&p)),
                 "in [0, 1]",
             ),
             (
@@ -221,33 +243,15 @@ impl ProblemFlags {
             }
             top["map"][key] = v;
         }
-        if let Some(traps) = top.get_mut("traps").and_then(Value::as_object_mut) {
-            let model = traps
-                .get("model")
-                .and_then(Value::as_str)
-                .unwrap_or("")
-                .to_string();
-            for (flag, v, key) in [
-                (
-                    "--radius",
-                    self.radius,
-                    if model == "variable-disc" {
-                        "mean_radius"
-                    } else {
-                        "radius"
-                    },
-                ),
-                ("--p", self.p, "p"),
-            ] {
-                let Some(v) = v else { continue };
-                if model != "disc" && model != "variable-disc" {
-                    return Err(cannot(
-                        flag,
-                        format!("its traps are an explicit `{model}` list, not a disc model"),
-                    ));
-                }
-                traps.insert(key.into(), json!(v));
-            }
+        if let Some(traps) = top.get_mut("traps") {
+            let flags = trap_flags::TrapFlags {
+                radius: self.radius,
+                p: self.p,
+                lethality: self.lethality.as_deref(),
+                risk: self.risk.as_deref(),
+                p_max: self.p_max,
+            };
+            trap_flags::apply(&flags, traps, &cannot)?;
         }
         let cells = matches!(kind, "movingai" | "grid");
         let start = self

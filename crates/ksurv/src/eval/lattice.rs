@@ -74,10 +74,25 @@ fn axes(classes: &[&CompositeForbid], weights: &[usize]) -> Option<Axes> {
     Some(a)
 }
 
-/// One table over the sub-lattice of a reach set: `Σ ln φ` and the count of zero factors.
+/// One table over the sub-lattice of a reach set: `∏ φ` of its positive factors (as a product
+/// `prod`, folded into `log` whenever it leaves `[1e-200, 1e200]`, so that there is one
+/// logarithm per point rather than one per factor) and the count of zero factors.
 struct Table {
+    prod: Vec<f64>,
     log: Vec<f64>,
     zeros: Vec<i32>,
+}
+
+impl Table {
+    /// `Σ ln φ` at every point: the folded logs plus the log of what is left in `prod`.
+    fn into_logs(mut self) -> (Vec<f64>, Vec<i32>) {
+        for (l, &p) in self.log.iter_mut().zip(&self.prod) {
+            if p != 1.0 {
+                *l += p.ln();
+            }
+        }
+        (self.log, self.zeros)
+    }
 }
 
 /// The sub-lattice of the axes in `mask`: for each of its points, the global index and the
@@ -130,7 +145,18 @@ fn add(t: &mut Table, j: usize, phi: f64) {
     if phi <= 0.0 {
         t.zeros[j] += 1;
     } else {
-        t.log[j] += phi.min(1.0).ln();
+        scale(t, j, phi.min(1.0));
+    }
+}
+
+/// Multiplies the product at point `j` by `x > 0`, folding it into the log when it leaves
+/// `[1e-200, 1e200]`.
+fn scale(t: &mut Table, j: usize, x: f64) {
+    let p = &mut t.prod[j];
+    *p *= x;
+    if !(1e-200..=1e200).contains(p) {
+        t.log[j] += p.ln();
+        *p = 1.0;
     }
 }
 
@@ -150,6 +176,7 @@ impl Factors<'_> {
             (
                 sub,
                 Table {
+                    prod: vec![1.0; n],
                     log: vec![0.0; n],
                     zeros: vec![0; n],
                 },
@@ -205,16 +232,17 @@ pub fn distribution(
     // ln F and the zero counts over the whole lattice.
     let mut log = vec![0.0f64; ax.size];
     let mut zeros: Vec<i32> = Vec::new();
-    for (sub, mut t) in fac.subs.into_values() {
-        differences(&ax, &sub, &mut t.log);
+    for (sub, t) in fac.subs.into_values() {
+        let (mut t_log, mut t_zeros) = t.into_logs();
+        differences(&ax, &sub, &mut t_log);
         for (j, &g) in sub.global.iter().enumerate() {
-            log[g] += t.log[j];
+            log[g] += t_log[j];
         }
-        if t.zeros.iter().any(|&z| z != 0) {
-            differences(&ax, &sub, &mut t.zeros);
+        if t_zeros.iter().any(|&z| z != 0) {
+            differences(&ax, &sub, &mut t_zeros);
             zeros.resize(ax.size, 0);
             for (j, &g) in sub.global.iter().enumerate() {
-                zeros[g] += t.zeros[j];
+                zeros[g] += t_zeros[j];
             }
         }
     }
@@ -353,45 +381,95 @@ fn part_factors(model: &TrapModel, sets: &[&Forbid], fac: &mut Factors) {
 }
 
 /// The factors of the soft hazards: `1 − p + p ∏ (1 − ℓ_a)^{u_a}` over the axes within reach.
+///
+/// Every hazard is first counted as if each axis it reaches were alone: those sums depend on
+/// one path only and are kept with its set ([`CompositeForbid::with_solo`]). A hazard that
+/// reaches several axes then adds its correction `ln φ(u) − Σ_a ln φ(u_a)`, which is 0 where
+/// at most one of them is present. The exposures are sorted by hazard, so the shared hazards
+/// are found by merging them.
 fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: &mut Factors) {
-    let mut met: Vec<(u32, u32, f64)> = Vec::new();
+    let ax = fac.ax;
     for (a, f) in reps.iter().enumerate() {
-        met.extend(
-            f.exposure
-                .iter()
-                .map(|&(h, l)| (h, a as u32, f64::from_bits(l))),
-        );
-    }
-    met.sort_unstable_by_key(|x| (x.0, x.1));
-    let mut i = 0;
-    let mut powers: Vec<Vec<f64>> = Vec::new();
-    while i < met.len() {
-        let h = met[i].0;
-        let start = i;
-        while i < met.len() && met[i].0 == h {
-            i += 1;
+        if f.exposure.is_empty() {
+            continue;
         }
-        let group = &met[start..i];
-        let mask = group.iter().fold(0u32, |m, x| m | 1 << x.1);
+        let (_, t) = fac.table(1 << a);
+        f.with_solo(&model.field, ax.steps[a], |logs, zeros| {
+            for j in 1..=ax.steps[a] {
+                t.log[j] += logs[j - 1];
+                t.zeros[j] += zeros[j - 1];
+            }
+        });
+    }
+    if reps.len() < 2 {
+        return;
+    }
+    let mut pos = vec![0usize; reps.len()];
+    let mut group: Vec<(u32, f64)> = Vec::new(); // (axis, ℓ)
+    let mut powers: Vec<f64> = Vec::new();
+    let mut offset: Vec<usize> = Vec::new();
+    loop {
+        // The smallest hazard id not yet merged, and every axis it reaches.
+        let next = reps
+            .iter()
+            .zip(&pos)
+            .filter_map(|(f, &i)| f.exposure.get(i).map(|e| e.0))
+            .min();
+        let Some(h) = next else { break };
+        group.clear();
+        for (a, f) in reps.iter().enumerate() {
+            if let Some(&(hh, l)) = f.exposure.get(pos[a]) {
+                if hh == h {
+                    group.push((a as u32, f64::from_bits(l)));
+                    pos[a] += 1;
+                }
+            }
+        }
+        if group.len() < 2 {
+            continue;
+        }
         let p = model.field.hazards[h as usize].p;
-        let ax = fac.ax;
-        // (1 − ℓ)^j for each axis of the reach and each step.
+        let mask = group.iter().fold(0u32, |m, x| m | 1 << x.0);
+        // (1 − ℓ)^j for each axis of the reach and each step, axis after axis.
         powers.clear();
-        for x in group {
-            let s = 1.0 - x.2;
-            let steps = ax.steps[x.1 as usize];
-            powers.push((0..=steps).map(|j| s.powi(j as i32)).collect());
+        offset.clear();
+        for &(a, l) in &group {
+            offset.push(powers.len());
+            let s = 1.0 - l;
+            let mut sj = 1.0;
+            for _ in 0..=ax.steps[a as usize] {
+                powers.push(sj);
+                sj *= s;
+            }
         }
         let (sub, t) = fac.table(mask);
         let r = sub.axes.len();
         for j in 0..sub.global.len() {
-            if sub.support[j] == 0 {
+            if sub.support[j].count_ones() < 2 {
                 continue;
             }
             let digits = &sub.digits[j * r..(j + 1) * r];
-            let prod: f64 = (0..r).map(|k| powers[k][digits[k] as usize]).product();
+            let mut prod = 1.0;
+            for k in 0..r {
+                let d = digits[k] as usize;
+                if d > 0 {
+                    let x = powers[offset[k] + d];
+                    prod *= x;
+                    // Take out the solo factor of this axis.
+                    remove(t, j, 1.0 - p + p * x);
+                }
+            }
             add(t, j, 1.0 - p + p * prod);
         }
+    }
+}
+
+/// Takes one factor value `phi` out of sub-lattice point `j` (the inverse of [`add`]).
+fn remove(t: &mut Table, j: usize, phi: f64) {
+    if phi <= 0.0 {
+        t.zeros[j] -= 1;
+    } else {
+        scale(t, j, 1.0 / phi.min(1.0));
     }
 }
 

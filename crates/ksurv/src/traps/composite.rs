@@ -17,6 +17,7 @@ use crate::graph::{Graph, VertexId};
 use crate::maps::Map;
 use crate::{Error, Result};
 use rand::Rng;
+use std::sync::Mutex;
 
 /// Independent classic models and soft hazards, bound to one map.
 #[derive(Debug, Clone)]
@@ -35,9 +36,78 @@ pub struct CompositeForbid {
     pub parts: Vec<Forbid>,
     /// The hazards within reach, with their lethality at the closest approach.
     pub exposure: Exposure,
+    /// `Σ_h ln(1 − p_h(1 − (1 − ℓ_h)^j))` over the exposure, for `j = 1, 2, …`: the hazards'
+    /// factor when `j` robots of this path are alone in their reach, kept for reuse.
+    pub solo: SoloCache,
+}
+
+/// The sums of [`CompositeForbid::solo`], grown on demand: the log of every factor that is
+/// positive, and the count of factors that are 0 (`p = 1`, `ℓ = 1`), for `j = 1..len`. It is
+/// derived data: sets compare and hash without it.
+#[derive(Debug, Default)]
+pub struct SoloCache(Mutex<(Vec<f64>, Vec<i32>)>);
+
+impl Clone for SoloCache {
+    fn clone(&self) -> Self {
+        SoloCache(Mutex::new(self.lock().clone()))
+    }
+}
+
+impl PartialEq for SoloCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl Eq for SoloCache {}
+
+impl std::hash::Hash for SoloCache {
+    fn hash<H: std::hash::Hasher>(&self, _: &mut H) {}
+}
+
+impl SoloCache {
+    fn lock(&self) -> std::sync::MutexGuard<'_, (Vec<f64>, Vec<i32>)> {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
 }
 
 impl CompositeForbid {
+    /// Calls `f` with the solo sums for `j = 1..=steps` (logs and zero counts), computing the
+    /// ones not kept yet.
+    ///
+    /// Complexity: `O(|exposure|)` per `j` computed, once per set.
+    pub fn with_solo<T>(
+        &self,
+        field: &HazardField,
+        steps: usize,
+        f: impl FnOnce(&[f64], &[i32]) -> T,
+    ) -> T {
+        let mut cache = self.solo.lock();
+        let have = cache.0.len();
+        if have < steps {
+            let (logs, zeros) = &mut *cache;
+            logs.resize(steps, 0.0);
+            zeros.resize(steps, 0);
+            for &(h, l) in &self.exposure {
+                let p = field.hazards[h as usize].p;
+                let s = 1.0 - f64::from_bits(l);
+                let mut sj = s.powi(have as i32);
+                for j in have..steps {
+                    sj *= s;
+                    let phi = 1.0 - p + p * sj;
+                    if phi <= 0.0 {
+                        zeros[j] += 1;
+                    } else {
+                        logs[j] += phi.min(1.0).ln();
+                    }
+                }
+            }
+        }
+        f(&cache.0[..steps], &cache.1[..steps])
+    }
+
     /// `true` when the path meets no trap and no hazard.
     pub fn is_empty(&self) -> bool {
         self.exposure.is_empty() && self.parts.iter().all(Forbid::is_empty)
@@ -60,7 +130,11 @@ impl Composite {
             .map(|m| m.forbid(graph, path, scratch))
             .collect();
         let exposure = self.field.exposure(graph, path, &mut scratch.hazard_best);
-        CompositeForbid { parts, exposure }
+        CompositeForbid {
+            parts,
+            exposure,
+            solo: SoloCache::default(),
+        }
     }
 
     /// `Pr(P)`: the path escapes every part's traps and survives every hazard.
@@ -79,6 +153,7 @@ impl Composite {
         CompositeForbid {
             parts: self.parts.iter().map(TrapModel::empty_forbid).collect(),
             exposure: Vec::new(),
+            solo: SoloCache::default(),
         }
     }
 
