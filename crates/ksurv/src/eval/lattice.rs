@@ -404,10 +404,10 @@ fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: &mut Factor
     if reps.len() < 2 {
         return;
     }
+    // Every shared hazard as (mask, p, where its ℓ per axis starts in `ls`).
     let mut pos = vec![0usize; reps.len()];
-    let mut group: Vec<(u32, f64)> = Vec::new(); // (axis, ℓ)
-    let mut powers: Vec<f64> = Vec::new();
-    let mut offset: Vec<usize> = Vec::new();
+    let mut shared: Vec<(u32, u64, usize)> = Vec::new();
+    let mut ls: Vec<u64> = Vec::new();
     loop {
         // The smallest hazard id not yet merged, and every axis it reaches.
         let next = reps
@@ -416,28 +416,48 @@ fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: &mut Factor
             .filter_map(|(f, &i)| f.exposure.get(i).map(|e| e.0))
             .min();
         let Some(h) = next else { break };
-        group.clear();
+        let (start, mut mask) = (ls.len(), 0u32);
         for (a, f) in reps.iter().enumerate() {
             if let Some(&(hh, l)) = f.exposure.get(pos[a]) {
                 if hh == h {
-                    group.push((a as u32, f64::from_bits(l)));
+                    ls.push(l);
+                    mask |= 1 << a;
                     pos[a] += 1;
                 }
             }
         }
-        if group.len() < 2 {
+        if mask.count_ones() < 2 {
+            ls.truncate(start);
             continue;
         }
         let p = model.field.hazards[h as usize].p;
-        let mask = group.iter().fold(0u32, |m, x| m | 1 << x.0);
+        shared.push((mask, p.to_bits(), start));
+    }
+    // Equal hazards (same reach, p and lethalities, common on regular grids) are applied
+    // once, raised to their count.
+    let key = |&(m, p, st): &(u32, u64, usize)| (m, p, &ls[st..st + m.count_ones() as usize]);
+    shared.sort_unstable_by(|x, y| key(x).cmp(&key(y)));
+    let mut powers: Vec<f64> = Vec::new();
+    let mut offset: Vec<usize> = Vec::new();
+    let mut i = 0;
+    while i < shared.len() {
+        let mut count = 1;
+        while i + count < shared.len() && key(&shared[i + count]) == key(&shared[i]) {
+            count += 1;
+        }
+        let (mask, p, start) = shared[i];
+        i += count;
+        let p = f64::from_bits(p);
+        let c = count as i32;
         // (1 − ℓ)^j for each axis of the reach and each step, axis after axis.
         powers.clear();
         offset.clear();
-        for &(a, l) in &group {
+        let axes_of = (0..32).filter(|&a| mask >> a & 1 == 1);
+        for (k, a) in axes_of.enumerate() {
             offset.push(powers.len());
-            let s = 1.0 - l;
+            let s = 1.0 - f64::from_bits(ls[start + k]);
             let mut sj = 1.0;
-            for _ in 0..=ax.steps[a as usize] {
+            for _ in 0..=ax.steps[a] {
                 powers.push(sj);
                 sj *= s;
             }
@@ -456,20 +476,30 @@ fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: &mut Factor
                     let x = powers[offset[k] + d];
                     prod *= x;
                     // Take out the solo factor of this axis.
-                    remove(t, j, 1.0 - p + p * x);
+                    remove(t, j, 1.0 - p + p * x, c);
                 }
             }
-            add(t, j, 1.0 - p + p * prod);
+            add_n(t, j, 1.0 - p + p * prod, c);
         }
     }
 }
 
-/// Takes one factor value `phi` out of sub-lattice point `j` (the inverse of [`add`]).
-fn remove(t: &mut Table, j: usize, phi: f64) {
+/// Adds `count` factors of value `phi` at sub-lattice point `j`.
+fn add_n(t: &mut Table, j: usize, phi: f64, count: i32) {
     if phi <= 0.0 {
-        t.zeros[j] -= 1;
+        t.zeros[j] += count;
     } else {
-        scale(t, j, 1.0 / phi.min(1.0));
+        scale(t, j, phi.min(1.0).powi(count));
+    }
+}
+
+/// Takes `count` factors of value `phi` out of sub-lattice point `j` (the inverse of
+/// [`add_n`]).
+fn remove(t: &mut Table, j: usize, phi: f64, count: i32) {
+    if phi <= 0.0 {
+        t.zeros[j] -= count;
+    } else {
+        scale(t, j, phi.min(1.0).powi(-count));
     }
 }
 
