@@ -1,0 +1,175 @@
+//! The heuristic planner under soft hazards (SPEC section 6): near the exhaustive optimum on
+//! tiny grids, and never below the simple baselines (Yen's k shortest paths, the penalty
+//! method, all robots on the safest route) on hazard fields of 32 × 32 and 40 × 40 grids.
+
+mod common;
+use common::optimum;
+use ksurv::eval::{evaluate, Method};
+use ksurv::graph::VertexId;
+use ksurv::plan::generate::{generate, Generator};
+use ksurv::plan::heuristic::{plan, HeuristicOptions};
+use ksurv::plan::safest::{safen, safest_routes, ArcTraps, SAFEN_WINDOWS};
+use ksurv::problem::Problem;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::{json, Value};
+use std::path::Path;
+
+fn random_profile(rng: &mut ChaCha8Rng) -> Value {
+    let peak = rng.random_range(0.3..1.0);
+    match rng.random_range(0..3) {
+        0 => json!({"profile": "linear", "radius": rng.random_range(1.0..2.5), "peak": peak}),
+        1 => {
+            json!({"profile": "exponential", "scale": rng.random_range(0.5..1.5), "radius": 2, "peak": peak})
+        }
+        _ => json!({"profile": "step", "radius": rng.random_range(1..=2), "peak": peak}),
+    }
+}
+
+fn tiny_instance(seed: u64) -> Value {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (w, h) = (rng.random_range(3..=4usize), rng.random_range(3..=4usize));
+    let mut rows: Vec<Vec<char>> = vec![vec!['.'; w]; h];
+    for _ in 0..rng.random_range(0..=2) {
+        let (x, y) = (rng.random_range(0..w), rng.random_range(0..h));
+        if (x, y) != (0, 0) && (x, y) != (w - 1, h - 1) {
+            rows[y][x] = '@';
+        }
+    }
+    let rows: Vec<String> = rows.into_iter().map(|r| r.into_iter().collect()).collect();
+    let n = rng.random_range(2..=3usize);
+    let k = rng.random_range(1..=n);
+    let traps = if rng.random_bool(0.5) {
+        json!({"model": "disc", "p": rng.random_range(0.05..0.4), "lethality": random_profile(&mut rng)})
+    } else {
+        let hazards: Vec<Value> = (0..rng.random_range(2..5))
+            .map(|_| {
+                json!({"at": [rng.random_range(0.0..w as f64), rng.random_range(0.0..h as f64)],
+                    "p": rng.random_range(0.1..0.8), "lethality": random_profile(&mut rng)})
+            })
+            .collect();
+        json!({"model": "hazards", "hazards": hazards})
+    };
+    json!({"map": {"grid": rows}, "traps": traps, "robots": {"count": n, "start": [0, 0], "goal": [w - 1, h - 1]}, "k": k})
+}
+
+#[test]
+fn default_plan_is_near_optimal_on_tiny_hazard_grids() {
+    let mut ratios = Vec::new();
+    for seed in 0..40u64 {
+        let json = tiny_instance(seed);
+        let problem = Problem::from_json(&json, Path::new("."), "tiny")
+            .unwrap_or_else(|e| panic!("{e}: {json}"));
+        let k = problem.k;
+        let best = optimum(&problem, k, problem.n());
+        let out = plan(&problem, k, &HeuristicOptions::default()).unwrap();
+        let got = out.evaluation.survive_k(k);
+        assert!(got <= best + 1e-12, "plan beats the optimum?! {json}");
+        let ratio = if best > 0.0 { got / best } else { 1.0 };
+        assert!(
+            ratio >= 0.9,
+            "ratio {ratio:.4} (got {got}, optimum {best}) on {json}"
+        );
+        ratios.push(ratio);
+    }
+    let mean = common::report_ratios(&ratios);
+    assert!(mean >= 0.99, "mean ratio {mean}");
+}
+
+/// A `w × h` grid with random obstacles (10 %), corners free.
+fn random_rows(rng: &mut ChaCha8Rng, w: usize, h: usize) -> Vec<String> {
+    (0..h)
+        .map(|y| {
+            (0..w)
+                .map(|x| {
+                    let corner = (x < 2 && y < 2) || (x + 2 >= w && y + 2 >= h);
+                    if !corner && rng.random_bool(0.1) {
+                        '@'
+                    } else {
+                        '.'
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn default_plan_beats_the_baselines_on_hazard_fields() {
+    let n = 4;
+    let fields = [
+        json!({"profile": "linear", "radius": 4}),
+        json!({"profile": "exponential", "scale": 1.5, "radius": 5, "peak": 0.8}),
+        json!({"profile": "step", "radius": 3, "peak": 0.6}),
+    ];
+    for (i, (side, lethality)) in [32usize, 40, 36].into_iter().zip(fields).enumerate() {
+        let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
+        let rows = random_rows(&mut rng, side, side);
+        for k in 1..=n {
+            let json = json!({"map": {"grid": rows}, "traps": {"model": "disc", "p": 0.004, "lethality": lethality},
+                "robots": {"count": n, "start": [0, 0], "goal": [side - 1, side - 1]}, "k": k});
+            let problem = Problem::from_json(&json, Path::new("."), "field").unwrap();
+            let g = &problem.map.graph;
+            let r = problem.robots[0];
+            let value = |paths: Vec<Vec<VertexId>>| {
+                let mut p = paths;
+                while p.len() < n {
+                    p.push(p[p.len() - 1].clone());
+                }
+                evaluate(&problem.traps, g, &p[..n], k, Method::Exact)
+                    .unwrap()
+                    .survive_k(k)
+            };
+            let mut grng = ChaCha8Rng::seed_from_u64(1);
+            let yen = value(generate(
+                g,
+                r.start,
+                r.goal,
+                n,
+                Generator::KShortest,
+                &mut grng,
+            ));
+            let pen = value(generate(
+                g,
+                r.start,
+                r.goal,
+                n,
+                Generator::Penalty { factor: 2.0 },
+                &mut grng,
+            ));
+            let table = ArcTraps::new(g, &problem.traps).unwrap();
+            let safest = safest_routes(
+                g,
+                &table,
+                r.start,
+                r.goal,
+                &[0.25, 1.0, 4.0, 32.0, 1000.0],
+                2,
+                3.0,
+                None,
+            )
+            .into_iter()
+            .map(|route| {
+                value(vec![safen(
+                    g,
+                    &table,
+                    &table.weight,
+                    route,
+                    &SAFEN_WINDOWS,
+                    None,
+                )])
+            })
+            .fold(0.0, f64::max);
+            let ours = plan(&problem, k, &HeuristicOptions::default())
+                .unwrap()
+                .evaluation
+                .survive_k(k);
+            let best = yen.max(pen).max(safest);
+            println!("{side}x{side} {lethality} k = {k}: ours {ours:.5}, yen {yen:.5}, penalty {pen:.5}, all on the safest {safest:.5}");
+            assert!(
+                ours >= best - 1e-12,
+                "{side}x{side} k = {k}: ours {ours} < baseline {best}"
+            );
+        }
+    }
+}
