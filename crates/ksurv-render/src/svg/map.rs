@@ -235,15 +235,25 @@ pub fn sample_traps(problem: &Problem, seed: u64) -> Vec<ActiveTrap> {
     }
 }
 
+/// Draws one realisation's traps; returns how many, and under soft hazards (when paths are
+/// drawn) which robots arrive in it.
 pub(super) fn draw_traps(
     out: &mut String,
     problem: &Problem,
+    paths: &[Vec<VertexId>],
     view: &View,
     seed: u64,
     dot_r: f64,
-) -> usize {
+) -> (usize, Option<Vec<bool>>) {
     let graph = &problem.map.graph;
-    let active = sample_traps(problem, seed);
+    let (active, alive) = match problem.traps.composite() {
+        Some(c) if !c.field.is_empty() && !paths.is_empty() => {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let (t, a) = c.sample_fates(graph, paths, &mut rng);
+            (t, Some(a))
+        }
+        _ => (sample_traps(problem, seed), None),
+    };
     let _ = writeln!(
         out,
         r#"<g id="traps" clip-path="url(#mapclip)" fill="{TRAP_COLOUR}" stroke="{TRAP_COLOUR}" stroke-width="1">"#
@@ -294,5 +304,5 @@ pub(super) fn draw_traps(
         }
     }
     out.push_str("</g>\n");
-    active.len()
+    (active.len(), alive)
 }

@@ -20,6 +20,7 @@
 //! (title, scale bar, legend), on the pixel geometry of `draw`.
 
 mod draw;
+mod hazards;
 mod map;
 mod routes;
 mod text;
@@ -295,14 +296,18 @@ pub fn render_svg(
     {
         map::draw_dots(&mut out, graph, view, layout.dot_r);
     }
-    let traps_drawn = opts
+    hazards::draw_hazards(&mut out, problem, view);
+    let drawn = opts
         .traps_seed
-        .map(|s| map::draw_traps(&mut out, problem, view, s, layout.dot_r));
+        .map(|s| map::draw_traps(&mut out, problem, &paths, view, s, layout.dot_r));
     let routes = Routes::new(&paths, layout.unit);
     routes.draw(&mut out, graph, view);
     routes::draw_markers(&mut out, problem, view, layout.marker_r);
     routes.draw_counts(&mut out, graph, view);
-    text::draw_title(&mut out, problem, opts, traps_drawn);
+    if let Some((_, Some(alive))) = &drawn {
+        routes::draw_lost(&mut out, graph, view, &paths, alive, layout.marker_r);
+    }
+    text::draw_title(&mut out, problem, opts, drawn.as_ref());
     if layout.metric {
         text::draw_scale_bar(&mut out, &layout);
     }

@@ -247,3 +247,41 @@ pub(super) fn lane_polyline(segs: &[([f64; 2], [f64; 2], [f64; 2])], limit: f64)
     }
     pts
 }
+
+/// A cross, with the robot's number, halfway along each path whose robot is lost in the
+/// realisation drawn (soft hazards decide each robot's fate apart).
+pub(super) fn draw_lost(
+    out: &mut String,
+    graph: &Graph,
+    view: &View,
+    paths: &[Vec<VertexId>],
+    alive: &[bool],
+    marker_r: f64,
+) {
+    out.push_str("<g id=\"lost\">\n");
+    for (i, p) in paths.iter().enumerate() {
+        if alive.get(i).copied().unwrap_or(true) || p.is_empty() {
+            continue;
+        }
+        let c = view.px(graph.coord(p[p.len() / 2]));
+        // Robots on one route are set apart along a row.
+        let before = (0..i).filter(|&j| paths[j] == *p && !alive[j]).count() as f64;
+        let (x, y) = (c[0] + before * 2.8 * marker_r, c[1]);
+        let s = marker_r * 0.8;
+        let colour = PALETTE[i % PALETTE.len()];
+        let _ = writeln!(
+            out,
+            r#"<g class="lost"><circle cx="{x}" cy="{y}" r="{r}" fill="white" stroke="{colour}" stroke-width="2"/><path d="M{a} {b}L{c2} {d}M{a} {d}L{c2} {b}" stroke="{INK}" stroke-width="2"/><text x="{x}" y="{ty}" font-size="{fs}" text-anchor="middle" fill="{INK}">{i}</text></g>"#,
+            x = n2(x),
+            y = n2(y),
+            r = n2(marker_r),
+            a = n2(x - s / 1.5),
+            b = n2(y - s / 1.5),
+            c2 = n2(x + s / 1.5),
+            d = n2(y + s / 1.5),
+            ty = n2(y - marker_r * 1.4),
+            fs = n2(marker_r * 1.1),
+        );
+    }
+    out.push_str("</g>\n");
+}

@@ -79,7 +79,7 @@ pub(super) fn describe_traps(spec: &TrapSpec) -> String {
         TrapSpec::Fixed(t) => format!("{} fixed traps", t.len()),
         TrapSpec::Variable(t) => format!("{} variable traps", t.len()),
         TrapSpec::HazardDisc { p, lethality } => {
-            format!("a hazard at every vertex, p = {p}, lethality {lethality}")
+            format!("hazard field p = {p}, {lethality}")
         }
         TrapSpec::Hazards { profiles, hazards } => match profiles.as_slice() {
             [one] => format!("{} hazards, lethality {one}", hazards.len()),
@@ -120,7 +120,7 @@ pub(super) fn draw_title(
     out: &mut String,
     problem: &Problem,
     opts: &RenderOptions,
-    traps_drawn: Option<usize>,
+    drawn: Option<&(usize, Option<Vec<bool>>)>,
 ) {
     let k = opts.k.unwrap_or(problem.k);
     let mut line = String::new();
@@ -144,12 +144,22 @@ pub(super) fn draw_title(
         describe_map(problem),
         describe_traps(&problem.trap_spec)
     );
-    if let (Some(seed), Some(count)) = (opts.traps_seed, traps_drawn) {
+    if let (Some(seed), Some((count, alive))) = (opts.traps_seed, drawn) {
         let _ = write!(
             info,
             "; one realisation (seed {seed}): {count} trap{}",
-            if count == 1 { "" } else { "s" }
+            if *count == 1 { "" } else { "s" }
         );
+        if let Some(alive) = alive {
+            let lost: Vec<String> = (0..alive.len())
+                .filter(|&i| !alive[i])
+                .map(|i| i.to_string())
+                .collect();
+            let _ = match lost.len() {
+                0 => write!(info, "; every robot arrives"),
+                _ => write!(info, "; lost: {}", lost.join(", ")),
+            };
+        }
     }
     let _ = writeln!(
         out,

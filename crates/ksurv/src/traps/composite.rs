@@ -212,6 +212,64 @@ impl Composite {
     }
 }
 
+impl Composite {
+    /// One realisation and the fate of each robot in it: the traps in effect (as
+    /// [`Composite::sample_realisation`] draws them, same draws), then for each robot, lost if
+    /// a trap in effect covers a vertex of its path, else lost to each present hazard with
+    /// probability `ℓ` at its closest approach. Returns the traps and which robots arrive.
+    pub fn sample_fates<R: Rng>(
+        &self,
+        graph: &Graph,
+        paths: &[Vec<VertexId>],
+        rng: &mut R,
+    ) -> (Vec<ActiveTrap>, Vec<bool>) {
+        let mut traps: Vec<ActiveTrap> = self
+            .parts
+            .iter()
+            .flat_map(|m| m.sample_realisation(graph, rng))
+            .collect();
+        let mut alive: Vec<bool> = paths
+            .iter()
+            .map(|p| {
+                !traps.iter().any(|t| {
+                    p.iter().any(|v| t.vertices.contains(v))
+                        || t.disc
+                            .is_some_and(|(c, r)| p.iter().any(|&v| dist(graph.coord(v), c) <= r))
+                })
+            })
+            .collect();
+        let mut present = Vec::new();
+        for (h, hz) in self.field.hazards.iter().enumerate() {
+            if rng.random::<f64>() < hz.p {
+                let reach = self.field.profiles[hz.profile as usize].reach();
+                traps.push(ActiveTrap {
+                    disc: Some((hz.at, reach)),
+                    vertices: Vec::new(),
+                });
+                present.push(h as u32);
+            }
+        }
+        for (i, p) in paths.iter().enumerate() {
+            for &h in &present {
+                let at = self.field.hazards[h as usize].at;
+                let d = p
+                    .iter()
+                    .map(|&v| dist(graph.coord(v), at))
+                    .fold(f64::INFINITY, f64::min);
+                let l = self.field.lethality(h, d);
+                if l > 0.0 && rng.random::<f64>() < l {
+                    alive[i] = false;
+                }
+            }
+        }
+        (traps, alive)
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
 fn valid_lethality(bits: u64) -> bool {
     let l = f64::from_bits(bits);
     l > 0.0 && l <= 1.0
