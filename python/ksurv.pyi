@@ -13,7 +13,7 @@ vertices of the wrong kind (a negative count, ``2.5`` robots, a string start) ra
 """
 
 import os
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -44,6 +44,8 @@ class Problem:
         neighborhood: int = 4,
         *,
         model: str = "disc",
+        lethality: Optional[Dict[str, Any]] = None,
+        risk: Optional[npt.ArrayLike] = None,
         label: Optional[str] = None,
     ) -> "Problem":
         """A grid map from a 2-D numpy bool array (``True`` = blocked, indexed ``[y, x]``).
@@ -53,6 +55,14 @@ class Problem:
         every free cell, each present with probability ``p``) or ``"variable-disc"``
         (``radius`` is the mean radius). ``neighborhood`` is 4 or 8. The defaults are those of
         ``ksurv plan --map``.
+
+        Soft hazards (SPEC section 6): ``lethality`` (a profile dict such as
+        ``{"profile": "linear", "radius": 4, "peak": 0.8}``; profiles ``step``, ``linear``,
+        ``exponential`` with ``scale``, ``table`` with ``distances`` and ``values``) makes every
+        free cell the centre of a hazard of presence ``p`` with that profile, in place of
+        ``radius``. ``risk`` (a float array of the occupancy's shape, presence probabilities
+        per cell, obstacles included) makes each cell of positive value a hazard with the
+        ``lethality`` profile, in place of ``radius`` and ``p``.
         """
     @staticmethod
     def graph(
@@ -66,6 +76,7 @@ class Problem:
         p: float = 0.004,
         *,
         model: str = "disc",
+        lethality: Optional[Dict[str, Any]] = None,
         label: Optional[str] = None,
     ) -> "Problem":
         """An explicit graph: ``vertices`` ``(N, 2)`` coordinates, ``edges`` ``(M, 2)`` vertex

@@ -52,6 +52,7 @@ fn finish(
     radius: Option<&Bound<'_, PyAny>>,
     p: Option<&Bound<'_, PyAny>>,
     model: &str,
+    hazards: Hazards<'_, '_>,
     label: &str,
 ) -> PyResult<Problem> {
     // The defaults of `ksurv plan --map`: 5 robots, k = 1, 5-disc traps with p = 0.004.
@@ -59,16 +60,121 @@ fn finish(
     let goal = args::vertex_ref(goal, cells, label, "robots[0].goal")?;
     let count = args::opt_usize(robots, label, "robots")?.unwrap_or(5);
     let k = args::opt_usize(k, label, "k")?.unwrap_or(1);
-    let radius = args::opt_float(radius, label, "traps.radius")?.unwrap_or(5.0);
-    let p = args::opt_float(p, label, "traps.p")?.unwrap_or(0.004);
-    let b = traps(b, model, radius, p, label)?
-        .robots(count, start, goal)
-        .k(k)
-        .label(label);
+    let given = |x: Option<&Bound<'_, PyAny>>| x.is_some_and(|x| !x.is_none());
+    let lethality = match hazards.lethality.filter(|l| !l.is_none()) {
+        Some(l) => Some(profile(l, label)?),
+        None => None,
+    };
+    let b = match (lethality, hazards.risk.filter(|r| !r.is_none())) {
+        (lethality, Some(risk)) => {
+            for (name, x) in [("radius", radius), ("p", p)] {
+                if given(x) {
+                    return Err(value_error(
+                        label,
+                        &format!("traps.{name}"),
+                        "a risk map gives each cell's presence; leave radius and p out",
+                    ));
+                }
+            }
+            let lethality = lethality.ok_or_else(|| {
+                value_error(
+                    label,
+                    "traps.lethality",
+                    "a risk map needs a lethality profile, e.g. {\"profile\": \"linear\", \"radius\": 3}",
+                )
+            })?;
+            let (presence, width) = risk_values(risk, label)?;
+            b.risk_grid(presence, width, lethality)
+        }
+        (Some(lethality), None) => {
+            if given(radius) {
+                return Err(value_error(
+                    label,
+                    "traps.radius",
+                    "give radius (a step of peak 1) or lethality, not both",
+                ));
+            }
+            if model != "disc" {
+                return Err(value_error(
+                    label,
+                    "traps.lethality",
+                    format!(
+                        "applies to the disc model, not `{}`",
+                        ksurv::error::excerpt(model)
+                    ),
+                ));
+            }
+            let p = args::opt_float(p, label, "traps.p")?.unwrap_or(0.004);
+            b.hazard_field(p, lethality)
+        }
+        (None, None) => {
+            let radius = args::opt_float(radius, label, "traps.radius")?.unwrap_or(5.0);
+            let p = args::opt_float(p, label, "traps.p")?.unwrap_or(0.004);
+            traps(b, model, radius, p, label)?
+        }
+    };
+    let b = b.robots(count, start, goal).k(k).label(label);
     let problem = py.detach(|| b.build()).map_err(py_err)?;
     Ok(Problem {
         inner: Arc::new(problem),
     })
+}
+
+/// The soft-hazard arguments of `grid` and `graph` (SPEC section 6).
+pub(crate) struct Hazards<'a, 'py> {
+    /// A profile dict, e.g. `{"profile": "linear", "radius": 4}`.
+    pub lethality: Option<&'a Bound<'py, PyAny>>,
+    /// A float array of presence probabilities per cell (`[y, x]`, the grid's shape).
+    pub risk: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// A lethality profile from a dict, checked as a problem file's (`traps.lethality.radius`).
+fn profile(obj: &Bound<'_, PyAny>, label: &str) -> PyResult<ksurv::traps::hazard::Profile> {
+    let text: String = obj
+        .py()
+        .import("json")?
+        .call_method1("dumps", (obj,))
+        .map_err(|_| {
+            value_error(
+                label,
+                "traps.lethality",
+                format!(
+                    "must be a dict such as {{\"profile\": \"linear\", \"radius\": 4}}, got {}",
+                    args::repr(obj)
+                ),
+            )
+        })?
+        .extract()?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| value_error(label, "traps.lethality", e.to_string()))?;
+    ksurv::problem::parse_profile(&value, label, "traps.lethality").map_err(py_err)
+}
+
+/// A risk map's values (row-major) and width, from a 2-D float array.
+fn risk_values(risk: &Bound<'_, PyAny>, label: &str) -> PyResult<(Vec<f64>, usize)> {
+    let arr = asarray(risk)?;
+    let (shape, kind) = shape_kind(&arr)?;
+    if shape.len() != 2 || kind != 'f' {
+        return Err(value_error(
+            label,
+            "traps.risk",
+            format!(
+                "must be a 2-D numpy float array of presence probabilities (indexed [y, x]), got {}",
+                describe(&arr)
+            ),
+        ));
+    }
+    let bytes: Vec<u8> = arr
+        .py()
+        .import("numpy")?
+        .call_method1("ascontiguousarray", (&arr, "<f8"))?
+        .call_method0("tobytes")?
+        .extract()?;
+    let values = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    Ok((values, shape[1]))
 }
 
 /// A grid's rows in MovingAI characters from a 2-D bool array (`True` = blocked, `[y, x]`).
@@ -234,7 +340,7 @@ impl Problem {
 
     /// A grid from a 2-D numpy bool array (`True` = blocked, indexed `[y, x]`).
     #[staticmethod]
-    #[pyo3(signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", label=None))]
+    #[pyo3(signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", lethality=None, risk=None, label=None))]
     #[allow(clippy::too_many_arguments)]
     fn grid(
         py: Python<'_>,
@@ -247,6 +353,8 @@ impl Problem {
         p: Option<&Bound<'_, PyAny>>,
         neighborhood: Option<&Bound<'_, PyAny>>,
         model: &str,
+        lethality: Option<&Bound<'_, PyAny>>,
+        risk: Option<&Bound<'_, PyAny>>,
         label: Option<String>,
     ) -> PyResult<Problem> {
         let label = label.unwrap_or_else(|| DEFAULT_LABEL.to_string());
@@ -269,15 +377,16 @@ impl Problem {
             rows,
             neighborhood: neighborhood.degree(),
         });
+        let hazards = Hazards { lethality, risk };
         finish(
-            py, b, true, start, goal, robots, k, radius, p, model, &label,
+            py, b, true, start, goal, robots, k, radius, p, model, hazards, &label,
         )
     }
 
     /// An explicit graph: vertex coordinates `(N, 2)` and undirected edges `(M, 2)` (length:
     /// the distance of the endpoints) or `(M, 3)` (with lengths).
     #[staticmethod]
-    #[pyo3(signature = (vertices, edges, start, goal, robots=None, k=None, radius=None, p=None, *, model="disc", label=None))]
+    #[pyo3(signature = (vertices, edges, start, goal, robots=None, k=None, radius=None, p=None, *, model="disc", lethality=None, label=None))]
     #[allow(clippy::too_many_arguments)]
     fn graph(
         py: Python<'_>,
@@ -290,13 +399,18 @@ impl Problem {
         radius: Option<&Bound<'_, PyAny>>,
         p: Option<&Bound<'_, PyAny>>,
         model: &str,
+        lethality: Option<&Bound<'_, PyAny>>,
         label: Option<String>,
     ) -> PyResult<Problem> {
         let label = label.unwrap_or_else(|| DEFAULT_LABEL.to_string());
         let spec = graph_spec(vertices, edges, &label)?;
         let b = ksurv::Problem::builder().source(MapSource::Graph(spec));
+        let hazards = Hazards {
+            lethality,
+            risk: None,
+        };
         finish(
-            py, b, false, start, goal, robots, k, radius, p, model, &label,
+            py, b, false, start, goal, robots, k, radius, p, model, hazards, &label,
         )
     }
 

@@ -10,6 +10,7 @@ use crate::graph::VertexId;
 use crate::maps::explicit::GraphSpec;
 use crate::maps::grid::{GridFrame, Neighborhood};
 use crate::maps::{self, Map, MapKind, MapSource, VertexRef};
+use crate::traps::hazard::{Hazard, Profile};
 use crate::{Error, Result};
 use std::path::Path;
 
@@ -60,10 +61,25 @@ type Shapes = Vec<(Vec<VertexRef>, f64)>;
 
 #[derive(Debug, Clone)]
 enum TrapChoice {
-    Disc { radius: f64, p: f64 },
-    VariableDisc { mean_radius: f64, p: f64 },
+    Disc {
+        radius: f64,
+        p: f64,
+    },
+    VariableDisc {
+        mean_radius: f64,
+        p: f64,
+    },
     Fixed(Shapes),
     Variable(Vec<Shapes>),
+    HazardField {
+        p: f64,
+        lethality: Profile,
+    },
+    Risk {
+        presence: Vec<f64>,
+        width: usize,
+        lethality: Profile,
+    },
 }
 
 impl Problem {
@@ -158,6 +174,25 @@ impl ProblemBuilder {
         self
     }
 
+    /// The trap model: a hazard of presence `p` and profile `lethality` about every vertex
+    /// (SPEC section 6; the `disc` model with a `lethality`).
+    pub fn hazard_field(mut self, p: f64, lethality: Profile) -> Self {
+        self.traps = Some(TrapChoice::HazardField { p, lethality });
+        self
+    }
+
+    /// The trap model: a risk map on a grid, one presence probability per cell (row-major,
+    /// `width` columns, row 0 at the top; obstacles included), each cell of positive presence
+    /// a hazard at its centre with profile `lethality` (the `raster` model, from numbers).
+    pub fn risk_grid(mut self, presence: Vec<f64>, width: usize, lethality: Profile) -> Self {
+        self.traps = Some(TrapChoice::Risk {
+            presence,
+            width,
+            lethality,
+        });
+        self
+    }
+
     /// The trap model: independent fixed traps, each a set of vertices and its probability.
     /// On cell grids, blocked cells in a trap are dropped (only its free cells matter).
     pub fn fixed_traps<V: Into<VertexRef>>(
@@ -239,6 +274,12 @@ impl ProblemBuilder {
                     .map(|(i, t)| shape(&map, t, file, &format!("traps.traps[{i}]")))
                     .collect::<Result<_>>()?,
             ),
+            Some(TrapChoice::HazardField { p, lethality }) => TrapSpec::HazardDisc { p, lethality },
+            Some(TrapChoice::Risk {
+                presence,
+                width,
+                lethality,
+            }) => risk_spec(&map, &presence, width, lethality, file)?,
             Some(TrapChoice::Variable(traps)) => TrapSpec::Variable(
                 traps
                     .iter()
@@ -323,4 +364,56 @@ fn shape(
         })
         .collect::<Result<_>>()?;
     Ok((ids, *p))
+}
+
+/// The hazards of a risk grid: one per cell of positive presence, at the cell's centre.
+fn risk_spec(
+    map: &Map,
+    presence: &[f64],
+    width: usize,
+    lethality: Profile,
+    file: &str,
+) -> Result<TrapSpec> {
+    let MapKind::Grid(g) = &map.kind else {
+        return Err(Error::input(
+            file,
+            "traps.risk",
+            "a risk grid needs a grid map",
+        ));
+    };
+    let height = presence.len() / width.max(1);
+    if (width, height) != (g.width, g.height) || width * height != presence.len() {
+        return Err(Error::input(
+            file,
+            "traps.risk",
+            format!(
+                "{} values in rows of {width}, the map is {}x{} cells (one value per cell)",
+                presence.len(),
+                g.width,
+                g.height
+            ),
+        ));
+    }
+    let mut hazards = Vec::new();
+    for (i, &p) in presence.iter().enumerate() {
+        if !(0.0..=1.0).contains(&p) {
+            let (x, y) = (i % width, i / width);
+            return Err(Error::input(
+                file,
+                format!("traps.risk[{y}][{x}]"),
+                format!("{p} is not a probability in [0, 1]"),
+            ));
+        }
+        if p > 0.0 {
+            hazards.push(Hazard {
+                at: g.cell_coord(i % width, i / width),
+                p,
+                profile: 0,
+            });
+        }
+    }
+    Ok(TrapSpec::Hazards {
+        profiles: vec![lethality],
+        hazards,
+    })
 }
