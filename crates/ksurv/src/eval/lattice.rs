@@ -225,8 +225,7 @@ pub fn distribution(
     };
     let reps: Vec<&CompositeForbid> = ax.class.iter().map(|&c| classes[c]).collect();
     for (part, model) in model.parts.iter().enumerate() {
-        let sets: Vec<&Forbid> = reps.iter().map(|f| &f.parts[part]).collect();
-        part_factors(model, &sets, &mut fac);
+        part_factors(model, part, &reps, &mut fac);
     }
     hazard_factors(model, &reps, &mut fac);
     // ln F and the zero counts over the whole lattice.
@@ -284,33 +283,41 @@ pub fn distribution(
     Ok(d)
 }
 
-/// The factors of one classic part.
-fn part_factors(model: &TrapModel, sets: &[&Forbid], fac: &mut Factors) {
+/// The factors of one classic part (`part` of each set of `reps`).
+fn part_factors(model: &TrapModel, part: usize, reps: &[&CompositeForbid], fac: &mut Factors) {
+    let sets: Vec<&Forbid> = reps.iter().map(|f| &f.parts[part]).collect();
     match model {
         TrapModel::Fixed(f) => {
-            // Traps by signature (the mask of axes meeting them).
-            let mut sig: BTreeMap<u32, u32> = BTreeMap::new();
-            for (a, s) in sets.iter().enumerate() {
-                for &t in s.ids() {
-                    *sig.entry(t).or_insert(0) |= 1 << a;
+            // Each class's traps as if it met them alone (kept with its set), then a
+            // correction for the traps several classes meet: counted once, not once a class.
+            for (a, r) in reps.iter().enumerate() {
+                let (lq, z) = r.fixed_solo(part, f);
+                if lq == 0.0 && z == 0 {
+                    continue;
+                }
+                let (sub, t) = fac.table(1 << a);
+                for j in 1..sub.global.len() {
+                    t.log[j] += lq;
+                    t.zeros[j] += z;
                 }
             }
             let mut by_mask: BTreeMap<u32, (f64, i32)> = BTreeMap::new();
-            for (&t, &mask) in &sig {
+            let lists: Vec<&[u32]> = sets.iter().map(|s| s.ids()).collect();
+            merge_shared(&lists, f.p.len(), |t, mask| {
                 let e = by_mask.entry(mask).or_insert((0.0, 0));
-                let p = f.p[t as usize];
-                if p >= 1.0 {
+                if f.p[t as usize] >= 1.0 {
                     e.1 += 1;
                 } else {
                     e.0 += f.log_q[t as usize];
                 }
-            }
+            });
             for (mask, (lq, z)) in by_mask {
                 let (sub, t) = fac.table(mask);
                 for j in 0..sub.global.len() {
-                    if sub.support[j] != 0 {
-                        t.log[j] += lq;
-                        t.zeros[j] += z;
+                    let present = sub.support[j].count_ones() as i32;
+                    if present >= 2 {
+                        t.log[j] += lq * f64::from(1 - present);
+                        t.zeros[j] += z * (1 - present);
                     }
                 }
             }
@@ -501,6 +508,34 @@ fn remove(t: &mut Table, j: usize, phi: f64, count: i32) {
     } else {
         scale(t, j, phi.min(1.0).powi(-count));
     }
+}
+
+/// Calls `f(id, mask)` for every id that at least two of the `lists` hold (ids below
+/// `universe`), `mask` the lists that hold it, each id once. A thread's scratch array of
+/// masks makes it `O(Σ |list|)`.
+fn merge_shared(lists: &[&[u32]], universe: usize, mut f: impl FnMut(u32, u32)) {
+    thread_local! {
+        static MASKS: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    MASKS.with(|m| {
+        let mut masks = m.borrow_mut();
+        if masks.len() < universe {
+            masks.resize(universe, 0);
+        }
+        for (a, l) in lists.iter().enumerate() {
+            for &id in *l {
+                masks[id as usize] |= 1 << a;
+            }
+        }
+        for l in lists {
+            for &id in *l {
+                let mask = std::mem::take(&mut masks[id as usize]);
+                if mask.count_ones() >= 2 {
+                    f(id, mask);
+                }
+            }
+        }
+    });
 }
 
 /// Keeps the bits of `m` that lie in `mask`, packed in order.

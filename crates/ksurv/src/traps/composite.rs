@@ -45,11 +45,15 @@ pub struct CompositeForbid {
 /// positive, and the count of factors that are 0 (`p = 1`, `ℓ = 1`), for `j = 1..len`. It is
 /// derived data: sets compare and hash without it.
 #[derive(Debug, Default)]
-pub struct SoloCache(Mutex<(Vec<f64>, Vec<i32>)>);
+pub struct SoloCache(Mutex<(Vec<f64>, Vec<i32>)>, Mutex<Vec<Option<(f64, i32)>>>);
 
 impl Clone for SoloCache {
     fn clone(&self) -> Self {
-        SoloCache(Mutex::new(self.lock().clone()))
+        let parts = self
+            .1
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        SoloCache(Mutex::new(self.lock().clone()), Mutex::new(parts.clone()))
     }
 }
 
@@ -106,6 +110,31 @@ impl CompositeForbid {
             }
         }
         f(&cache.0[..steps], &cache.1[..steps])
+    }
+
+    /// `Σ ln(1 − p)` over the fixed traps of part `part` that this path meets (those of
+    /// `p < 1`) and how many of them have `p = 1`: the part's factor when the path is alone.
+    /// Kept for reuse.
+    pub fn fixed_solo(&self, part: usize, model: &FixedTraps) -> (f64, i32) {
+        let mut cache = self
+            .solo
+            .1
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if cache.len() <= part {
+            cache.resize(part + 1, None);
+        }
+        *cache[part].get_or_insert_with(|| {
+            let (mut lq, mut zeros) = (0.0, 0);
+            for &t in self.parts[part].ids() {
+                if model.p[t as usize] >= 1.0 {
+                    zeros += 1;
+                } else {
+                    lq += model.log_q[t as usize];
+                }
+            }
+            (lq, zeros)
+        })
     }
 
     /// `true` when the path meets no trap and no hazard.
