@@ -173,3 +173,21 @@ fn default_plan_beats_the_baselines_on_hazard_fields() {
         }
     }
 }
+
+/// At `k = n` all robots on the better of the plan's routes is never worse: on this grid with
+/// scattered fixed traps the default once split 4 robots over two routes (0.1724), where the
+/// proven optimum puts them on one (0.28495).
+#[test]
+fn at_k_equal_n_the_default_gathers_when_that_is_better() {
+    let json = json!({"map": {"grid": ["......", "......", "....@.", "...@@."], "neighborhood": 4},
+        "traps": {"model": "fixed", "traps": [{"vertices": [[2, 2], [1, 2], [3, 0]], "p": 0.395},
+            {"vertices": [[1, 1], [0, 2], [5, 3], [3, 1]], "p": 0.321},
+            {"vertices": [[3, 2], [4, 0], [0, 0]], "p": 0.529},
+            {"vertices": [[3, 0], [4, 1], [5, 0], [1, 1]], "p": 0.109}]},
+        "robots": {"count": 4, "start": [0, 0], "goal": [5, 3]}, "k": 4});
+    let problem = Problem::from_json(&json, Path::new("."), "gather").unwrap();
+    let out = plan(&problem, 4, &HeuristicOptions::default()).unwrap();
+    let got = out.evaluation.survive_k(4);
+    let best = optimum(&problem, 4, 1);
+    assert!(got >= best - 1e-12, "default {got}, all on the best single route {best}");
+}

@@ -399,6 +399,11 @@ pub fn plan_prepared_with_progress(
             run.imp_ms += ms(t);
         }
     }
+    if k == n && opts.improve == Mode::Joint {
+        let t = Instant::now();
+        evaluations += gather(problem, k, &pair_of, &mut run.paths, &mut run.value)?;
+        run.imp_ms += ms(t);
+    }
     let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
     let evaluation = evaluate(&problem.traps, g, &run.paths, k, Method::Exact)?;
     let phases = vec![
@@ -430,4 +435,49 @@ pub fn plan_prepared_with_progress(
         evaluations: evaluations + run.evaluations,
         stopped_early: gen_stopped || stopped || run.stopped_early,
     })
+}
+
+/// At `k = n` every robot must arrive, and all robots of a (start, goal) pair on the best of
+/// their routes is never worse than spreading them (under any model: each extra route only
+/// adds what can kill). For each pair, all its robots are put on each of its routes in turn,
+/// the others kept, and the best team is kept when it is strictly better. Returns the number
+/// of evaluations.
+fn gather(
+    problem: &Problem,
+    k: usize,
+    pair_of: &[usize],
+    paths: &mut [Vec<VertexId>],
+    value: &mut f64,
+) -> Result<u64> {
+    let g = &problem.map.graph;
+    let mut evaluations = 0;
+    let pairs = pair_of.iter().copied().max().map_or(0, |m| m + 1);
+    for pair in 0..pairs {
+        let members: Vec<usize> = (0..paths.len()).filter(|&i| pair_of[i] == pair).collect();
+        let mut routes: Vec<Vec<VertexId>> = members.iter().map(|&i| paths[i].clone()).collect();
+        routes.sort();
+        routes.dedup();
+        if routes.len() < 2 {
+            continue;
+        }
+        let mut best: Option<(f64, Vec<VertexId>)> = None;
+        for route in routes {
+            let mut team = paths.to_vec();
+            for &i in &members {
+                team[i] = route.clone();
+            }
+            let v = evaluate(&problem.traps, g, &team, k, Method::Exact)?.survive_k(k);
+            evaluations += 1;
+            if v > *value && best.as_ref().is_none_or(|b| v > b.0) {
+                best = Some((v, route));
+            }
+        }
+        if let Some((v, route)) = best {
+            for &i in &members {
+                paths[i] = route.clone();
+            }
+            *value = v;
+        }
+    }
+    Ok(evaluations)
 }
