@@ -189,5 +189,8 @@ fn at_k_equal_n_the_default_gathers_when_that_is_better() {
     let out = plan(&problem, 4, &HeuristicOptions::default()).unwrap();
     let got = out.evaluation.survive_k(4);
     let best = optimum(&problem, 4, 1);
-    assert!(got >= best - 1e-12, "default {got}, all on the best single route {best}");
+    assert!(
+        got >= best - 1e-12,
+        "default {got}, all on the best single route {best}"
+    );
 }
