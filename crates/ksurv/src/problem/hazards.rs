@@ -125,6 +125,22 @@ pub(super) fn parse_disc_field(
     Ok(TrapSpec::HazardDisc { p, lethality })
 }
 
+/// A file named by field `key`, relative to `base` (the problem file's folder), and the
+/// field's name.
+fn path_field(
+    o: &JsonMap<String, Value>,
+    key: &str,
+    base: &Path,
+    file: &str,
+    at: &str,
+) -> Result<(std::path::PathBuf, String)> {
+    let field = join(at, key);
+    let name = required(o, key, file, at)?
+        .as_str()
+        .ok_or_else(|| Error::input(file, &field, "must be a file path"))?;
+    Ok((base.join(name), field))
+}
+
 /// A hazard's centre in map coordinates from the map's notation.
 fn centre(map: &Map, v: &Value, file: &str, field: &str) -> Result<[f64; 2]> {
     if let Some(id) = v.as_u64() {
@@ -212,10 +228,7 @@ pub(super) fn parse_raster(
             "a `raster` model needs a grid map (MovingAI, inline or ROS)",
         ));
     };
-    let image_f = join(at, "image");
-    let image = required(o, "image", file, at)?
-        .as_str()
-        .ok_or_else(|| Error::input(file, &image_f, "must be a file path"))?;
+    let (image, image_f) = path_field(o, "image", base, file, at)?;
     let p_max = as_number(required(o, "p_max", file, at)?, file, &join(at, "p_max"))?;
     if !(0.0..=1.0).contains(&p_max) {
         return Err(Error::input(
@@ -235,7 +248,7 @@ pub(super) fn parse_raster(
         file,
         &join(at, "lethality"),
     )?;
-    let raster = read_risk_image(&base.join(image), file, &image_f)?;
+    let raster = read_risk_image(&image, file, &image_f)?;
     if (raster.width, raster.height) != (info.width, info.height) {
         return Err(Error::input(
             file,
@@ -329,11 +342,7 @@ pub(super) fn parse_geojson(
             "a `geojson` model needs an OSM map (its coordinates are longitude and latitude)",
         ));
     };
-    let ff = join(at, "file");
-    let name = required(o, "file", file, at)?
-        .as_str()
-        .ok_or_else(|| Error::input(file, &ff, "must be a file path"))?;
-    let path = base.join(name);
+    let (path, ff) = path_field(o, "file", base, file, at)?;
     let layer = path.display().to_string();
     let doc = super::read_json(&path).map_err(|e| Error::input(file, &ff, e.to_string()))?;
     let top = object(&doc, &layer, "")?;
