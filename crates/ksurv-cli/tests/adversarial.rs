@@ -1,4 +1,4 @@
-//! Adversarial inputs for the built `ksurv` binary (issue F).
+//! Adversarial inputs for the built `ksurv` binary.
 //!
 //! Every case here is input a user (or an attacker) could hand to `ksurv`: truncated files of
 //! every format, headers that lie about their size, out-of-range numbers in every numeric

@@ -1,4 +1,4 @@
-//! Determinism of the built `ksurv` binary (issue F): the same inputs and seed give
+//! Determinism of the built `ksurv` binary: the same inputs and seed give
 //! byte-identical output across runs and across thread counts (`RAYON_NUM_THREADS` 1 and 2),
 //! for `ksurv plan` (heuristic and exact), `ksurv eval --method monte-carlo`, and the `--svg` /
 //! `--png` pictures.

@@ -1,4 +1,4 @@
-//! Hardening, round two (issue L): hostile and careless use of the built `ksurv` binary.
+//! Hardening, round two: hostile and careless use of the built `ksurv` binary.
 //!
 //! Every case exits 0 or 2 (never 101 or 134), a refusal prints exactly one `error:` line, and a
 //! failed run leaves the files it was asked to write untouched.

@@ -1,4 +1,4 @@
-//! Issue H at the command line: `--time-limit` holds in every phase, large teams plan, the
+//! Scaling at the command line: `--time-limit` holds in every phase, large teams plan, the
 //! outputs say how their figures were obtained, `--max-routes` is applied or refused, and
 //! progress goes to stderr only when asked off a terminal.
 

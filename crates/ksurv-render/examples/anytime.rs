@@ -1,4 +1,4 @@
-//! Issue I's quality-versus-time curve for BENCHMARKS.md: on the paper's environment (seeds
+//! The quality-versus-time curve for BENCHMARKS.md: on the paper's environment (seeds
 //! 1..=S, n = 5), the mean `Survive_k` of the default plan and of plans under growing
 //! `--time-limit`s, as a Markdown table and a log–log figure (`anytime.svg`, `anytime.png`).
 //!

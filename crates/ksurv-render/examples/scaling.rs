@@ -1,4 +1,4 @@
-//! The scaling study of BENCHMARKS.md (issue H): planning time against the number of robots
+//! The scaling study of BENCHMARKS.md: planning time against the number of robots
 //! (paper environment, seed 1) and against the map's side (the paper environment scaled, 5
 //! robots), as Markdown tables and log–log figures.
 //!

@@ -1,4 +1,4 @@
-//! Scaling benchmarks (issue H): how exact evaluation and planning grow with the number of
+//! Scaling benchmarks: how exact evaluation and planning grow with the number of
 //! paths, the window width and the number of robots.
 //!
 //! * `window/m100_wW`: exact distribution of 100 distinct paths in a band where each trap

@@ -1,4 +1,4 @@
-//! Issue I's quality table: on the paper's environment (seeds 1..=S, n = 5, k = 1..=4 unless
+//! The quality table: on the paper's environment (seeds 1..=S, n = 5, k = 1..=4 unless
 //! told otherwise), the
 //! default plan against configurations with a 10× or larger budget, `--time-limit 1`, and n
 //! robots on the best single route found by the default and the 10× configurations, and by the

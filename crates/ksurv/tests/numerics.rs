@@ -1,4 +1,4 @@
-//! Numerical care (issue F): probabilities near 0 and 1 and a million traps keep their
+//! Numerical care: probabilities near 0 and 1 and a million traps keep their
 //! *relative* accuracy against references computed independently (series expansions and
 //! `exp_m1`, not the library's formulas). Every comparison is relative, so a value of 1e-24 is
 //! checked to its own scale, not lost under an absolute tolerance.

@@ -188,7 +188,7 @@ fn default_beats_both_baselines_on_the_paper_environment() {
     }
 }
 
-/// Issue I, at `k = n`: the default plan is at least as good as all `n` robots on the safest of
+/// At `k = n`: the default plan is at least as good as all `n` robots on the safest of
 /// the safest-route candidates, each safened (every robot must arrive, so one shared route is
 /// what the plan should find), on two seeds of the paper's environment.
 #[test]

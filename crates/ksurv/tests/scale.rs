@@ -1,4 +1,4 @@
-//! The planner past the per-robot regime (issue H): weighted routes against exhaustive optima on
+//! The planner past the per-robot regime: weighted routes against exhaustive optima on
 //! tiny graphs, the ladder's guarantee that more robots never plan worse, and large teams.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Exact evaluation whose cost follows how the paths interact, not `2^n` (issue H).
+//! Exact evaluation whose cost follows how the paths interact, not `2^n`.
 //!
 //! Two paths interact only through a trap that can block both. On real plans a trap's
 //! signature (the set of paths it blocks) spans few paths, so once the distinct paths are put in

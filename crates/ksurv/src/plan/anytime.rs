@@ -1,4 +1,4 @@
-//! The anytime part of the heuristic planner (issue I): with a time limit, the planner does
+//! The anytime part of the heuristic planner: with a time limit, the planner does
 //! not stop at its first plan but restarts around the best plan until the limit.
 //!
 //! Each restart round draws a fresh candidate pool from a portfolio of generators (random

@@ -1,4 +1,4 @@
-//! Union beam (issue I): a best-first search for the safest route that keeps each partial
+//! Union beam: a best-first search for the safest route that keeps each partial
 //! route's exact trap union, not a sum of vertex risks.
 //!
 //! The safest route is a minimum-union problem (a route's survival is `∏_{c ∈ F(P)} (1 − p_c)`).

@@ -1,4 +1,4 @@
-//! Safest-route search (issue I): candidates that stay away from traps, not near the shortest
+//! Safest-route search: candidates that stay away from traps, not near the shortest
 //! route.
 //!
 //! A route's survival is `∏_{c ∈ F(P)} (1 − p_c)`, so the safest route minimises the weighted

@@ -1,4 +1,4 @@
-//! Step slides (issue I): an exact local move on a route's trap union that shifts a whole
+//! Step slides: an exact local move on a route's trap union that shifts a whole
 //! stretch of the route sideways by one step.
 //!
 //! On a grid, the safe routes of the paper's environment are long staircases, and the safest
