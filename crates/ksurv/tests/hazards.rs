@@ -505,3 +505,26 @@ fn monte_carlo_intervals_cover_the_exact_value() {
         "coverage {covered}/{counted}"
     );
 }
+
+/// Past the exact evaluator's 24 robots, evaluation falls back to Monte Carlo, flagged as not
+/// exact, with an interval around the true value: 30 robots on one route past one hazard
+/// survive it independently, so `Survive_k = 1 − p + p · Pr(Binomial(30, 1 − ℓ) ≥ k)`.
+#[test]
+fn past_the_exact_limit_monte_carlo_takes_over() {
+    let (p, l, n, k) = (0.3f64, 0.4f64, 30usize, 20usize);
+    let json = json!({"map": {"grid": ["....."]},
+        "traps": {"model": "hazards", "hazards": [{"at": [2, 0], "p": p,
+            "lethality": {"profile": "step", "radius": 1, "peak": l}}]},
+        "robots": {"count": n, "start": [0, 0], "goal": [4, 0]}, "k": k});
+    let problem = Problem::from_json(&json, Path::new("."), "many.json").unwrap();
+    let paths = vec![vec![0u32, 1, 2, 3, 4]; n];
+    let got = evaluate(&problem.traps, &problem.map.graph, &paths, k, Method::Exact).unwrap();
+    assert!(!got.evaluator.is_exact());
+    let binom = |n: usize, j: usize| (0..j).fold(1.0, |c, i| c * (n - i) as f64 / (i + 1) as f64);
+    let tail: f64 = (k..=n)
+        .map(|j| binom(n, j) * (1.0 - l).powi(j as i32) * l.powi((n - j) as i32))
+        .sum();
+    let want = 1.0 - p + p * tail;
+    let [lo, hi] = got.confidence_interval.unwrap();
+    assert!(lo <= want && want <= hi, "{want} outside [{lo}, {hi}]");
+}

@@ -221,6 +221,22 @@ fn exact_auto(
         }
         Ok(ev.distribution())
     };
+    if model.composite().is_some() {
+        // The lattice of robots per path, within its limits; past them, Monte Carlo.
+        let sets: Vec<&crate::traps::CompositeForbid> = distinct
+            .iter()
+            .filter_map(|f| match &**f {
+                Forbid::Composite(c) => Some(&**c),
+                _ => None,
+            })
+            .collect();
+        if n <= MAX_EXACT_PATHS && lattice::lattice_size(&sets, &weights).is_some() {
+            return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
+        }
+        let est = monte_carlo::estimate(model, fs, FALLBACK_SAMPLES, FALLBACK_SEED)?;
+        let ci = est.wilson(k);
+        return Ok((est.distribution(), Some(ci), Evaluator::MonteCarlo));
+    }
     if m <= SUBSET_ALWAYS {
         return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
     }
