@@ -1,7 +1,7 @@
 //! The soft hazards' factors of the lattice evaluation (SPEC section 6): each path's hazards as
 //! if it were alone, kept with its set, then a correction for the hazards several paths reach.
 
-use super::{scale, Factors, Table};
+use super::{scale, with_scratch, Factors};
 use crate::traps::{Composite, CompositeForbid};
 
 /// The factors of the soft hazards: `1 − p + p ∏ (1 − ℓ_a)^{u_a}` over the axes within reach.
@@ -9,8 +9,7 @@ use crate::traps::{Composite, CompositeForbid};
 /// Every hazard is first counted as if each axis it reaches were alone: those sums depend on
 /// one path only and are kept with its set ([`CompositeForbid::with_solo`]). A hazard that
 /// reaches several axes then adds its correction `ln φ(u) − Σ_a ln φ(u_a)`, which is 0 where
-/// at most one of them is present. The exposures are sorted by hazard, so the shared hazards
-/// are found by merging them.
+/// at most one of them is present.
 pub(super) fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: &mut Factors) {
     let ax = fac.ax;
     for (a, f) in reps.iter().enumerate() {
@@ -28,101 +27,109 @@ pub(super) fn hazard_factors(model: &Composite, reps: &[&CompositeForbid], fac: 
     if reps.len() < 2 {
         return;
     }
-    // Every shared hazard as (mask, p, where its ℓ per axis starts in `ls`).
-    let mut pos = vec![0usize; reps.len()];
+    // Every shared hazard as (mask, p, where its ℓ per axis starts in `ls`), found with a
+    // scratch mask per hazard in `O(Σ |exposure|)`.
     let mut shared: Vec<(u32, u64, usize)> = Vec::new();
     let mut ls: Vec<u64> = Vec::new();
-    loop {
-        // The smallest hazard id not yet merged, and every axis it reaches.
-        let next = reps
-            .iter()
-            .zip(&pos)
-            .filter_map(|(f, &i)| f.exposure.get(i).map(|e| e.0))
-            .min();
-        let Some(h) = next else { break };
-        let (start, mut mask) = (ls.len(), 0u32);
+    with_scratch(model.field.len(), |masks, slots| {
         for (a, f) in reps.iter().enumerate() {
-            if let Some(&(hh, l)) = f.exposure.get(pos[a]) {
-                if hh == h {
-                    ls.push(l);
-                    mask |= 1 << a;
-                    pos[a] += 1;
-                }
+            for &(h, _) in &f.exposure {
+                masks[h as usize] |= 1 << a;
             }
         }
-        if mask.count_ones() < 2 {
-            ls.truncate(start);
-            continue;
+        for (a, f) in reps.iter().enumerate() {
+            for &(h, l) in &f.exposure {
+                let mask = masks[h as usize];
+                let r = mask.count_ones() as usize;
+                if r < 2 {
+                    continue;
+                }
+                if mask.trailing_zeros() as usize == a {
+                    slots[h as usize] = shared.len() as u32;
+                    let p = model.field.hazards[h as usize].p;
+                    shared.push((mask, p.to_bits(), ls.len()));
+                    ls.resize(ls.len() + r, 0);
+                }
+                let start = shared[slots[h as usize] as usize].2;
+                ls[start + (mask & ((1 << a) - 1)).count_ones() as usize] = l;
+            }
         }
-        let p = model.field.hazards[h as usize].p;
-        shared.push((mask, p.to_bits(), start));
-    }
-    // Equal hazards (same reach, p and lethalities, common on regular grids) are applied
-    // once, raised to their count.
+        for f in reps {
+            for &(h, _) in &f.exposure {
+                masks[h as usize] = 0;
+            }
+        }
+    });
+    // By reach set, so that each set's table is looked up once; equal hazards next to each
+    // other (same reach, p and lethalities, common on regular grids) are applied once, raised
+    // to their count.
+    shared.sort_unstable_by_key(|x| (x.0, x.2));
     let key = |&(m, p, st): &(u32, u64, usize)| (m, p, &ls[st..st + m.count_ones() as usize]);
-    shared.sort_unstable_by(|x, y| key(x).cmp(&key(y)));
     let mut powers: Vec<f64> = Vec::new();
     let mut offset: Vec<usize> = Vec::new();
     let mut i = 0;
     while i < shared.len() {
-        let mut count = 1;
-        while i + count < shared.len() && key(&shared[i + count]) == key(&shared[i]) {
-            count += 1;
-        }
-        let (mask, p, start) = shared[i];
-        i += count;
-        let p = f64::from_bits(p);
-        let c = count as i32;
-        // (1 − ℓ)^j for each axis of the reach and each step, axis after axis.
-        powers.clear();
-        offset.clear();
-        let axes_of = (0..32).filter(|&a| mask >> a & 1 == 1);
-        for (k, a) in axes_of.enumerate() {
-            offset.push(powers.len());
-            let s = 1.0 - f64::from_bits(ls[start + k]);
-            let mut sj = 1.0;
-            for _ in 0..=ax.steps[a] {
-                powers.push(sj);
-                sj *= s;
-            }
-        }
+        let mask = shared[i].0;
         let (sub, t) = fac.table(mask);
         let r = sub.axes.len();
-        for j in 0..sub.global.len() {
-            if sub.support[j].count_ones() < 2 {
-                continue;
+        while i < shared.len() && shared[i].0 == mask {
+            let mut count = 1;
+            while i + count < shared.len() && key(&shared[i + count]) == key(&shared[i]) {
+                count += 1;
             }
-            let digits = &sub.digits[j * r..(j + 1) * r];
-            let mut prod = 1.0;
-            for k in 0..r {
-                let d = digits[k] as usize;
-                if d > 0 {
-                    let x = powers[offset[k] + d];
-                    prod *= x;
-                    // Take out the solo factor of this axis.
-                    remove(t, j, 1.0 - p + p * x, c);
+            let (_, p, start) = shared[i];
+            i += count;
+            let p = f64::from_bits(p);
+            // (1 − ℓ)^j for each axis of the reach and each step, axis after axis.
+            powers.clear();
+            offset.clear();
+            for (k, &a) in sub.axes.iter().enumerate() {
+                offset.push(powers.len());
+                let s = 1.0 - f64::from_bits(ls[start + k]);
+                let mut sj = 1.0;
+                for _ in 0..=ax.steps[a] {
+                    powers.push(sj);
+                    sj *= s;
                 }
             }
-            add_n(t, j, 1.0 - p + p * prod, c);
+            for j in 0..sub.global.len() {
+                if sub.support[j].count_ones() < 2 {
+                    continue;
+                }
+                let digits = &sub.digits[j * r..(j + 1) * r];
+                // The joint factor over the solo factors of the axes present (taken out).
+                let (mut prod, mut solo, mut zeros) = (1.0, 1.0, 0i32);
+                for k in 0..r {
+                    let d = digits[k] as usize;
+                    if d > 0 {
+                        let x = powers[offset[k] + d];
+                        prod *= x;
+                        let phi = 1.0 - p + p * x;
+                        if phi <= 0.0 {
+                            zeros -= 1;
+                        } else {
+                            solo *= phi.min(1.0);
+                        }
+                    }
+                }
+                let joint = 1.0 - p + p * prod;
+                if joint <= 0.0 {
+                    zeros += 1;
+                }
+                let ratio = if joint <= 0.0 { 1.0 } else { joint.min(1.0) } / solo;
+                t.zeros[j] += zeros * count as i32;
+                if ratio != 1.0 {
+                    scale(
+                        t,
+                        j,
+                        if count == 1 {
+                            ratio
+                        } else {
+                            ratio.powi(count as i32)
+                        },
+                    );
+                }
+            }
         }
-    }
-}
-
-/// Adds `count` factors of value `phi` at sub-lattice point `j`.
-fn add_n(t: &mut Table, j: usize, phi: f64, count: i32) {
-    if phi <= 0.0 {
-        t.zeros[j] += count;
-    } else {
-        scale(t, j, phi.min(1.0).powi(count));
-    }
-}
-
-/// Takes `count` factors of value `phi` out of sub-lattice point `j` (the inverse of
-/// [`add_n`]).
-fn remove(t: &mut Table, j: usize, phi: f64, count: i32) {
-    if phi <= 0.0 {
-        t.zeros[j] -= count;
-    } else {
-        scale(t, j, phi.min(1.0).powi(-count));
     }
 }

@@ -390,18 +390,27 @@ fn part_factors(model: &TrapModel, part: usize, reps: &[&CompositeForbid], fac: 
     }
 }
 
-/// Calls `f(id, mask)` for every id that at least two of the `lists` hold (ids below
-/// `universe`), `mask` the lists that hold it, each id once. A thread's scratch array of
-/// masks makes it `O(Σ |list|)`.
-fn merge_shared(lists: &[&[u32]], universe: usize, mut f: impl FnMut(u32, u32)) {
+/// Runs `f` with this thread's scratch arrays of at least `universe` entries: masks (all 0 on
+/// entry, and `f` must leave them so) and slots (any values).
+fn with_scratch<T>(universe: usize, f: impl FnOnce(&mut [u32], &mut [u32]) -> T) -> T {
     thread_local! {
-        static MASKS: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+        static SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<u32>)> =
+            const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
     }
-    MASKS.with(|m| {
-        let mut masks = m.borrow_mut();
+    SCRATCH.with(|s| {
+        let (masks, slots) = &mut *s.borrow_mut();
         if masks.len() < universe {
             masks.resize(universe, 0);
+            slots.resize(universe, 0);
         }
+        f(masks, slots)
+    })
+}
+
+/// Calls `f(id, mask)` for every id that at least two of the `lists` hold (ids below
+/// `universe`), `mask` the lists that hold it, each id once, in `O(Σ |list|)`.
+fn merge_shared(lists: &[&[u32]], universe: usize, mut f: impl FnMut(u32, u32)) {
+    with_scratch(universe, |masks, _| {
         for (a, l) in lists.iter().enumerate() {
             for &id in *l {
                 masks[id as usize] |= 1 << a;
