@@ -6,7 +6,6 @@ mod common;
 use common::optimum;
 use ksurv::eval::{evaluate, Method};
 use ksurv::graph::VertexId;
-use ksurv::plan::generate::{generate, Generator};
 use ksurv::plan::heuristic::{plan, HeuristicOptions};
 use ksurv::plan::safest::{safen, safest_routes, ArcTraps, SAFEN_WINDOWS};
 use ksurv::problem::Problem;
@@ -111,6 +110,7 @@ fn default_plan_beats_the_baselines_on_hazard_fields() {
             let problem = Problem::from_json(&json, Path::new("."), "field").unwrap();
             let g = &problem.map.graph;
             let r = problem.robots[0];
+            let (yen, pen) = common::baselines(&problem, k);
             let value = |paths: Vec<Vec<VertexId>>| {
                 let mut p = paths;
                 while p.len() < n {
@@ -120,23 +120,6 @@ fn default_plan_beats_the_baselines_on_hazard_fields() {
                     .unwrap()
                     .survive_k(k)
             };
-            let mut grng = ChaCha8Rng::seed_from_u64(1);
-            let yen = value(generate(
-                g,
-                r.start,
-                r.goal,
-                n,
-                Generator::KShortest,
-                &mut grng,
-            ));
-            let pen = value(generate(
-                g,
-                r.start,
-                r.goal,
-                n,
-                Generator::Penalty { factor: 2.0 },
-                &mut grng,
-            ));
             let table = ArcTraps::new(g, &problem.traps).unwrap();
             let safest = safest_routes(
                 g,

@@ -8,6 +8,9 @@
 //! every instance; Monte Carlo's 95% intervals must cover the exact value at about their rate.
 //! A failure prints its instance.
 
+mod common;
+use common::wilson;
+
 use ksurv::eval::{evaluate, inclusion_exclusion, Method};
 use ksurv::problem::Problem;
 use rand::{Rng, SeedableRng};
@@ -452,15 +455,6 @@ fn exact_methods_equal_the_enumeration() {
         soft >= 200 && shared >= 80 && mixed >= 80,
         "coverage: soft {soft}, shared {shared}, lists {mixed}"
     );
-}
-
-/// The 95% Wilson score interval, written out independently of the library.
-fn wilson(x: f64, n: f64) -> [f64; 2] {
-    let z = 1.959_963_984_540_054;
-    let ph = x / n;
-    let centre = (ph + z * z / (2.0 * n)) / (1.0 + z * z / n);
-    let half = z / (1.0 + z * z / n) * (ph * (1.0 - ph) / n + z * z / (4.0 * n * n)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
 }
 
 #[test]

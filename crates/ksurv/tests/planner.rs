@@ -4,8 +4,7 @@
 mod common;
 use common::optimum;
 use ksurv::eval::{evaluate, Method};
-use ksurv::graph::VertexId;
-use ksurv::plan::generate::{generate, Generator};
+use ksurv::plan::generate::Generator;
 use ksurv::plan::heuristic::{plan, HeuristicOptions};
 use ksurv::plan::improve::Mode;
 use ksurv::problem::Problem;
@@ -147,34 +146,7 @@ fn same_seed_same_plan_whatever_the_thread_count() {
 fn default_beats_both_baselines_on_the_paper_environment() {
     for k in 1..=4 {
         let problem = ksurv::paper::environment(1, 5, k);
-        let g = &problem.map.graph;
-        let r = problem.robots[0];
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let value = |paths: Vec<Vec<VertexId>>| {
-            let mut p = paths;
-            while p.len() < 5 {
-                p.push(p[p.len() - 1].clone());
-            }
-            evaluate(&problem.traps, g, &p[..5], k, Method::Exact)
-                .unwrap()
-                .survive_k(k)
-        };
-        let yen = value(generate(
-            g,
-            r.start,
-            r.goal,
-            5,
-            Generator::KShortest,
-            &mut rng,
-        ));
-        let pen = value(generate(
-            g,
-            r.start,
-            r.goal,
-            5,
-            Generator::Penalty { factor: 2.0 },
-            &mut rng,
-        ));
+        let (yen, pen) = common::baselines(&problem, k);
         let ours = plan(&problem, k, &HeuristicOptions::default())
             .unwrap()
             .evaluation

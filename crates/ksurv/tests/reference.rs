@@ -13,6 +13,9 @@
 //! the instances by design), and its 95% Wilson intervals are checked for coverage over all
 //! non-degenerate instances.
 
+mod common;
+use common::wilson;
+
 use ksurv::eval::{evaluate, exact::ExactEvaluator, inclusion_exclusion, Method, MAX_EXACT_PATHS};
 use ksurv::problem::Problem;
 use ksurv::Error;
@@ -717,15 +720,6 @@ fn all_methods_match_brute_force_on_random_instances() {
         coverage >= 0.88,
         "Wilson 95% intervals cover the exact value in only {covered}/{nondegenerate}"
     );
-}
-
-/// The 95% Wilson score interval, written out independently of the library.
-fn wilson(x: f64, n: f64) -> [f64; 2] {
-    let z = 1.959_963_984_540_054;
-    let ph = x / n;
-    let centre = (ph + z * z / (2.0 * n)) / (1.0 + z * z / n);
-    let half = z / (1.0 + z * z / n) * (ph * (1.0 - ph) / n + z * z / (4.0 * n * n)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
 }
 
 // ---- Exactness edge cases -------------------------------------------------------------------

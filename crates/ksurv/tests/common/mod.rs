@@ -73,3 +73,49 @@ pub fn report_ratios(ratios: &[f64]) -> f64 {
     );
     mean
 }
+
+/// The simple baselines on a problem whose robots share one (start, goal): `Survive_k` of the
+/// first `n` paths of Yen's k shortest paths and of the penalty method (factor 2, seed 1), the
+/// last path repeated when fewer are found.
+pub fn baselines(problem: &Problem, k: usize) -> (f64, f64) {
+    use ksurv::plan::generate::{generate, Generator};
+    use rand::SeedableRng;
+    let (g, n, r) = (&problem.map.graph, problem.n(), problem.robots[0]);
+    let value = |paths: Vec<Vec<VertexId>>| {
+        let mut p = paths;
+        while p.len() < n {
+            p.push(p[p.len() - 1].clone());
+        }
+        evaluate(&problem.traps, g, &p[..n], k, Method::Exact)
+            .unwrap()
+            .survive_k(k)
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let yen = value(generate(
+        g,
+        r.start,
+        r.goal,
+        n,
+        Generator::KShortest,
+        &mut rng,
+    ));
+    let pen = value(generate(
+        g,
+        r.start,
+        r.goal,
+        n,
+        Generator::Penalty { factor: 2.0 },
+        &mut rng,
+    ));
+    (yen, pen)
+}
+
+/// The 95% Wilson score interval of `x` successes in `n` trials, written out independently of
+/// the library.
+pub fn wilson(x: f64, n: f64) -> [f64; 2] {
+    let z = 1.959_963_984_540_054;
+    let ph = x / n;
+    let centre = (ph + z * z / (2.0 * n)) / (1.0 + z * z / n);
+    let half = z / (1.0 + z * z / n) * (ph * (1.0 - ph) / n + z * z / (4.0 * n * n)).sqrt();
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
+}
