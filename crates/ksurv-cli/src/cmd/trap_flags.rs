@@ -99,6 +99,9 @@ pub fn apply(
             )
             .into());
         };
+        if let Err(e) = std::fs::metadata(image) {
+            return Err(Error::input(FLAGS, "--risk", format!("{}: {e}", image.display())).into());
+        }
         let image = std::env::current_dir()?.join(image);
         *traps = json!({"model": "raster", "image": image.to_string_lossy(),
             "p_max": flags.p_max.unwrap_or(1.0), "lethality": lethality});

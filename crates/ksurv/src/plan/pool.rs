@@ -91,24 +91,19 @@ fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
         }
         TrapModel::VariableDisc(_) => return None,
         TrapModel::Composite(comp) => {
-            let field = comp.field.vertex_charge(&problem.map.graph);
-            field
-                .iter()
-                .enumerate()
-                .for_each(|(v, &w)| spread(&[v as u32], -(-w).exp_m1()));
+            // The hazards' charge and the fixed parts' are per vertex already.
+            let mut charges = vec![comp.field.vertex_charge(&problem.map.graph)];
             for part in &comp.parts {
                 match part {
-                    TrapModel::Fixed(f) => {
-                        let pc = f.vertex_charge(nv);
-                        pc.iter()
-                            .enumerate()
-                            .for_each(|(v, &w)| spread(&[v as u32], -(-w).exp_m1()));
-                    }
+                    TrapModel::Fixed(f) => charges.push(f.vertex_charge(nv)),
                     TrapModel::Variable(v) => {
                         (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
                     }
                     _ => {}
                 }
+            }
+            for charge in charges {
+                c.iter_mut().zip(charge).for_each(|(x, w)| *x += w);
             }
         }
     }
