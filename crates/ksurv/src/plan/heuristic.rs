@@ -401,7 +401,14 @@ pub fn plan_prepared_with_progress(
     }
     if k == n && opts.improve == Mode::Joint {
         let t = Instant::now();
-        evaluations += gather(problem, k, &pair_of, &mut run.paths, &mut run.value)?;
+        evaluations += gather(
+            problem,
+            k,
+            &pair_of,
+            &candidates,
+            &mut run.paths,
+            &mut run.value,
+        )?;
         run.imp_ms += ms(t);
     }
     let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
@@ -437,15 +444,22 @@ pub fn plan_prepared_with_progress(
     })
 }
 
+/// Candidates of a pair, beside the plan's own routes, that [`gather`] tries: those whose
+/// path alone survives best.
+const GATHER_CANDIDATES: usize = 3;
+
 /// At `k = n` every robot must arrive, and all robots of a (start, goal) pair on the best of
 /// their routes is never worse than spreading them (under any model: each extra route only
-/// adds what can kill). For each pair, all its robots are put on each of its routes in turn,
-/// the others kept, and the best team is kept when it is strictly better. Returns the number
-/// of evaluations.
+/// adds what can kill). For each pair, all its robots are put in turn on each of its routes and
+/// on the [`GATHER_CANDIDATES`] candidates that survive best alone, the others kept, and the
+/// best team is kept when it is strictly better. Local search moves one route at a time, and a
+/// team split over routes may need all of them moved at once. Returns the number of
+/// evaluations.
 fn gather(
     problem: &Problem,
     k: usize,
     pair_of: &[usize],
+    candidates: &[Vec<Candidate>],
     paths: &mut [Vec<VertexId>],
     value: &mut f64,
 ) -> Result<u64> {
@@ -455,11 +469,19 @@ fn gather(
     for pair in 0..pairs {
         let members: Vec<usize> = (0..paths.len()).filter(|&i| pair_of[i] == pair).collect();
         let mut routes: Vec<Vec<VertexId>> = members.iter().map(|&i| paths[i].clone()).collect();
+        let mut safest: Vec<(f64, &Candidate)> = candidates[pair]
+            .iter()
+            .map(|c| (problem.traps.survival(&c.forbid), c))
+            .collect();
+        safest.sort_by(|a, b| b.0.total_cmp(&a.0));
+        routes.extend(
+            safest
+                .iter()
+                .take(GATHER_CANDIDATES)
+                .map(|(_, c)| c.path.clone()),
+        );
         routes.sort();
         routes.dedup();
-        if routes.len() < 2 {
-            continue;
-        }
         let mut best: Option<(f64, Vec<VertexId>)> = None;
         for route in routes {
             let mut team = paths.to_vec();
