@@ -110,6 +110,9 @@ enum Sampler {
     Composite {
         parts: Vec<Sampler>,
         hazards: Vec<(f64, Vec<(usize, f64)>)>,
+        /// The presence every hazard met shares, if they share one (a hazard field): present
+        /// hazards are then found by geometric skips.
+        uniform: Option<f64>,
     },
 }
 
@@ -311,11 +314,19 @@ fn build(bound: &Bound<'_>) -> Sampler {
                     met.entry(h).or_default().push((i, 1.0 - f64::from_bits(l)));
                 }
             }
-            let hazards = met
+            let hazards: Vec<(f64, Vec<(usize, f64)>)> = met
                 .into_iter()
                 .map(|(h, list)| (c.field.hazards[h as usize].p, list))
                 .collect();
-            Sampler::Composite { parts, hazards }
+            let uniform = hazards
+                .first()
+                .map(|h| h.0)
+                .filter(|&p| hazards.iter().all(|h| h.0 == p));
+            Sampler::Composite {
+                parts,
+                hazards,
+                uniform,
+            }
         }
     }
 }
@@ -339,14 +350,32 @@ fn skip<R: Rng>(p: f64, rng: &mut R) -> u64 {
 
 fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64]) {
     match s {
-        Sampler::Composite { parts, hazards } => {
+        Sampler::Composite {
+            parts,
+            hazards,
+            uniform,
+        } => {
             for part in parts {
                 sample(part, rng, blocked, surv);
             }
-            for (p, list) in hazards {
-                if rng.random::<f64>() < *p {
-                    for &(i, s) in list {
-                        surv[i] *= s;
+            let mut hit = |list: &[(usize, f64)]| {
+                for &(i, s) in list {
+                    surv[i] *= s;
+                }
+            };
+            match uniform {
+                Some(p) => {
+                    let mut h = skip(*p, rng);
+                    while h < hazards.len() as u64 {
+                        hit(&hazards[h as usize].1);
+                        h = h.saturating_add(1).saturating_add(skip(*p, rng));
+                    }
+                }
+                None => {
+                    for (p, list) in hazards {
+                        if rng.random::<f64>() < *p {
+                            hit(list);
+                        }
                     }
                 }
             }
