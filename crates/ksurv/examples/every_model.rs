@@ -55,11 +55,14 @@ fn instance(seed: u64, k_of: impl Fn(usize) -> usize) -> serde_json::Value {
            "robots": {"count": n, "start": [0, 0], "goal": [w - 1, h - 1]}, "k": k_of(n)})
 }
 
+/// A group's name and its `k` for `n` robots.
+type Group = (&'static str, fn(usize) -> usize);
+
 fn main() {
     let seeds: u64 = std::env::args()
         .nth(1)
         .map_or(29, |s| s.parse().expect("SEEDS"));
-    let groups: [(&str, fn(usize) -> usize); 3] = [
+    let groups: [Group; 3] = [
         ("k = n", |n| n),
         ("k = n - 1", |n| n - 1),
         ("k in the middle", |n| n / 2),
