@@ -1,6 +1,7 @@
-//! The heuristic planner under soft hazards (SPEC section 6): near the exhaustive optimum on
-//! tiny grids, and never below the simple baselines (Yen's k shortest paths, the penalty
-//! method, all robots on the safest route) on hazard fields of 32 × 32 and 40 × 40 grids.
+//! Planning under soft hazards (SPEC section 6): the complete search proves the exhaustive
+//! optimum on tiny grids; the heuristic planner comes near it there, and never below the simple
+//! baselines (Yen's k shortest paths, the penalty method, all robots on the safest route) on
+//! hazard fields of 32 × 32 and 40 × 40 grids.
 
 mod common;
 use common::optimum;
@@ -176,4 +177,62 @@ fn at_k_equal_n_the_default_gathers_when_that_is_better() {
         got >= best - 1e-12,
         "default {got}, all on the best single route {best}"
     );
+}
+
+/// The complete search proves the exhaustive optimum under soft hazards and model lists, and a
+/// node limit leaves a bound that is still above the optimum.
+#[test]
+fn complete_search_proves_the_optimum_on_tiny_hazard_grids() {
+    use ksurv::plan::exact::{solve, ExactOptions};
+    let mut nodes = Vec::new();
+    for seed in 0..40u64 {
+        let mut json = tiny_instance(seed);
+        if seed % 3 == 0 {
+            // A list: the hazards and a fixed trap on the middle cell.
+            let traps = json["traps"].take();
+            json["traps"] =
+                json!([traps, {"model": "fixed", "traps": [{"vertices": [[1, 1]], "p": 0.3}]}]);
+        }
+        let problem = Problem::from_json(&json, Path::new("."), "tiny")
+            .unwrap_or_else(|e| panic!("{e}: {json}"));
+        let k = problem.k;
+        let best = optimum(&problem, k, problem.n());
+        let out = solve(&problem, k, &ExactOptions::default(), None)
+            .unwrap_or_else(|e| panic!("{e}: {json}"));
+        assert!(out.optimal, "not proven on {json}");
+        assert!(
+            (out.survivability - best).abs() <= 1e-9,
+            "search {} against the exhaustive optimum {best} on {json}",
+            out.survivability
+        );
+        let limited = ExactOptions {
+            node_limit: Some(3),
+            ..Default::default()
+        };
+        let cut = solve(&problem, k, &limited, None).unwrap();
+        assert!(
+            cut.upper_bound >= best - 1e-9,
+            "bound {} below the optimum {best} on {json}",
+            cut.upper_bound
+        );
+        nodes.push(out.nodes);
+    }
+    nodes.sort_unstable();
+    println!(
+        "nodes: median {}, most {}",
+        nodes[nodes.len() / 2],
+        nodes[nodes.len() - 1]
+    );
+}
+
+/// A table that rises with distance is refused by the complete search, with the hazard named.
+#[test]
+fn complete_search_refuses_lethality_that_rises_with_distance() {
+    let json = json!({"map": {"grid": ["...", "...", "..."]},
+        "traps": {"model": "hazards", "hazards": [{"at": [1, 1], "p": 0.5,
+            "lethality": {"profile": "table", "distances": [0, 1, 2], "values": [0.2, 0.9, 0.1]}}]},
+        "robots": {"count": 2, "start": [0, 0], "goal": [2, 2]}, "k": 1});
+    let problem = Problem::from_json(&json, Path::new("."), "rising").unwrap();
+    let err = ksurv::plan::exact::solve(&problem, 1, &Default::default(), None).unwrap_err();
+    assert!(err.to_string().contains("hazard 0"), "{err}");
 }

@@ -77,6 +77,17 @@
 //! `variable-disc` model is expanded into its nested discs first (refused past
 //! [`MAX_VARIABLE_DISC_MEMBERSHIPS`]).
 //!
+//! **Soft hazards and lists of models.** The parts of a list are independent, so their units
+//! sit side by side. A soft hazard (SPEC section 6) is a group of nested rings, one per distinct
+//! lethality `ℓ_j` among the vertices it reaches, weighted `c_j − c_{j+1}` with
+//! `c_j = −ln(1 − p ℓ_j)`: the rings a path meets weigh exactly its `−ln Pr` for that hazard,
+//! so the per-path bounds hold as for fixed traps. Both reductions above need lethality that
+//! does not rise with distance (a path's closest approach only shrinks as it grows, and removing
+//! vertices only raises it); other profiles are refused. The joint part applies each hazard's
+//! factor `1 − p + p Π_{i∈T} (1 − ℓ_i)`, with `ℓ_i` read from prefix `i`'s innermost ring.
+//! Present hazards kill robots through independent uniform draws, so death events are still
+//! monotone in independent ordered variables and the Harris bound below applies.
+//!
 //! **Joint.** The paper's `h = ĥ(P_1) + ĥ(P_2) − Pr({P_1, P_2})` is **not** an upper bound: the
 //! subtracted joint survival of the prefixes is at least that of any completions, so it
 //! over-corrects. In the example below, `(⟨s⟩, ⟨s⟩)` gets `h = 0.5 + 0.5 − 1 = 0`, while the

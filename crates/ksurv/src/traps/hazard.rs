@@ -347,6 +347,23 @@ impl HazardField {
             .sum()
     }
 
+    /// Calls `f(h, v, d²)` for every hazard `h` (in order) and every vertex `v` within its
+    /// profile's reach, with `d²` computed exactly as [`HazardField::exposure`] does.
+    pub fn for_each_reached(&self, graph: &Graph, mut f: impl FnMut(u32, VertexId, f64)) {
+        let vhash = SpatialHash::new(graph.coords(), self.reach.max(1e-6));
+        for (h, hz) in self.hazards.iter().enumerate() {
+            let profile = &self.profiles[hz.profile as usize];
+            vhash.for_each_within(graph.coords(), hz.at, profile.reach(), |v| {
+                let c = graph.coord(v);
+                f(
+                    h as u32,
+                    v,
+                    (hz.at[0] - c[0]).powi(2) + (hz.at[1] - c[1]).powi(2),
+                );
+            });
+        }
+    }
+
     /// Per-vertex charge for the planner's risk-aware searches: each hazard's
     /// `−ln(1 − p·ℓ(d))` at every vertex it reaches, divided by the number of vertices it
     /// reaches (as a fixed trap's weight is spread over its vertices).

@@ -8,93 +8,84 @@ use crate::eval::exact::{mobius_supersets, zeta_subsets};
 /// `Pr(all paths of T survive)` for every set `T` of prefixes, kept up to date as units change
 /// signature (the set of paths that meet them).
 #[derive(Debug, Clone)]
-pub(crate) enum Joint {
-    /// Fixed traps: total weight per signature (restored exactly on undo from a log) and the
+pub(crate) struct Joint {
+    /// Fixed units: total weight per signature (restored exactly on undo from a log) and the
     /// number of certain (`p = 1`) traps per signature.
-    Fixed {
-        w: Vec<f64>,
-        certain: Vec<i64>,
-        log: Vec<(u32, f64)>,
-    },
-    /// Variable traps: the groups met by some path, as a stack (changes are undone in reverse),
-    /// and the number of met units per group.
-    Variable {
-        touched: Vec<u32>,
-        count: Vec<u32>,
-        hit: Vec<f64>,
-    },
+    w: Vec<f64>,
+    certain: Vec<i64>,
+    log: Vec<(u32, f64)>,
+    /// Grouped units (variable traps' shapes, soft hazards' rings): the groups met by some
+    /// path, as a stack (changes are undone in reverse), and the number of met units per group.
+    touched: Vec<u32>,
+    count: Vec<u32>,
+    hit: Vec<f64>,
+    /// Per robot: the lethality of a hazard at its closest approach (scratch).
+    lethal: Vec<f64>,
+    /// Are there fixed units, grouped units?
+    fixed: bool,
+    grouped: bool,
 }
 
 impl Joint {
     pub fn new(units: &Units<'_>, n: usize) -> Joint {
         let size = 1usize << n;
-        match &units.group_range {
-            None => Joint::Fixed {
-                w: vec![0.0; size],
-                certain: vec![0; size],
-                log: Vec::new(),
-            },
-            Some(r) => Joint::Variable {
-                touched: Vec::new(),
-                count: vec![0; r.len() - 1],
-                hit: vec![0.0; size],
-            },
+        let groups = units.group_range.as_ref().map_or(0, |r| r.len() - 1);
+        Joint {
+            w: vec![0.0; size],
+            certain: vec![0; size],
+            log: Vec::new(),
+            touched: Vec::new(),
+            count: vec![0; groups],
+            hit: vec![0.0; size],
+            lethal: vec![0.0; n],
+            fixed: units.fixed > 0,
+            grouped: groups > 0,
         }
     }
 
     /// Unit `u`'s signature changes from `old` to `new`.
     pub fn change(&mut self, units: &Units<'_>, u: usize, old: u32, new: u32) {
-        match self {
-            Joint::Fixed { w, certain, log } => {
-                let wu = units.w[u];
-                if wu == 0.0 {
-                } else if wu.is_infinite() {
-                    certain[old as usize] -= 1;
-                    certain[new as usize] += 1;
-                } else {
-                    log.push((old, w[old as usize]));
-                    log.push((new, w[new as usize]));
-                    w[old as usize] -= wu;
-                    w[new as usize] += wu;
-                }
+        if u < units.fixed {
+            let wu = units.w[u];
+            if wu == 0.0 {
+            } else if wu.is_infinite() {
+                self.certain[old as usize] -= 1;
+                self.certain[new as usize] += 1;
+            } else {
+                self.log.push((old, self.w[old as usize]));
+                self.log.push((new, self.w[new as usize]));
+                self.w[old as usize] -= wu;
+                self.w[new as usize] += wu;
             }
-            Joint::Variable { touched, count, .. } => {
-                if old == 0 {
-                    let g = units.group_of[u];
-                    count[g as usize] += 1;
-                    if count[g as usize] == 1 {
-                        touched.push(g);
-                    }
-                }
+        } else if old == 0 {
+            let g = units.group_of[u] as usize;
+            self.count[g] += 1;
+            if self.count[g] == 1 {
+                self.touched.push(g as u32);
             }
         }
     }
 
     /// Undoes [`Joint::change`]`(u, old, new)`; undos must come in reverse order of changes.
     pub fn undo(&mut self, units: &Units<'_>, u: usize, old: u32, new: u32) {
-        match self {
-            Joint::Fixed { w, certain, log } => {
-                let wu = units.w[u];
-                if wu == 0.0 {
-                } else if wu.is_infinite() {
-                    certain[old as usize] += 1;
-                    certain[new as usize] -= 1;
-                } else {
-                    for _ in 0..2 {
-                        let (i, x) = log.pop().expect("undo log");
-                        w[i as usize] = x;
-                    }
+        if u < units.fixed {
+            let wu = units.w[u];
+            if wu == 0.0 {
+            } else if wu.is_infinite() {
+                self.certain[old as usize] += 1;
+                self.certain[new as usize] -= 1;
+            } else {
+                for _ in 0..2 {
+                    let (i, x) = self.log.pop().expect("undo log");
+                    self.w[i as usize] = x;
                 }
             }
-            Joint::Variable { touched, count, .. } => {
-                if old == 0 {
-                    let g = units.group_of[u];
-                    count[g as usize] -= 1;
-                    if count[g as usize] == 0 {
-                        let top = touched.pop();
-                        debug_assert_eq!(top, Some(g));
-                    }
-                }
+        } else if old == 0 {
+            let g = units.group_of[u] as usize;
+            self.count[g] -= 1;
+            if self.count[g] == 0 {
+                let top = self.touched.pop();
+                debug_assert_eq!(top, Some(g as u32));
             }
         }
     }
@@ -110,53 +101,103 @@ impl Joint {
     ) {
         let size = 1usize << n;
         let full = size - 1;
-        match self {
-            Joint::Fixed { w, certain, .. } => {
-                tmp.clear();
-                tmp.extend_from_slice(&w[..size]);
-                tmp[0] = 0.0;
-                let total: f64 = tmp.iter().sum();
-                zeta_subsets(tmp, n);
-                let mut c: Vec<i64> = certain[..size].to_vec();
-                c[0] = 0;
-                let ctotal: i64 = c.iter().sum();
-                zeta_subsets(&mut c, n);
-                for (t, ft) in f.iter_mut().enumerate().take(size) {
-                    let comp = full & !t;
-                    *ft = if ctotal - c[comp] > 0 {
-                        0.0
-                    } else {
-                        (-(total - tmp[comp]).max(0.0)).exp()
-                    };
-                }
-                f[0] = 1.0;
-            }
-            Joint::Variable { touched, hit, .. } => {
-                let range = units.group_range.as_ref().expect("variable units");
-                f[..size].iter_mut().for_each(|x| *x = 0.0);
-                for &g in touched.iter() {
-                    hit[..size].iter_mut().for_each(|x| *x = 0.0);
-                    for u in range[g as usize]..range[g as usize + 1] {
-                        let s = sig[u as usize] as usize;
-                        let p = units.p[u as usize];
-                        if s == 0 || p == 0.0 {
-                            continue;
-                        }
-                        for (t, h) in hit.iter_mut().enumerate().take(size) {
-                            if t & s != 0 {
-                                *h += p;
+        // `f` holds logs until the end.
+        f[..size].iter_mut().for_each(|x| *x = 0.0);
+        if self.grouped {
+            let range = units.group_range.as_ref().expect("grouped units");
+            for &g in self.touched.iter() {
+                let units_of = range[g as usize]..range[g as usize + 1];
+                match units.hazard.get(g as usize).copied().flatten() {
+                    Some(p) => hazard_log(
+                        units,
+                        units_of,
+                        p,
+                        sig,
+                        n,
+                        f,
+                        &mut self.hit,
+                        &mut self.lethal,
+                    ),
+                    None => {
+                        let hit = &mut self.hit;
+                        hit[..size].iter_mut().for_each(|x| *x = 0.0);
+                        for u in units_of {
+                            let s = sig[u as usize] as usize;
+                            let p = units.p[u as usize];
+                            if s == 0 || p == 0.0 {
+                                continue;
+                            }
+                            for (t, h) in hit.iter_mut().enumerate().take(size) {
+                                if t & s != 0 {
+                                    *h += p;
+                                }
                             }
                         }
-                    }
-                    for t in 1..size {
-                        f[t] += (-hit[t].min(1.0)).ln_1p();
+                        for t in 1..size {
+                            f[t] += (-hit[t].min(1.0)).ln_1p();
+                        }
                     }
                 }
-                for x in f[..size].iter_mut() {
-                    *x = x.exp();
-                }
-                f[0] = 1.0;
             }
+        }
+        if self.fixed {
+            tmp.clear();
+            tmp.extend_from_slice(&self.w[..size]);
+            tmp[0] = 0.0;
+            let total: f64 = tmp.iter().sum();
+            zeta_subsets(tmp, n);
+            let mut c: Vec<i64> = self.certain[..size].to_vec();
+            c[0] = 0;
+            let ctotal: i64 = c.iter().sum();
+            zeta_subsets(&mut c, n);
+            for (t, ft) in f.iter_mut().enumerate().take(size) {
+                let comp = full & !t;
+                *ft += if ctotal - c[comp] > 0 {
+                    f64::NEG_INFINITY
+                } else {
+                    -(total - tmp[comp]).max(0.0)
+                };
+            }
+        }
+        for x in f[..size].iter_mut() {
+            *x = x.exp();
+        }
+        f[0] = 1.0;
+    }
+}
+
+/// Adds `ln(1 − p + p Π_{i∈T} (1 − ℓ_i))` to `f[T]` for one soft hazard whose rings (innermost
+/// first) are `rings`: robot `i`'s `ℓ_i` is that of the innermost ring its prefix meets.
+#[allow(clippy::too_many_arguments)]
+fn hazard_log(
+    units: &Units<'_>,
+    rings: std::ops::Range<u32>,
+    p: f64,
+    sig: &[u32],
+    n: usize,
+    f: &mut [f64],
+    prod: &mut [f64],
+    lethal: &mut [f64],
+) {
+    let mut seen = 0u32;
+    lethal[..n].iter_mut().for_each(|l| *l = 0.0);
+    for u in rings {
+        let mut new = sig[u as usize] & !seen;
+        seen |= new;
+        while new != 0 {
+            lethal[new.trailing_zeros() as usize] = units.lethal[u as usize];
+            new &= new - 1;
+        }
+    }
+    if seen == 0 {
+        return;
+    }
+    prod[0] = 1.0;
+    for t in 1..1usize << n {
+        let low = t.trailing_zeros() as usize;
+        prod[t] = prod[t & (t - 1)] * (1.0 - lethal[low]);
+        if t as u32 & seen != 0 {
+            f[t] += (-(p * (1.0 - prod[t]))).ln_1p();
         }
     }
 }

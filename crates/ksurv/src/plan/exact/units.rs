@@ -6,7 +6,10 @@
 //! belongs to (shapes of one group are mutually exclusive). The implicit `variable-disc` model is
 //! expanded into explicit nested-disc shapes here, with the same probabilities as
 //! [`crate::traps::TrapModel::survival`] uses (the tail of radii past the farthest vertex merged
-//! into one shape), and refused past [`MAX_VARIABLE_DISC_MEMBERSHIPS`].
+//! into one shape), and refused past [`MAX_VARIABLE_DISC_MEMBERSHIPS`]. A composite model is its
+//! parts' units side by side, and each soft hazard a group of nested rings ([`composite`]).
+
+mod composite;
 
 use crate::graph::{Graph, VertexId};
 use crate::traps::{Csr, Membership, TrapModel, VariableTraps, DISC_TOLERANCE};
@@ -43,10 +46,20 @@ pub(crate) struct Units<'a> {
     /// [`shaped_charges`].
     charge_val: Vec<u64>,
     charge_off: Vec<u32>,
-    /// For variable models: the units of group `g` are `group_range[g]..group_range[g + 1]`.
+    /// Units `0..fixed` are independent fixed traps; the others belong to groups.
+    pub fixed: usize,
+    /// For variable models and composites: the units of group `g` are
+    /// `group_range[g]..group_range[g + 1]` (all at or past `fixed`).
     pub group_range: Option<Vec<u32>>,
-    /// For variable models: the group of each unit.
+    /// The group of each unit past `fixed` (indexed by unit; entries below `fixed` unused).
     pub group_of: Vec<u32>,
+    /// Per group of a composite: `Some(p)` when the group is a soft hazard of presence `p`
+    /// whose units are its nested rings, innermost first (see [`composite`]); `None` (or no
+    /// entry) for the exclusive shapes of a variable trap.
+    pub hazard: Vec<Option<f64>>,
+    /// Per unit of a hazard group: the lethality `ℓ` at the ring's outer edge (empty or unused
+    /// for other units).
+    pub lethal: Vec<f64>,
     /// Survival events are monotone (decreasing) in independent, totally ordered variables:
     /// fixed traps, and variable traps whose shapes are nested (a chain under inclusion), such
     /// as the variable-disc model. Enables the Harris inequality in the bounds.
@@ -106,8 +119,11 @@ impl<'a> Units<'a> {
                     charge_off,
                     incidence,
                     members,
+                    fixed: f.p.len(),
                     group_range: None,
                     group_of: Vec::new(),
+                    hazard: Vec::new(),
+                    lethal: Vec::new(),
                     monotone: true,
                 })
             }
@@ -122,17 +138,16 @@ impl<'a> Units<'a> {
                     charge_off,
                     incidence: Cow::Borrowed(&v.incidence),
                     members: Cow::Borrowed(&v.members),
+                    fixed: 0,
                     group_range: Some(v.shape_range.clone()),
                     group_of: v.shape_trap.clone(),
+                    hazard: Vec::new(),
+                    lethal: Vec::new(),
                     monotone: (0..v.num_traps()).all(|t| nested(v, t)),
                 })
             }
             TrapModel::VariableDisc(m) => variable_disc(graph, m.p, |j| m.tail(j)),
-            TrapModel::Composite(_) => Err(Error::Limit(
-                "the complete search does not support lists of trap models or soft hazards; \
-                 plan them with the heuristic"
-                    .into(),
-            )),
+            TrapModel::Composite(c) => composite::units(c, graph),
         }
     }
 }
@@ -418,8 +433,11 @@ fn variable_disc(graph: &Graph, p: f64, tail: impl Fn(u32) -> f64) -> Result<Uni
         charge_off,
         incidence: Cow::Owned(incidence),
         members: Cow::Owned(members),
+        fixed: 0,
         group_range: Some(group_range),
         group_of,
+        hazard: Vec::new(),
+        lethal: Vec::new(),
         monotone: true,
     })
 }
