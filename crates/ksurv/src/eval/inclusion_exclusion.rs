@@ -6,7 +6,7 @@
 //! terms; past [`MAX_TERMS`] it refuses and points to the exact method.
 
 use super::MAX_EXACT_PATHS;
-use crate::traps::{Bound, Forbid, TrapModel};
+use crate::traps::{Forbid, Model, TrapModel};
 use crate::{Error, Result};
 use std::sync::Arc;
 
@@ -54,61 +54,13 @@ pub fn terms(n: usize) -> u128 {
     sum
 }
 
-/// `Pr(every path in mask survives)`, from the union of the forbidden sets.
-fn all_survive(bound: &Bound<'_>, mask: u64) -> f64 {
-    fn chosen<'a>(sets: &[&'a [u32]], mask: u64) -> Vec<&'a [u32]> {
-        (0..sets.len())
-            .filter(|&i| mask >> i & 1 == 1)
-            .map(|i| sets[i])
-            .collect()
-    }
-    let union = |sets: &[&[u32]]| {
-        let mut ids: Vec<u32> = chosen(sets, mask).concat();
-        ids.sort_unstable();
-        ids.dedup();
-        ids
-    };
-    match bound {
-        Bound::Fixed(f, sets) => f.survival(&union(sets)),
-        Bound::Variable(v, sets) => v.survival(&union(sets)),
-        Bound::VariableDisc(m, sets) => {
-            let mut min: Vec<u32> = Vec::new();
-            for j in chosen(sets, mask) {
-                if min.is_empty() {
-                    min = j.to_vec();
-                } else {
-                    min.iter_mut().zip(j).for_each(|(a, &b)| *a = (*a).min(b));
-                }
-            }
-            m.survival(&min)
-        }
-        Bound::Composite(c, sets) => {
-            let chosen: Vec<&crate::traps::CompositeForbid> = (0..sets.len())
-                .filter(|&i| mask >> i & 1 == 1)
-                .map(|i| sets[i])
-                .collect();
-            let all = (1u64 << chosen.len()) - 1;
-            let mut prob = 1.0;
-            for (k, m) in c.parts.iter().enumerate() {
-                let part = m
-                    .bind(chosen.iter().map(|f| &f.parts[k]))
-                    .expect("the composite's check covers its parts");
-                prob *= all_survive(&part, all);
-            }
-            // Each hazard: absent, or present and every chosen robot escapes it.
-            let mut escape: std::collections::BTreeMap<u32, f64> = Default::default();
-            for f in &chosen {
-                for &(h, l) in &f.exposure {
-                    *escape.entry(h).or_insert(1.0) *= 1.0 - f64::from_bits(l);
-                }
-            }
-            for (h, s) in escape {
-                let p = c.field.hazards[h as usize].p;
-                prob *= 1.0 - p + p * s;
-            }
-            prob
-        }
-    }
+/// `Pr(every path in mask survives)` ([`Model::all_survive`]).
+fn all_survive(model: &dyn Model, fs: &[&Forbid], mask: u64) -> f64 {
+    let chosen: Vec<&Forbid> = (0..fs.len())
+        .filter(|&i| mask >> i & 1 == 1)
+        .map(|i| fs[i])
+        .collect();
+    model.all_survive(&chosen)
 }
 
 /// `Survive_k` by inclusion–exclusion over `comb(P, k)`.
@@ -124,10 +76,14 @@ fn all_survive(bound: &Bound<'_>, mask: u64) -> f64 {
 ///
 /// Errors past the limits, or when a set is not one of the model's ([`TrapModel::bind`]).
 pub fn survive_k(model: &TrapModel, fs: &[Arc<Forbid>], k: usize) -> Result<f64> {
-    survive_k_bound(&model.bind(fs.iter().map(|f| &**f))?, fs.len(), k)
+    let sets: Vec<&Forbid> = fs.iter().map(|f| &**f).collect();
+    model.bind(sets.iter().copied())?;
+    survive_k_checked(model.model(), &sets, k)
 }
 
-fn survive_k_bound(bound: &Bound<'_>, n: usize, k: usize) -> Result<f64> {
+/// [`survive_k`] of sets already checked against the model.
+fn survive_k_checked(model: &dyn Model, fs: &[&Forbid], k: usize) -> Result<f64> {
+    let n = fs.len();
     if k == 0 {
         return Ok(1.0);
     }
@@ -161,7 +117,7 @@ fn survive_k_bound(bound: &Bound<'_>, n: usize, k: usize) -> Result<f64> {
         let pr = {
             let slot = &mut cache[union as usize];
             if slot.is_nan() {
-                *slot = all_survive(bound, union);
+                *slot = all_survive(model, fs, union);
             }
             *slot
         };
@@ -200,9 +156,10 @@ pub fn check(n: usize) -> Result<()> {
 pub fn distribution(model: &TrapModel, fs: &[Arc<Forbid>]) -> Result<Vec<f64>> {
     let n = fs.len();
     check(n)?;
-    let bound = model.bind(fs.iter().map(|f| &**f))?;
+    let sets: Vec<&Forbid> = fs.iter().map(|f| &**f).collect();
+    model.bind(sets.iter().copied())?;
     let s: Vec<f64> = (0..=n + 1)
-        .map(|k| survive_k_bound(&bound, n, k))
+        .map(|k| survive_k_checked(model.model(), &sets, k))
         .collect::<Result<_>>()?;
     Ok((0..=n).map(|j| (s[j] - s[j + 1]).clamp(0.0, 1.0)).collect())
 }

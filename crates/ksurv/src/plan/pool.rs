@@ -72,44 +72,6 @@ fn ids(f: &Forbid) -> &[u32] {
     }
 }
 
-/// Per-vertex charge: each trap's `−ln(1 − p)` spread evenly over its vertices (the complete
-/// algorithm's lower-bound charge, paper V.A); `None` for the implicit variable-disc model.
-fn vertex_charge(problem: &Problem) -> Option<Vec<f64>> {
-    let nv = problem.map.graph.num_vertices();
-    let mut c = vec![0.0; nv];
-    let mut spread = |vs: &[u32], p: f64| {
-        if vs.is_empty() {
-            return;
-        }
-        let w = (-(-p.min(1.0 - 1e-12)).ln_1p()) / vs.len() as f64;
-        vs.iter().for_each(|&v| c[v as usize] += w);
-    };
-    match &problem.traps {
-        TrapModel::Fixed(f) => return Some(f.vertex_charge(nv)),
-        TrapModel::Variable(v) => {
-            (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
-        }
-        TrapModel::VariableDisc(_) => return None,
-        TrapModel::Composite(comp) => {
-            // The hazards' charge and the fixed parts' are per vertex already.
-            let mut charges = vec![comp.field.vertex_charge(&problem.map.graph)];
-            for part in &comp.parts {
-                match part {
-                    TrapModel::Fixed(f) => charges.push(f.vertex_charge(nv)),
-                    TrapModel::Variable(v) => {
-                        (0..v.shape_p.len()).for_each(|s| spread(v.members.row(s), v.shape_p[s]))
-                    }
-                    _ => {}
-                }
-            }
-            for charge in charges {
-                c.iter_mut().zip(charge).for_each(|(x, w)| *x += w);
-            }
-        }
-    }
-    Some(c)
-}
-
 /// ksurv's addition to the candidates (joint mode): shortest paths under `length + λ·charge`
 /// for a few trade-offs λ, so that safe routes of equal length are available to replacement.
 pub(super) fn add_risk_aware(
@@ -120,7 +82,9 @@ pub(super) fn add_risk_aware(
     candidates: &mut [Vec<Candidate>],
     scratch: &mut ForbidScratch,
 ) {
-    let Some(charge) = vertex_charge(problem) else {
+    // Each trap's `−ln(1 − p)` spread evenly over its vertices (the complete algorithm's
+    // lower-bound charge, paper V.A); none for the implicit variable-disc model.
+    let Some(charge) = problem.traps.risk_charge(&problem.map.graph) else {
         return;
     };
     let g = &problem.map.graph;

@@ -12,11 +12,12 @@
 
 use super::disc::SpatialHash;
 use super::hazard::{Exposure, Hazard, HazardField, Profile};
+use super::model::{wrong_kind, Model};
 use super::{ActiveTrap, FixedTraps, Forbid, ForbidScratch, TrapModel};
 use crate::graph::{Graph, VertexId};
 use crate::maps::Map;
 use crate::{Error, Result};
-use rand::Rng;
+use rand::{Rng, RngCore};
 use std::sync::Mutex;
 
 /// Independent classic models and soft hazards, bound to one map.
@@ -219,14 +220,73 @@ impl Composite {
             None => Ok(()),
         }
     }
+}
 
-    /// Samples one realisation: each part's traps in effect, then each hazard present (drawn
-    /// as a disc of its reach).
-    pub fn sample_realisation<R: Rng>(&self, graph: &Graph, rng: &mut R) -> Vec<ActiveTrap> {
+impl Model for Composite {
+    fn name(&self) -> &'static str {
+        "composite"
+    }
+
+    fn num_traps(&self, graph: &Graph) -> usize {
+        self.parts.iter().map(|m| m.num_traps(graph)).sum::<usize>() + self.field.len()
+    }
+
+    /// Complexity: each part's, plus `O(|P| · h)` for `h` hazards within reach of a vertex.
+    fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
+        Forbid::Composite(Box::new(Composite::forbid(self, graph, path, scratch)))
+    }
+
+    fn empty_forbid(&self) -> Forbid {
+        Forbid::Composite(Box::new(Composite::empty_forbid(self)))
+    }
+
+    fn survival(&self, forbid: &Forbid) -> f64 {
+        match forbid {
+            Forbid::Composite(f) => Composite::survival(self, f),
+            _ => 1.0,
+        }
+    }
+
+    fn check(&self, forbid: &Forbid) -> Result<()> {
+        match forbid {
+            Forbid::Composite(f) => Composite::check(self, f),
+            _ => Err(wrong_kind(self, forbid)),
+        }
+    }
+
+    /// Every part's sets survive, and each hazard is absent or every robot escapes it.
+    fn all_survive(&self, sets: &[&Forbid]) -> f64 {
+        let chosen: Vec<&CompositeForbid> = sets
+            .iter()
+            .filter_map(|f| match f {
+                Forbid::Composite(c) => Some(&**c),
+                _ => None,
+            })
+            .collect();
+        let mut prob = 1.0;
+        for (k, m) in self.parts.iter().enumerate() {
+            let part: Vec<&Forbid> = chosen.iter().map(|f| &f.parts[k]).collect();
+            prob *= m.model().all_survive(&part);
+        }
+        let mut escape: std::collections::BTreeMap<u32, f64> = Default::default();
+        for f in &chosen {
+            for &(h, l) in &f.exposure {
+                *escape.entry(h).or_insert(1.0) *= 1.0 - f64::from_bits(l);
+            }
+        }
+        for (h, s) in escape {
+            let p = self.field.hazards[h as usize].p;
+            prob *= 1.0 - p + p * s;
+        }
+        prob
+    }
+
+    /// Each part's traps in effect, then each hazard present (drawn as a disc of its reach).
+    fn sample_realisation(&self, graph: &Graph, rng: &mut dyn RngCore) -> Vec<ActiveTrap> {
         let mut out: Vec<ActiveTrap> = self
             .parts
             .iter()
-            .flat_map(|m| m.sample_realisation(graph, rng))
+            .flat_map(|m| m.model().sample_realisation(graph, rng))
             .collect();
         for h in &self.field.hazards {
             if rng.random::<f64>() < h.p {
@@ -239,11 +299,22 @@ impl Composite {
         }
         out
     }
+
+    /// The hazards' expected charge, then each part's.
+    fn risk_charge(&self, graph: &Graph) -> Option<Vec<f64>> {
+        let mut c = self.field.vertex_charge(graph);
+        for part in &self.parts {
+            if let Some(charge) = part.risk_charge(graph) {
+                c.iter_mut().zip(charge).for_each(|(x, w)| *x += w);
+            }
+        }
+        Some(c)
+    }
 }
 
 impl Composite {
     /// One realisation and the fate of each robot in it: the traps in effect (as
-    /// [`Composite::sample_realisation`] draws them, same draws), then for each robot, lost if
+    /// [`Model::sample_realisation`] draws them, same draws), then for each robot, lost if
     /// a trap in effect covers a vertex of its path, else lost to each present hazard with
     /// probability `ℓ` at its closest approach. Returns the traps and which robots arrive.
     pub fn sample_fates<R: Rng>(
@@ -255,7 +326,7 @@ impl Composite {
         let mut traps: Vec<ActiveTrap> = self
             .parts
             .iter()
-            .flat_map(|m| m.sample_realisation(graph, rng))
+            .flat_map(|m| m.model().sample_realisation(graph, rng))
             .collect();
         let mut alive: Vec<bool> = paths
             .iter()

@@ -508,7 +508,7 @@ pub fn min_radii(graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) 
 }
 
 /// Samples a geometric radius with mean `mean_radius`.
-pub fn sample_radius<R: Rng>(m: &VariableDisc, rng: &mut R) -> f64 {
+pub fn sample_radius<R: Rng + ?Sized>(m: &VariableDisc, rng: &mut R) -> f64 {
     let q = m.q();
     if q >= 1.0 {
         return 0.0;

@@ -2,8 +2,7 @@
 //! the model ([`TrapModel::survival`]) and binding them to it ([`TrapModel::bind`]).
 
 use super::{
-    disc, Composite, CompositeForbid, Csr, FixedTraps, Membership, TrapModel, VariableDisc,
-    VariableTraps,
+    disc, Composite, CompositeForbid, Csr, FixedTraps, TrapModel, VariableDisc, VariableTraps,
 };
 use crate::graph::{Graph, VertexId};
 use crate::{Error, Result};
@@ -47,7 +46,7 @@ impl Forbid {
     }
 
     /// The name of the model kind this set belongs to, for messages.
-    fn model_name(&self) -> &'static str {
+    pub(super) fn model_name(&self) -> &'static str {
         match self {
             Forbid::Fixed(_) => "fixed",
             Forbid::Variable(_) => "variable",
@@ -144,7 +143,7 @@ impl Marks<'_> {
 /// in order, which needs no sort. Only the words between the smallest and the largest id met are
 /// read (and cleared for the next call). `rows` is the fixed model's implicit disc, if any, else
 /// rows come from `index`.
-fn union_of_rows(
+pub(super) fn union_of_rows(
     index: Option<&Csr>,
     rows: Option<&disc::ImplicitDisc>,
     path: &[VertexId],
@@ -178,11 +177,8 @@ fn union_of_rows(
 }
 
 impl TrapModel {
-    /// Computes `Forbid(P)` of a path given as vertices (order and repeats do not matter).
-    ///
-    /// Complexity: fixed and variable models `O(Σ_v |incidence(v)| + f log f)` (implicit grid
-    /// discs: `O(|disc| + |P| · r)`, as a step to a neighbouring cell only adds the disc's front);
-    /// variable-disc `O(|V| · |P|)`.
+    /// Computes `Forbid(P)` of a path given as vertices (order and repeats do not matter);
+    /// each model's [`Model::forbid`](super::Model::forbid) gives its complexity.
     ///
     /// ```
     /// use ksurv::traps::{Forbid, FixedTraps, TrapModel};
@@ -191,25 +187,7 @@ impl TrapModel {
     /// assert_eq!(m.forbid(&g, &[0, 1], &mut Default::default()), Forbid::Fixed(vec![1]));
     /// ```
     pub fn forbid(&self, graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Forbid {
-        match self {
-            TrapModel::Fixed(f) => Forbid::Fixed(match &f.membership {
-                Membership::Explicit { incidence, .. } => {
-                    union_of_rows(Some(incidence), None, path, f.p.len(), scratch)
-                }
-                Membership::Disc(d) => union_of_rows(None, Some(d), path, f.p.len(), scratch),
-            }),
-            TrapModel::Variable(v) => Forbid::Variable(union_of_rows(
-                Some(&v.incidence),
-                None,
-                path,
-                v.shape_p.len(),
-                scratch,
-            )),
-            TrapModel::VariableDisc(_) => {
-                Forbid::VariableDisc(disc::min_radii(graph, path, scratch))
-            }
-            TrapModel::Composite(c) => Forbid::Composite(Box::new(c.forbid(graph, path, scratch))),
-        }
+        self.model().forbid(graph, path, scratch)
     }
 
     /// `Pr(P)`: the probability that a path with this forbidden set is not blocked.
@@ -218,25 +196,12 @@ impl TrapModel {
     /// the model has not got names no trap. [`TrapModel::check`] tells whether a set is one of
     /// the model's.
     pub fn survival(&self, forbid: &Forbid) -> f64 {
-        match self {
-            TrapModel::Fixed(f) => f.survival(forbid.ids()),
-            TrapModel::Variable(v) => v.survival(forbid.ids()),
-            TrapModel::VariableDisc(m) => m.survival(forbid.ids()),
-            TrapModel::Composite(c) => match forbid {
-                Forbid::Composite(f) => c.survival(f),
-                _ => 1.0,
-            },
-        }
+        self.model().survival(forbid)
     }
 
     /// The forbidden set of a path that meets no trap, of this model's kind.
     pub fn empty_forbid(&self) -> Forbid {
-        match self {
-            TrapModel::Fixed(_) => Forbid::Fixed(Vec::new()),
-            TrapModel::Variable(_) => Forbid::Variable(Vec::new()),
-            TrapModel::VariableDisc(_) => Forbid::VariableDisc(Vec::new()),
-            TrapModel::Composite(c) => Forbid::Composite(Box::new(c.empty_forbid())),
-        }
+        self.model().empty_forbid()
     }
 
     /// Checks that `forbid` is a forbidden set of this model: of its kind, with only trap (or
@@ -250,31 +215,7 @@ impl TrapModel {
     /// assert!(m.check(&Forbid::Variable(vec![0])).is_err());
     /// ```
     pub fn check(&self, forbid: &Forbid) -> Result<()> {
-        let (kind, count) = match (self, forbid) {
-            (TrapModel::Fixed(f), Forbid::Fixed(_)) => ("trap", f.p.len()),
-            (TrapModel::Variable(v), Forbid::Variable(_)) => ("shape", v.shape_p.len()),
-            (TrapModel::VariableDisc(_), Forbid::VariableDisc(_)) => return Ok(()),
-            (TrapModel::Composite(c), Forbid::Composite(f)) => return c.check(f),
-            _ => {
-                return Err(Error::input(
-                    "<forbidden set>",
-                    "",
-                    format!(
-                        "a set of the {} model given to the {} model",
-                        forbid.model_name(),
-                        self.empty_forbid().model_name()
-                    ),
-                ))
-            }
-        };
-        match forbid.ids().iter().find(|&&t| t as usize >= count) {
-            Some(t) => Err(Error::input(
-                "<forbidden set>",
-                "",
-                format!("{kind} {t} is out of range (the model has {count})"),
-            )),
-            None => Ok(()),
-        }
+        self.model().check(forbid)
     }
 
     /// Binds forbidden sets to this model after checking each ([`TrapModel::check`]; the
