@@ -72,3 +72,70 @@ fn probabilities_one_minus_1e_12() {
         assert_rel(&format!("d[{j}]"), d[j], want[j], 1e-12);
     }
 }
+
+/// Monte Carlo agrees with the exact value on extreme variable-disc parameters: mean radii from
+/// 1e-3 to 1e300 (past 2^53, `1 − q` rounds to 1 and the sampler once drew no disc at all, so
+/// every robot survived) and presence from 1e-3 to 1. Seeded, so the check is deterministic;
+/// the tolerance is 5 standard errors.
+#[test]
+fn monte_carlo_matches_exact_on_extreme_variable_discs() {
+    use ksurv::eval::{evaluate, Method};
+    use ksurv::problem::Problem;
+    let samples = 20_000u64;
+    for &mean_radius in &[1e-3, 0.7, 3.0, 1e8, 1e16, 1e17, 1e20, 1e300] {
+        for &p in &[1e-3, 0.02, 0.3, 1.0] {
+            let json = serde_json::json!({
+                "map": {"grid": ["......", "......", "......", "......"]},
+                "traps": {"model": "variable-disc", "mean_radius": mean_radius, "p": p},
+                "robots": {"count": 3, "start": [0, 0], "goal": [5, 3]}, "k": 1});
+            let problem = Problem::from_json(&json, std::path::Path::new("."), "x").unwrap();
+            let g = &problem.map.graph;
+            // An all-free grid numbers its cells row by row.
+            let v = |x: u32, y: u32| y * 6 + x;
+            let paths: Vec<Vec<u32>> = vec![
+                (0..6)
+                    .map(|x| v(x, 0))
+                    .chain((1..4).map(|y| v(5, y)))
+                    .collect(),
+                (0..4)
+                    .map(|y| v(0, y))
+                    .chain((1..6).map(|x| v(x, 3)))
+                    .collect(),
+                [
+                    (0, 0),
+                    (1, 0),
+                    (1, 1),
+                    (2, 1),
+                    (2, 2),
+                    (3, 2),
+                    (3, 3),
+                    (4, 3),
+                    (5, 3),
+                ]
+                .iter()
+                .map(|&(x, y)| v(x, y))
+                .collect(),
+            ];
+            for (i, path) in paths.iter().enumerate() {
+                problem.check_path(i, path).unwrap();
+            }
+            let exact = evaluate(&problem.traps, g, &paths, 1, Method::Exact).unwrap();
+            let mc = evaluate(
+                &problem.traps,
+                g,
+                &paths,
+                1,
+                Method::MonteCarlo { samples, seed: 7 },
+            )
+            .unwrap();
+            for k in 1..=3 {
+                let (x, y) = (exact.survive_k(k), mc.survive_k(k));
+                let sd = (x * (1.0 - x) / samples as f64).sqrt();
+                assert!(
+                    (x - y).abs() <= 5.0 * sd + 1e-9,
+                    "mean_radius {mean_radius}, p {p}, k {k}: exact {x}, Monte Carlo {y}"
+                );
+            }
+        }
+    }
+}

@@ -220,9 +220,10 @@ pub fn sample_traps(problem: &Problem, seed: u64) -> Vec<ActiveTrap> {
     match &problem.traps {
         TrapModel::VariableDisc(m) => {
             let mut out = Vec::new();
+            let cap = ksurv::traps::disc::covering_radius(graph);
             for &c in graph.coords() {
                 if rng.random::<f64>() < m.p {
-                    let radius = ksurv::traps::disc::sample_radius(m, &mut rng);
+                    let radius = ksurv::traps::disc::sample_radius(m, &mut rng, cap);
                     out.push(ActiveTrap {
                         disc: Some((c, radius)),
                         vertices: Vec::new(),

@@ -416,7 +416,10 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64
                 let radius = if *q >= 1.0 {
                     0.0
                 } else {
-                    ((1.0 - rng.random::<f64>()).ln() / (1.0 - q).ln()).floor()
+                    // ln(1 − q) by ln_1p: past a mean radius of about 2^53, 1 − q rounds to 1
+                    // and its plain logarithm is 0. Radii past the farthest vertex (the
+                    // largest `jmin`) all block alike, so no cap is needed.
+                    ((1.0 - rng.random::<f64>()).ln() / (-q).ln_1p()).floor()
                 };
                 for (i, &j) in jmin[c as usize].iter().enumerate() {
                     if (j as f64) <= radius {

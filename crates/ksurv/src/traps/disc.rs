@@ -507,14 +507,32 @@ pub fn min_radii(graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) 
         .collect()
 }
 
-/// Samples a geometric radius with mean `mean_radius`.
-pub fn sample_radius<R: Rng + ?Sized>(m: &VariableDisc, rng: &mut R) -> f64 {
+/// Samples a geometric radius with mean `mean_radius`, capped at `cap` (a radius that already
+/// covers every vertex, so that the cap changes no realisation).
+pub fn sample_radius<R: Rng + ?Sized>(m: &VariableDisc, rng: &mut R, cap: f64) -> f64 {
     let q = m.q();
     if q >= 1.0 {
         return 0.0;
     }
     let u: f64 = 1.0 - rng.random::<f64>();
-    (u.ln() / (1.0 - q).ln()).floor().min(1e9)
+    // ln(1 − q) by ln_1p: past a mean radius of about 2^53, 1 − q rounds to 1.
+    (u.ln() / (-q).ln_1p()).floor().min(cap)
+}
+
+/// A radius past which a disc about any vertex covers every vertex: the diagonal of the
+/// vertices' bounding box, plus one.
+pub fn covering_radius(graph: &Graph) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for c in graph.coords() {
+        for a in 0..2 {
+            lo[a] = lo[a].min(c[a]);
+            hi[a] = hi[a].max(c[a]);
+        }
+    }
+    if graph.num_vertices() == 0 {
+        return 1.0;
+    }
+    (hi[0] - lo[0]).hypot(hi[1] - lo[1]).ceil() + 1.0
 }
 
 /// Vertices within `radius` of `xy` by a linear scan (for occasional use).

@@ -85,9 +85,10 @@ impl Model for VariableDisc {
 
     fn sample_realisation(&self, graph: &Graph, rng: &mut dyn RngCore) -> Vec<ActiveTrap> {
         let mut out = Vec::new();
+        let cap = disc::covering_radius(graph);
         for c in 0..graph.num_vertices() as VertexId {
             if rng.random::<f64>() < self.p {
-                let radius = disc::sample_radius(self, rng);
+                let radius = disc::sample_radius(self, rng, cap);
                 let vertices = disc::disc_members_scan(graph, graph.coord(c), radius);
                 out.push(ActiveTrap {
                     disc: Some((graph.coord(c), radius)),
