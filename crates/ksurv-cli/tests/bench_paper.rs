@@ -304,6 +304,49 @@ fn bench_shards_merge_into_the_unsplit_tables() {
         merge(std::slice::from_ref(&unknown), &c),
         &[&p(&unknown), "line 1: unknown field `msec`"],
     );
+    let repeated = edited("repeated.jsonl", &|t| {
+        t.replacen("\"format\":1,", "\"format\":1,\"format\":1,", 1)
+    });
+    refused(
+        merge(std::slice::from_ref(&repeated), &c),
+        &[&p(&repeated), "line 1", "duplicate key `format`"],
+    );
+    // Invalid paths: a vertex off the map, an empty path, a step that is not an edge, a wrong
+    // start. Each names the file, the line, the trial and the path.
+    let first_path = |t: &str| t.find("\"paths\":[[").unwrap() + "\"paths\":[[".len();
+    let invalid: [(&str, &dyn Fn(&str) -> String, &str); 4] = [
+        (
+            "off-map",
+            &|t| t.replacen("\"paths\":[[0,", "\"paths\":[[0,4294967295,", 1),
+            "4294967295",
+        ),
+        (
+            "empty",
+            &|t| {
+                let i = first_path(t);
+                let j = i + t[i..].find(']').unwrap();
+                format!("{}{}", &t[..i], &t[j..])
+            },
+            "empty",
+        ),
+        (
+            "jump",
+            &|t| t.replacen("\"paths\":[[0,", "\"paths\":[[0,2499,", 1),
+            "2499",
+        ),
+        (
+            "start",
+            &|t| t.replacen("\"paths\":[[0,", "\"paths\":[[1,0,", 1),
+            "start",
+        ),
+    ];
+    for (name, edit, what) in invalid {
+        let bad = edited(&format!("{name}.jsonl"), edit);
+        refused(
+            merge(&[shard(0), shard(1), bad.clone()], &c),
+            &[&p(&bad), "line 1: trials[0].paths[0]", what],
+        );
+    }
     let cut = edited("cut.jsonl", &|t| t[..t.len() - 40].to_string());
     refused(
         merge(&[shard(0), shard(1), cut.clone()], &c),

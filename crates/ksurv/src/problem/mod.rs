@@ -12,7 +12,7 @@ mod strict;
 
 pub use builder::ProblemBuilder;
 pub use hazards::parse_profile;
-pub use strict::read_json;
+pub use strict::{parse_json, read_json};
 
 use crate::eval::{self, Evaluation, Method};
 use crate::graph::VertexId;

@@ -22,7 +22,12 @@ pub fn read_json(path: &Path) -> Result<Value> {
 
 /// Parses JSON like `serde_json::from_slice`, but refuses an object that repeats a key
 /// (serde_json keeps the last one silently).
-fn parse_json(bytes: &[u8]) -> serde_json::Result<Value> {
+///
+/// ```
+/// assert!(ksurv::problem::parse_json(br#"{"a": 1, "b": 2}"#).is_ok());
+/// assert!(ksurv::problem::parse_json(br#"{"a": 1, "a": 2}"#).is_err());
+/// ```
+pub fn parse_json(bytes: &[u8]) -> serde_json::Result<Value> {
     use serde::Deserialize;
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let v = Unique::deserialize(&mut de)?;

@@ -1,6 +1,7 @@
 //! The JSON Lines of `bench paper --jsonl`: one line per finished unit, with everything the
 //! tables and figures need and the sweep's parameters. Reading is strict: every field is
-//! required, unknown fields are refused, and errors name the file, the line and the field.
+//! required, unknown fields and repeated keys are refused, and errors name the file, the line
+//! and the field. (`bench merge` then checks every path against the environment of its unit.)
 //!
 //! A line (wrapped here; one line in the file):
 //!
@@ -228,7 +229,7 @@ impl At<'_> {
 /// Reads line `line` (1-based) of `file`.
 pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
     let at = At { file, line };
-    let v: Value = serde_json::from_str(text).map_err(|e| {
+    let v: Value = ksurv::problem::parse_json(text.as_bytes()).map_err(|e| {
         if e.is_eof() {
             at.err(
                 "",

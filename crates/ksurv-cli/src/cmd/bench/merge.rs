@@ -1,6 +1,7 @@
 //! `ksurv bench merge FILES... --out DIR`: the outputs of `bench paper --out DIR` from the
 //! `--jsonl` files of its shards. Refuses lines of different sweeps, a unit given twice and
-//! missing units, so a merged table is always that of one whole run.
+//! missing units, and checks every path against its unit's environment, so a merged table is
+//! always that of one whole, valid run.
 
 use super::{jsonl, report};
 use crate::cmd::output::note;
@@ -44,6 +45,38 @@ fn ranges(xs: &[usize]) -> String {
         parts.push(format!("and {more} more ranges"));
     }
     parts.join(", ")
+}
+
+/// Checks every path of every trial against the environment of its unit's repetition (built
+/// once per repetition, `units` sorted by index so that a repetition's units are adjacent),
+/// exactly as `eval` checks a paths file: the robot's start and goal, and an edge at every step.
+fn check_paths(
+    setup: &experiment::Setup,
+    units: &[experiment::Unit],
+    seen: &BTreeMap<usize, (String, usize)>,
+) -> anyhow::Result<()> {
+    let mut env: Option<(usize, ksurv::problem::Problem)> = None;
+    for u in units {
+        if env.as_ref().map(|e| e.0) != Some(u.rep) {
+            let seed = setup.seed.wrapping_add(u.rep as u64);
+            env = Some((u.rep, ksurv::paper::environment(seed, experiment::N, 1)));
+        }
+        let problem = &env.as_ref().expect("set above").1;
+        for (j, t) in u.trials.iter().enumerate() {
+            for (i, path) in t.paths.iter().enumerate() {
+                if let Err(e) = problem.check_path(i, path) {
+                    let (file, line) = &seen[&u.index];
+                    return Err(Error::input(
+                        file,
+                        format!("line {line}: trials[{j}].paths[{i}]"),
+                        format!("{e} (unit {}, repetition {})", u.index, u.rep),
+                    )
+                    .into());
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Runs `ksurv bench merge`.
@@ -130,6 +163,7 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
         .into());
     }
     units.sort_by_key(|u| u.index);
+    check_paths(&sweep.setup, &units, &seen)?;
     let busy: f64 = units.iter().map(|u| u.ms).sum::<f64>() / 1e3;
     note!(
         "ksurv bench merge: {count} units from {} files",
