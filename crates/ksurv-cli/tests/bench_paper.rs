@@ -314,7 +314,8 @@ fn bench_shards_merge_into_the_unsplit_tables() {
     // Invalid paths: a vertex off the map, an empty path, a step that is not an edge, a wrong
     // start. Each names the file, the line, the trial and the path.
     let first_path = |t: &str| t.find("\"paths\":[[").unwrap() + "\"paths\":[[".len();
-    let invalid: [(&str, &dyn Fn(&str) -> String, &str); 4] = [
+    type Edit<'a> = &'a dyn Fn(&str) -> String;
+    let invalid: [(&str, Edit, &str); 4] = [
         (
             "off-map",
             &|t| t.replacen("\"paths\":[[0,", "\"paths\":[[0,4294967295,", 1),
