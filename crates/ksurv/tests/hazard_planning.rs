@@ -236,3 +236,21 @@ fn complete_search_refuses_lethality_that_rises_with_distance() {
     let err = ksurv::plan::exact::solve(&problem, 1, &Default::default(), None).unwrap_err();
     assert!(err.to_string().contains("hazard 0"), "{err}");
 }
+
+/// At `k < n`, two robots moved together onto one route: on this grid the default once kept two
+/// robots on two weak routes (0.3118), where the proven optimum puts them together on a third
+/// (0.33331), and neither move alone improves.
+#[test]
+fn below_k_equal_n_the_default_pairs_robots_up_when_that_is_better() {
+    let json: Value = serde_json::from_str(r#"{"k":2,"map":{"grid":["....","....","....","...."],"neighborhood":4},"robots":{"count":4,"goal":[3,3],"start":[0,0]},"traps":{"model":"variable","traps":[{"shapes":[{"p":0.33892240208018876,"vertices":[[1,2],[1,1]]},{"p":0.09113212343915489,"vertices":[[1,2],[3,2]]}]},{"shapes":[{"p":0.38217033398123895,"vertices":[[0,0],[0,0],[1,0]]},{"p":0.27481927694845293,"vertices":[[1,2],[3,3],[2,3]]}]},{"shapes":[{"p":0.2587061468510096,"vertices":[[1,1]]},{"p":0.3103971043065232,"vertices":[[2,3]]}]}]}}"#).unwrap();
+    let problem = Problem::from_json(&json, Path::new("."), "pair").unwrap();
+    let out = plan(&problem, 2, &HeuristicOptions::default()).unwrap();
+    let got = out.evaluation.survive_k(2);
+    let best = ksurv::plan::exact::solve(&problem, 2, &Default::default(), None).unwrap();
+    assert!(best.optimal);
+    assert!(
+        got >= best.survivability - 1e-12,
+        "default {got}, proven optimum {}",
+        best.survivability
+    );
+}

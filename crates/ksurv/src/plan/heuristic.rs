@@ -401,7 +401,7 @@ pub fn plan_prepared_with_progress(
     }
     if k == n && opts.improve == Mode::Joint {
         let t = Instant::now();
-        evaluations += gather(
+        evaluations += super::gather::gather(
             problem,
             k,
             &pair_of,
@@ -409,6 +409,20 @@ pub fn plan_prepared_with_progress(
             &mut run.paths,
             &mut run.value,
         )?;
+        run.imp_ms += ms(t);
+    } else if k < n && opts.improve == Mode::Joint && super::gather::pairs_apply(problem) {
+        let t = Instant::now();
+        let out = super::gather::pair_up(
+            problem,
+            k,
+            &pair_of,
+            &candidates,
+            &mut run.paths,
+            &mut run.value,
+            deadline,
+        )?;
+        evaluations += out.0;
+        stopped |= out.1;
         run.imp_ms += ms(t);
     }
     let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
@@ -442,64 +456,4 @@ pub fn plan_prepared_with_progress(
         evaluations: evaluations + run.evaluations,
         stopped_early: gen_stopped || stopped || run.stopped_early,
     })
-}
-
-/// Candidates of a pair, beside the plan's own routes, that [`gather`] tries: those whose
-/// path alone survives best.
-const GATHER_CANDIDATES: usize = 3;
-
-/// At `k = n` every robot must arrive, and all robots of a (start, goal) pair on the best of
-/// their routes is never worse than spreading them (under any model: each extra route only
-/// adds what can kill). For each pair, all its robots are put in turn on each of its routes and
-/// on the [`GATHER_CANDIDATES`] candidates that survive best alone, the others kept, and the
-/// best team is kept when it is strictly better. Local search moves one route at a time, and a
-/// team split over routes may need all of them moved at once. Returns the number of
-/// evaluations.
-fn gather(
-    problem: &Problem,
-    k: usize,
-    pair_of: &[usize],
-    candidates: &[Vec<Candidate>],
-    paths: &mut [Vec<VertexId>],
-    value: &mut f64,
-) -> Result<u64> {
-    let g = &problem.map.graph;
-    let mut evaluations = 0;
-    let pairs = pair_of.iter().copied().max().map_or(0, |m| m + 1);
-    for pair in 0..pairs {
-        let members: Vec<usize> = (0..paths.len()).filter(|&i| pair_of[i] == pair).collect();
-        let mut routes: Vec<Vec<VertexId>> = members.iter().map(|&i| paths[i].clone()).collect();
-        let mut safest: Vec<(f64, &Candidate)> = candidates[pair]
-            .iter()
-            .map(|c| (problem.traps.survival(&c.forbid), c))
-            .collect();
-        safest.sort_by(|a, b| b.0.total_cmp(&a.0));
-        routes.extend(
-            safest
-                .iter()
-                .take(GATHER_CANDIDATES)
-                .map(|(_, c)| c.path.clone()),
-        );
-        routes.sort();
-        routes.dedup();
-        let mut best: Option<(f64, Vec<VertexId>)> = None;
-        for route in routes {
-            let mut team = paths.to_vec();
-            for &i in &members {
-                team[i] = route.clone();
-            }
-            let v = evaluate(&problem.traps, g, &team, k, Method::Exact)?.survive_k(k);
-            evaluations += 1;
-            if v > *value && best.as_ref().is_none_or(|b| v > b.0) {
-                best = Some((v, route));
-            }
-        }
-        if let Some((v, route)) = best {
-            for &i in &members {
-                paths[i] = route.clone();
-            }
-            *value = v;
-        }
-    }
-    Ok(evaluations)
 }

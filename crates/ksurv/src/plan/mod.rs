@@ -16,6 +16,7 @@
 mod anytime;
 pub mod beam;
 pub mod exact;
+mod gather;
 pub mod generate;
 pub mod heuristic;
 pub mod improve;
