@@ -1,23 +1,22 @@
 //! `Problem.plan` and `ksurv.Plan`: the heuristic planner or the complete search, with the
-//! report `ksurv plan` writes (built here as `crates/ksurv-cli/src/cmd/plan.rs` builds it).
+//! report `ksurv plan` writes, both from the library's one code path
+//! ([`ksurv::plan::plan_report`]).
 
 use crate::args::{self, OPTIONS};
 use crate::evaluate::paths_arrays;
 use crate::{py_err, py_err_at, value_error};
-use ksurv::eval::Method;
-use ksurv::plan::exact::{self, ExactOptions};
 use ksurv::plan::generate::Generator;
-use ksurv::plan::heuristic::{self, HeuristicOptions, DEFAULT_MAX_ROUTES};
+use ksurv::plan::heuristic::{HeuristicOptions, DEFAULT_MAX_ROUTES};
 use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
 use ksurv::plan::names::DEFAULT_PENALTY_FACTOR;
 use ksurv::plan::select::Selector;
-use ksurv::report::{Phase, Report};
+use ksurv::plan::{Planned, Planner};
+use ksurv::report::Report;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::json;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Longest `time_limit` accepted, in seconds, as `ksurv plan --time-limit`.
 const MAX_TIME_LIMIT_S: f64 = 1e9;
@@ -44,8 +43,6 @@ pub struct Request {
     k: usize,
     opts: HeuristicOptions,
     exact: bool,
-    /// `time_limit` as given, in seconds (the exact report echoes it).
-    time_limit_s: Option<f64>,
     node_limit: Option<u64>,
 }
 
@@ -133,7 +130,6 @@ impl Request {
             k,
             opts,
             exact,
-            time_limit_s,
             node_limit,
         })
     }
@@ -143,105 +139,19 @@ fn value_error_of(e: ksurv::Error) -> PyErr {
     pyo3::exceptions::PyValueError::new_err(e.to_string())
 }
 
-/// The `method` block of the plan report (`ksurv plan`'s `method_json`).
-fn method_json(o: &HeuristicOptions) -> serde_json::Value {
-    let mut m = json!({
-        "name": "heuristic",
-        "generate": o.generate.name(),
-        "select": o.select.name(),
-        "candidates": o.candidates,
-        "local_maxima": o.local_maxima,
-        "improve": o.improve.name(),
-        "seed": o.seed,
-        "max_routes": o.max_routes,
-    });
-    if let Generator::Penalty { factor } = o.generate {
-        m["penalty_factor"] = json!(factor);
-    }
-    m
-}
-
-/// The heuristic plan and its report, as `ksurv plan` makes them.
-fn heuristic_report(
-    problem: &ksurv::Problem,
-    k: usize,
-    opts: &HeuristicOptions,
-) -> ksurv::Result<(Vec<Vec<u32>>, Report)> {
-    let out = heuristic::plan(problem, k, opts)?;
-    let mut report = Report::new(problem, k, &out.paths, &out.evaluation);
-    let mut method = method_json(opts);
-    if let Some(t) = opts.time_limit {
-        method["time_limit"] = json!(t.as_secs_f64());
-        method["stopped_early"] = json!(out.stopped_early);
-    }
-    report.method = Some(method);
-    report.phases = Some(out.phases);
-    Ok((out.paths, report))
-}
-
-/// The complete search seeded with the heuristic plan, as `ksurv plan --method exact`.
-fn exact_report(problem: &ksurv::Problem, r: &Request) -> ksurv::Result<(Vec<Vec<u32>>, Report)> {
-    let k = r.k;
-    let time_limit = r.opts.time_limit;
-    exact::check(problem, k)?;
-    let start = Instant::now();
-    let heuristic = heuristic::plan(problem, k, &r.opts)?;
-    let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
-    let eo = ExactOptions {
-        time_limit: time_limit.map(|t| {
-            t.saturating_sub(start.elapsed())
-                .max(Duration::from_millis(1))
-        }),
-        node_limit: r.node_limit,
-    };
-    let out = exact::solve(problem, k, &eo, Some(&heuristic.paths))?;
-    let ev = ksurv::eval::evaluate(
-        &problem.traps,
-        &problem.map.graph,
-        &out.paths,
-        k,
-        Method::Exact,
-    )?;
-    let mut report = Report::new(problem, k, &out.paths, &ev);
-    report.method = Some(json!({
-        "name": "exact",
-        "incumbent": method_json(&r.opts),
-        "time_limit": r.time_limit_s,
-        "node_limit": r.node_limit,
-        "nodes": out.nodes,
-    }));
-    report.phases = Some(vec![
-        Phase {
-            name: "heuristic".into(),
-            ms: (heuristic_ms * 1e3).round() / 1e3,
-            survivability: Some(heuristic.evaluation.survive_k(k)),
-        },
-        Phase {
-            name: "search".into(),
-            ms: (out.elapsed.as_secs_f64() * 1e6).round() / 1e3,
-            survivability: Some(out.survivability),
-        },
-    ]);
-    report.optimal = out.optimal;
-    report.upper_bound = Some(if out.optimal {
-        report.survivability
-    } else {
-        out.upper_bound.max(report.survivability)
-    });
-    Ok((out.paths, report))
-}
-
 /// Plans without the GIL.
 pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResult<Plan> {
     let p: &ksurv::Problem = problem;
-    let result = py.detach(|| {
-        if r.exact {
-            exact_report(p, &r)
-        } else {
-            heuristic_report(p, r.k, &r.opts)
+    let planner = if r.exact {
+        Planner::Exact {
+            node_limit: r.node_limit,
         }
-    });
-    let (paths, report) = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
+    } else {
+        Planner::Heuristic
+    };
+    let result =
+        py.detach(|| ksurv::plan::plan_report(p, r.k, planner, &r.opts, &ksurv::progress::Silent));
+    let Planned { paths, report } = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
     Ok(Plan {
         problem: problem.clone(),
         paths,
@@ -388,9 +298,7 @@ impl Plan {
         self.report
             .method
             .as_ref()
-            .and_then(|m| m.get("stopped_early"))
-            .and_then(|v| v.as_bool())
-            .unwrap_or(false)
+            .is_some_and(|m| m.stopped_early())
     }
 
     /// The plan as `ksurv plan` writes it (pretty JSON with a trailing newline).

@@ -129,6 +129,17 @@ def test_exact_method_equals_the_cli(cli, tmp_path):
     code, out, err = cli("plan", path, "--method", "exact", "--candidates", 20, "--node-limit", 3)
     assert code == 0, err
     assert without_timings(cut.to_json()) == without_timings(out)
+    # Under a time limit both give the incumbent heuristic a tenth of it (one code path in the
+    # library), and both prove the same optimum.
+    timed = problem.plan(method="exact", candidates=20, time_limit=2)
+    code, out, err = cli("plan", path, "--method", "exact", "--candidates", 20, "--time-limit", 2)
+    assert code == 0, err
+    theirs = json.loads(out)
+    for report in (json.loads(timed.to_json()), theirs):
+        heuristic = next(p for p in report["phases"] if p["name"] == "heuristic")
+        assert 150 <= heuristic["ms"] <= 1000, report["phases"]
+        assert report["optimal"] and report["method"]["stopped_early"] is False
+    assert timed.survivability == theirs["survivability"] == plan.survivability
 
 
 def test_pictures_equal_the_cli(cli, tmp_path, demo):

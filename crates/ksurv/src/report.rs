@@ -26,6 +26,94 @@ pub struct PathReport {
     pub snap: Option<Snap>,
 }
 
+/// The `method` block of a report: how the paths were found (or, for a timed Monte Carlo
+/// estimate, how it was drawn). Fields are written in alphabetical order.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum MethodReport {
+    /// The heuristic planner (`name: "heuristic"`).
+    Heuristic(HeuristicMethod),
+    /// The complete search, seeded with the heuristic (`name: "exact"`).
+    Exact(ExactMethod),
+    /// A Monte Carlo estimate under a time limit (`name: "monte-carlo"`).
+    MonteCarlo(MonteCarloMethod),
+}
+
+impl MethodReport {
+    /// Did a time limit cut the run short? (`false` when there was none.)
+    pub fn stopped_early(&self) -> bool {
+        match self {
+            MethodReport::Heuristic(h) => h.stopped_early.unwrap_or(false),
+            MethodReport::Exact(e) => e.stopped_early,
+            MethodReport::MonteCarlo(m) => m.stopped_early,
+        }
+    }
+}
+
+/// The heuristic planner's settings.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct HeuristicMethod {
+    /// Candidate paths `w`.
+    pub candidates: usize,
+    /// The generator's name.
+    pub generate: &'static str,
+    /// `joint` or `paper`.
+    pub improve: &'static str,
+    /// Local maxima `T`.
+    pub local_maxima: usize,
+    /// Most distinct routes.
+    pub max_routes: usize,
+    /// `heuristic`.
+    pub name: &'static str,
+    /// The penalty generator's edge-length factor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub penalty_factor: Option<f64>,
+    /// Random seed.
+    pub seed: u64,
+    /// The selector's name.
+    pub select: &'static str,
+    /// With a time limit: did it cut the plan short?
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stopped_early: Option<bool>,
+    /// The time limit in seconds, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_limit: Option<f64>,
+}
+
+/// The complete search's settings and size.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ExactMethod {
+    /// The heuristic that planned the incumbent.
+    pub incumbent: HeuristicMethod,
+    /// `exact`.
+    pub name: &'static str,
+    /// The node limit, or `null`.
+    pub node_limit: Option<u64>,
+    /// Search nodes generated.
+    pub nodes: u64,
+    /// Did a limit stop the search before it proved the optimum?
+    pub stopped_early: bool,
+    /// The time limit in seconds, or `null`.
+    pub time_limit: Option<f64>,
+}
+
+/// A timed Monte Carlo estimate.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct MonteCarloMethod {
+    /// `monte-carlo`.
+    pub name: &'static str,
+    /// Samples drawn.
+    pub samples: u64,
+    /// Samples asked for.
+    pub samples_requested: u64,
+    /// Random seed.
+    pub seed: u64,
+    /// Did the time limit stop it before `samples_requested`?
+    pub stopped_early: bool,
+    /// The time limit in seconds.
+    pub time_limit: f64,
+}
+
 /// One phase of a planner run.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Phase {
@@ -53,9 +141,9 @@ pub struct Report {
     pub distribution: Vec<f64>,
     /// The paths.
     pub paths: Vec<PathReport>,
-    /// Planner settings (plan only).
+    /// Planner settings (plan, and `eval` under a time limit).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub method: Option<serde_json::Value>,
+    pub method: Option<MethodReport>,
     /// Planner phases (plan only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phases: Option<Vec<Phase>>,

@@ -95,14 +95,16 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     };
     let mut report = Report::new(&problem, k, &paths, &ev);
     if let Some((drawn, t)) = stopped {
-        report.method = Some(serde_json::json!({
-            "name": "monte-carlo",
-            "samples": drawn,
-            "samples_requested": a.samples,
-            "seed": a.seed,
-            "time_limit": t.as_secs_f64(),
-            "stopped_early": drawn < a.samples,
-        }));
+        report.method = Some(ksurv::report::MethodReport::MonteCarlo(
+            ksurv::report::MonteCarloMethod {
+                name: "monte-carlo",
+                samples: drawn,
+                samples_requested: a.samples,
+                seed: a.seed,
+                stopped_early: drawn < a.samples,
+                time_limit: t.as_secs_f64(),
+            },
+        ));
         if drawn < a.samples {
             output::note!(
                 "note: monte-carlo stopped at the time limit of {} s after {drawn} of {} samples",

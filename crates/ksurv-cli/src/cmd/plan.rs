@@ -6,9 +6,10 @@ use super::trap_flags;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use ksurv::plan::generate::Generator;
-use ksurv::plan::heuristic::{plan_with_progress, HeuristicOptions, DEFAULT_MAX_ROUTES};
+use ksurv::plan::heuristic::{HeuristicOptions, DEFAULT_MAX_ROUTES};
 use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
 use ksurv::plan::select::Selector;
+use ksurv::plan::Planner;
 use ksurv::problem::{read_json, Problem};
 use ksurv::progress::Progress;
 use ksurv::report::Report;
@@ -437,24 +438,6 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     })
 }
 
-/// The `method` block of the output.
-pub fn method_json(o: &HeuristicOptions) -> serde_json::Value {
-    let mut m = json!({
-        "name": "heuristic",
-        "generate": o.generate.name(),
-        "select": o.select.name(),
-        "candidates": o.candidates,
-        "local_maxima": o.local_maxima,
-        "improve": match o.improve { Mode::Joint => "joint", Mode::Paper => "paper" },
-        "seed": o.seed,
-        "max_routes": o.max_routes,
-    });
-    if let Generator::Penalty { factor } = o.generate {
-        m["penalty_factor"] = json!(factor);
-    }
-    m
-}
-
 /// Plans and returns the report (used by `plan` and `demo`).
 pub fn plan_report(
     problem: &Problem,
@@ -462,16 +445,7 @@ pub fn plan_report(
     opts: &HeuristicOptions,
     progress: &dyn Progress,
 ) -> anyhow::Result<Report> {
-    let out = plan_with_progress(problem, k, opts, progress)?;
-    let mut report = Report::new(problem, k, &out.paths, &out.evaluation);
-    let mut method = method_json(opts);
-    if let Some(t) = opts.time_limit {
-        method["time_limit"] = json!(t.as_secs_f64());
-        method["stopped_early"] = json!(out.stopped_early);
-    }
-    report.method = Some(method);
-    report.phases = Some(out.phases);
-    Ok(report)
+    Ok(ksurv::plan::plan_report(problem, k, Planner::Heuristic, opts, progress)?.report)
 }
 
 /// Runs `ksurv plan`.
@@ -481,87 +455,18 @@ pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let opts = heuristic_options(&a)?;
     let reporter = super::progress::Reporter::new(a.progress);
     let sink = |u: &ksurv::progress::Update| reporter.update(u);
-    let report = match a.method {
-        PlanMethod::Heuristic => plan_report(&problem, problem.k, &opts, &sink),
-        PlanMethod::Exact => exact_report(&problem, &opts, &a, &sink),
+    let planner = match a.method {
+        PlanMethod::Heuristic => Planner::Heuristic,
+        PlanMethod::Exact => Planner::Exact {
+            node_limit: a.node_limit,
+        },
     };
+    let report =
+        ksurv::plan::plan_report(&problem, problem.k, planner, &opts, &sink).map(|p| p.report);
     reporter.finish();
     let report = report?;
     common::write_output(common::opt_path(&a.out), &report.to_json())?;
     let paths: Vec<Vec<u32>> = report.paths.iter().map(|p| p.vertices.clone()).collect();
     super::pictures::write_all(&a.pictures, &problem, Some(&paths), Some(&report))?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// `plan --method exact --time-limit T` gives its incumbent heuristic `T / INCUMBENT_SHARE`.
-const INCUMBENT_SHARE: f64 = 10.0;
-
-/// The complete search, seeded with the heuristic plan.
-fn exact_report(
-    problem: &Problem,
-    opts: &HeuristicOptions,
-    a: &PlanArgs,
-    progress: &dyn Progress,
-) -> anyhow::Result<Report> {
-    use ksurv::plan::exact::{solve_with_progress, ExactOptions};
-    let time_limit = common::time_limit(a.time_limit)?;
-    let k = problem.k;
-    // Refused requests are refused before the incumbent is planned.
-    ksurv::plan::exact::check(problem, k)?;
-    let start = std::time::Instant::now();
-    // The time limit covers both: the incumbent's heuristic, anytime, improves its plan for a
-    // tenth of it (INCUMBENT_SHARE), and the search has what is left (at least a millisecond,
-    // so that it bounds the open part).
-    let heuristic = plan_with_progress(
-        problem,
-        k,
-        &HeuristicOptions {
-            time_limit: time_limit.map(|t| t.div_f64(INCUMBENT_SHARE)),
-            ..*opts
-        },
-        progress,
-    )?;
-    let heuristic_ms = start.elapsed().as_secs_f64() * 1e3;
-    let eo = ExactOptions {
-        time_limit: time_limit.map(|t| {
-            t.saturating_sub(start.elapsed())
-                .max(std::time::Duration::from_millis(1))
-        }),
-        node_limit: a.node_limit,
-    };
-    let out = solve_with_progress(problem, k, &eo, Some(&heuristic.paths), progress)?;
-    let ev = ksurv::eval::evaluate(
-        &problem.traps,
-        &problem.map.graph,
-        &out.paths,
-        k,
-        ksurv::eval::Method::Exact,
-    )?;
-    let mut report = Report::new(problem, k, &out.paths, &ev);
-    report.method = Some(json!({
-        "name": "exact",
-        "incumbent": method_json(opts),
-        "time_limit": a.time_limit,
-        "node_limit": a.node_limit,
-        "nodes": out.nodes,
-    }));
-    report.phases = Some(vec![
-        ksurv::report::Phase {
-            name: "heuristic".into(),
-            ms: (heuristic_ms * 1e3).round() / 1e3,
-            survivability: Some(heuristic.evaluation.survive_k(k)),
-        },
-        ksurv::report::Phase {
-            name: "search".into(),
-            ms: (out.elapsed.as_secs_f64() * 1e6).round() / 1e3,
-            survivability: Some(out.survivability),
-        },
-    ]);
-    report.optimal = out.optimal;
-    report.upper_bound = Some(if out.optimal {
-        report.survivability
-    } else {
-        out.upper_bound.max(report.survivability)
-    });
-    Ok(report)
 }

@@ -4,6 +4,8 @@
 //!   [`heuristic`] runs them in order (with private helpers: `pool`, the candidate pool's
 //!   additions; `team`, one team's selection and local search; `anytime`, the restarts).
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
+//! * [`plan_report`]: either planner, from options to a plan and its report (`run.rs`), the one
+//!   path every front-end takes.
 //! * [`safest`]: safest-route candidates (minimum trap union, Lagrangian mixes).
 //! * [`beam`]: the union beam, a best-first search for the safest route on exact trap unions,
 //!   and its unlimited form, a lower bound on any route's union for [`exact`].
@@ -25,6 +27,7 @@ mod options;
 pub mod paths;
 mod pool;
 pub mod rings;
+mod run;
 pub mod safest;
 pub mod score;
 pub mod select;
@@ -32,3 +35,5 @@ pub mod slide;
 mod team;
 #[cfg(test)]
 mod test_grids;
+
+pub use run::{heuristic_method, plan_report, Planned, Planner, INCUMBENT_SHARE};
