@@ -122,7 +122,20 @@ fn main() -> ExitCode {
                     msg.push_str(&part);
                 }
             }
-            cmd::output::stderr(&format!("error: {}", msg.replace('\n', " ")));
+            // ksurv's own errors are escaped where they are made; this also covers the others
+            // (clap's, the OS's), so that no error line can drive a terminal.
+            let line: String = msg
+                .replace('\n', " ")
+                .chars()
+                .map(|c| {
+                    if c.is_control() {
+                        c.escape_unicode().to_string()
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect();
+            cmd::output::stderr(&format!("error: {line}"));
             ExitCode::from(if input { 2 } else { 1 })
         }
     }

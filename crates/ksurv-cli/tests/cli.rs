@@ -497,3 +497,51 @@ fn monte_carlo_is_reproducible_and_thread_independent() {
     assert!((s - e).abs() <= 4.5 * se, "Monte Carlo {s} vs exact {e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Errors cannot drive a terminal and stay short: control characters from the file are escaped,
+/// a quoted value is cut to 40 characters, a long key is cut in the field path, and an unknown
+/// key is named once.
+#[test]
+fn error_lines_are_safe_and_short() {
+    let dir = temp_dir("safe-errors");
+    let g = good_problem();
+    let run = |case: &str, problem: &Value| {
+        let p = write(&dir, &format!("{case}.json"), &problem.to_string());
+        let q = write(&dir, "paths.json", &good_paths().to_string());
+        let out = ksurv(&["eval", &p, &q], &[]);
+        assert_eq!(out.status.code(), Some(2), "{case}");
+        let err = String::from_utf8(out.stderr).expect("UTF-8");
+        assert_eq!(err.lines().count(), 1, "{case}: {err:?}");
+        assert!(
+            !err.trim_end().chars().any(char::is_control),
+            "{case}: control characters in {err:?}"
+        );
+        err
+    };
+    let err = run(
+        "escape",
+        &serde_json::from_str(&with(
+            g.clone(),
+            "/traps/model",
+            json!("\u{1b}[2J\u{7}title"),
+        ))
+        .unwrap(),
+    );
+    assert!(
+        err.contains("unknown model `\\u{1b}[2J\\u{7}title`"),
+        "{err}"
+    );
+    let err = run(
+        "long-model",
+        &serde_json::from_str(&with(g.clone(), "/traps/model", json!("d".repeat(100_000))))
+            .unwrap(),
+    );
+    assert!(err.contains(&format!("`{}...`", "d".repeat(40))), "{err}");
+    assert!(err.len() < 400, "{} bytes", err.len());
+    let mut long_key = g.clone();
+    long_key["k".repeat(100_000)] = json!(1);
+    let err = run("long-key", &long_key);
+    assert!(err.len() < 400, "{} bytes", err.len());
+    assert_eq!(err.matches("kkkkkkkkkk").count(), 12, "named once: {err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -2,7 +2,13 @@
 //!
 //! Every error that bad input can cause is an [`Error::Input`]: it names the file (or `<flags>`,
 //! `<inline>`), the field or line, and what is wrong, so that the binary can print one
-//! `error:` line and exit 2. Nothing in the library panics on bad input.
+//! `error:` line and exit 2. Reading problems and maps, the builder and the [`Problem`] methods
+//! return errors for bad input; a few lower-level functions that take data already checked
+//! (such as [`Graph::from_edges`] and `ExactEvaluator::set_path`) assume it valid and say so in
+//! their docs.
+//!
+//! [`Problem`]: crate::Problem
+//! [`Graph::from_edges`]: crate::graph::Graph::from_edges
 
 use std::fmt;
 
@@ -45,15 +51,15 @@ impl Error {
         field: impl fmt::Display,
         message: impl fmt::Display,
     ) -> Self {
-        let field = field.to_string();
+        let field = safe(&field.to_string(), MAX_FIELD);
         Error::Input {
-            file: file.to_string(),
+            file: safe(&file.to_string(), usize::MAX),
             location: if field.is_empty() {
                 String::new()
             } else {
                 format!("{field}: ")
             },
-            message: message.to_string(),
+            message: safe_message(&message.to_string()),
         }
     }
 
@@ -64,6 +70,48 @@ impl Error {
             source,
         }
     }
+}
+
+/// Longest field path an error prints, in characters.
+const MAX_FIELD: usize = 120;
+/// Longest quoted (`` `…` ``) stretch an error message prints, in characters.
+const MAX_QUOTED: usize = 40;
+/// Longest error message, in characters.
+const MAX_MESSAGE: usize = 1000;
+
+/// `text` with control characters (C0, DEL, C1) written as `\u{…}` escapes, so that an error
+/// cannot drive a terminal, cut to `max` characters (then `...`).
+fn safe(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == max {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.push_str(&c.escape_unicode().to_string());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// An error message made safe to print: [`safe`], with every stretch quoted in backticks cut to
+/// [`MAX_QUOTED`] characters, and the whole to [`MAX_MESSAGE`].
+fn safe_message(message: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in message.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        // Odd parts lie between backticks.
+        out.push_str(&safe(
+            part,
+            if i % 2 == 1 { MAX_QUOTED } else { MAX_MESSAGE },
+        ));
+    }
+    safe(&out, MAX_MESSAGE)
 }
 
 /// At most 40 printable ASCII characters of `text`, others as `?`, for quoting input in errors

@@ -1,8 +1,10 @@
 //! Computing k-survivability (paper section III): the survivor distribution of a list of paths.
 //!
-//! Three methods sit behind [`evaluate`]:
+//! Five methods sit behind [`evaluate`]:
 //! * [`exact`]: signatures + zeta/Möbius transform (fixed traps) or a DP over blocked masks
 //!   (variable traps); incremental, for the planner. Up to [`MAX_EXACT_PATHS`] paths.
+//! * [`lattice`]: exact under lists of models and soft hazards, over the lattice of how many
+//!   robots of each distinct path are alive.
 //! * [`inclusion_exclusion`]: the paper's formula, literally, for fidelity and cross-checks.
 //! * [`window`]: exact along a sweep of the paths, for many distinct paths whose traps each
 //!   reach few of them.

@@ -2,8 +2,9 @@
 //! write vertices in the map's own notation (grid cells, world metres, `[lon, lat]`).
 //!
 //! Each format lives in its own file and only produces a `Map`; the core (traps, evaluation,
-//! planning) sees nothing but the graph. Adding a reader means adding a file here and one arm in
-//! [`load`].
+//! planning) sees nothing but the graph. Adding a reader means its file here, a [`MapSource`]
+//! variant with its arm in [`load`], the `map` field's parsing in `problem/json.rs` (and a
+//! builder method), and a [`MapKind`] if its vertices have a notation of their own.
 
 pub mod explicit;
 pub mod grid;

@@ -152,7 +152,9 @@ pub struct Prepared {
 
 /// Runs the generation phase of [`plan`] (same seeding, same candidates).
 ///
-/// Errors when `n` exceeds the exact evaluator's limit or a goal is unreachable.
+/// Errors when `max_routes` is outside `1..=`[`MAX_EXACT_PATHS`](crate::eval::MAX_EXACT_PATHS),
+/// when the paper's local search is asked for more robots than that, or when a goal is
+/// unreachable.
 ///
 /// ```
 /// use ksurv::plan::heuristic::{plan, plan_prepared, prepare, HeuristicOptions};

@@ -145,10 +145,8 @@ pub(super) fn allow_keys(
             return Err(Error::input(
                 file,
                 join(field, k),
-                format!(
-                    "unknown field `{k}` (expected one of: {})",
-                    allowed.join(", ")
-                ),
+                // The field path ends with the key: it is not quoted twice.
+                format!("unknown field (expected one of: {})", allowed.join(", ")),
             ));
         }
     }
