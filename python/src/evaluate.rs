@@ -133,6 +133,20 @@ fn method_of(
     samples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Method> {
+    let given = |x: Option<&Bound<'_, PyAny>>| x.is_some_and(|x| !x.is_none());
+    if method != "monte-carlo" {
+        // As `ksurv eval`: Monte Carlo's settings with another method are refused, not
+        // dropped (the default method's fallback has fixed settings).
+        for (name, x) in [("samples", samples), ("seed", seed)] {
+            if given(x) {
+                return Err(value_error(
+                    OPTIONS,
+                    name,
+                    "applies to method=\"monte-carlo\" only",
+                ));
+            }
+        }
+    }
     let samples = match samples {
         Some(s) if !s.is_none() => args::uint(s, OPTIONS, "samples")?,
         _ => 100_000,

@@ -73,7 +73,8 @@ def test_monte_carlo(demo, demo_plan):
 def test_evaluation_equals_the_cli(cli, tmp_path, demo, demo_plan, method, flags):
     plan_file = tmp_path / "plan.json"
     plan_file.write_text(demo_plan.to_json())
-    ev = ksurv.evaluate(demo, demo_plan.paths, k=2, method=method, samples=20_000, seed=5)
+    mc = dict(samples=20_000, seed=5) if method == "monte-carlo" else {}
+    ev = ksurv.evaluate(demo, demo_plan.paths, k=2, method=method, **mc)
     code, out, err = cli("eval", DEMO, plan_file, "-k", 2, *flags)
     assert code == 0, err
     assert ev.to_json() == out
@@ -114,6 +115,9 @@ def test_bad_paths_raise_value_error(demo, demo_plan, change, message):
         (dict(method="monte-carlo", samples=0), "<flags>: --samples: must be at least 1"),
         (dict(method="monte-carlo", samples=-5), "<options>: samples: -5 is not a non-negative integer"),
         (dict(method="monte-carlo", seed="x"), "<options>: seed: 'x' is not a non-negative integer"),
+        # Monte Carlo's settings with another method are refused, as by `ksurv eval`.
+        (dict(samples=5), '<options>: samples: applies to method="monte-carlo" only'),
+        (dict(method="inclusion-exclusion", seed=5), '<options>: seed: applies to method="monte-carlo" only'),
     ],
 )
 def test_bad_evaluation_options_raise_value_error(demo, demo_plan, options, message):

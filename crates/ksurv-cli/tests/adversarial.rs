@@ -919,19 +919,13 @@ fn start_equal_to_goal() {
             "{traps}: {d:?}"
         );
         assert!((0.0..1.0).contains(&s), "{traps}: {s}");
-        for method in ["inclusion-exclusion", "monte-carlo"] {
-            expect_ok(
-                traps,
-                &[
-                    "eval",
-                    &problem,
-                    &paths,
-                    "--method",
-                    method,
-                    "--samples",
-                    "1000",
-                ],
-            );
+        for method in [
+            &["inclusion-exclusion"][..],
+            &["monte-carlo", "--samples", "1000"],
+        ] {
+            let mut args = vec!["eval", problem.as_str(), paths.as_str(), "--method"];
+            args.extend_from_slice(method);
+            expect_ok(traps, &args);
         }
         for method in ["heuristic", "exact"] {
             let plan = expect_ok(

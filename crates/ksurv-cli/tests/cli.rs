@@ -545,3 +545,58 @@ fn error_lines_are_safe_and_short() {
     assert_eq!(err.matches("kkkkkkkkkk").count(), 12, "named once: {err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A flag is applied or refused: Monte Carlo's `--samples` and `--seed` with another method,
+/// `--node-limit` without the complete search, `--penalty-factor` with another generator.
+#[test]
+fn flags_for_another_method_are_refused() {
+    let dir = temp_dir("refused-flags");
+    let p = write(&dir, "p.json", &good_problem().to_string());
+    let q = write(&dir, "q.json", &good_paths().to_string());
+    for (flag, value) in [("--samples", "5"), ("--seed", "5")] {
+        for method in [
+            &[][..],
+            &["--method", "exact"],
+            &["--method", "inclusion-exclusion"],
+        ] {
+            let mut args = vec!["eval", p.as_str(), q.as_str(), flag, value];
+            args.extend_from_slice(method);
+            expect_input_error(flag, &args, &["<flags>", flag, "--method monte-carlo only"]);
+        }
+    }
+    expect_input_error(
+        "node-limit",
+        &["plan", &p, "--node-limit", "5"],
+        &["<flags>: --node-limit: applies to --method exact only"],
+    );
+    expect_input_error(
+        "penalty-factor",
+        &[
+            "plan",
+            &p,
+            "--generate",
+            "random-tree",
+            "--penalty-factor",
+            "3",
+        ],
+        &["<flags>: --penalty-factor: applies to --generate penalty only, not random-tree"],
+    );
+    // Applied where they belong.
+    let mc = eval_ok(&[
+        "eval",
+        &p,
+        &q,
+        "--method",
+        "monte-carlo",
+        "--samples",
+        "500",
+        "--seed",
+        "5",
+    ]);
+    assert_eq!(mc["exact"], json!(false));
+    let out = ksurv(&["plan", &p, "--penalty-factor", "3"], &[]);
+    assert!(out.status.success());
+    let plan: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(plan["method"]["penalty_factor"], json!(3.0));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -8,6 +8,9 @@ use ksurv::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Monte Carlo samples without `--samples`.
+const DEFAULT_SAMPLES: u64 = 100_000;
+
 /// Evaluation methods.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum EvalMethod {
@@ -29,16 +32,17 @@ pub struct EvalArgs {
     /// Evaluation method.
     #[arg(long, value_enum, default_value = "exact")]
     pub method: EvalMethod,
-    /// Monte Carlo sample count (at most 1e9).
-    #[arg(long, default_value_t = 100_000)]
-    pub samples: u64,
+    /// Monte Carlo sample count (at most 1e9) [default: 100000]; with --method monte-carlo
+    /// only.
+    #[arg(long)]
+    pub samples: Option<u64>,
     /// Monte Carlo: stop drawing samples after this many seconds and report those drawn so far
     /// (their count is in the output's `method.samples`).
     #[arg(long)]
     pub time_limit: Option<f64>,
-    /// Monte Carlo seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Monte Carlo seed [default: 1]; with --method monte-carlo only.
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Overrides the problem's k.
     #[arg(long, short = 'k')]
     pub k: Option<usize>,
@@ -50,6 +54,26 @@ pub struct EvalArgs {
 /// Runs `ksurv eval`.
 pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let time_limit = common::time_limit(a.time_limit)?;
+    if !matches!(a.method, EvalMethod::MonteCarlo) {
+        // The default method's Monte Carlo fallback has fixed settings, so that its figure does
+        // not depend on flags meant for another method.
+        let fallback = format!(
+            "applies to --method monte-carlo only (the default method's Monte Carlo fallback \
+             draws {} samples with seed {})",
+            ksurv::eval::FALLBACK_SAMPLES,
+            ksurv::eval::FALLBACK_SEED
+        );
+        for (flag, given) in [
+            ("--samples", a.samples.is_some()),
+            ("--seed", a.seed.is_some()),
+        ] {
+            if given {
+                return Err(Error::input("<flags>", flag, &fallback).into());
+            }
+        }
+    }
+    let samples = a.samples.unwrap_or(DEFAULT_SAMPLES);
+    let seed = a.seed.unwrap_or(1);
     if time_limit.is_some() && !matches!(a.method, EvalMethod::MonteCarlo) {
         return Err(Error::input(
             "<flags>",
@@ -72,7 +96,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         (EvalMethod::MonteCarlo, Some(t)) => {
             let fs = forbids(traps, g, &paths);
             let deadline = std::time::Instant::now() + t;
-            let est = monte_carlo::estimate_until(traps, &fs, a.samples, a.seed, Some(deadline))?;
+            let est = monte_carlo::estimate_until(traps, &fs, samples, seed, Some(deadline))?;
             stopped = Some((est.samples, t));
             Evaluation {
                 survival: fs.iter().map(|f| traps.survival(f)).collect(),
@@ -85,10 +109,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
             let method = match method {
                 EvalMethod::Exact => Method::Exact,
                 EvalMethod::InclusionExclusion => Method::InclusionExclusion,
-                EvalMethod::MonteCarlo => Method::MonteCarlo {
-                    samples: a.samples,
-                    seed: a.seed,
-                },
+                EvalMethod::MonteCarlo => Method::MonteCarlo { samples, seed },
             };
             evaluate(traps, g, &paths, k, method)?
         }
@@ -99,17 +120,17 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
             ksurv::report::MonteCarloMethod {
                 name: "monte-carlo",
                 samples: drawn,
-                samples_requested: a.samples,
-                seed: a.seed,
-                stopped_early: drawn < a.samples,
+                samples_requested: samples,
+                seed,
+                stopped_early: drawn < samples,
                 time_limit: t.as_secs_f64(),
             },
         ));
-        if drawn < a.samples {
+        if drawn < samples {
             output::note!(
                 "note: monte-carlo stopped at the time limit of {} s after {drawn} of {} samples",
                 t.as_secs_f64(),
-                a.samples
+                samples
             );
         }
     }

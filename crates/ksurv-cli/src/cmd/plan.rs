@@ -8,6 +8,7 @@ use clap::{Args, ValueEnum};
 use ksurv::plan::generate::Generator;
 use ksurv::plan::heuristic::{HeuristicOptions, DEFAULT_MAX_ROUTES};
 use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
+use ksurv::plan::names::DEFAULT_PENALTY_FACTOR;
 use ksurv::plan::select::Selector;
 use ksurv::plan::Planner;
 use ksurv::problem::{read_json, Problem};
@@ -351,9 +352,10 @@ pub struct PlanArgs {
     /// Candidate generator.
     #[arg(long, value_enum, default_value = "penalty")]
     pub generate: Generator,
-    /// Edge-length multiplier of the penalty generator.
-    #[arg(long, default_value_t = 2.0)]
-    pub penalty_factor: f64,
+    /// Edge-length multiplier of the penalty generator [default: 2]; with --generate penalty
+    /// only.
+    #[arg(long)]
+    pub penalty_factor: Option<f64>,
     /// Initial selection.
     #[arg(long, value_enum, default_value = "first-n")]
     pub select: Selector,
@@ -397,13 +399,28 @@ pub struct PlanArgs {
 /// Heuristic options from the flags, validated.
 pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     let flags = "<flags>";
-    if !(a.penalty_factor.is_finite() && a.penalty_factor > 1.0) {
+    let penalty_factor = match (a.generate, a.penalty_factor) {
+        (Generator::Penalty { .. }, f) => f.unwrap_or(DEFAULT_PENALTY_FACTOR),
+        (g, Some(_)) => {
+            return Err(Error::input(
+                flags,
+                "--penalty-factor",
+                format!("applies to --generate penalty only, not {}", g.name()),
+            )
+            .into())
+        }
+        (_, None) => DEFAULT_PENALTY_FACTOR,
+    };
+    if !(penalty_factor.is_finite() && penalty_factor > 1.0) {
         return Err(Error::input(
             flags,
             "--penalty-factor",
-            format!("{} must be a number greater than 1", a.penalty_factor),
+            format!("{penalty_factor} must be a number greater than 1"),
         )
         .into());
+    }
+    if a.node_limit.is_some() && !matches!(a.method, PlanMethod::Exact) {
+        return Err(Error::input(flags, "--node-limit", "applies to --method exact only").into());
     }
     if a.candidates == 0 {
         return Err(Error::input(flags, "--candidates", "must be at least 1").into());
@@ -423,7 +440,7 @@ pub fn heuristic_options(a: &PlanArgs) -> anyhow::Result<HeuristicOptions> {
     Ok(HeuristicOptions {
         generate: match a.generate {
             Generator::Penalty { .. } => Generator::Penalty {
-                factor: a.penalty_factor,
+                factor: penalty_factor,
             },
             g => g,
         },
