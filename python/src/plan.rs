@@ -18,9 +18,6 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-/// Longest `time_limit` accepted, in seconds, as `ksurv plan --time-limit`.
-const MAX_TIME_LIMIT_S: f64 = 1e9;
-
 /// The options of `Problem.plan` as Python gave them.
 pub struct RawOptions<'a, 'py> {
     pub k: Option<&'a Bound<'py, PyAny>>,
@@ -53,25 +50,12 @@ where
     s.parse::<T>().map_err(|e| value_error(OPTIONS, field, e))
 }
 
-/// `time_limit` in seconds: positive, finite and at most [`MAX_TIME_LIMIT_S`].
+/// `time_limit` in seconds, checked as `ksurv plan --time-limit` ([`ksurv::plan::time_limit`]).
 pub fn time_limit(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
     let Some(t) = args::opt_float(obj, OPTIONS, "time_limit")? else {
         return Ok(None);
     };
-    if !(t.is_finite() && t > 0.0) {
-        return Err(value_error(
-            OPTIONS,
-            "time_limit",
-            format!("{t} must be a positive number of seconds"),
-        ));
-    }
-    if t > MAX_TIME_LIMIT_S {
-        return Err(value_error(
-            OPTIONS,
-            "time_limit",
-            format!("{t} is over the limit of {MAX_TIME_LIMIT_S:e} seconds"),
-        ));
-    }
+    ksurv::plan::time_limit(t, OPTIONS, "time_limit").map_err(value_error_of)?;
     Ok(Some(t))
 }
 

@@ -185,6 +185,7 @@ def test_time_limit(demo):
         (dict(time_limit=0), "<options>: time_limit: 0 must be a positive number of seconds"),
         (dict(time_limit=float("inf")), "<options>: time_limit: inf must be a positive number of seconds"),
         (dict(time_limit=2e9), "<options>: time_limit: 2000000000 is over the limit of 1e9 seconds"),
+        (dict(time_limit=1e-300), "<options>: time_limit: 1e-300 is below the clock's resolution of 1e-9 seconds"),
     ],
 )
 def test_bad_options_raise_value_error(small, options, message):

@@ -581,6 +581,24 @@ fn flags_for_another_method_are_refused() {
         ],
         &["<flags>: --penalty-factor: applies to --generate penalty only, not random-tree"],
     );
+    // A time limit below the clock's resolution is refused; a tiny one stops Monte Carlo after
+    // its first chunk.
+    expect_input_error(
+        "tiny-time-limit",
+        &["plan", &p, "--time-limit", "1e-300"],
+        &["<flags>: --time-limit: 1e-300 is below the clock's resolution of 1e-9 seconds"],
+    );
+    let mc = eval_ok(&[
+        "eval",
+        &p,
+        &q,
+        "--method",
+        "monte-carlo",
+        "--time-limit",
+        "1e-9",
+    ]);
+    assert_eq!(mc["method"]["samples"], json!(16384), "{}", mc["method"]);
+    assert_eq!(mc["method"]["stopped_early"], json!(true));
     // Applied where they belong.
     let mc = eval_ok(&[
         "eval",

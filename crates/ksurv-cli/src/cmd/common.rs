@@ -16,30 +16,12 @@ pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// Longest `--time-limit` accepted, in seconds (about 31 years): beyond it a deadline could
-/// overflow the clock.
-pub const MAX_TIME_LIMIT_S: f64 = 1e9;
-
-/// `--time-limit SECONDS` as a duration: positive, finite and at most [`MAX_TIME_LIMIT_S`].
+/// `--time-limit SECONDS` as a duration, checked by [`ksurv::plan::time_limit`].
 pub fn time_limit(t: Option<f64>) -> anyhow::Result<Option<Duration>> {
-    let Some(t) = t else { return Ok(None) };
-    if !(t.is_finite() && t > 0.0) {
-        return Err(Error::input(
-            "<flags>",
-            "--time-limit",
-            format!("{t} must be a positive number of seconds"),
-        )
-        .into());
-    }
-    if t > MAX_TIME_LIMIT_S {
-        return Err(Error::input(
-            "<flags>",
-            "--time-limit",
-            format!("{t} is over the limit of {MAX_TIME_LIMIT_S:e} seconds"),
-        )
-        .into());
-    }
-    Ok(Some(Duration::from_secs_f64(t)))
+    Ok(
+        t.map(|t| ksurv::plan::time_limit(t, "<flags>", "--time-limit"))
+            .transpose()?,
+    )
 }
 
 /// Loads a problem file, with `k` overridden when given.

@@ -211,7 +211,14 @@ pub fn estimate_until(
     let per_batch = CHUNKS_PER_THREAD * rayon::current_num_threads().max(1) as u64;
     let mut done = 0;
     while done < chunks {
-        let end = chunks.min(done + per_batch);
+        // Under a deadline the first batch is one chunk, so that a limit shorter than a batch
+        // stops after it.
+        let batch_len = if done == 0 && deadline.is_some() {
+            1
+        } else {
+            per_batch
+        };
+        let end = chunks.min(done + batch_len);
         let batch = (done..end)
             .into_par_iter()
             .fold(

@@ -25,8 +25,8 @@ use std::path::Path;
 /// before anything is allocated for them.
 pub const MAX_CELLS: usize = 1 << 22;
 /// Largest number of vertices of a non-grid map (explicit graphs; OSM maps, also after
-/// `spacing` densification): 2^23, so that the worst case of each fits in about 2 GB (README,
-/// "Limits"). Grids are bounded by [`MAX_CELLS`].
+/// `spacing` densification): 2^23, so that the worst case of each fits in about 2 GB
+/// (`docs/LIMITS.md`, "Size limits"). Grids are bounded by [`MAX_CELLS`].
 pub const MAX_VERTICES: usize = 1 << 23;
 
 /// A loaded map: the free-space graph and how its vertices are named.

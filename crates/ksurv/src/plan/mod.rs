@@ -36,4 +36,5 @@ mod team;
 #[cfg(test)]
 mod test_grids;
 
+pub use options::{time_limit, MAX_TIME_LIMIT_S};
 pub use run::{heuristic_method, plan_report, Planned, Planner, INCUMBENT_SHARE};

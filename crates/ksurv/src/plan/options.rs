@@ -1,9 +1,44 @@
-//! Checking the heuristic planner's options before planning ([`HeuristicOptions::validate`]).
+//! Checking the planners' options before planning ([`HeuristicOptions::validate`], and
+//! [`time_limit`] for every front-end).
 
 use super::generate::Generator;
 use super::heuristic::HeuristicOptions;
 use crate::eval::MAX_EXACT_PATHS;
 use crate::{Error, Result};
+use std::time::Duration;
+
+/// Longest time limit accepted, in seconds (about 31 years): beyond it a deadline could
+/// overflow the clock.
+pub const MAX_TIME_LIMIT_S: f64 = 1e9;
+
+/// A time limit given in seconds, checked: finite, at least the clock's resolution of 1 ns and at
+/// most [`MAX_TIME_LIMIT_S`]. Errors name `source` and `field` (a front-end's own names, such as
+/// `<flags>` and `--time-limit`).
+///
+/// ```
+/// use ksurv::plan::time_limit;
+/// assert_eq!(time_limit(0.5, "<flags>", "--time-limit").unwrap().as_millis(), 500);
+/// let e = time_limit(1e-300, "<options>", "time_limit").unwrap_err();
+/// assert_eq!(e.to_string(), "<options>: time_limit: 1e-300 is below the clock's resolution of 1e-9 seconds");
+/// ```
+pub fn time_limit(seconds: f64, source: &str, field: &str) -> Result<Duration> {
+    let t = seconds;
+    let bad = |m: String| Err(Error::input(source, field, m));
+    if !(t.is_finite() && t > 0.0) {
+        return bad(format!("{t} must be a positive number of seconds"));
+    }
+    if t < 1e-9 {
+        return bad(format!(
+            "{t:e} is below the clock's resolution of 1e-9 seconds"
+        ));
+    }
+    if t > MAX_TIME_LIMIT_S {
+        return bad(format!(
+            "{t} is over the limit of {MAX_TIME_LIMIT_S:e} seconds"
+        ));
+    }
+    Ok(Duration::from_secs_f64(t))
+}
 
 /// The source named in the errors of [`HeuristicOptions::validate`].
 const SOURCE: &str = "<options>";
