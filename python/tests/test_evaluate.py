@@ -112,7 +112,7 @@ def test_bad_paths_raise_value_error(demo, demo_plan, change, message):
     [
         (dict(method="guess"), "<options>: method: unknown method `guess` (expected one of: exact, inclusion-exclusion, monte-carlo)"),
         (dict(k=6), "<options>: k: k = 6 is outside 1..5"),
-        (dict(method="monte-carlo", samples=0), "<flags>: --samples: must be at least 1"),
+        (dict(method="monte-carlo", samples=0), "<options>: samples: must be at least 1"),
         (dict(method="monte-carlo", samples=-5), "<options>: samples: -5 is not a non-negative integer"),
         (dict(method="monte-carlo", seed="x"), "<options>: seed: 'x' is not a non-negative integer"),
         # Monte Carlo's settings with another method are refused, as by `ksurv eval`.

@@ -103,7 +103,24 @@ fn limits(r: anyhow::Result<ExitCode>, file: &str, field: &str) -> anyhow::Resul
     })
 }
 
+/// The library's words for a method, and the CLI flag that selects it.
+const HINTS: [(&str, &str); 3] = [
+    ("use the monte-carlo method", "use --method monte-carlo"),
+    ("use the exact method", "use --method exact"),
+    (
+        "plan it with the heuristic",
+        "plan it without --method exact",
+    ),
+];
+
 fn main() -> ExitCode {
+    // SIGINT, SIGTERM, SIGHUP: remove the temporary files of writes in progress (the file being
+    // replaced stays as it was), then exit with 130. If the handler cannot be installed, the
+    // signals keep their default action and the next write sweeps what they leave.
+    let _ = ctrlc::set_handler(|| {
+        cmd::output::remove_temporaries();
+        std::process::exit(130);
+    });
     match run() {
         Ok(code) => code,
         Err(e) => {
@@ -124,6 +141,11 @@ fn main() -> ExitCode {
             }
             // ksurv's own errors are escaped where they are made; this also covers the others
             // (clap's, the OS's), so that no error line can drive a terminal.
+            // The library names its methods in words; the CLI's hints name the flags, here
+            // and nowhere else.
+            let msg = HINTS
+                .iter()
+                .fold(msg, |m, (words, flag)| m.replace(words, flag));
             let line: String = msg
                 .replace('\n', " ")
                 .chars()

@@ -618,3 +618,57 @@ fn flags_for_another_method_are_refused() {
     assert_eq!(plan["method"]["penalty_factor"], json!(3.0));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Nothing left behind: a write sweeps the temporary files of dead ksurv processes from its
+/// folder (kill -9 runs no handler) and keeps those of running ones; SIGTERM mid-plan ends the
+/// process with 130 and leaves no temporary file.
+#[test]
+fn temporary_files_are_swept_and_removed_on_signals() {
+    let dir = temp_dir("temporaries");
+    let p = write(&dir, "p.json", &good_problem().to_string());
+    // A process that has exited: its pid names no running process.
+    let mut child = Command::new("true").spawn().expect("true");
+    let dead = child.id();
+    child.wait().unwrap();
+    let stale = dir.join(format!(".plan.json.ksurv-{dead}-0.tmp"));
+    let live = dir.join(format!(".plan.json.ksurv-{}-0.tmp", std::process::id()));
+    std::fs::write(&stale, "left by kill -9").unwrap();
+    std::fs::write(&live, "being written").unwrap();
+    let out_file = dir.join("plan.json");
+    let out = ksurv(&["plan", &p, "--out", out_file.to_str().unwrap()], &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!stale.exists(), "the dead process's temporary file stays");
+    assert!(
+        live.exists(),
+        "a running process's temporary file was removed"
+    );
+    std::fs::remove_file(&live).unwrap();
+
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/demo-problem.json");
+    let target = dir.join("long.json");
+    let child = Command::new(env!("CARGO_BIN_EXE_ksurv"))
+        .args(["plan", demo, "--time-limit", "30", "--out"])
+        .arg(&target)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("run ksurv");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // SAFETY: kill(2) on the child's pid, which has not been waited for.
+    let sent = unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    assert_eq!(sent, 0);
+    let status = child.wait_with_output().unwrap().status;
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .filter(|n| n.to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    assert!(!target.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -73,6 +73,15 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let samples = a.samples.unwrap_or(DEFAULT_SAMPLES);
+    let max = monte_carlo::MAX_SAMPLES;
+    if samples == 0 || samples > max {
+        let why = if samples == 0 {
+            "must be at least 1".to_string()
+        } else {
+            format!("{samples} is over the limit of {max}")
+        };
+        return Err(Error::input("<flags>", "--samples", why).into());
+    }
     let seed = a.seed.unwrap_or(1);
     if time_limit.is_some() && !matches!(a.method, EvalMethod::MonteCarlo) {
         return Err(Error::input(

@@ -12,7 +12,7 @@ use ksurv::Error;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Mutex, PoisonError};
 
 /// Writes `text` to stdout; a closed pipe drops it silently.
 pub fn stdout(text: &str) -> anyhow::Result<()> {
@@ -127,6 +127,59 @@ fn folder(path: &Path) -> PathBuf {
     }
 }
 
+/// The temporary files being written now, removed by [`remove_temporaries`] when a signal ends
+/// the process.
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes the temporary files being written; called on SIGINT, SIGTERM and SIGHUP before the
+/// process exits, so that an interrupted `--out` write leaves nothing behind.
+pub fn remove_temporaries() {
+    let list = TEMPORARIES.lock().unwrap_or_else(PoisonError::into_inner);
+    for p in list.iter() {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+fn register(temp: &Path, add: bool) {
+    let mut list = TEMPORARIES.lock().unwrap_or_else(PoisonError::into_inner);
+    if add {
+        list.push(temp.to_path_buf());
+    } else {
+        list.retain(|p| p != temp);
+    }
+}
+
+/// Removes the temporary files that dead ksurv processes left in `dir` (`kill -9` runs no
+/// handler): names `.NAME.ksurv-PID-N.tmp` whose PID is not a running process. Only where
+/// `/proc` tells which processes run (Linux); elsewhere nothing is removed.
+fn sweep(dir: &Path) {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let me = std::process::id();
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(pid) = stale_pid(name) else { continue };
+        if pid != me && !proc.join(pid.to_string()).exists() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// The PID in a temporary name `.NAME.ksurv-PID-N.tmp`, if `name` is one.
+fn stale_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (_, tail) = rest.rsplit_once(".ksurv-")?;
+    let (pid, n) = tail.split_once('-')?;
+    n.parse::<u64>().ok()?;
+    pid.parse().ok()
+}
+
 /// A fresh hidden name next to `path`, unique to this process.
 fn temp_name(path: &Path) -> PathBuf {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
@@ -150,7 +203,9 @@ pub fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if old.as_ref().is_some_and(|m| !m.is_file() && !m.is_dir()) {
         return std::fs::write(&target, bytes).map_err(io);
     }
+    sweep(&folder(&target));
     let temp = temp_name(&target);
+    register(&temp, true);
     let result = (|| {
         let mut f = std::fs::File::create(&temp)?;
         f.write_all(bytes)?;
@@ -164,5 +219,27 @@ pub fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if result.is_err() {
         let _ = std::fs::remove_file(&temp);
     }
+    register(&temp, false);
     result.map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_are_recognised() {
+        let t = temp_name(Path::new("dir/plan.json"));
+        let name = t.file_name().unwrap().to_str().unwrap();
+        assert_eq!(stale_pid(name), Some(std::process::id()));
+        assert_eq!(stale_pid(".a.b.ksurv-123-4.tmp"), Some(123));
+        for other in [
+            "plan.json",
+            ".plan.json.tmp",
+            ".x.ksurv-12.tmp",
+            ".x.ksurv-a-1.tmp",
+        ] {
+            assert_eq!(stale_pid(other), None, "{other}");
+        }
+    }
 }

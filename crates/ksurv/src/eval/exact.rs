@@ -134,7 +134,7 @@ impl<'m> ExactEvaluator<'m> {
         let n = weights.len();
         if n > MAX_EXACT_PATHS {
             return Err(Error::Limit(format!(
-                "exact evaluation supports at most {MAX_EXACT_PATHS} paths, got n = {n}; use --method monte-carlo"
+                "exact evaluation supports at most {MAX_EXACT_PATHS} paths, got n = {n}; use the monte-carlo method"
             )));
         }
         let empty = Arc::new(model.empty_forbid());

@@ -92,13 +92,13 @@ fn survive_k_checked(model: &dyn Model, fs: &[&Forbid], k: usize) -> Result<f64>
     }
     if n > MAX_EXACT_PATHS {
         return Err(Error::Limit(format!(
-            "inclusion-exclusion supports at most {MAX_EXACT_PATHS} paths (its cache has 2^n entries), got n = {n}; use --method monte-carlo"
+            "inclusion-exclusion supports at most {MAX_EXACT_PATHS} paths (its cache has 2^n entries), got n = {n}; use the monte-carlo method"
         )));
     }
     let c = binomial(n, k);
     if c > 24 {
         return Err(Error::Limit(format!(
-            "inclusion-exclusion for n = {n}, k = {k} needs 2^{c} terms (more than 2^24); use --method exact"
+            "inclusion-exclusion for n = {n}, k = {k} needs 2^{c} terms (more than 2^24); use the exact method"
         )));
     }
     let combs: Vec<u64> = (0u64..1 << n)
@@ -140,7 +140,7 @@ pub fn check(n: usize) -> Result<()> {
     let t = terms(n);
     if t > MAX_TERMS {
         return Err(Error::Limit(format!(
-            "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use --method exact (up to 24 paths) or monte-carlo",
+            "inclusion-exclusion for n = {n} needs {} terms (more than 2^24); use the exact method (up to 24 paths) or monte-carlo",
             if t >= u128::MAX / 4 {
                 "astronomically many".to_string()
             } else {

@@ -148,12 +148,12 @@ pub fn estimate_until(
 ) -> Result<Estimate> {
     let n = fs.len();
     if samples == 0 {
-        return Err(Error::input("<flags>", "--samples", "must be at least 1"));
+        return Err(Error::input("<options>", "samples", "must be at least 1"));
     }
     if samples > MAX_SAMPLES {
         return Err(Error::input(
-            "<flags>",
-            "--samples",
+            "<options>",
+            "samples",
             format!("{samples} is over the limit of {MAX_SAMPLES}"),
         ));
     }
