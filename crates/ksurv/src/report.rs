@@ -78,6 +78,8 @@ pub struct HeuristicMethod {
     /// The time limit in seconds, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_limit: Option<f64>,
+    /// The longest subpath (in vertices) one shortening move replaces.
+    pub window: usize,
 }
 
 /// The complete search's settings and size.

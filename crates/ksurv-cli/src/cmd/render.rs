@@ -28,6 +28,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<ExitCode> {
     if a.pictures.svg.is_none() && a.pictures.png.is_none() && a.pictures.geojson.is_none() {
         return Err(Error::input("<flags>", "--svg/--png", "give at least one output file").into());
     }
+    if a.k.is_some() && a.plan.is_none() {
+        return Err(Error::input(
+            "<flags>",
+            "-k",
+            "applies with a plan or paths file only (it sets the k of the title's Survive_k)",
+        )
+        .into());
+    }
     let problem = common::load_problem(&a.problem, a.k)?;
     let (paths, report) = match &a.plan {
         Some(p) => {

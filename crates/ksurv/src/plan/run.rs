@@ -99,6 +99,7 @@ pub fn heuristic_method(o: &HeuristicOptions) -> HeuristicMethod {
         select: o.select.name(),
         stopped_early: None,
         time_limit: None,
+        window: o.window,
     }
 }
 
