@@ -316,7 +316,7 @@ impl Evaluation {
         self.report.exact
     }
 
-    /// `subset-transform`, `window-sweep`, `inclusion-exclusion` or `monte-carlo`.
+    /// `subset-transform`, `window-sweep`, `lattice`, `inclusion-exclusion` or `monte-carlo`.
     #[getter]
     fn evaluator(&self) -> &'static str {
         self.report.evaluator

@@ -254,7 +254,7 @@ impl Plan {
         self.report.exact
     }
 
-    /// The evaluator of the figures (`subset-transform`, `window-sweep`, `monte-carlo`).
+    /// The evaluator of the figures (`subset-transform`, `window-sweep`, `lattice`, `monte-carlo`).
     #[getter]
     fn evaluator(&self) -> &'static str {
         self.report.evaluator

@@ -294,7 +294,10 @@ fn every_eval_render_and_demo_flag_is_applied_or_refused() {
     let r = ksurv(&[base.as_slice(), &["--out", out.to_str().unwrap()]].concat());
     check("--out", r.status.success() && out.exists(), "written");
     let listed = flags_of("eval");
-    assert!(listed.contains("--samples") && listed.contains("--k"), "{listed:?}");
+    assert!(
+        listed.contains("--samples") && listed.contains("--k"),
+        "{listed:?}"
+    );
     let missing: Vec<&String> = listed
         .iter()
         .filter(|f| !checked.contains(f.as_str()))

@@ -157,7 +157,7 @@ pub struct Report {
     /// Are `survivability` and `distribution` exact? (`false`: a Monte Carlo estimate, with its
     /// `confidence_interval`.)
     pub exact: bool,
-    /// The evaluator that produced them: `subset-transform`, `window-sweep`,
+    /// The evaluator that produced them: `subset-transform`, `window-sweep`, `lattice`,
     /// `inclusion-exclusion` or `monte-carlo`.
     pub evaluator: &'static str,
 }

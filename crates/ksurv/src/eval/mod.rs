@@ -69,6 +69,9 @@ pub enum Evaluator {
     SubsetTransform,
     /// The window sweep of [`window`].
     WindowSweep,
+    /// The lattice of robots alive per distinct path ([`lattice`]), for lists of models and
+    /// soft hazards.
+    Lattice,
     /// The paper's inclusion–exclusion formula.
     InclusionExclusion,
     /// Monte Carlo sampling (not exact).
@@ -85,6 +88,7 @@ impl Evaluator {
         match self {
             Evaluator::SubsetTransform => "subset-transform",
             Evaluator::WindowSweep => "window-sweep",
+            Evaluator::Lattice => "lattice",
             Evaluator::InclusionExclusion => "inclusion-exclusion",
             Evaluator::MonteCarlo => "monte-carlo",
         }
@@ -233,7 +237,7 @@ fn exact_auto(
             })
             .collect();
         if n <= MAX_EXACT_PATHS && lattice::lattice_size(&sets, &weights).is_some() {
-            return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
+            return Ok((subset(distinct, weights)?, None, Evaluator::Lattice));
         }
         let est = monte_carlo::estimate(model, fs, FALLBACK_SAMPLES, FALLBACK_SEED)?;
         let ci = est.wilson(k);
