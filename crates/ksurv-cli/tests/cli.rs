@@ -634,6 +634,18 @@ fn temporary_files_are_swept_and_removed_on_signals() {
     let live = dir.join(format!(".plan.json.ksurv-{}-0.tmp", std::process::id()));
     std::fs::write(&stale, "left by kill -9").unwrap();
     std::fs::write(&live, "being written").unwrap();
+    // Both last written an hour ago (a dead process's file is swept only after 10 minutes).
+    let hour_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+    let fresh = dir.join(format!(".p.json.ksurv-{dead}-1.tmp"));
+    std::fs::write(&fresh, "a writer on another machine, just now").unwrap();
+    for f in [&stale, &live] {
+        std::fs::File::options()
+            .write(true)
+            .open(f)
+            .unwrap()
+            .set_modified(hour_ago)
+            .unwrap();
+    }
     let out_file = dir.join("plan.json");
     let out = ksurv(&["plan", &p, "--out", out_file.to_str().unwrap()], &[]);
     assert!(
@@ -646,7 +658,9 @@ fn temporary_files_are_swept_and_removed_on_signals() {
         live.exists(),
         "a running process's temporary file was removed"
     );
+    assert!(fresh.exists(), "a fresh temporary file was removed");
     std::fs::remove_file(&live).unwrap();
+    std::fs::remove_file(&fresh).unwrap();
 
     let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/demo-problem.json");
     let target = dir.join("long.json");

@@ -979,7 +979,7 @@ fn inclusion_exclusion_refuses_politely_past_its_term_limit() {
     assert!(matches!(err, Error::Limit(_)), "{err:?}");
     let msg = err.to_string();
     assert!(
-        msg.contains("n = 7") && msg.contains("2^24") && msg.contains("--method exact"),
+        msg.contains("n = 7") && msg.contains("2^24") && msg.contains("the exact method"),
         "{msg}"
     );
     // A single Survive_k past the limit is refused too, while small ones still work.

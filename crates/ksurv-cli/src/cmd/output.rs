@@ -150,8 +150,10 @@ fn register(temp: &Path, add: bool) {
 }
 
 /// Removes the temporary files that dead ksurv processes left in `dir` (`kill -9` runs no
-/// handler): names `.NAME.ksurv-PID-N.tmp` whose PID is not a running process. Only where
-/// `/proc` tells which processes run (Linux); elsewhere nothing is removed.
+/// handler): names `.NAME.ksurv-PID-N.tmp` whose PID is not a running process here and that
+/// were last written [`STALE_AFTER`] ago or more (a folder shared with other machines may hold
+/// a running writer's file under a PID this one does not know). Only where `/proc` tells which
+/// processes run (Linux); elsewhere nothing is removed.
 fn sweep(dir: &Path) {
     let proc = Path::new("/proc");
     if !proc.join("self").exists() {
@@ -165,11 +167,20 @@ fn sweep(dir: &Path) {
         let name = entry.file_name();
         let Some(name) = name.to_str() else { continue };
         let Some(pid) = stale_pid(name) else { continue };
-        if pid != me && !proc.join(pid.to_string()).exists() {
+        let old = entry
+            .metadata()
+            .and_then(|m| m.modified())
+            .ok()
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age >= STALE_AFTER);
+        if pid != me && old && !proc.join(pid.to_string()).exists() {
             let _ = std::fs::remove_file(entry.path());
         }
     }
 }
+
+/// How long a dead process's temporary file must have been left before a write sweeps it.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(600);
 
 /// The PID in a temporary name `.NAME.ksurv-PID-N.tmp`, if `name` is one.
 fn stale_pid(name: &str) -> Option<u32> {
