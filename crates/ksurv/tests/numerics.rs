@@ -139,3 +139,59 @@ fn monte_carlo_matches_exact_on_extreme_variable_discs() {
         }
     }
 }
+
+/// Monte Carlo past 4 096 distinct paths (it once refused them, so the default evaluation of
+/// many widely interacting paths had no fallback). A fan of 4 200 routes `s – v_i – t`, each
+/// through its own trap `{v_i}` of p = 0.05, plus a trap on the goal of p = 0.05 that every
+/// route meets: the number of arrivals is 0 with 0.05, else Binomial(4200, 0.95). Monte Carlo
+/// (explicitly, and as the default method's fallback) is within 5 standard errors of it.
+#[test]
+fn monte_carlo_takes_thousands_of_interacting_paths() {
+    use ksurv::eval::{evaluate, Evaluator, Method};
+    use ksurv::problem::Problem;
+    let m = 4200usize;
+    let mut vertices = vec![serde_json::json!([0.0, 0.0]), serde_json::json!([2.0, 0.0])];
+    let mut edges = Vec::new();
+    let mut traps = vec![serde_json::json!({"vertices": [1], "p": 0.05})];
+    for i in 0..m {
+        let v = 2 + i;
+        vertices.push(serde_json::json!([1.0, i as f64]));
+        edges.push(serde_json::json!([0, v]));
+        edges.push(serde_json::json!([v, 1]));
+        traps.push(serde_json::json!({"vertices": [v], "p": 0.05}));
+    }
+    let json = serde_json::json!({
+        "map": {"graph": {"vertices": vertices, "edges": edges}},
+        "traps": {"model": "fixed", "traps": traps},
+        "robots": {"count": m, "start": 0, "goal": 1}, "k": 1});
+    let problem = Problem::from_json(&json, std::path::Path::new("."), "fan").unwrap();
+    let paths: Vec<Vec<u32>> = (0..m as u32).map(|i| vec![0, 2 + i, 1]).collect();
+    // Pr(at least k arrive) = 0.95 · Pr(Binomial(m, 0.95) ≥ k), by a log-space pmf.
+    let ln_pmf = |j: usize| -> f64 {
+        let ln_choose: f64 = (1..=j).map(|i| ((m - j + i) as f64 / i as f64).ln()).sum();
+        ln_choose + j as f64 * 0.95f64.ln() + (m - j) as f64 * 0.05f64.ln()
+    };
+    let tail = |k: usize| 0.95 * (k..=m).map(|j| ln_pmf(j).exp()).sum::<f64>();
+    let g = &problem.map.graph;
+    let samples = 20_000u64;
+    let mc = evaluate(
+        &problem.traps,
+        g,
+        &paths,
+        1,
+        Method::MonteCarlo { samples, seed: 3 },
+    )
+    .unwrap();
+    let default = evaluate(&problem.traps, g, &paths, 1, Method::Exact).unwrap();
+    assert_eq!(default.evaluator, Evaluator::MonteCarlo, "the fallback");
+    for (ev, n) in [(&mc, samples as f64), (&default, 1e6)] {
+        for k in [3970, 3990, 4010] {
+            let (x, y) = (tail(k), ev.survive_k(k));
+            let sd = (x * (1.0 - x) / n).sqrt();
+            assert!(
+                (x - y).abs() <= 5.0 * sd + 1e-9,
+                "k {k}: exact {x}, Monte Carlo {y}"
+            );
+        }
+    }
+}

@@ -14,39 +14,66 @@ use std::sync::Arc;
 
 const CHUNK: u64 = 1 << 14;
 
-/// Most distinct paths Monte Carlo samples (its blocked sets are bitsets of this many bits, and
-/// each trap met stores one); any number of robots may share them.
-pub const MAX_DISTINCT_PATHS: usize = 4096;
+/// Most distinct paths Monte Carlo samples (each sample clears a bitset of this many bits); any
+/// number of robots may share them. 2^20, the most robots a problem may have.
+pub const MAX_DISTINCT_PATHS: usize = 1 << 20;
 
-/// Bitsets over the distinct paths, one per trap (or shape) met, stored flat.
-#[derive(Debug, Clone, Default)]
-struct Masks {
-    words: usize,
-    data: Vec<u64>,
+/// Up to this many distinct paths, the paths a trap meets are stored as a bitset (fast to
+/// apply); past it, as a list of path ids (memory in proportion to the forbidden sets).
+const DENSE_PATHS: usize = 4096;
+
+/// The distinct paths each trap (or shape) met blocks, one entry per trap: bitsets stored flat
+/// for few paths, lists of path ids for many.
+#[derive(Debug, Clone)]
+enum Masks {
+    Dense { words: usize, data: Vec<u64> },
+    Sparse(Vec<Vec<u32>>),
 }
 
 impl Masks {
-    fn new(words: usize) -> Masks {
-        Masks {
-            words,
-            data: Vec::new(),
+    fn new(paths: usize) -> Masks {
+        if paths <= DENSE_PATHS {
+            Masks::Dense {
+                words: paths.div_ceil(64).max(1),
+                data: Vec::new(),
+            }
+        } else {
+            Masks::Sparse(Vec::new())
         }
     }
     /// Appends an empty mask and returns its index.
     fn push(&mut self) -> usize {
-        self.data.extend(std::iter::repeat_n(0, self.words));
-        self.data.len() / self.words - 1
+        match self {
+            Masks::Dense { words, data } => {
+                data.extend(std::iter::repeat_n(0, *words));
+                data.len() / *words - 1
+            }
+            Masks::Sparse(lists) => {
+                lists.push(Vec::new());
+                lists.len() - 1
+            }
+        }
     }
     fn set(&mut self, i: usize, bit: usize) {
-        self.data[i * self.words + bit / 64] |= 1u64 << (bit % 64);
+        match self {
+            Masks::Dense { words, data } => data[i * *words + bit / 64] |= 1u64 << (bit % 64),
+            Masks::Sparse(lists) => lists[i].push(bit as u32),
+        }
     }
-    fn get(&self, i: usize) -> &[u64] {
-        &self.data[i * self.words..(i + 1) * self.words]
+    /// Marks the paths of mask `i` in the blocked set `acc`.
+    fn or_into(&self, i: usize, acc: &mut [u64]) {
+        match self {
+            Masks::Dense { words, data } => acc
+                .iter_mut()
+                .zip(&data[i * *words..(i + 1) * *words])
+                .for_each(|(a, b)| *a |= b),
+            Masks::Sparse(lists) => {
+                for &p in &lists[i] {
+                    acc[p as usize / 64] |= 1u64 << (p % 64);
+                }
+            }
+        }
     }
-}
-
-fn or_into(acc: &mut [u64], m: &[u64]) {
-    acc.iter_mut().zip(m).for_each(|(a, b)| *a |= b);
 }
 
 /// Survivor counts over the samples.
@@ -160,8 +187,9 @@ pub fn estimate_until(
     // Robots on identical paths are sampled as one path with a weight.
     let mut distinct: Vec<Arc<Forbid>> = Vec::new();
     let mut weight: Vec<usize> = Vec::new();
+    let mut index: std::collections::HashMap<&Forbid, usize> = Default::default();
     for f in fs {
-        match distinct.iter().position(|d| **d == **f) {
+        match index.get(&**f).copied() {
             Some(i) => weight[i] += 1,
             None if distinct.len() == MAX_DISTINCT_PATHS => {
                 return Err(Error::Limit(format!(
@@ -169,6 +197,7 @@ pub fn estimate_until(
                 )))
             }
             None => {
+                index.insert(f, distinct.len());
                 distinct.push(f.clone());
                 weight.push(1);
             }
@@ -243,7 +272,7 @@ pub fn estimate_until(
 fn build(bound: &Bound<'_>) -> Sampler {
     match bound {
         Bound::Fixed(f, fs) => {
-            let mut masks = Masks::new(fs.len().div_ceil(64).max(1));
+            let mut masks = Masks::new(fs.len());
             let mut sig: std::collections::BTreeMap<u32, usize> = Default::default();
             for (i, ids) in fs.iter().enumerate() {
                 for &t in *ids {
@@ -259,7 +288,7 @@ fn build(bound: &Bound<'_>) -> Sampler {
             }
         }
         Bound::Variable(v, fs) => {
-            let mut masks = Masks::new(fs.len().div_ceil(64).max(1));
+            let mut masks = Masks::new(fs.len());
             let mut mask: std::collections::BTreeMap<u32, usize> = Default::default();
             for (i, ids) in fs.iter().enumerate() {
                 for &s in *ids {
@@ -394,7 +423,7 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64
         } => {
             let mut i = skip(*p, rng);
             while i < traps.len() as u64 {
-                or_into(blocked, masks.get(traps[i as usize].1));
+                masks.or_into(traps[i as usize].1, blocked);
                 i = i.saturating_add(1).saturating_add(skip(*p, rng));
             }
         }
@@ -405,7 +434,7 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64
         } => {
             for &(p, m) in traps {
                 if rng.random::<f64>() < p {
-                    or_into(blocked, masks.get(m));
+                    masks.or_into(m, blocked);
                 }
             }
         }
@@ -413,7 +442,7 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64
             for outs in traps {
                 let u: f64 = rng.random();
                 if let Some(&(_, m)) = outs.iter().find(|o| u < o.0) {
-                    or_into(blocked, masks.get(m));
+                    masks.or_into(m, blocked);
                 }
             }
         }
