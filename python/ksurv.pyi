@@ -13,7 +13,7 @@ vertices of the wrong kind (a negative count, ``2.5`` robots, a string start) ra
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -48,7 +48,8 @@ class Problem:
         risk: Optional[npt.ArrayLike] = None,
         label: Optional[str] = None,
     ) -> "Problem":
-        """A grid map from a 2-D numpy bool array (``True`` = blocked, indexed ``[y, x]``).
+        """A grid map from a 2-D numpy array of bools or integers (``True`` or non-zero =
+        blocked, so a uint8 image or a 0/1 mask works as it is; indexed ``[y, x]``).
 
         ``start`` and ``goal`` are cells ``(x, y)`` (or vertex ids); ``robots`` robots all go
         from ``start`` to ``goal``. Traps: ``model="disc"`` (a disc of ``radius`` cells about
@@ -56,7 +57,7 @@ class Problem:
         (``radius`` is the mean radius). ``neighborhood`` is 4 or 8. The defaults are those of
         ``ksurv plan --map``.
 
-        Soft hazards (SPEC section 6): ``lethality`` (a profile dict such as
+        Soft hazards (docs/FORMATS.md): ``lethality`` (a profile dict such as
         ``{"profile": "linear", "radius": 4, "peak": 0.8}``; profiles ``step``, ``linear``,
         ``exponential`` with ``scale``, ``table`` with ``distances`` and ``values``) makes every
         free cell the centre of a hazard of presence ``p`` with that profile, in place of
@@ -189,8 +190,14 @@ class Plan:
         """The picture of ``ksurv plan --svg`` as text."""
     def render_svg(self, path: _PathLike, traps_seed: int = 1) -> None:
         """Writes the picture of ``ksurv plan --svg PATH`` (same bytes)."""
+    @overload
     def render_png(self, path: _PathLike, traps_seed: int = 1) -> None:
         """Writes the picture of ``ksurv plan --png PATH`` (same bytes)."""
+    @overload
+    def render_png(self, path: None = None, traps_seed: int = 1) -> bytes:
+        """The picture of ``ksurv plan --png`` as PNG bytes, when no path is given."""
+    def _repr_svg_(self) -> str:
+        """The picture Jupyter shows: the SVG of ``svg()``."""
     def evaluate(
         self,
         k: Optional[int] = None,

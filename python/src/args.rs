@@ -27,8 +27,14 @@ fn is_int(obj: &Bound<'_, PyAny>) -> bool {
     if obj.is_instance_of::<PyInt>() {
         return true;
     }
-    // numpy integer scalars and the like: integral (`__index__`), neither float nor bool.
-    !obj.is_instance_of::<PyFloat>()
+    // numpy integer scalars and the like: integral (`__index__`), neither float nor bool, and
+    // not an array (numpy arrays have `__index__` too; `np.array([0, 10])` is a pair).
+    let array = obj
+        .getattr("ndim")
+        .and_then(|d| d.extract::<usize>())
+        .is_ok_and(|d| d > 0);
+    !array
+        && !obj.is_instance_of::<PyFloat>()
         && obj.hasattr("__index__").unwrap_or(false)
         && !obj
             .get_type()

@@ -69,7 +69,14 @@ pub fn one_path(
     let refs: Vec<VertexRef> = match (shape.as_slice(), kind) {
         ([0], _) => Vec::new(),
         ([_], 'i' | 'u') => {
-            let ids: Vec<i64> = arr.call_method0("tolist")?.extract()?;
+            // uint64 ids past i64::MAX stay exact as u64; signed ones as i64.
+            let ids: Vec<i128> = if kind == 'u' {
+                let v: Vec<u64> = arr.call_method0("tolist")?.extract()?;
+                v.into_iter().map(i128::from).collect()
+            } else {
+                let v: Vec<i64> = arr.call_method0("tolist")?.extract()?;
+                v.into_iter().map(i128::from).collect()
+            };
             ids.iter()
                 .enumerate()
                 .map(|(j, &id)| {
@@ -83,23 +90,8 @@ pub fn one_path(
                 })
                 .collect::<PyResult<_>>()?
         }
-        ([_, 2], 'i' | 'u') if map.grid().is_some() => {
-            let cells: Vec<[i64; 2]> = arr.call_method0("tolist")?.extract()?;
-            cells
-                .iter()
-                .enumerate()
-                .map(
-                    |(j, &[x, y])| match (usize::try_from(x), usize::try_from(y)) {
-                        (Ok(x), Ok(y)) => Ok(VertexRef::Cell(x, y)),
-                        _ => Err(value_error(
-                            file,
-                            &format!("{field}[{j}]"),
-                            format!("cell [{x}, {y}] is outside the grid"),
-                        )),
-                    },
-                )
-                .collect::<PyResult<_>>()?
-        }
+        ([_, 2], 'i' | 'u') if map.grid().is_some() => cells(&arr, kind, file, field)?,
+        ([_, 2], 'f') if cell_frame(map) => cells(&arr, kind, file, field)?,
         ([_, 2], 'i' | 'u' | 'f') => {
             let points: Vec<[f64; 2]> = arr
                 .call_method1("astype", ("float64",))?
@@ -126,6 +118,66 @@ pub fn one_path(
                 .map_err(|m| value_error(file, &format!("{field}[{j}]"), m))
         })
         .collect()
+}
+
+/// Is the map a grid named by cells (MovingAI, inline), where a float coordinate must be an
+/// integral cell? (ROS grids are named in world metres: floats are points there.)
+fn cell_frame(map: &ksurv::maps::Map) -> bool {
+    map.grid()
+        .is_some_and(|g| matches!(g.frame, ksurv::maps::grid::GridFrame::Cells))
+}
+
+/// An (L, 2) array of cells: integers, or floats that are integral (a float cell such as 3.5
+/// is refused, not snapped to a neighbour).
+fn cells(arr: &Bound<'_, PyAny>, kind: char, file: &str, field: &str) -> PyResult<Vec<VertexRef>> {
+    {
+        let values: Vec<[f64; 2]> = arr
+            .call_method1("astype", ("float64",))?
+            .call_method0("tolist")?
+            .extract()?;
+        if kind == 'f' {
+            if let Some((j, c)) = values
+                .iter()
+                .enumerate()
+                .find(|(_, c)| c.iter().any(|x| x.fract() != 0.0 || !x.is_finite()))
+            {
+                return Err(value_error(
+                    file,
+                    &format!("{field}[{j}]"),
+                    format!(
+                        "[{}, {}] is not a cell: grid paths are integer cells (x, y)",
+                        c[0], c[1]
+                    ),
+                ));
+            }
+        }
+        let cells: Vec<[i128; 2]> = if kind == 'u' {
+            let v: Vec<[u64; 2]> = arr.call_method0("tolist")?.extract()?;
+            v.into_iter().map(|[x, y]| [x.into(), y.into()]).collect()
+        } else if kind == 'i' {
+            let v: Vec<[i64; 2]> = arr.call_method0("tolist")?.extract()?;
+            v.into_iter().map(|[x, y]| [x.into(), y.into()]).collect()
+        } else {
+            values
+                .iter()
+                .map(|&[x, y]| [x as i128, y as i128])
+                .collect()
+        };
+        cells
+            .iter()
+            .enumerate()
+            .map(
+                |(j, &[x, y])| match (usize::try_from(x), usize::try_from(y)) {
+                    (Ok(x), Ok(y)) => Ok(VertexRef::Cell(x, y)),
+                    _ => Err(value_error(
+                        file,
+                        &format!("{field}[{j}]"),
+                        format!("cell [{x}, {y}] is outside the grid"),
+                    )),
+                },
+            )
+            .collect::<PyResult<_>>()
+    }
 }
 
 fn method_of(

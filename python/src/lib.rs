@@ -12,6 +12,7 @@
 
 mod args;
 mod evaluate;
+mod interrupt;
 mod plan;
 mod problem;
 

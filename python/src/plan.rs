@@ -123,7 +123,8 @@ fn value_error_of(e: ksurv::Error) -> PyErr {
     pyo3::exceptions::PyValueError::new_err(e.to_string())
 }
 
-/// Plans without the GIL.
+/// Plans without the GIL; a signal handler's exception (Ctrl-C: `KeyboardInterrupt`) stops the
+/// plan within about 50 ms of the planner's next progress report and is raised instead.
 pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResult<Plan> {
     let p: &ksurv::Problem = problem;
     let planner = if r.exact {
@@ -133,8 +134,11 @@ pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResul
     } else {
         Planner::Heuristic
     };
-    let result =
-        py.detach(|| ksurv::plan::plan_report(p, r.k, planner, &r.opts, &ksurv::progress::Silent));
+    let interrupts = crate::interrupt::Interrupts::new();
+    let result = py.detach(|| ksurv::plan::plan_report(p, r.k, planner, &r.opts, &interrupts));
+    if let Some(e) = interrupts.take() {
+        return Err(e);
+    }
     let Planned { paths, report } = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
     Ok(Plan {
         problem: problem.clone(),
@@ -310,21 +314,30 @@ impl Plan {
         write(&path, text.as_bytes())
     }
 
-    /// Writes the plan's picture as PNG, as `ksurv plan --png PATH`.
-    #[pyo3(signature = (path, traps_seed=None))]
-    fn render_png(
+    /// The plan's picture as PNG, as `ksurv plan --png PATH`: written to `path`, or returned as
+    /// `bytes` when no path is given.
+    #[pyo3(signature = (path=None, traps_seed=None))]
+    fn render_png<'py>(
         &self,
-        py: Python<'_>,
-        path: PathBuf,
+        py: Python<'py>,
+        path: Option<PathBuf>,
         traps_seed: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
+    ) -> PyResult<Option<Bound<'py, pyo3::types::PyBytes>>> {
         let seed = self::traps_seed(traps_seed)?;
         let png = py
             .detach(|| {
                 ksurv_render::svg_to_png(&svg(&self.problem, &self.paths, &self.report, seed))
             })
             .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("rendering PNG: {e}")))?;
-        write(&path, &png)
+        match path {
+            Some(path) => write(&path, &png).map(|()| None),
+            None => Ok(Some(pyo3::types::PyBytes::new(py, &png))),
+        }
+    }
+
+    /// The picture Jupyter shows for a plan: its SVG, with the realisation of `traps_seed` 1.
+    fn _repr_svg_(&self, py: Python<'_>) -> String {
+        py.detach(|| svg(&self.problem, &self.paths, &self.report, 1))
     }
 
     /// Evaluates the plan's paths again (for example by Monte Carlo); see `ksurv.evaluate`.

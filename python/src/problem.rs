@@ -179,17 +179,22 @@ fn risk_values(risk: &Bound<'_, PyAny>, label: &str) -> PyResult<(Vec<f64>, usiz
 
 /// A grid's rows in MovingAI characters from a 2-D bool array (`True` = blocked, `[y, x]`).
 fn occupancy_rows(occupancy: &Bound<'_, PyAny>, label: &str) -> PyResult<Vec<String>> {
-    let arr = asarray(occupancy)?;
+    let mut arr = asarray(occupancy)?;
     let (shape, kind) = shape_kind(&arr)?;
-    if shape.len() != 2 || kind != 'b' {
+    if shape.len() != 2 || !matches!(kind, 'b' | 'u' | 'i') {
         return Err(value_error(
             label,
             "occupancy",
             format!(
-                "must be a 2-D numpy bool array (True = blocked, indexed [y, x]), got {}",
+                "must be a 2-D numpy array of bools or integers (True or non-zero = blocked, \
+                 indexed [y, x]), got {}",
                 describe(&arr)
             ),
         ));
+    }
+    if kind != 'b' {
+        // Integers (uint8 images, 0/1 masks): non-zero is blocked.
+        arr = arr.call_method1("__ne__", (0,))?;
     }
     if shape[0] == 0 || shape[1] == 0 {
         return Err(value_error(label, "occupancy", "the grid is empty"));

@@ -243,3 +243,32 @@ def test_two_threads_plan_in_parallel_with_the_same_figures(demo):
 def test_a_string_option_of_another_type_is_a_type_error(small):
     with pytest.raises(TypeError):
         small.plan(generate=3)
+
+
+def test_png_bytes_and_the_notebook_picture(demo):
+    plan = demo.plan(candidates=10)
+    png = plan.render_png()
+    assert isinstance(png, bytes) and png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert plan._repr_svg_() == plan.svg()
+
+
+def test_ctrl_c_interrupts_a_long_plan(demo):
+    # Ctrl-C is a SIGINT; interrupt_main simulates one arriving 1 s into a plan that would run
+    # for 30 s (the anytime heuristic, and the complete search with its incumbent). It must be
+    # raised within 0.5 s of arriving. (Candidate generation checks between (start, goal) pairs
+    # only: a pool of thousands of candidates on a big grid delays it by that pair's time.)
+    import _thread
+    import threading
+    import time
+
+    for options in (dict(time_limit=30), dict(method="exact", time_limit=30)):
+        timer = threading.Timer(1.0, _thread.interrupt_main)
+        start = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            demo.plan(**options)
+        elapsed = time.monotonic() - start
+        timer.join()
+        assert elapsed < 1.5, f"{options}: raised {elapsed - 1.0:.2f} s after the interrupt"
+    # The package still works afterwards.
+    assert demo.plan(candidates=5).survivability > 0.0

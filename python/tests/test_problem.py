@@ -122,8 +122,8 @@ def test_malformed_json_raises_value_error(tmp_path):
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(occupancy=np.zeros((3, 3), dtype=int)), "<code>: occupancy: must be a 2-D numpy bool array (True = blocked, indexed [y, x]), got a int64 array of shape (3, 3)"),
-        (dict(occupancy=np.zeros(9, dtype=bool)), "<code>: occupancy: must be a 2-D numpy bool array (True = blocked, indexed [y, x]), got a bool array of shape (9,)"),
+        (dict(occupancy=np.zeros((3, 3), dtype=float)), "<code>: occupancy: must be a 2-D numpy array of bools or integers (True or non-zero = blocked, indexed [y, x]), got a float64 array of shape (3, 3)"),
+        (dict(occupancy=np.zeros(9, dtype=bool)), "<code>: occupancy: must be a 2-D numpy array of bools or integers (True or non-zero = blocked, indexed [y, x]), got a bool array of shape (9,)"),
         (dict(occupancy=np.zeros((0, 3), dtype=bool)), "<code>: occupancy: the grid is empty"),
         (dict(neighborhood=6), "<code>: map.neighborhood: 6 must be 4 or 8"),
         (dict(k=0), "<code>: k: k = 0 is outside 1..5 (n = 5)"),
@@ -185,6 +185,35 @@ def test_path_names_vertices():
     with pytest.raises(ValueError) as e:
         p.path([(1, 1)])
     assert str(e.value) == "<path>: path[0]: cell [1, 1] is blocked, not a free vertex"
+
+
+def test_inputs_a_python_user_has():
+    occ = np.zeros((12, 3), dtype=bool)
+    occ[5, 1] = True
+    want = ksurv.Problem.grid(occ, start=(0, 0), goal=(2, 11), robots=2, radius=1, p=0.1)
+    # A numpy pair names a cell (numpy arrays have __index__ too; it once read as an integer).
+    got = ksurv.Problem.grid(occ, start=np.array([0, 0]), goal=np.array([2, 11]), robots=2,
+                             radius=1, p=0.1)
+
+    def plan_of(problem):
+        plan = problem.plan(candidates=5)
+        return [p.tolist() for p in plan.paths], plan.distribution
+
+    assert plan_of(got) == plan_of(want)
+    # uint8 images and 0/1 integer masks: non-zero is blocked (256 too, not wrapped to 0).
+    for image in (occ.astype(np.uint8) * 255, occ.astype(int), occ.astype(np.int64) * 256):
+        same = ksurv.Problem.grid(image, start=(0, 0), goal=(2, 11), robots=2, radius=1, p=0.1)
+        assert plan_of(same) == plan_of(want)
+    # Float cells: integral ones are cells, others are refused rather than snapped.
+    path = want.path(np.array([[0, 0], [0, 1]]))
+    assert want.path(np.array([[0.0, 0.0], [0.0, 1.0]])) == path
+    with pytest.raises(ValueError) as e:
+        want.path(np.array([[0, 0], [0, 1]]) + 0.5)
+    assert str(e.value) == "<path>: path[0]: [0.5, 0.5] is not a cell: grid paths are integer cells (x, y)"
+    # A huge uint64 id is a ValueError, not an OverflowError.
+    with pytest.raises(ValueError) as e:
+        want.path(np.array([2**63 + 5], dtype=np.uint64))
+    assert "path[0]" in str(e.value)
 
 
 def test_from_file_k_out_of_range():

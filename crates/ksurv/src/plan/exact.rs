@@ -312,14 +312,28 @@ pub fn solve_with_progress(
     let units = units::Units::new(model, graph)?;
     let robots: Vec<(VertexId, VertexId)> =
         problem.robots.iter().map(|r| (r.start, r.goal)).collect();
-    let union_lb = union_bounds(
-        problem,
-        &robots,
+    // A sink that already asks to stop (an interrupt during the incumbent's plan) skips the
+    // union bound, which reports no progress, and gets the search's first bound at once.
+    let go_on = progress.update(&crate::progress::Update {
+        stage: crate::progress::Stage::Search,
+        fraction: None,
+        best: incumbent.as_ref().map(|i| i.1),
+        bound: None,
+        robots: n,
+    });
+    let union_deadline = if go_on {
         opts.time_limit
-            .map(|t| started + t.mul_f64(UNION_BOUND_SHARE)),
-    );
+            .map(|t| started + t.mul_f64(UNION_BOUND_SHARE))
+    } else {
+        Some(Instant::now())
+    };
+    let union_lb = union_bounds(problem, &robots, union_deadline);
     let settings = Settings {
-        time_limit: opts.time_limit.map(|t| t.saturating_sub(started.elapsed())),
+        time_limit: if go_on {
+            opts.time_limit.map(|t| t.saturating_sub(started.elapsed()))
+        } else {
+            Some(Duration::ZERO)
+        },
         node_limit: opts.node_limit,
         arena_max: search::ARENA_MAX,
     };
