@@ -100,6 +100,18 @@ class Problem:
     def grid_size(self) -> Optional[Tuple[int, int]]:
         """``(width, height)`` of a grid map, else ``None``."""
     @property
+    def vertices(self) -> npt.NDArray[Any]:
+        """Every vertex in the map's notation, ``(V, 2)`` by vertex id: int64 cells ``(x, y)``
+        on grid maps, float64 coordinates elsewhere (as ``Plan.paths``)."""
+    @property
+    def coords(self) -> npt.NDArray[np.float64]:
+        """Every vertex's coordinates, float64 ``(V, 2)`` by vertex id (world metres on ROS
+        grids, ``[lon, lat]`` on OSM maps, cells on other grids)."""
+    @property
+    def occupancy(self) -> Optional[npt.NDArray[np.bool_]]:
+        """A grid's occupancy, bool ``[y, x]`` with ``True`` = blocked (as ``Problem.grid``
+        takes it); ``None`` for other maps."""
+    @property
     def robots(self) -> List[Tuple[int, int]]:
         """Each robot's ``(start, goal)`` vertex ids."""
     def path(self, vertices: _Path) -> List[int]:
@@ -186,6 +198,10 @@ class Plan:
         """Did ``time_limit`` cut the plan short?"""
     def to_json(self) -> str:
         """The plan as ``ksurv plan`` writes it (only the phases' ``ms`` differ between runs)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """``json.loads(to_json())``."""
+    def __eq__(self, other: object) -> bool:
+        """Plans of the same ``Problem`` object with the same paths and figures (timings aside)."""
     def svg(self, traps_seed: int = 1) -> str:
         """The picture of ``ksurv plan --svg`` as text."""
     def render_svg(self, path: _PathLike, traps_seed: int = 1) -> None:
@@ -234,6 +250,10 @@ class Evaluation:
     def vertices(self) -> List[List[int]]: ...
     def to_json(self) -> str:
         """The evaluation as ``ksurv eval`` writes it."""
+    def to_dict(self) -> Dict[str, Any]:
+        """``json.loads(to_json())``."""
+    def __eq__(self, other: object) -> bool:
+        """Evaluations of the same ``Problem`` object with the same paths and figures."""
 
 def evaluate(
     problem: Problem,

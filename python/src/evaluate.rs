@@ -403,6 +403,19 @@ impl Evaluation {
         self.report.to_json()
     }
 
+    /// The evaluation as `ksurv eval` writes it, as Python dicts and lists.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::plan::to_dict(py, &self.report)
+    }
+
+    /// Evaluations of the same `Problem` object are equal when their paths and figures are.
+    fn __eq__(&self, other: &Evaluation) -> bool {
+        Arc::ptr_eq(&self.problem, &other.problem)
+            && self.paths == other.paths
+            && crate::plan::without_timings(&self.report)
+                == crate::plan::without_timings(&other.report)
+    }
+
     fn __repr__(&self) -> String {
         let r = &self.report;
         let ci = match r.confidence_interval {

@@ -1,63 +1,69 @@
-//! Interrupts during long calls: a progress sink that, at most every [`EVERY`], takes the GIL
-//! briefly and runs Python's signal handlers (`Python::check_signals`). A `KeyboardInterrupt`
-//! (or any exception a handler raises) is kept and the call is asked to stop; the caller then
-//! raises it instead of returning the result.
+//! Interrupts during long calls: the call runs on a worker thread while the calling thread waits
+//! for it in steps of [`EVERY`], running Python's signal handlers between steps
+//! (`Python::check_signals`, with the GIL). A handler's exception (Ctrl-C: `KeyboardInterrupt`)
+//! is raised at once; the worker is told to stop through its progress sink ([`Cancel`]) and ends
+//! at its next progress report, its result dropped.
 
 use ksurv::progress::{Progress, Update};
 use pyo3::prelude::*;
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::sync::Arc;
+use std::time::Duration;
 
-/// How often the sink looks at Python's signals.
+/// How often the waiting thread looks at Python's signals.
 const EVERY: Duration = Duration::from_millis(50);
 
-/// The sink (see the module doc).
-pub struct Interrupts {
-    last: Mutex<Instant>,
-    raised: Mutex<Option<PyErr>>,
-}
+/// Stack of the worker thread (the planner's searches are deep on big maps).
+const STACK: usize = 256 << 20;
 
-impl Interrupts {
-    pub fn new() -> Interrupts {
-        Interrupts {
-            last: Mutex::new(Instant::now()),
-            raised: Mutex::new(None),
-        }
-    }
+/// A progress sink that asks the computation to stop once cancelled.
+#[derive(Default)]
+pub struct Cancel(AtomicBool);
 
-    /// The exception a signal handler raised, if any.
-    pub fn take(&self) -> Option<PyErr> {
-        self.raised
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .take()
-    }
-}
-
-impl Progress for Interrupts {
+impl Progress for Cancel {
     fn update(&self, _: &Update) -> bool {
-        let mut raised = self
-            .raised
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if raised.is_some() {
-            return false;
-        }
-        {
-            let mut last = self
-                .last
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner);
-            if last.elapsed() < EVERY {
-                return true;
+        !self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Runs `work(sink)` on a worker thread without the GIL, raising a signal handler's exception
+/// as soon as one is raised (see the module doc).
+pub fn run<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce(&Cancel) -> T + Send + 'static,
+) -> PyResult<T> {
+    let cancel = Arc::new(Cancel::default());
+    let (tx, rx) = channel();
+    let sink = cancel.clone();
+    std::thread::Builder::new()
+        .name("ksurv-worker".into())
+        .stack_size(STACK)
+        .spawn(move || {
+            let _ = tx.send(work(&sink));
+        })
+        .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("starting a thread: {e}")))?;
+    // Waiting releases the GIL (the receiver behind a mutex, so that the wait may move to a
+    // thread without the GIL).
+    let rx = std::sync::Mutex::new(rx);
+    loop {
+        let got = py.detach(|| {
+            rx.lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .recv_timeout(EVERY)
+        });
+        match got {
+            Ok(out) => return Ok(out),
+            Err(RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    cancel.0.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
             }
-            *last = Instant::now();
-        }
-        match Python::attach(|py| py.check_signals()) {
-            Ok(()) => true,
-            Err(e) => {
-                *raised = Some(e);
-                false
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                    "the planner's thread ended without a result",
+                ))
             }
         }
     }

@@ -123,8 +123,9 @@ fn value_error_of(e: ksurv::Error) -> PyErr {
     pyo3::exceptions::PyValueError::new_err(e.to_string())
 }
 
-/// Plans without the GIL; a signal handler's exception (Ctrl-C: `KeyboardInterrupt`) stops the
-/// plan within about 50 ms of the planner's next progress report and is raised instead.
+/// Plans without the GIL, on a worker thread; a signal handler's exception (Ctrl-C:
+/// `KeyboardInterrupt`) is raised within about 50 ms, and the plan stops at its next progress
+/// report ([`crate::interrupt`]).
 pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResult<Plan> {
     let p: &ksurv::Problem = problem;
     let planner = if r.exact {
@@ -134,17 +135,32 @@ pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResul
     } else {
         Planner::Heuristic
     };
-    let interrupts = crate::interrupt::Interrupts::new();
-    let result = py.detach(|| ksurv::plan::plan_report(p, r.k, planner, &r.opts, &interrupts));
-    if let Some(e) = interrupts.take() {
-        return Err(e);
-    }
+    let (shared, k, opts) = (problem.clone(), r.k, r.opts);
+    let result = crate::interrupt::run(py, move |sink| {
+        ksurv::plan::plan_report(&shared, k, planner, &opts, sink)
+    })?;
     let Planned { paths, report } = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
     Ok(Plan {
         problem: problem.clone(),
         paths,
         report,
     })
+}
+
+/// A report without the phases' wall-clock `ms`, the only part that differs between two runs of
+/// the same plan: what `==` compares.
+pub(crate) fn without_timings(report: &Report) -> Report {
+    let mut r = report.clone();
+    if let Some(phases) = &mut r.phases {
+        phases.iter_mut().for_each(|p| p.ms = 0.0);
+    }
+    r
+}
+
+/// `json.loads(text)`: a report as Python dicts and lists.
+pub(crate) fn to_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?
+        .call_method1("loads", (report.to_json(),))
 }
 
 /// A plan: one path per robot, its exact survivor distribution and the planner's report.
@@ -292,6 +308,19 @@ impl Plan {
     /// The plan as `ksurv plan` writes it (pretty JSON with a trailing newline).
     fn to_json(&self) -> String {
         self.report.to_json()
+    }
+
+    /// The plan as `ksurv plan` writes it, as Python dicts and lists (`json.loads(to_json())`).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_dict(py, &self.report)
+    }
+
+    /// Plans of the same `Problem` object are equal when their paths and figures are (the
+    /// phases' timings aside): `p.plan() == p.plan()`.
+    fn __eq__(&self, other: &Plan) -> bool {
+        Arc::ptr_eq(&self.problem, &other.problem)
+            && self.paths == other.paths
+            && without_timings(&self.report) == without_timings(&other.report)
     }
 
     /// The plan's picture as SVG text (the traps of the realisation `traps_seed`).

@@ -455,6 +455,39 @@ impl Problem {
         self.inner.map.grid().map(|g| (g.width, g.height))
     }
 
+    /// Every vertex in the map's notation, a `(V, 2)` array indexed by vertex id: cells
+    /// `(x, y)` (int64) on grid maps, coordinates (float64) elsewhere (world metres, or
+    /// `[lon, lat]` on OSM maps), as `Plan.paths` and `Plan.coords` give them.
+    #[getter]
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let all: Vec<u32> = (0..self.inner.map.graph.num_vertices() as u32).collect();
+        crate::evaluate::paths_arrays(py, &self.inner, &[all])
+            .pop()
+            .expect("one array")
+    }
+
+    /// Every vertex's coordinates (float64 `(V, 2)`, indexed by vertex id): world metres on ROS
+    /// grids, `[lon, lat]` on OSM maps, cells on other grids.
+    #[getter]
+    fn coords<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let map = &self.inner.map;
+        let flat: Vec<f64> = (0..map.graph.num_vertices() as u32)
+            .flat_map(|v| map.vertex_notation(v))
+            .collect();
+        let a = numpy::ndarray::Array2::from_shape_vec((flat.len() / 2, 2), flat).expect("V x 2");
+        numpy::PyArray2::from_owned_array(py, a).into_any()
+    }
+
+    /// The grid's occupancy, a bool array indexed `[y, x]` (`True` = blocked) as
+    /// `Problem.grid` takes it; `None` for maps that are not grids.
+    #[getter]
+    fn occupancy<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
+        let g = self.inner.map.grid()?;
+        let cells: Vec<bool> = g.vertex_of_cell.iter().map(|&v| v == u32::MAX).collect();
+        let a = numpy::ndarray::Array2::from_shape_vec((g.height, g.width), cells).expect("H x W");
+        Some(numpy::PyArray2::from_owned_array(py, a).into_any())
+    }
+
     /// Each robot's `(start, goal)` vertex ids.
     #[getter]
     fn robots(&self) -> Vec<(u32, u32)> {

@@ -272,3 +272,24 @@ def test_ctrl_c_interrupts_a_long_plan(demo):
         assert elapsed < 1.5, f"{options}: raised {elapsed - 1.0:.2f} s after the interrupt"
     # The package still works afterwards.
     assert demo.plan(candidates=5).survivability > 0.0
+
+
+def test_values_compare_and_convert(demo):
+    a, b = demo.plan(candidates=10), demo.plan(candidates=10)
+    assert a == b and a != demo.plan(candidates=10, seed=2)
+    assert a != "a plan"
+    with pytest.raises(TypeError):
+        hash(a)
+    d = a.to_dict()
+    assert d["survivability"] == a.survivability and d["k"] == 1
+    ev = a.evaluate()
+    assert ev == a.evaluate() and ev.to_dict()["distribution"] == ev.distribution
+    # The map's vertices, coordinates and occupancy.
+    width, height = demo.grid_size
+    assert demo.vertices.shape == (demo.num_vertices, 2) and demo.vertices.dtype == np.int64
+    assert demo.coords.shape == (demo.num_vertices, 2) and demo.coords.dtype == np.float64
+    occ = demo.occupancy
+    assert occ.shape == (height, width) and occ.dtype == bool
+    assert not occ[tuple(demo.vertices[:, ::-1].T)].any()  # every vertex is a free cell
+    assert occ.sum() == width * height - demo.num_vertices
+    assert a.paths[0].tolist() == demo.vertices[a.vertices[0]].tolist()
