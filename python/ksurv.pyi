@@ -9,7 +9,14 @@ A problem or map file that does not exist raises ``FileNotFoundError`` (a subcla
 only argument, so ``str(e)`` is that message and ``e.filename`` is ``None``). Numbers and
 vertices of the wrong kind (a negative count, ``2.5`` robots, a string start) raise
 ``ValueError`` too; a string option (``generate``, ``method``, ...) that is not a string raises
-``TypeError``. Planning, evaluating, loading and rasterising release the GIL.
+``TypeError``. Planning, evaluating, loading and rasterising release the GIL; Ctrl-C
+(``KeyboardInterrupt``) interrupts a plan at once.
+
+``Problem``, ``Plan`` and ``Evaluation`` are values: they pickle and copy (so they travel to
+``multiprocessing`` and ``ProcessPoolExecutor`` workers) and come back with the same figures. A
+problem pickles as the call that made it, with copies of its arrays; one read from a file
+pickles as that file's absolute path, which the other process must be able to read. Plans and
+evaluations compare with ``==`` (the same ``Problem`` object, the same paths and figures).
 """
 
 import os

@@ -306,6 +306,7 @@ fn evaluate_ids(
     let report = result.map_err(|e| py_err_at(e, PATHS, "paths"))?;
     Ok(Evaluation {
         problem: problem.clone(),
+        recipe: None,
         paths,
         report,
     })
@@ -324,15 +325,19 @@ pub fn evaluate(
     samples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Evaluation> {
-    run(py, &problem.get().inner, paths, k, method, samples, seed)
+    let mut ev = run(py, &problem.get().inner, paths, k, method, samples, seed)?;
+    ev.recipe = problem.get().recipe.as_ref().map(|r| r.clone_ref(py));
+    Ok(ev)
 }
 
 /// The survivor distribution of given paths.
 #[pyclass(frozen, module = "ksurv")]
 pub struct Evaluation {
-    problem: Arc<ksurv::Problem>,
-    paths: Vec<Vec<u32>>,
-    report: Report,
+    pub(crate) problem: Arc<ksurv::Problem>,
+    /// The problem's recipe, for pickling ([`crate::pickle`]).
+    pub(crate) recipe: Option<Py<PyAny>>,
+    pub(crate) paths: Vec<Vec<u32>>,
+    pub(crate) report: Report,
 }
 
 #[pymethods]
@@ -370,8 +375,8 @@ impl Evaluation {
 
     /// `subset-transform`, `window-sweep`, `lattice`, `inclusion-exclusion` or `monte-carlo`.
     #[getter]
-    fn evaluator(&self) -> &'static str {
-        self.report.evaluator
+    fn evaluator(&self) -> String {
+        self.report.evaluator.to_string()
     }
 
     /// The survivability parameter of `survivability`.
@@ -401,6 +406,18 @@ impl Evaluation {
     /// The evaluation as `ksurv eval` writes it (pretty JSON with a trailing newline).
     fn to_json(&self) -> String {
         self.report.to_json()
+    }
+
+    /// Pickles as its problem, paths and report ([`crate::pickle`]).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::pickle::reduce_result(
+            py,
+            "evaluation",
+            &self.problem,
+            &self.recipe,
+            &self.paths,
+            &self.report,
+        )
     }
 
     /// The evaluation as `ksurv eval` writes it, as Python dicts and lists.

@@ -13,6 +13,7 @@
 mod args;
 mod evaluate;
 mod interrupt;
+mod pickle;
 mod plan;
 mod problem;
 
@@ -57,5 +58,6 @@ fn ksurv_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::Plan>()?;
     m.add_class::<evaluate::Evaluation>()?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(pickle::_restore, m)?)?;
     Ok(())
 }

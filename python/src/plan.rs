@@ -142,6 +142,7 @@ pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResul
     let Planned { paths, report } = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
     Ok(Plan {
         problem: problem.clone(),
+        recipe: None,
         paths,
         report,
     })
@@ -167,6 +168,8 @@ pub(crate) fn to_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'
 #[pyclass(frozen, module = "ksurv")]
 pub struct Plan {
     pub(crate) problem: Arc<ksurv::Problem>,
+    /// The problem's recipe, for pickling ([`crate::pickle`]).
+    pub(crate) recipe: Option<Py<PyAny>>,
     pub(crate) paths: Vec<Vec<u32>>,
     pub(crate) report: Report,
 }
@@ -276,8 +279,8 @@ impl Plan {
 
     /// The evaluator of the figures (`subset-transform`, `window-sweep`, `lattice`, `monte-carlo`).
     #[getter]
-    fn evaluator(&self) -> &'static str {
-        self.report.evaluator
+    fn evaluator(&self) -> String {
+        self.report.evaluator.to_string()
     }
 
     /// The planner's phases: dicts with `name`, `ms` (wall clock) and `survivability`.
@@ -308,6 +311,18 @@ impl Plan {
     /// The plan as `ksurv plan` writes it (pretty JSON with a trailing newline).
     fn to_json(&self) -> String {
         self.report.to_json()
+    }
+
+    /// Pickles as its problem, paths and report ([`crate::pickle`]).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::pickle::reduce_result(
+            py,
+            "plan",
+            &self.problem,
+            &self.recipe,
+            &self.paths,
+            &self.report,
+        )
     }
 
     /// The plan as `ksurv plan` writes it, as Python dicts and lists (`json.loads(to_json())`).
@@ -383,7 +398,7 @@ impl Plan {
             Some(k) => k,
             None => self.report.k,
         };
-        crate::evaluate::run_ids(
+        let mut ev = crate::evaluate::run_ids(
             py,
             &self.problem,
             self.paths.clone(),
@@ -391,7 +406,9 @@ impl Plan {
             method,
             samples,
             seed,
-        )
+        )?;
+        ev.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
+        Ok(ev)
     }
 
     fn __repr__(&self) -> String {

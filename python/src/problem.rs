@@ -15,6 +15,8 @@ use std::sync::Arc;
 #[pyclass(frozen, module = "ksurv")]
 pub struct Problem {
     pub(crate) inner: Arc<ksurv::Problem>,
+    /// How it was made, for pickling ([`crate::pickle`]).
+    pub(crate) recipe: Option<Py<PyAny>>,
 }
 
 /// The trap model of `grid` and `graph`.
@@ -117,6 +119,7 @@ fn finish(
     let problem = py.detach(|| b.build()).map_err(py_err)?;
     Ok(Problem {
         inner: Arc::new(problem),
+        recipe: None,
     })
 }
 
@@ -338,8 +341,22 @@ impl Problem {
             check_k(k, problem.n())?;
             problem.k = k;
         }
+        let absolute = std::path::absolute(&path).unwrap_or(path);
+        let recipe = crate::pickle::recipe(
+            py,
+            "from_file",
+            vec![absolute.into_pyobject(py)?.into_any()],
+            &[(
+                "k",
+                k.map(|k| k.into_pyobject(py))
+                    .transpose()?
+                    .map(|x| x.into_any())
+                    .as_ref(),
+            )],
+        )?;
         Ok(Problem {
             inner: Arc::new(problem),
+            recipe: Some(recipe),
         })
     }
 
@@ -364,6 +381,7 @@ impl Problem {
     ) -> PyResult<Problem> {
         let label = label.unwrap_or_else(|| DEFAULT_LABEL.to_string());
         let rows = occupancy_rows(occupancy, &label)?;
+        let neighborhood_arg = neighborhood;
         let degree = match neighborhood {
             Some(n) if !n.is_none() => args::uint(n, &label, "map.neighborhood")?,
             _ => 4,
@@ -383,9 +401,31 @@ impl Problem {
             neighborhood: neighborhood.degree(),
         });
         let hazards = Hazards { lethality, risk };
-        finish(
+        let made = finish(
             py, b, true, start, goal, robots, k, radius, p, model, hazards, &label,
-        )
+        )?;
+        let model = pyo3::types::PyString::new(py, model).into_any();
+        let label = pyo3::types::PyString::new(py, &label).into_any();
+        let recipe = crate::pickle::recipe(
+            py,
+            "grid",
+            vec![occupancy.clone(), start.clone(), goal.clone()],
+            &[
+                ("robots", robots),
+                ("k", k),
+                ("radius", radius),
+                ("p", p),
+                ("neighborhood", neighborhood_arg),
+                ("model", Some(&model)),
+                ("lethality", lethality),
+                ("risk", risk),
+                ("label", Some(&label)),
+            ],
+        )?;
+        Ok(Problem {
+            recipe: Some(recipe),
+            ..made
+        })
     }
 
     /// An explicit graph: vertex coordinates `(N, 2)` and undirected edges `(M, 2)` (length:
@@ -414,9 +454,29 @@ impl Problem {
             lethality,
             risk: None,
         };
-        finish(
+        let made = finish(
             py, b, false, start, goal, robots, k, radius, p, model, hazards, &label,
-        )
+        )?;
+        let model = pyo3::types::PyString::new(py, model).into_any();
+        let label = pyo3::types::PyString::new(py, &label).into_any();
+        let recipe = crate::pickle::recipe(
+            py,
+            "graph",
+            vec![vertices.clone(), edges.clone(), start.clone(), goal.clone()],
+            &[
+                ("robots", robots),
+                ("k", k),
+                ("radius", radius),
+                ("p", p),
+                ("model", Some(&model)),
+                ("lethality", lethality),
+                ("label", Some(&label)),
+            ],
+        )?;
+        Ok(Problem {
+            recipe: Some(recipe),
+            ..made
+        })
     }
 
     /// Number of robots.
@@ -541,7 +601,14 @@ impl Problem {
                 node_limit,
             },
         )?;
-        crate::plan::run(py, &self.inner, request)
+        let mut plan = crate::plan::run(py, &self.inner, request)?;
+        plan.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
+        Ok(plan)
+    }
+
+    /// Pickles as the call that made the problem ([`crate::pickle`]).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::pickle::reduce_problem(py, self)
     }
 
     /// Evaluates one path per robot; see `ksurv.evaluate`.
@@ -555,7 +622,9 @@ impl Problem {
         samples: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::evaluate::Evaluation> {
-        crate::evaluate::run(py, &self.inner, paths, k, method, samples, seed)
+        let mut ev = crate::evaluate::run(py, &self.inner, paths, k, method, samples, seed)?;
+        ev.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
+        Ok(ev)
     }
 
     fn __repr__(&self) -> String {

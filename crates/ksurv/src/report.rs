@@ -6,10 +6,11 @@
 use crate::eval::Evaluation;
 use crate::graph::VertexId;
 use crate::problem::{Problem, Snap};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// One path of a report.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct PathReport {
     /// Robot index.
     pub robot: usize,
@@ -28,7 +29,7 @@ pub struct PathReport {
 
 /// The `method` block of a report: how the paths were found (or, for a timed Monte Carlo
 /// estimate, how it was drawn). Fields are written in alphabetical order.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(untagged)]
 pub enum MethodReport {
     /// The heuristic planner (`name: "heuristic"`).
@@ -51,27 +52,27 @@ impl MethodReport {
 }
 
 /// The heuristic planner's settings.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct HeuristicMethod {
     /// Candidate paths `w`.
     pub candidates: usize,
     /// The generator's name.
-    pub generate: &'static str,
+    pub generate: Cow<'static, str>,
     /// `joint` or `paper`.
-    pub improve: &'static str,
+    pub improve: Cow<'static, str>,
     /// Local maxima `T`.
     pub local_maxima: usize,
     /// Most distinct routes.
     pub max_routes: usize,
     /// `heuristic`.
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     /// The penalty generator's edge-length factor.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub penalty_factor: Option<f64>,
     /// Random seed.
     pub seed: u64,
     /// The selector's name.
-    pub select: &'static str,
+    pub select: Cow<'static, str>,
     /// With a time limit: did it cut the plan short?
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stopped_early: Option<bool>,
@@ -83,12 +84,12 @@ pub struct HeuristicMethod {
 }
 
 /// The complete search's settings and size.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct ExactMethod {
     /// The heuristic that planned the incumbent.
     pub incumbent: HeuristicMethod,
     /// `exact`.
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     /// The node limit, or `null`.
     pub node_limit: Option<u64>,
     /// Search nodes generated.
@@ -100,10 +101,10 @@ pub struct ExactMethod {
 }
 
 /// A timed Monte Carlo estimate.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct MonteCarloMethod {
     /// `monte-carlo`.
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     /// Samples drawn.
     pub samples: u64,
     /// Samples asked for.
@@ -117,7 +118,7 @@ pub struct MonteCarloMethod {
 }
 
 /// One phase of a planner run.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Phase {
     /// `generation`, `selection`, `replacement`, `improvement`, or `search`.
     pub name: String,
@@ -128,7 +129,7 @@ pub struct Phase {
 }
 
 /// The output object of `plan` and `eval`.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Report {
     /// Survivability parameter.
     pub k: usize,
@@ -159,7 +160,7 @@ pub struct Report {
     pub exact: bool,
     /// The evaluator that produced them: `subset-transform`, `window-sweep`, `lattice`,
     /// `inclusion-exclusion` or `monte-carlo`.
-    pub evaluator: &'static str,
+    pub evaluator: Cow<'static, str>,
 }
 
 impl Report {
@@ -189,7 +190,7 @@ impl Report {
             optimal: false,
             upper_bound: None,
             exact: eval.evaluator.is_exact(),
-            evaluator: eval.evaluator.name(),
+            evaluator: eval.evaluator.name().into(),
         }
     }
 

@@ -127,7 +127,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     if let Some((drawn, t)) = stopped {
         report.method = Some(ksurv::report::MethodReport::MonteCarlo(
             ksurv::report::MonteCarloMethod {
-                name: "monte-carlo",
+                name: "monte-carlo".into(),
                 samples: drawn,
                 samples_requested: samples,
                 seed,

@@ -86,17 +86,17 @@ pub fn plan_report(
 pub fn heuristic_method(o: &HeuristicOptions) -> HeuristicMethod {
     HeuristicMethod {
         candidates: o.candidates,
-        generate: o.generate.name(),
-        improve: o.improve.name(),
+        generate: o.generate.name().into(),
+        improve: o.improve.name().into(),
         local_maxima: o.local_maxima,
         max_routes: o.max_routes,
-        name: "heuristic",
+        name: "heuristic".into(),
         penalty_factor: match o.generate {
             Generator::Penalty { factor } => Some(factor),
             _ => None,
         },
         seed: o.seed,
-        select: o.select.name(),
+        select: o.select.name().into(),
         stopped_early: None,
         time_limit: None,
         window: o.window,
@@ -142,7 +142,7 @@ fn exact_report(
     let mut report = Report::new(problem, k, &out.paths, &ev);
     report.method = Some(MethodReport::Exact(ExactMethod {
         incumbent: heuristic_method(opts),
-        name: "exact",
+        name: "exact".into(),
         node_limit,
         nodes: out.nodes,
         stopped_early: !out.optimal,

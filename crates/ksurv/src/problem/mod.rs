@@ -42,7 +42,7 @@ pub struct Robot {
 
 /// How far snapping moved one robot's endpoints, in metres (OSM: great-circle; ROS: world).
 /// `None` for an endpoint that was not snapped (given as a vertex id).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Snap {
     /// Distance from the given start to the start vertex.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -1,0 +1,68 @@
+"""Values, not handles: problems, plans and evaluations pickle, copy and travel to other
+processes, and come back with the same figures, bit for bit."""
+
+import copy
+import json
+import pickle
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+import ksurv
+
+from conftest import DEMO
+
+
+def without_timings(text):
+    report = json.loads(text)
+    for phase in report.get("phases", []):
+        phase["ms"] = 0
+    return report
+
+
+def problems():
+    occ = np.zeros((6, 9), dtype=bool)
+    occ[2, 2:7] = True
+    grid = ksurv.Problem.grid(occ, start=(0, 0), goal=(8, 5), robots=3, k=2, p=0.05,
+                              lethality={"profile": "linear", "radius": 2})
+    graph = ksurv.Problem.graph([[0, 0], [1, 1], [1, -1], [2, 0]], [[0, 1], [1, 3], [0, 2], [2, 3]],
+                                start=0, goal=3, robots=2, radius=0.5, p=0.3)
+    return [ksurv.Problem.from_file(DEMO, k=2), grid, graph]
+
+
+@pytest.mark.parametrize("problem", problems(), ids=["file", "grid", "graph"])
+def test_round_trips(problem):
+    plan = problem.plan(candidates=10)
+    for clone in (pickle.loads(pickle.dumps(problem)), copy.deepcopy(problem), copy.copy(problem)):
+        assert repr(clone) == repr(problem)
+        again = clone.plan(candidates=10)
+        assert without_timings(again.to_json()) == without_timings(plan.to_json())
+    back = pickle.loads(pickle.dumps(plan))
+    assert back.to_json() == plan.to_json()
+    assert [p.tolist() for p in back.paths] == [p.tolist() for p in plan.paths]
+    assert back.evaluate().to_json() == plan.evaluate().to_json()  # evaluates the same
+    ev = plan.evaluate(method="monte-carlo", samples=2000, seed=4)
+    ev_back = pickle.loads(pickle.dumps(ev))
+    assert ev_back.to_json() == ev.to_json() and ev_back.survivability == ev.survivability
+
+
+def test_a_changed_array_changes_no_pickle():
+    occ = np.zeros((3, 4), dtype=bool)
+    problem = ksurv.Problem.grid(occ, start=(0, 0), goal=(3, 2), robots=1)
+    occ[1, :] = True  # would wall the goal off
+    assert pickle.loads(pickle.dumps(problem)).plan(candidates=3).survivability > 0.0
+
+
+def plan_with(args):
+    problem, seed = args
+    return problem.plan(candidates=10, seed=seed).to_json()
+
+
+def test_a_process_pool_sweep_equals_the_loop():
+    problem = ksurv.Problem.from_file(DEMO)
+    seeds = [1, 2, 3, 4]
+    loop = [without_timings(problem.plan(candidates=10, seed=s).to_json()) for s in seeds]
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        pooled = [without_timings(t) for t in pool.map(plan_with, [(problem, s) for s in seeds])]
+    assert pooled == loop
