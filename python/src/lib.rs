@@ -3,6 +3,9 @@
 //! * [`problem`]: `ksurv.Problem` (`from_file`, `grid`, `graph`).
 //! * [`plan`]: `Problem.plan` and `ksurv.Plan` (figures, paths, JSON, pictures).
 //! * [`evaluate`]: `ksurv.evaluate`, `Problem.evaluate` and `ksurv.Evaluation`.
+//! * [`inputs`]: the arrays and dicts of `Problem.grid` and `Problem.graph`.
+//! * [`interrupt`]: Ctrl-C during a plan.
+//! * [`pickle`]: `Problem`, `Plan` and `Evaluation` as values (pickling, copies).
 //!
 //! Errors: a [`ksurv::Error`] becomes `ValueError` with the message the CLI prints after
 //! `error: `; a file that does not exist becomes `FileNotFoundError` (other I/O failures
@@ -12,6 +15,7 @@
 
 mod args;
 mod evaluate;
+mod inputs;
 mod interrupt;
 mod pickle;
 mod plan;
