@@ -14,8 +14,9 @@ use std::time::Duration;
 /// How often the waiting thread looks at Python's signals.
 const EVERY: Duration = Duration::from_millis(50);
 
-/// Stack of the worker thread (the planner's searches are deep on big maps).
-const STACK: usize = 256 << 20;
+/// Stack of the worker thread: twice the 8 MiB a Python thread has on Linux, where plans ran
+/// before they moved to a worker.
+const STACK: usize = 16 << 20;
 
 /// A progress sink that asks the computation to stop once cancelled.
 #[derive(Default)]
