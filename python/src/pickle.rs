@@ -2,7 +2,7 @@
 //! (`multiprocessing`, `concurrent.futures.ProcessPoolExecutor`, joblib).
 //!
 //! A `Problem` keeps its *recipe*: the constructor it came from (`from_file`, `grid`, `graph`)
-//! with copies of its arguments, and pickles as that call (a problem file by its absolute path,
+//! with deep copies of its arguments, and pickles as that call (a problem file by its absolute path,
 //! which the other process must be able to read). A `Plan` or `Evaluation` pickles as its
 //! problem, its paths and its report's JSON, and is rebuilt from them by [`_restore`] with the
 //! same figures, bit for bit.
@@ -14,21 +14,16 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-/// A recipe: `(constructor name, args, kwargs)`, the arguments copied where they are arrays.
+/// A recipe: `(constructor name, args, kwargs)`, the arguments deep-copied.
 pub fn recipe<'py>(
     py: Python<'py>,
     name: &str,
     args: Vec<Bound<'py, PyAny>>,
     kwargs: &[(&str, Option<&Bound<'py, PyAny>>)],
 ) -> PyResult<Py<PyAny>> {
-    let copy = |x: &Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
-        // Arrays are copied, so that changing the caller's array later changes no pickle.
-        if x.hasattr("__array__")? {
-            py.import("numpy")?.call_method1("array", (x,))
-        } else {
-            Ok(x.clone())
-        }
-    };
+    // Deep copies, so that changing the caller's array or dict later changes no pickle.
+    let deepcopy = py.import("copy")?.getattr("deepcopy")?;
+    let copy = |x: &Bound<'py, PyAny>| deepcopy.call1((x,));
     let args: Vec<Bound<'py, PyAny>> = args.iter().map(copy).collect::<PyResult<_>>()?;
     let kw = PyDict::new(py);
     for (key, value) in kwargs {

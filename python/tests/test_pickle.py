@@ -47,11 +47,15 @@ def test_round_trips(problem):
     assert ev_back.to_json() == ev.to_json() and ev_back.survivability == ev.survivability
 
 
-def test_a_changed_array_changes_no_pickle():
+def test_a_changed_array_or_dict_changes_no_pickle():
     occ = np.zeros((3, 4), dtype=bool)
-    problem = ksurv.Problem.grid(occ, start=(0, 0), goal=(3, 2), robots=1)
+    lethality = {"profile": "linear", "radius": 2}
+    problem = ksurv.Problem.grid(occ, start=(0, 0), goal=(3, 2), robots=1, lethality=lethality)
+    want = problem.plan(candidates=3).to_json()
     occ[1, :] = True  # would wall the goal off
-    assert pickle.loads(pickle.dumps(problem)).plan(candidates=3).survivability > 0.0
+    lethality["radius"] = 0  # would be refused
+    back = pickle.loads(pickle.dumps(problem))
+    assert without_timings(back.plan(candidates=3).to_json()) == without_timings(want)
 
 
 def plan_with(args):
