@@ -348,6 +348,18 @@ fn bench_shards_merge_into_the_unsplit_tables() {
             &[&p(&bad), "line 1: trials[0].paths[0]", what],
         );
     }
+    let huge = edited("huge-ms.jsonl", &|t| {
+        let i = t.find("\"ms\":").unwrap() + 5;
+        let j = i + t[i..].find(',').unwrap();
+        format!("{}1e308{}", &t[..i], &t[j..])
+    });
+    refused(
+        merge(&[shard(0), shard(1), huge.clone()], &c),
+        &[
+            &p(&huge),
+            "line 1: ms: expected milliseconds (a number from 0 to 1e12)",
+        ],
+    );
     let cut = edited("cut.jsonl", &|t| t[..t.len() - 40].to_string());
     refused(
         merge(&[shard(0), shard(1), cut.clone()], &c),

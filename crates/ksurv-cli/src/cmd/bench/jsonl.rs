@@ -28,6 +28,10 @@ use std::sync::Mutex;
 
 /// The version of the line format.
 const FORMAT: u64 = 1;
+/// Most milliseconds a unit or phase may report: about 31 years (the time limits' own bound),
+/// so that no merged table prints a 309-digit sum.
+const MAX_MS: f64 = 1e12;
+
 /// The names of the three `Survive_k` values of a trial.
 const SURVIVE: [&str; 3] = ["selection", "replacement", "improvement"];
 
@@ -196,11 +200,14 @@ impl At<'_> {
 
     fn ms(&self, v: &Value, field: &str) -> Result<f64> {
         v.as_f64()
-            .filter(|x| x.is_finite() && *x >= 0.0)
+            .filter(|x| x.is_finite() && (0.0..=MAX_MS).contains(x))
             .ok_or_else(|| {
                 self.err(
                     field,
-                    format!("expected milliseconds (a number >= 0), got {v}"),
+                    format!(
+                        "expected milliseconds (a number from 0 to {MAX_MS:e}), got {}",
+                        ksurv::error::excerpt(&v.to_string())
+                    ),
                 )
             })
     }
