@@ -5,7 +5,6 @@
 
 mod common;
 use common::optimum;
-use ksurv::eval::{evaluate, Method};
 use ksurv::graph::VertexId;
 use ksurv::plan::heuristic::{plan, HeuristicOptions};
 use ksurv::plan::safest::{safen, safest_routes, ArcTraps, SAFEN_WINDOWS};
@@ -112,15 +111,7 @@ fn default_plan_beats_the_baselines_on_hazard_fields() {
             let g = &problem.map.graph;
             let r = problem.robots[0];
             let (yen, pen) = common::baselines(&problem, k);
-            let value = |paths: Vec<Vec<VertexId>>| {
-                let mut p = paths;
-                while p.len() < n {
-                    p.push(p[p.len() - 1].clone());
-                }
-                evaluate(&problem.traps, g, &p[..n], k, Method::Exact)
-                    .unwrap()
-                    .survive_k(k)
-            };
+            let value = |paths: Vec<Vec<VertexId>>| common::padded_value(&problem, k, paths);
             let table = ArcTraps::new(g, &problem.traps).unwrap();
             let safest = safest_routes(
                 g,

@@ -81,15 +81,7 @@ pub fn baselines(problem: &Problem, k: usize) -> (f64, f64) {
     use ksurv::plan::generate::{generate, Generator};
     use rand::SeedableRng;
     let (g, n, r) = (&problem.map.graph, problem.n(), problem.robots[0]);
-    let value = |paths: Vec<Vec<VertexId>>| {
-        let mut p = paths;
-        while p.len() < n {
-            p.push(p[p.len() - 1].clone());
-        }
-        evaluate(&problem.traps, g, &p[..n], k, Method::Exact)
-            .unwrap()
-            .survive_k(k)
-    };
+    let value = |paths: Vec<Vec<VertexId>>| padded_value(problem, k, paths);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let yen = value(generate(
         g,
@@ -118,4 +110,21 @@ pub fn wilson(x: f64, n: f64) -> [f64; 2] {
     let centre = (ph + z * z / (2.0 * n)) / (1.0 + z * z / n);
     let half = z / (1.0 + z * z / n) * (ph * (1.0 - ph) / n + z * z / (4.0 * n * n)).sqrt();
     [(centre - half).max(0.0), (centre + half).min(1.0)]
+}
+
+/// `Survive_k` of the first `n` of `paths`, the last one repeated when there are fewer.
+pub fn padded_value(problem: &Problem, k: usize, mut paths: Vec<Vec<VertexId>>) -> f64 {
+    let n = problem.n();
+    while paths.len() < n {
+        paths.push(paths[paths.len() - 1].clone());
+    }
+    evaluate(
+        &problem.traps,
+        &problem.map.graph,
+        &paths[..n],
+        k,
+        Method::Exact,
+    )
+    .unwrap()
+    .survive_k(k)
 }
