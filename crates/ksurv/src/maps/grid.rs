@@ -6,6 +6,7 @@
 
 use super::{Map, MapKind, MAX_CELLS};
 use crate::graph::{Graph, VertexId};
+use crate::problem::files::Opened;
 use crate::{Error, Result};
 use std::path::Path;
 
@@ -286,9 +287,19 @@ pub fn from_rows(rows: &[String], neighborhood: u8, file: &str, field: &str) -> 
 /// The header is checked against the rows that follow: nothing is allocated from the header's
 /// numbers until the file's size can back them.
 pub fn load_movingai(path: &Path, neighborhood: u8) -> Result<Map> {
-    let bytes = super::read_limited(path, (MAX_CELLS as u64) * 2 + 4096)?;
-    parse_movingai(&bytes, neighborhood, &path.display().to_string())
+    read_movingai(super::open_path(path)?, neighborhood)
 }
+
+/// [`load_movingai`] of an opened file.
+pub(crate) fn read_movingai(opened: Opened, neighborhood: u8) -> Result<Map> {
+    let label = opened.label.clone();
+    let bytes = super::read_opened(opened, MAX_MOVINGAI_BYTES)?;
+    parse_movingai(&bytes, neighborhood, &label)
+}
+
+/// Largest MovingAI file read, in bytes: two per cell of the largest map ([`MAX_CELLS`], room
+/// for the line ends), plus 4 KiB for the header.
+pub const MAX_MOVINGAI_BYTES: u64 = (MAX_CELLS as u64) * 2 + 4096;
 
 /// Parses the bytes of a MovingAI `.map` file; `label` names it in errors.
 ///

@@ -3,8 +3,9 @@
 //!
 //! Each format lives in its own file and only produces a `Map`; the core (traps, evaluation,
 //! planning) sees nothing but the graph. Adding a reader means its file here, a [`MapSource`]
-//! variant with its arm in [`load`], the `map` field's parsing in `problem/json.rs` (and a
-//! builder method), and a [`MapKind`] if its vertices have a notation of their own.
+//! variant with its arms in [`load`] and [`load_with`] (which opens files through a problem's
+//! [`Files`] policy), the `map` field's parsing in `problem/json.rs` (and a builder method), and
+//! a [`MapKind`] if its vertices have a notation of their own.
 
 pub mod explicit;
 pub mod grid;
@@ -17,6 +18,7 @@ pub mod vertex;
 pub use vertex::{Resolved, SnapError, Snapper, VertexRef};
 
 use crate::graph::{Graph, VertexId};
+use crate::problem::files::{Files, NoFiles, Opened};
 use crate::{Error, Result};
 use std::path::Path;
 
@@ -104,6 +106,9 @@ pub fn haversine_m(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Where a map comes from, as named in a problem file's `map` object.
+///
+/// Paths are used as they are by [`load`]; [`load_with`] passes them to a [`Files`] as the
+/// names a problem file writes (relative to its folder).
 #[derive(Debug, Clone, PartialEq)]
 pub enum MapSource {
     /// A MovingAI `.map` file.
@@ -143,13 +148,11 @@ pub enum MapSource {
     Graph(explicit::GraphSpec),
 }
 
-/// Loads a map. `file` names the problem file for error messages.
+/// Loads a map, reading its files from disk at their paths. `file` names the problem file for
+/// error messages.
 pub fn load(source: &MapSource, file: &str) -> Result<Map> {
     match source {
         MapSource::MovingAi { path, neighborhood } => grid::load_movingai(path, *neighborhood),
-        MapSource::Grid { rows, neighborhood } => {
-            grid::from_rows(rows, *neighborhood, file, "map.grid")
-        }
         #[cfg(feature = "ros")]
         MapSource::Ros { path, neighborhood } => ros::load_ros(path, *neighborhood),
         #[cfg(feature = "osm")]
@@ -158,6 +161,58 @@ pub fn load(source: &MapSource, file: &str) -> Result<Map> {
             spacing,
             min_component,
         } => osm::load_osm_with(path, *spacing, *min_component),
+        inline => load_with(inline, &NoFiles, file),
+    }
+}
+
+/// Loads a map, opening the files it names through `files`: a source's paths are the names
+/// as a problem file writes them (`map.movingai`, `map.ros`, `map.osm`; a ROS image is named
+/// relative to its YAML's name), and `file` names the problem file for error messages.
+///
+/// ```
+/// use ksurv::maps::{self, MapSource};
+/// let source = MapSource::MovingAi { path: "a.map".into(), neighborhood: 4 };
+/// let e = maps::load_with(&source, &ksurv::problem::NoFiles, "request").unwrap_err();
+/// assert!(e.to_string().starts_with("request: map.movingai: names the file `a.map`"), "{e}");
+/// ```
+pub fn load_with(source: &MapSource, files: &dyn Files, file: &str) -> Result<Map> {
+    let name = |path: &std::path::Path, field: &str| -> Result<String> {
+        path.to_str()
+            .map(str::to_string)
+            .ok_or_else(|| Error::input(file, field, "the file name is not UTF-8"))
+    };
+    match source {
+        MapSource::MovingAi { path, neighborhood } => {
+            let field = "map.movingai";
+            let opened = files.open(&name(path, field)?, file, field)?;
+            grid::read_movingai(opened, *neighborhood)
+        }
+        MapSource::Grid { rows, neighborhood } => {
+            grid::from_rows(rows, *neighborhood, file, "map.grid")
+        }
+        #[cfg(feature = "ros")]
+        MapSource::Ros { path, neighborhood } => {
+            let field = "map.ros";
+            let yaml = name(path, field)?;
+            let opened = files.open(&yaml, file, field)?;
+            ros::read_ros(opened, *neighborhood, |image, label| {
+                files.open(
+                    &crate::problem::files::sibling(&yaml, image),
+                    label,
+                    "image",
+                )
+            })
+        }
+        #[cfg(feature = "osm")]
+        MapSource::Osm {
+            path,
+            spacing,
+            min_component,
+        } => {
+            let field = "map.osm";
+            let opened = files.open(&name(path, field)?, file, field)?;
+            osm::read_osm_file(opened, path, *spacing, *min_component)
+        }
         MapSource::Graph(spec) => explicit::build(spec, file),
     }
 }
@@ -199,30 +254,54 @@ pub fn nearest_vertex(graph: &Graph, xy: [f64; 2]) -> Option<VertexId> {
 /// `/proc/self/fd/N`), which are already open. Regular files and character devices are read,
 /// through `Limited` or [`read_limited`], never past their limit.
 pub fn open_input(path: &Path) -> Result<std::fs::File> {
-    let label = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(&label, e))?;
+    open_file(path, &path.display().to_string())
+}
+
+/// [`open_input`], with errors labelled `label`.
+fn open_file(path: &Path, label: &str) -> Result<std::fs::File> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(label, e))?;
     let kind = meta.file_type();
     if kind.is_dir() {
-        return Err(Error::input(&label, "", "is a directory, not a file"));
+        return Err(Error::input(label, "", IS_A_DIRECTORY));
     }
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;
+        let shown = path.to_string_lossy();
         let own = ["/dev/stdin", "/dev/fd/", "/proc/self/fd/"]
             .iter()
-            .any(|p| label.starts_with(p));
+            .any(|p| shown.starts_with(p));
         if kind.is_fifo() && !own {
             return Err(Error::input(
-                &label,
+                label,
                 "",
                 "not a regular file: a named pipe (FIFO), which could wait forever for a writer (pipe it into /dev/stdin instead)",
             ));
         }
         if kind.is_socket() || kind.is_block_device() {
-            return Err(Error::input(&label, "", "not a regular file"));
+            return Err(Error::input(label, "", "not a regular file"));
         }
     }
-    std::fs::File::open(path).map_err(|e| Error::io(&label, e))
+    std::fs::File::open(path).map_err(|e| Error::io(label, e))
+}
+
+/// What [`open_input`] says of a directory.
+pub(crate) const IS_A_DIRECTORY: &str = "is a directory, not a file";
+
+/// [`open_input`] as an [`Opened`] labelled by the path.
+pub(crate) fn open_path(path: &Path) -> Result<Opened> {
+    open_path_as(path, path.display().to_string())
+}
+
+/// [`open_input`] as an [`Opened`] labelled `label`.
+pub(crate) fn open_path_as(path: &Path, label: String) -> Result<Opened> {
+    let file = open_file(path, &label)?;
+    let len = file.metadata().ok().map(|m| m.len());
+    Ok(Opened {
+        reader: Box::new(file),
+        label,
+        len,
+    })
 }
 
 /// The error of an input past its size limit.
@@ -270,12 +349,17 @@ impl<R: std::io::Read> std::io::Read for Limited<R> {
 /// Reads a whole input file (see [`open_input`]) of at most `limit` bytes, whatever its type:
 /// a longer one is refused (`too large: more than N bytes`) after reading `limit + 1` bytes.
 pub fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>> {
+    read_opened(open_path(path)?, limit)
+}
+
+/// Reads the whole of an opened file of at most `limit` bytes, as [`read_limited`].
+pub(crate) fn read_opened(opened: Opened, limit: u64) -> Result<Vec<u8>> {
     use std::io::Read;
-    let label = path.display().to_string();
-    let file = open_input(path)?;
-    let hint = file.metadata().map(|m| m.len()).unwrap_or(0).min(limit);
+    let Opened { reader, label, len } = opened;
+    let hint = len.unwrap_or(0).min(limit);
     let mut bytes = Vec::with_capacity(hint as usize + 1);
-    file.take(limit.saturating_add(1))
+    reader
+        .take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(|e| Error::io(&label, e))?;
     if bytes.len() as u64 > limit {

@@ -46,6 +46,7 @@
 
 use super::{GeoInfo, Map, MapKind, MAX_VERTICES};
 use crate::graph::{Graph, VertexId};
+use crate::problem::files::Opened;
 use crate::{Error, Result};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -97,13 +98,25 @@ pub fn load_osm(path: &Path, spacing: Option<f64>) -> Result<Map> {
 /// [`load_osm`], then keeps only the largest connected component and the components of at least
 /// `min_component` OSM nodes (0 or 1 keeps them all); see the module documentation.
 pub fn load_osm_with(path: &Path, spacing: Option<f64>, min_component: usize) -> Result<Map> {
-    let label = path.display().to_string();
+    check_spacing(spacing, &path.display().to_string())?;
+    read_osm_file(super::open_path(path)?, path, spacing, min_component)
+}
+
+/// [`load_osm_with`] of an opened file, streamed; `name` is the file's name, whose extension
+/// (`.gz`, `.pbf`) must agree with the content.
+pub(crate) fn read_osm_file(
+    opened: Opened,
+    name: &Path,
+    spacing: Option<f64>,
+    min_component: usize,
+) -> Result<Map> {
+    let label = opened.label;
     check_spacing(spacing, &label)?;
-    let file = super::Limited::new(super::open_input(path)?, MAX_OSM_BYTES);
+    let file = super::Limited::new(opened.reader, MAX_OSM_BYTES);
     let over = file.over.clone();
     let mut reader = BufReader::with_capacity(1 << 16, file);
     let format = detect_format(reader.fill_buf().map_err(|e| Error::io(&label, e))?);
-    let name = path
+    let name = name
         .file_name()
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();

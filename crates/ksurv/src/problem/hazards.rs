@@ -5,6 +5,7 @@
 //! [`TrapSpec::Hazards`] of points in map coordinates, plus fixed traps for GeoJSON zones.
 //! Every error names the file and the field, as the other models' do.
 
+use super::files::{in_field, Files, Opened};
 use super::strict::{allow_keys, as_number, join, object, required};
 use super::TrapSpec;
 use crate::maps::{Map, MapKind};
@@ -12,7 +13,6 @@ use crate::traps::hazard::{Hazard, Profile, Shape};
 use crate::{Error, Result};
 use serde_json::{Map as JsonMap, Value};
 use std::collections::HashMap;
-use std::path::Path;
 
 /// Parses a lethality profile (`{"profile": "linear", "radius": 4, "peak": 0.5}`).
 ///
@@ -125,20 +125,26 @@ pub(super) fn parse_disc_field(
     Ok(TrapSpec::HazardDisc { p, lethality })
 }
 
-/// A file named by field `key`, relative to `base` (the problem file's folder), and the
+/// The name of the file that field `key` names (relative to the problem's folder), and the
 /// field's name.
-fn path_field(
-    o: &JsonMap<String, Value>,
+fn name_field<'a>(
+    o: &'a JsonMap<String, Value>,
     key: &str,
-    base: &Path,
     file: &str,
     at: &str,
-) -> Result<(std::path::PathBuf, String)> {
+) -> Result<(&'a str, String)> {
     let field = join(at, key);
     let name = required(o, key, file, at)?
         .as_str()
         .ok_or_else(|| Error::input(file, &field, "must be a file path"))?;
-    Ok((base.join(name), field))
+    Ok((name, field))
+}
+
+/// Opens the file `name` of `field` through `files`, its errors naming the field.
+fn open_named(files: &dyn Files, name: &str, file: &str, field: &str) -> Result<Opened> {
+    files
+        .open(name, file, field)
+        .map_err(|e| in_field(e, file, field))
 }
 
 /// A hazard's centre in map coordinates from the map's notation.
@@ -211,7 +217,7 @@ pub(super) fn parse_hazards(
 pub(super) fn parse_raster(
     o: &JsonMap<String, Value>,
     map: &Map,
-    base: &Path,
+    files: &dyn Files,
     file: &str,
     at: &str,
 ) -> Result<TrapSpec> {
@@ -228,7 +234,7 @@ pub(super) fn parse_raster(
             "a `raster` model needs a grid map (MovingAI, inline or ROS)",
         ));
     };
-    let (image, image_f) = path_field(o, "image", base, file, at)?;
+    let (image, image_f) = name_field(o, "image", file, at)?;
     let p_max = as_number(required(o, "p_max", file, at)?, file, &join(at, "p_max"))?;
     if !(0.0..=1.0).contains(&p_max) {
         return Err(Error::input(
@@ -248,7 +254,8 @@ pub(super) fn parse_raster(
         file,
         &join(at, "lethality"),
     )?;
-    let raster = read_risk_image(&image, file, &image_f)?;
+    let image = open_named(files, image, file, &image_f)?;
+    let raster = read_risk_image(image, file, &image_f)?;
     if (raster.width, raster.height) != (info.width, info.height) {
         return Err(Error::input(
             file,
@@ -290,12 +297,12 @@ struct Risk {
 
 /// Reads a grey PNG or PGM, bounded as map images are (no decompression bombs).
 #[cfg(feature = "ros")]
-fn read_risk_image(path: &Path, file: &str, field: &str) -> Result<Risk> {
+fn read_risk_image(image: Opened, file: &str, field: &str) -> Result<Risk> {
     use crate::maps::{self, ros, MAX_CELLS};
-    let label = path.display().to_string();
+    let label = image.label.clone();
     let limit = (MAX_CELLS as u64) * 8 + (1 << 16);
     let data =
-        maps::read_limited(path, limit).map_err(|e| Error::input(file, field, e.to_string()))?;
+        maps::read_opened(image, limit).map_err(|e| Error::input(file, field, e.to_string()))?;
     let raster =
         ros::decode_image(&data, &label).map_err(|e| Error::input(file, field, e.to_string()))?;
     if raster.channels != 1 {
@@ -317,7 +324,7 @@ fn read_risk_image(path: &Path, file: &str, field: &str) -> Result<Risk> {
 }
 
 #[cfg(not(feature = "ros"))]
-fn read_risk_image(_: &Path, file: &str, field: &str) -> Result<Risk> {
+fn read_risk_image(_: Opened, file: &str, field: &str) -> Result<Risk> {
     Err(Error::input(
         file,
         field,
@@ -330,7 +337,7 @@ fn read_risk_image(_: &Path, file: &str, field: &str) -> Result<Risk> {
 pub(super) fn parse_geojson(
     o: &JsonMap<String, Value>,
     map: &Map,
-    base: &Path,
+    files: &dyn Files,
     file: &str,
     at: &str,
 ) -> Result<TrapSpec> {
@@ -342,9 +349,11 @@ pub(super) fn parse_geojson(
             "a `geojson` model needs an OSM map (its coordinates are longitude and latitude)",
         ));
     };
-    let (path, ff) = path_field(o, "file", base, file, at)?;
-    let layer = path.display().to_string();
-    let doc = super::read_json(&path).map_err(|e| Error::input(file, &ff, e.to_string()))?;
+    let (name, ff) = name_field(o, "file", file, at)?;
+    let opened = open_named(files, name, file, &ff)?;
+    let layer = opened.label.clone();
+    let doc = super::strict::read_json_opened(opened)
+        .map_err(|e| Error::input(file, &ff, e.to_string()))?;
     let top = object(&doc, &layer, "")?;
     if top.get("type").and_then(Value::as_str) != Some("FeatureCollection") {
         return Err(Error::input(

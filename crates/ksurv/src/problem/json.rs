@@ -4,6 +4,7 @@
 //! (`traps.traps[3].p`) and unknown fields are rejected everywhere. Vertices are written in the
 //! map's own notation and resolved through [`Map::resolve_vertex`].
 
+use super::files::{Disk, Files};
 use super::strict::{allow_keys, as_index, as_number, join, object, read_json, required};
 use super::{hazards, validate_traps, Problem, Robot, Snap, TrapSpec, MAX_ROBOTS};
 use crate::graph::VertexId;
@@ -21,7 +22,8 @@ impl Problem {
         Problem::from_json(&value, &base, &label)
     }
 
-    /// Parses a problem from JSON; relative map paths are resolved against `base`.
+    /// Parses a problem from JSON, reading the files it names from disk: relative names are
+    /// resolved against `base`. This is [`Problem::from_json_with`] and [`Disk`].
     ///
     /// ```
     /// let json = serde_json::json!({
@@ -34,12 +36,37 @@ impl Problem {
     /// assert_eq!(p.robots[1].goal, 5);
     /// ```
     pub fn from_json(value: &Value, base: &Path, file: &str) -> Result<Problem> {
+        let disk = Disk {
+            base: base.to_path_buf(),
+        };
+        Problem::from_json_with(value, &disk, file)
+    }
+
+    /// Parses a problem from JSON, opening every file it names (its map, a ROS map's image, a
+    /// `raster` model's image, a `geojson` model's file) through `files`, which decides what
+    /// may be read: [`Disk`], [`Within`](super::Within), [`NoFiles`](super::NoFiles) or a
+    /// store of one's own. `file` names the problem in errors.
+    ///
+    /// ```
+    /// use ksurv::problem::{NoFiles, Problem};
+    /// let mut json = serde_json::json!({
+    ///     "map": {"grid": ["...", "..."]},
+    ///     "traps": {"model": "disc", "radius": 1, "p": 0.1},
+    ///     "robots": {"count": 2, "start": [0, 0], "goal": [2, 1]},
+    ///     "k": 1
+    /// });
+    /// assert!(Problem::from_json_with(&json, &NoFiles, "request").is_ok());
+    /// json["map"] = serde_json::json!({"movingai": "/etc/passwd"});
+    /// let e = Problem::from_json_with(&json, &NoFiles, "request").unwrap_err();
+    /// assert!(e.to_string().starts_with("request: map.movingai: names the file `/etc/passwd`"));
+    /// ```
+    pub fn from_json_with(value: &Value, files: &dyn Files, file: &str) -> Result<Problem> {
         let top = object(value, file, "")?;
         allow_keys(top, &["map", "traps", "robots", "k"], file, "")?;
         let map_v = required(top, "map", file, "")?;
-        let source = parse_map_source(map_v, base, file)?;
-        let map = maps::load(&source, file)?;
-        let trap_spec = parse_traps(required(top, "traps", file, "")?, &map, base, file)?;
+        let source = parse_map_source(map_v, file)?;
+        let map = maps::load_with(&source, files, file)?;
+        let trap_spec = parse_traps(required(top, "traps", file, "")?, &map, files, file)?;
         let tolerance = maps::snap_tolerance(&source, &map);
         let snapper = map.snapper(tolerance.unwrap_or(0.0));
         let (robots, snaps) = parse_robots(required(top, "robots", file, "")?, &snapper, file)?;
@@ -177,7 +204,8 @@ impl Problem {
     }
 }
 
-fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
+/// The `map` value; file names stay as written (relative to the problem's folder).
+fn parse_map_source(v: &Value, file: &str) -> Result<MapSource> {
     let o = object(v, file, "map")?;
     allow_keys(
         o,
@@ -240,7 +268,7 @@ fn parse_map_source(v: &Value, base: &Path, file: &str) -> Result<MapSource> {
         let s = o[key]
             .as_str()
             .ok_or_else(|| Error::input(file, format!("map.{key}"), "must be a file path"))?;
-        Ok(base.join(s))
+        Ok(PathBuf::from(s))
     };
     Ok(match kind {
         "movingai" => MapSource::MovingAi {
@@ -403,7 +431,7 @@ fn parse_shape(v: &Value, map: &Map, file: &str, field: &str) -> Result<(Vec<Ver
 }
 
 /// One trap model; `at` is its field (`traps`, or `traps[i]` in a list).
-fn parse_model(v: &Value, map: &Map, base: &Path, file: &str, at: &str) -> Result<TrapSpec> {
+fn parse_model(v: &Value, map: &Map, files: &dyn Files, file: &str, at: &str) -> Result<TrapSpec> {
     let o = object(v, file, at)?;
     let model = required(o, "model", file, at)?
         .as_str()
@@ -422,8 +450,8 @@ fn parse_model(v: &Value, map: &Map, base: &Path, file: &str, at: &str) -> Resul
             hazards::parse_disc_field(o, file, at)?
         }
         "hazards" => hazards::parse_hazards(o, map, file, at)?,
-        "raster" => hazards::parse_raster(o, map, base, file, at)?,
-        "geojson" => hazards::parse_geojson(o, map, base, file, at)?,
+        "raster" => hazards::parse_raster(o, map, files, file, at)?,
+        "geojson" => hazards::parse_geojson(o, map, files, file, at)?,
         "disc" => {
             allow_keys(o, &["model", "radius", "p"], file, at)?;
             TrapSpec::Disc {
@@ -493,13 +521,13 @@ fn parse_model(v: &Value, map: &Map, base: &Path, file: &str, at: &str) -> Resul
 
 /// The `traps` value: one model, or a list of independent models (a GeoJSON layer's points
 /// and zones are two of them).
-fn parse_traps(v: &Value, map: &Map, base: &Path, file: &str) -> Result<TrapSpec> {
+fn parse_traps(v: &Value, map: &Map, files: &dyn Files, file: &str) -> Result<TrapSpec> {
     let Some(list) = v.as_array() else {
-        return parse_model(v, map, base, file, "traps");
+        return parse_model(v, map, files, file, "traps");
     };
     let mut specs = Vec::with_capacity(list.len());
     for (i, m) in list.iter().enumerate() {
-        match parse_model(m, map, base, file, &format!("traps[{i}]"))? {
+        match parse_model(m, map, files, file, &format!("traps[{i}]"))? {
             TrapSpec::List(inner) => specs.extend(inner),
             one => specs.push(one),
         }

@@ -1,16 +1,19 @@
 //! A kSP instance `(G, M, {(s_i, g_i)}, k)`: [`Problem`], what it is made of, and how its paths
 //! are checked.
 //!
-//! A problem comes from a problem file ([`Problem::from_file`], parsed in [`json`]), from code
+//! A problem comes from a problem file ([`Problem::from_file`], parsed in [`json`]; the files
+//! it names are opened through a [`Files`] policy, in [`files`]), from code
 //! ([`Problem::builder`], in [`builder`]) or from its parts ([`Problem::new`]). Its methods plan
 //! ([`Problem::plan`], [`Problem::solve`]) and evaluate ([`Problem::evaluate`]).
 
 pub mod builder;
+pub mod files;
 mod hazards;
 pub mod json;
 mod strict;
 
 pub use builder::ProblemBuilder;
+pub use files::{Disk, Files, NoFiles, Opened, Within};
 pub use hazards::parse_profile;
 pub use strict::{parse_json, read_json};
 

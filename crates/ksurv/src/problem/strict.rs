@@ -1,6 +1,7 @@
 //! Strict JSON: parsing that refuses repeated keys and oversized files, and typed accessors
 //! whose errors name the file and the field.
 
+use super::files::Opened;
 use super::MAX_JSON_BYTES;
 use crate::maps;
 use crate::{Error, Result};
@@ -9,8 +10,13 @@ use std::path::Path;
 
 /// Reads and parses a JSON file, refusing files over [`MAX_JSON_BYTES`].
 pub fn read_json(path: &Path) -> Result<Value> {
-    let label = path.display().to_string();
-    let bytes = maps::read_limited(path, MAX_JSON_BYTES)?;
+    read_json_opened(maps::open_path(path)?)
+}
+
+/// [`read_json`] of an opened file.
+pub(super) fn read_json_opened(opened: Opened) -> Result<Value> {
+    let label = opened.label.clone();
+    let bytes = maps::read_opened(opened, MAX_JSON_BYTES)?;
     parse_json(&bytes).map_err(|e| {
         Error::input(
             &label,

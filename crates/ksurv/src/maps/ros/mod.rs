@@ -19,6 +19,7 @@ pub use yaml::{parse_yaml, Mode, RosYaml, MAX_YAML_BYTES};
 
 use super::grid::{self, GridFrame};
 use super::{Map, MAX_CELLS};
+use crate::problem::files::Opened;
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -42,38 +43,43 @@ use std::path::{Path, PathBuf};
 /// assert_eq!(map.graph.edge_length(0, 1), Some(0.5));
 /// ```
 pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
-    let label = path.display().to_string();
-    if neighborhood != 4 && neighborhood != 8 {
-        return Err(Error::input(
-            &label,
-            "neighborhood",
-            format!("{neighborhood} must be 4 or 8"),
-        ));
-    }
-    let bytes = super::read_limited(path, MAX_YAML_BYTES)?;
+    check_neighborhood(neighborhood, &path.display().to_string())?;
+    read_ros(super::open_path(path)?, neighborhood, |image, _| {
+        super::open_path(&image_path(path, image))
+    })
+}
+
+/// Largest image read, in bytes: 8 per cell of the largest map (16-bit RGBA) and 64 KiB.
+const MAX_IMAGE_BYTES: u64 = (MAX_CELLS as u64) * 8 + (1 << 16);
+
+/// [`load_ros`] of an opened YAML file; `open_image(image, yaml_label)` opens the image it names
+/// (as written), its errors naming the YAML file.
+pub(crate) fn read_ros(
+    yaml: Opened,
+    neighborhood: u8,
+    open_image: impl FnOnce(&str, &str) -> Result<Opened>,
+) -> Result<Map> {
+    let label = yaml.label.clone();
+    check_neighborhood(neighborhood, &label)?;
+    let bytes = super::read_opened(yaml, MAX_YAML_BYTES)?;
     let text = std::str::from_utf8(&bytes)
         .map_err(|e| Error::input(&label, "", format!("not UTF-8 text: {e}")))?;
     let yaml = parse_yaml(text, &label)?;
-    let image_path = image_path(path, &yaml.image);
-    let image_label = image_path.display().to_string();
-    let limit = (MAX_CELLS as u64) * 8 + (1 << 16);
-    let data = match std::fs::metadata(&image_path) {
-        Ok(m) if m.is_dir() => {
-            return Err(Error::input(
-                &label,
-                "image",
-                format!("`{}` ({image_label}) is not a file", yaml.image),
-            ))
-        }
-        Ok(_) => super::read_limited(&image_path, limit)?,
-        Err(e) => {
-            return Err(Error::input(
-                &label,
-                "image",
-                format!("cannot read `{}` ({image_label}): {e}", yaml.image),
-            ))
-        }
-    };
+    let image = open_image(&yaml.image, &label).map_err(|e| match e {
+        Error::Io { file, source } => Error::input(
+            &label,
+            "image",
+            format!("cannot read `{}` ({file}): {source}", yaml.image),
+        ),
+        Error::Input { file, message, .. } if message == super::IS_A_DIRECTORY => Error::input(
+            &label,
+            "image",
+            format!("`{}` ({file}) is not a file", yaml.image),
+        ),
+        other => other,
+    })?;
+    let image_label = image.label.clone();
+    let data = super::read_opened(image, MAX_IMAGE_BYTES)?;
     let raster = decode_image(&data, &image_label)?;
     let passable = free_mask(&raster, &yaml);
     let frame = GridFrame::World {
@@ -81,6 +87,17 @@ pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
         origin: [yaml.origin[0], yaml.origin[1]],
     };
     grid::build(raster.width, raster.height, &passable, neighborhood, frame)
+}
+
+fn check_neighborhood(neighborhood: u8, label: &str) -> Result<()> {
+    if neighborhood != 4 && neighborhood != 8 {
+        return Err(Error::input(
+            label,
+            "neighborhood",
+            format!("{neighborhood} must be 4 or 8"),
+        ));
+    }
+    Ok(())
 }
 
 fn image_path(yaml_path: &Path, image: &str) -> PathBuf {
