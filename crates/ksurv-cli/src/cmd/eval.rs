@@ -2,8 +2,9 @@
 
 use super::{common, output};
 use clap::{Args, ValueEnum};
-use ksurv::eval::{evaluate, forbids, monte_carlo, Evaluation, Evaluator, Method};
-use ksurv::report::Report;
+use ksurv::eval::report::{evaluate_report, EvalRequest};
+use ksurv::eval::{monte_carlo, Method};
+use ksurv::report::MethodReport;
 use ksurv::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -95,51 +96,24 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     output::input("paths file", &a.paths);
     let paths = problem.read_paths(&a.paths)?;
     output::check(&common::out_flag(&a.out))?;
-    if matches!(a.method, EvalMethod::InclusionExclusion) {
-        // Refuse before computing anything per path.
-        ksurv::eval::inclusion_exclusion::check(paths.len())?;
-    }
-    let (g, traps, k) = (&problem.map.graph, &problem.traps, problem.k);
-    let mut stopped = None;
-    let ev = match (a.method, time_limit) {
-        (EvalMethod::MonteCarlo, Some(t)) => {
-            let fs = forbids(traps, g, &paths);
-            let deadline = std::time::Instant::now() + t;
-            let est = monte_carlo::estimate_until(traps, &fs, samples, seed, Some(deadline))?;
-            stopped = Some((est.samples, t));
-            Evaluation {
-                survival: fs.iter().map(|f| traps.survival(f)).collect(),
-                confidence_interval: Some(est.wilson(k)),
-                distribution: est.distribution(),
-                evaluator: Evaluator::MonteCarlo,
-            }
-        }
-        (method, _) => {
-            let method = match method {
-                EvalMethod::Exact => Method::Exact,
-                EvalMethod::InclusionExclusion => Method::InclusionExclusion,
-                EvalMethod::MonteCarlo => Method::MonteCarlo { samples, seed },
-            };
-            evaluate(traps, g, &paths, k, method)?
-        }
+    let method = match a.method {
+        EvalMethod::Exact => Method::Exact,
+        EvalMethod::InclusionExclusion => Method::InclusionExclusion,
+        EvalMethod::MonteCarlo => Method::MonteCarlo { samples, seed },
     };
-    let mut report = Report::new(&problem, k, &paths, &ev);
-    if let Some((drawn, t)) = stopped {
-        report.method = Some(ksurv::report::MethodReport::MonteCarlo(
-            ksurv::report::MonteCarloMethod {
-                name: "monte-carlo".into(),
-                samples: drawn,
-                samples_requested: samples,
-                seed,
-                stopped_early: drawn < samples,
-                time_limit: t.as_secs_f64(),
-            },
-        ));
-        if drawn < samples {
+    let req = EvalRequest {
+        method,
+        time_limit,
+        give_up: None,
+    };
+    let report = evaluate_report(&problem, &paths, problem.k, &req)?;
+    if let Some(MethodReport::MonteCarlo(m)) = &report.method {
+        if m.stopped_early {
             output::note!(
-                "note: monte-carlo stopped at the time limit of {} s after {drawn} of {} samples",
-                t.as_secs_f64(),
-                samples
+                "note: monte-carlo stopped at the time limit of {} s after {} of {} samples",
+                m.time_limit,
+                m.samples,
+                m.samples_requested
             );
         }
     }

@@ -9,4 +9,5 @@ pub mod pictures;
 pub mod plan;
 pub mod progress;
 pub mod render;
+pub mod serve;
 pub mod trap_flags;

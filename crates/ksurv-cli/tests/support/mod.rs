@@ -1,6 +1,8 @@
 //! Running the built `ksurv` binary, shared by the CLI test files.
 #![allow(dead_code)] // each test file uses its own part
 
+pub mod http;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

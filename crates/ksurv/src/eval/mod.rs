@@ -18,6 +18,7 @@ pub mod exact;
 pub mod inclusion_exclusion;
 pub mod lattice;
 pub mod monte_carlo;
+pub mod report;
 mod subsets;
 pub mod window;
 
