@@ -198,3 +198,101 @@ fn scene_sample_render_and_stream() {
     assert_eq!(got["survivability"], plan["survivability"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every flag of `ksurv serve --help` is applied: a check for each (the others are in the tests
+/// above: `--bind` port 0 in each, `--allow-files`, `--slots` and `--queue` in serve.rs).
+#[test]
+fn every_serve_flag_is_applied() {
+    let help = support::ksurv(&["serve", "--help"]);
+    let listed: std::collections::BTreeSet<String> = String::from_utf8_lossy(&help.stdout)
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim_start();
+            l.starts_with("--")
+                .then(|| l.split([' ', '<', ',']).next().unwrap_or("").to_string())
+        })
+        .filter(|f| f != "--help")
+        .collect();
+    let checked = [
+        "--allow-files",
+        "--bind",
+        "--queue",
+        "--request-timeout",
+        "--slots",
+        "--upload-mb",
+    ];
+    assert_eq!(
+        listed,
+        checked.iter().map(|s| s.to_string()).collect(),
+        "a serve flag without a check"
+    );
+    // --slots and --queue: the health report shows them.
+    let server = serve(&[
+        "--slots",
+        "3",
+        "--queue",
+        "5",
+        "--request-timeout",
+        "1",
+        "--upload-mb",
+        "1",
+    ]);
+    let a = &server.addr;
+    let h = request(a, "GET", "/api/health", b"").json();
+    assert_eq!(
+        (h["plans"]["slots"].as_u64(), h["plans"]["queue"].as_u64()),
+        (Some(3), Some(5))
+    );
+    assert_eq!(h["uploads"]["cap"], 1 << 20);
+    // --request-timeout: a time limit above it is refused, a plan without one is stopped at it.
+    let p = demo_problem();
+    let r = post(
+        a,
+        "/api/plan",
+        &json!({"problem": p, "options": {"time_limit": 2}}),
+    );
+    assert_eq!(r.status, 400);
+    assert!(
+        r.error()
+            .starts_with("options: time_limit: is over the server's limit of 1 seconds"),
+        "{}",
+        r.error()
+    );
+    let t0 = std::time::Instant::now();
+    let r = post(
+        a,
+        "/api/plan",
+        &json!({"problem": p, "options": {"candidates": 100000, "local_maxima": 1000}}),
+    );
+    assert_eq!(r.status, 408, "{}", String::from_utf8_lossy(&r.body));
+    assert!(t0.elapsed() < std::time::Duration::from_secs(5));
+    // --upload-mb: two megabytes are refused.
+    use base64::Engine;
+    let big = base64::engine::general_purpose::STANDARD.encode(vec![b'.'; 2 << 20]);
+    let r = post(
+        a,
+        "/api/upload",
+        &json!({"files": [{"name": "big.map", "base64": big}]}),
+    );
+    assert_eq!(r.status, 413, "{}", r.error());
+    assert!(r.error().contains("upload cap"), "{}", r.error());
+    // Refused values.
+    for (flag, value, needle) in [
+        ("--slots", "0", "--slots: must be at least 1"),
+        (
+            "--request-timeout",
+            "0",
+            "--request-timeout: 0 must be a positive number",
+        ),
+        ("--bind", "nowhere", "--bind"),
+    ] {
+        let out = support::ksurv(&["serve", flag, value]);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error:") && err.contains(needle),
+            "{flag} {value}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}

@@ -54,6 +54,7 @@
     sampleSeed: 0,
     sample: null,           // last /api/sample answer
     progress: null,         // last progress event
+    planned: false,         // the first plan was asked for (it is one plain POST /api/plan)
   };
   let scene = null;         // last /api/scene answer
   let plan = null;          // last plan (PLAN JSON)
@@ -198,11 +199,12 @@
 
   function fit() {
     const [x0, y0, x1, y1] = geo.bounds;
-    const padTop = 52, pad = 16;
+    // room for the tool bar above and the legend below
+    const padTop = 52, pad = 16, padBottom = Math.max(pad, $('legend').offsetHeight + 14);
     const w = Math.max(x1 - x0, 1e-9), h = Math.max(y1 - y0, 1e-9);
-    view.s = Math.max(1e-9, Math.min((view.cw - 2 * pad) / w, (view.ch - padTop - pad) / h));
+    view.s = Math.max(1e-9, Math.min((view.cw - 2 * pad) / w, (view.ch - padTop - padBottom) / h));
     view.tx = (view.cw - w * view.s) / 2 - x0 * view.s;
-    view.ty = padTop + (view.ch - padTop - pad - h * view.s) / 2 - y0 * view.s;
+    view.ty = padTop + (view.ch - padTop - padBottom - h * view.s) / 2 - y0 * view.s;
     view.fitted = true;
     requestDraw();
   }
@@ -216,7 +218,7 @@
     Object.assign(view, { cw, ch, dpr });
     canvas.width = Math.round(cw * dpr); canvas.height = Math.round(ch * dpr);
     if ((needFit || view.fitted) && scene) { needFit = false; fit(); }
-    requestDraw();
+    draw(); // at once: resizing the canvas cleared it
   }
 
   function zoomAt(px, py, factor) {
@@ -268,10 +270,10 @@
     setupGeometry(sc);
     if (sc.kind !== 'grid') buildGraph(sc); else { graphPath = null; vertexD = null; }
     if (oldKey !== `${sc.kind}/${sc.frame}/${JSON.stringify(sc.bounds)}`) needFit = true;
+    updateLegend(); updateEditNote(); updateExports();
     if (needFit && view.cw > 1) { needFit = false; fit(); }
     if (plan) buildRoutes();
-    updateLegend(); updateEditNote(); updateExports();
-    requestDraw();
+    draw();
   }
 
   // ---------------------------------------------------------------- routes of a plan
@@ -550,7 +552,6 @@
     const nt = (scene.traps || []).length, nv = (scene.vertex_traps || []).length;
     if (nt) parts.push(`<span class="sw" style="background:rgba(213,94,0,0.45)"></span>${nt} trap${nt > 1 ? 's' : ''} / hazards drawn (opacity ∝ p)`);
     if (nv) parts.push(`<span class="sw" style="background:rgba(213,94,0,0.7)"></span>${nv} fixed trap${nv > 1 ? 's' : ''} over vertices`);
-    if (state.sample) parts.push(`<span class="sw" style="background:#c4161c"></span>sampled traps (seed ${state.sample.seed}); ✕ robot lost`);
     el.innerHTML = parts.join('<br>');
   }
 
@@ -575,7 +576,10 @@
       : scene.editable ? 'Paint and erase obstacles by dragging; the plan is made when the stroke ends.'
         : 'Painting turns this map file into an inline grid first.';
     const hz = $('hz-radius');
-    if (!hz.dataset.touched) hz.value = geo.frame === 'lonlat' ? 100 : geo.frame === 'world' ? round(4 * geo.res, 3) : 4;
+    const span = Math.max(geo.bounds[2] - geo.bounds[0], geo.bounds[3] - geo.bounds[1]);
+    if (!hz.dataset.touched) {
+      hz.value = { lonlat: 100, world: round(4 * geo.res, 3), plane: Number((span / 12).toPrecision(2)) }[geo.frame] || 4;
+    }
   }
 
   // ---------------------------------------------------------------- results panel
@@ -739,7 +743,12 @@
       })
       : Promise.resolve();
     try {
-      const result = await streamPlan({ problem, options: planOptions() }, ctl.signal, (p) => {
+      // The page's first plan is one plain request: a headless browser taking a screenshot with a
+      // virtual-time budget waits for a pending request, not for a stream's remaining events.
+      const body = { problem, options: planOptions() };
+      const first = !state.planned;
+      state.planned = true;
+      const result = first ? await postJson('/api/plan', body, ctl.signal) : await streamPlan(body, ctl.signal, (p) => {
         if (planCtl === ctl) { state.progress = p; renderProgress(); }
       });
       await scenePromise;
@@ -1206,6 +1215,7 @@
       const n = (r.arrived || []).length || plan.n;
       const m = r.survivors !== undefined ? r.survivors : (r.arrived || []).filter(Boolean).length;
       out.textContent = `${m} of ${n} arrived (seed ${r.seed !== undefined ? r.seed : seed})`;
+      out.title = 'Red on the map: the traps of this draw; ✕ where a robot was lost';
       updateLegend(); requestDraw();
     } catch (e) { out.textContent = ''; setStatus('error', e.message); }
   }

@@ -9,6 +9,7 @@
 //! * problems read no files on disk: maps come inline or uploaded (held in memory under a
 //!   total cap, least recently used evicted), unless [`Config::allow_files`] opens one folder,
 //!   read-only;
+//! * at most 256 connections are open at once, and a request's headers must come within 10 s;
 //! * bodies are capped ([`MAX_BODY_BYTES`], 413 past it), every request has a timeout, and at
 //!   most [`Config::slots`] plans run at once with a short queue behind them (503 with
 //!   `Retry-After` past it); a plan whose client goes away is cancelled;
@@ -19,6 +20,7 @@
 
 mod api;
 mod assets;
+mod conn;
 mod error;
 mod limits;
 mod options;
@@ -130,10 +132,7 @@ impl Server {
         self,
         shutdown: impl std::future::Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
-        let app = api::router(self.state);
-        axum::serve(self.listener, app)
-            .with_graceful_shutdown(shutdown)
-            .await
+        conn::serve(self.listener, api::router(self.state), shutdown).await
     }
 }
 

@@ -214,14 +214,16 @@ pub fn eval(o: &Map<String, Value>) -> Result<EvalOptions, ApiError> {
         None | Some("exact") => EvalMethod::Exact,
         Some("inclusion-exclusion") => EvalMethod::InclusionExclusion,
         Some("monte-carlo") => EvalMethod::MonteCarlo,
-        Some(m) => return Err(ApiError::field(
-            PART,
-            "method",
-            format!(
+        Some(m) => {
+            return Err(ApiError::field(
+                PART,
+                "method",
+                format!(
                 "unknown method `{}` (expected one of: exact, inclusion-exclusion, monte-carlo)",
                 ksurv::error::excerpt(m)
             ),
-        )),
+            ))
+        }
     };
     let mc = method == EvalMethod::MonteCarlo;
     for key in ["samples", "seed", "time_limit"] {
