@@ -522,3 +522,19 @@ fn past_the_exact_limit_monte_carlo_takes_over() {
     let [lo, hi] = got.confidence_interval.unwrap();
     assert!(lo <= want && want <= hi, "{want} outside [{lo}, {hi}]");
 }
+
+/// An empty list of hazards is a model that kills no one (alone, in a list, and to plan with).
+#[test]
+fn an_empty_hazard_list_kills_no_one() {
+    for traps in [
+        json!({"model": "hazards", "hazards": []}),
+        json!([{"model": "hazards", "hazards": []}, {"model": "disc", "radius": 1, "p": 0.1}]),
+    ] {
+        let v = json!({"map": {"grid": ["........", "........", "........", "........"]}, "traps": traps,
+                       "robots": {"count": 2, "start": [0, 0], "goal": [7, 3]}, "k": 1});
+        let p = Problem::from_json(&v, Path::new("."), "empty.json").expect("parses");
+        let plan = p.plan(&Default::default()).expect("plans");
+        let only_hazards = v["traps"].is_object();
+        assert_eq!(plan.evaluation.survive_k(1) == 1.0, only_hazards, "{traps}");
+    }
+}

@@ -596,13 +596,18 @@ pub(super) fn offset(g: &Graph, u: VertexId, v: VertexId) -> [f64; 2] {
     [b[0] - a[0], b[1] - a[1]]
 }
 
-/// The arc from `u` to its neighbour at coordinate offset `d` (to 1e-9), and that neighbour:
-/// the first in `u`'s (sorted) neighbour list.
+/// Are two steps the same offset, to 1e-9 in each coordinate? Offsets of world-metre maps
+/// (ROS) differ in their last bits from cell to cell.
+pub(super) fn same_step(a: [f64; 2], b: [f64; 2]) -> bool {
+    (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9
+}
+
+/// The arc from `u` to its neighbour at coordinate offset `d` (to 1e-9, [`same_step`]), and that
+/// neighbour: the first in `u`'s (sorted) neighbour list.
 pub(super) fn arc_toward(g: &Graph, u: VertexId, d: [f64; 2]) -> Option<(usize, VertexId)> {
     g.arc_range(u).find_map(|arc| {
         let v = g.arc_target(arc);
-        let e = offset(g, u, v);
-        ((e[0] - d[0]).abs() < 1e-9 && (e[1] - d[1]).abs() < 1e-9).then_some((arc, v))
+        same_step(offset(g, u, v), d).then_some((arc, v))
     })
 }
 

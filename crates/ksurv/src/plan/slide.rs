@@ -10,7 +10,7 @@
 //! of the route out at one place and puts it in at another, so that the stretch in between is
 //! translated by `d` (or by `−d`), at the same number of steps.
 
-use super::safest::{arc_toward, offset, shift_traps, ArcTraps};
+use super::safest::{arc_toward, offset, same_step, shift_traps, ArcTraps};
 use crate::graph::{Graph, VertexId};
 use std::time::Instant;
 
@@ -299,7 +299,7 @@ impl<'a> Slides<'a> {
         self.dirs.clear();
         for w in route.windows(2) {
             let d = offset(g, w[0], w[1]);
-            if !self.dirs.contains(&d) {
+            if !self.dirs.iter().any(|&e| same_step(e, d)) {
                 if self.dirs.len() == MAX_DIRECTIONS {
                     return false;
                 }
@@ -329,12 +329,13 @@ impl<'a> Slides<'a> {
             let v = route[t];
             self.pos[v as usize] = t as u32;
             if let Some(&next) = route.get(t + 1) {
+                // A slide keeps the route's set of steps (to 1e-9, as `arc_toward` finds
+                // them): the nearest known step is this one.
                 let d = offset(g, v, next);
-                let at = self
-                    .dirs
-                    .iter()
-                    .position(|&e| e == d)
-                    .expect("a known step");
+                let far = |e: &[f64; 2]| (e[0] - d[0]).abs().max((e[1] - d[1]).abs());
+                let at = (0..nd)
+                    .min_by(|&a, &b| far(&self.dirs[a]).total_cmp(&far(&self.dirs[b])))
+                    .unwrap_or(0);
                 self.steps[t] = at as u8;
                 self.back[t] = g.arc(next, v).expect("an arc back") as u32;
             }
@@ -468,6 +469,27 @@ mod tests {
 
     /// The search returns a simple route with the same ends, linked by arcs, whose union weight
     /// is never higher.
+    /// The same grid in a ROS map's world metres (resolution 0.05, origin −10, y up), where a
+    /// step's offset differs in its last bits from cell to cell: the slides are the same as in
+    /// cells (this once stopped on a step it took for new).
+    #[test]
+    fn world_metre_coordinates_slide_as_cells_do() {
+        for seed in 0..200u64 {
+            let (g, table, base, route) = instance(seed);
+            let h = g.coords().iter().map(|c| c[1]).fold(0.0, f64::max) + 1.0;
+            let world: Vec<[f64; 2]> = g
+                .coords()
+                .iter()
+                .map(|c| [-10.0 + 0.05 * (c[0] + 0.5), -10.0 + 0.05 * (h - c[1] - 0.5)])
+                .collect();
+            let edges: Vec<(VertexId, VertexId, f64)> = g.edges().collect();
+            let gw = Graph::from_edges(world, &edges);
+            let cells = slide_steps(&g, &table, &base, route.clone(), None);
+            let metres = slide_steps(&gw, &table, &base, route.clone(), None);
+            assert_eq!(cells, metres, "seed {seed}: route {route:?}");
+        }
+    }
+
     #[test]
     fn slides_keep_a_simple_route_and_never_raise_the_union() {
         let mut lowered = 0;

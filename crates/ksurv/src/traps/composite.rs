@@ -394,7 +394,7 @@ pub fn hazard_disc(map: &Map, p: f64, profile: &Profile) -> TrapModel {
 
 /// Binds hazards at points: those of a `step` profile of peak 1 become fixed traps over the
 /// vertices within their radius (in their order), the others one [`HazardField`]. Hazards
-/// that are all hard give a plain fixed model.
+/// that are all hard (or none) give a plain fixed model.
 ///
 /// Complexity: `O(h · m)` for `h` hazards and `m` vertices within the largest reach.
 pub fn hazards(map: &Map, profiles: Vec<Profile>, hazards: Vec<Hazard>) -> Result<TrapModel> {
@@ -425,7 +425,14 @@ pub fn hazards(map: &Map, profiles: Vec<Profile>, hazards: Vec<Hazard>) -> Resul
         )?));
     }
     if soft.is_empty() {
-        return Ok(parts.pop().expect("hard hazards give a fixed part"));
+        // All hard: their fixed traps (none for an empty list, a model that kills no one).
+        return match parts.pop() {
+            Some(fixed) => Ok(fixed),
+            None => Ok(TrapModel::Fixed(FixedTraps::new(
+                Vec::new(),
+                graph.num_vertices(),
+            )?)),
+        };
     }
     Ok(TrapModel::Composite(Box::new(Composite {
         parts,
