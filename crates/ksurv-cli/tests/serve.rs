@@ -285,3 +285,95 @@ fn a_disconnect_cancels_its_plan() {
         );
     }
 }
+
+/// Hostile clients: garbage in place of HTTP, idle connections, headers that never end, and
+/// bodies shorter than they claim. The server answers what it can, closes the rest, and stays
+/// healthy; a connection that sends no complete headers is closed within the header deadline.
+#[test]
+fn hostile_clients_do_not_take_the_server_down() {
+    use std::io::Read;
+    let server = serve(&[]);
+    let a = server.addr.clone();
+    // A hundred idle connections and a trickle of headers that never ends.
+    let idle: Vec<TcpStream> = (0..100).map(|_| TcpStream::connect(&a).unwrap()).collect();
+    let mut trickle = TcpStream::connect(&a).unwrap();
+    trickle
+        .write_all(b"POST /api/plan HTTP/1.1\r\nHost: x\r\n")
+        .unwrap();
+    // Garbage, from many threads at once.
+    let garbage: Vec<_> = (0..32)
+        .map(|i| {
+            let a = a.clone();
+            std::thread::spawn(move || {
+                let mut s = TcpStream::connect(&a).unwrap();
+                s.set_read_timeout(Some(Duration::from_secs(15))).unwrap();
+                let junk: Vec<u8> = (0..4096u32).map(|j| (j * 31 + i) as u8).collect();
+                let _ = s.write_all(&junk);
+                let mut out = Vec::new();
+                let _ = s.read_to_end(&mut out);
+            })
+        })
+        .collect();
+    for g in garbage {
+        g.join().unwrap();
+    }
+    // A body shorter than its Content-Length, then the client goes.
+    {
+        let mut s = TcpStream::connect(&a).unwrap();
+        let _ = s.write_all(
+            b"POST /api/plan HTTP/1.1\r\nHost: x\r\nContent-Length: 1000\r\n\r\n{\"problem\":",
+        );
+    }
+    let h = request(&a, "GET", "/api/health", b"");
+    assert_eq!(h.status, 200);
+    // The trickling connection is closed by the header deadline (10 s).
+    trickle
+        .set_read_timeout(Some(Duration::from_secs(20)))
+        .unwrap();
+    let t0 = Instant::now();
+    let mut buf = Vec::new();
+    let _ = trickle.read_to_end(&mut buf);
+    assert!(
+        t0.elapsed() < Duration::from_secs(15),
+        "open after {:?}",
+        t0.elapsed()
+    );
+    drop(idle);
+    let r = post(
+        &a,
+        "/api/plan",
+        &json!({"problem": demo_problem(), "options": {"candidates": 10}}),
+    );
+    assert_eq!(r.status, 200);
+}
+
+/// The complete search through the API equals `ksurv plan --method exact` (its bound too).
+#[test]
+fn the_exact_method_equals_the_cli() {
+    let server = serve(&[]);
+    let dir = support::temp_dir("serve-exact");
+    let problem = json!({
+        "map": {"grid": ["......", ".@@.@.", "......", ".@.@@.", "......"]},
+        "traps": {"model": "disc", "radius": 1, "p": 0.1},
+        "robots": {"count": 3, "start": [0, 0], "goal": [5, 4]}, "k": 2
+    });
+    let file = support::write(&dir, "tiny.json", problem.to_string());
+    for (options, flags) in [
+        (json!({"method": "exact"}), vec!["--method", "exact"]),
+        (
+            json!({"method": "exact", "node_limit": 5, "k": 1}),
+            vec!["--method", "exact", "--node-limit", "5", "-k", "1"],
+        ),
+    ] {
+        let r = post(
+            &server.addr,
+            "/api/plan",
+            &json!({"problem": problem, "options": options}),
+        );
+        assert_eq!(r.status, 200, "{}", r.error());
+        let mut args = vec!["plan", file.as_str()];
+        args.extend(flags);
+        assert_eq!(untimed(r.json()), untimed(cli(&args)), "{options}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
