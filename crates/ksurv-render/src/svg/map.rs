@@ -236,6 +236,45 @@ pub fn sample_traps(problem: &Problem, seed: u64) -> Vec<ActiveTrap> {
     }
 }
 
+/// The realisation drawn for `seed` (the traps of [`sample_traps`], and under soft hazards
+/// their draws, as `Composite::sample_fates` makes them) and whether each robot on `paths`
+/// arrives in it: a robot is lost when a trap in effect covers a vertex of its path (a disc:
+/// any vertex within its radius, to 1e-9), or to a present hazard's draw.
+///
+/// ```
+/// let p = ksurv::paper::environment(1, 2, 1);
+/// let paths = p.plan(&Default::default()).unwrap().paths;
+/// let (traps, arrived) = ksurv_render::svg::sample_fates(&p, &paths, 4);
+/// assert_eq!(arrived.len(), 2);
+/// assert!(traps.iter().all(|t| t.disc.is_some()));
+/// ```
+pub fn sample_fates(
+    problem: &Problem,
+    paths: &[Vec<VertexId>],
+    seed: u64,
+) -> (Vec<ActiveTrap>, Vec<bool>) {
+    let graph = &problem.map.graph;
+    if let Some(c) = problem.traps.composite().filter(|c| !c.field.is_empty()) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        return c.sample_fates(graph, paths, &mut rng);
+    }
+    let active = sample_traps(problem, seed);
+    let arrived = paths
+        .iter()
+        .map(|p| {
+            !active.iter().any(|t| {
+                t.disc.is_some_and(|(c, r)| {
+                    p.iter().any(|&v| {
+                        let q = graph.coord(v);
+                        (q[0] - c[0]).hypot(q[1] - c[1]) <= r + ksurv::traps::DISC_TOLERANCE
+                    })
+                }) || p.iter().any(|v| t.vertices.contains(v))
+            })
+        })
+        .collect();
+    (active, arrived)
+}
+
 /// Draws one realisation's traps; returns how many, and under soft hazards (when paths are
 /// drawn) which robots arrive in it.
 pub(super) fn draw_traps(
@@ -246,15 +285,18 @@ pub(super) fn draw_traps(
     seed: u64,
     dot_r: f64,
 ) -> (usize, Option<Vec<bool>>) {
-    let graph = &problem.map.graph;
-    let (active, alive) = match problem.traps.composite() {
-        Some(c) if !c.field.is_empty() && !paths.is_empty() => {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let (t, a) = c.sample_fates(graph, paths, &mut rng);
-            (t, Some(a))
-        }
-        _ => (sample_traps(problem, seed), None),
+    let (active, alive) = if paths.is_empty() {
+        (sample_traps(problem, seed), None)
+    } else {
+        let (t, a) = sample_fates(problem, paths, seed);
+        // Only soft hazards kill robots one by one; the picture marks them then.
+        let soft = problem
+            .traps
+            .composite()
+            .is_some_and(|c| !c.field.is_empty());
+        (t, soft.then_some(a))
     };
+    let graph = &problem.map.graph;
     let _ = writeln!(
         out,
         r#"<g id="traps" clip-path="url(#mapclip)" fill="{TRAP_COLOUR}" stroke="{TRAP_COLOUR}" stroke-width="1">"#

@@ -25,7 +25,7 @@ mod map;
 mod routes;
 mod text;
 
-pub use map::sample_traps;
+pub use map::{sample_fates, sample_traps};
 
 use draw::{bounds, clamp, n2, unit_px, View};
 use ksurv::graph::VertexId;

@@ -15,7 +15,6 @@ use ksurv::eval::report::{evaluate_report, EvalRequest};
 use ksurv::eval::{evaluate, Method};
 use ksurv::graph::VertexId;
 use ksurv::report::Report;
-use ksurv::traps::TrapModel;
 use ksurv::Problem;
 use serde_json::{json, Value};
 use std::collections::HashMap;
@@ -128,35 +127,10 @@ pub async fn sample(
 }
 
 /// The traps in effect in realisation `seed` (the one the SVG draws with that traps seed) and
-/// which robots arrive: a robot is lost when a trap in effect covers a vertex of its path or,
-/// under hazards, by the draws of `Composite::sample_fates`.
+/// which robots arrive ([`ksurv_render::svg::sample_fates`]).
 fn realisation(problem: &Problem, paths: &[Vec<VertexId>], seed: u64) -> Value {
-    use rand::SeedableRng;
     let map = &problem.map;
-    let g = &map.graph;
-    let (active, arrived) = match &problem.traps {
-        TrapModel::Composite(c) => {
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            c.sample_fates(g, paths, &mut rng)
-        }
-        _ => {
-            let active = ksurv_render::svg::sample_traps(problem, seed);
-            let arrived = paths
-                .iter()
-                .map(|p| {
-                    !active.iter().any(|t| {
-                        t.disc.is_some_and(|(c, r)| {
-                            p.iter().any(|&v| {
-                                let q = g.coord(v);
-                                (q[0] - c[0]).hypot(q[1] - c[1]) <= r + ksurv::traps::DISC_TOLERANCE
-                            })
-                        }) || p.iter().any(|v| t.vertices.contains(v))
-                    })
-                })
-                .collect();
-            (active, arrived)
-        }
-    };
+    let (active, arrived) = ksurv_render::svg::sample_fates(problem, paths, seed);
     let notation = |xy: [f64; 2]| match &map.kind {
         ksurv::maps::MapKind::Geo(geo) => geo.unproject(xy),
         _ => xy,
