@@ -1,5 +1,5 @@
-//! What the server carries in its binary: the page (HTML, script, style; nothing loaded from
-//! elsewhere, so it works offline) and the problems of `docs/examples/` with the files they
+//! What the server carries in its binary: the page (HTML, its ES modules, style; nothing loaded
+//! from elsewhere, so it works offline) and the problems of `docs/examples/` with the files they
 //! name, held under `examples/`.
 
 use crate::store::{base_name, rename_files, EXAMPLES};
@@ -9,8 +9,32 @@ use axum::response::{IntoResponse, Response};
 use serde_json::Value;
 
 const INDEX: &str = include_str!("../assets/index.html");
-const APP_JS: &str = include_str!("../assets/app.js");
-const APP_CSS: &str = include_str!("../assets/app.css");
+
+/// The files served under `/assets/`: name and text. The page's script is `main.js`, an ES
+/// module that imports the others (`core.js` says what each is for).
+const ASSETS: &[(&str, &str)] = &[
+    ("app.css", include_str!("../assets/app.css")),
+    ("main.js", include_str!("../assets/main.js")),
+    ("core.js", include_str!("../assets/core.js")),
+    ("api.js", include_str!("../assets/api.js")),
+    ("scene.js", include_str!("../assets/scene.js")),
+    ("view.js", include_str!("../assets/view.js")),
+    ("panel.js", include_str!("../assets/panel.js")),
+    ("urlstate.js", include_str!("../assets/urlstate.js")),
+    ("plan.js", include_str!("../assets/plan.js")),
+    ("controls.js", include_str!("../assets/controls.js")),
+    ("edit.js", include_str!("../assets/edit.js")),
+];
+
+/// The content type of an asset, by the end of its name.
+fn content_type(name: &str) -> &'static str {
+    match name.rsplit_once('.').map(|(_, ext)| ext) {
+        Some("js") => "text/javascript; charset=utf-8",
+        Some("css") => "text/css; charset=utf-8",
+        Some("html") => "text/html; charset=utf-8",
+        _ => "application/octet-stream",
+    }
+}
 
 /// The example problems: a name and the JSON as `docs/examples/` has it.
 const PROBLEMS: &[(&str, &str)] = &[
@@ -106,19 +130,47 @@ pub async fn index() -> Response {
         .into_response()
 }
 
-/// `GET /assets/{file}`.
+/// `GET /assets/{file}`: one of [`ASSETS`], else 404.
 pub async fn asset(Path(file): Path<String>) -> Response {
-    let (kind, body) = match file.as_str() {
-        "app.js" => ("text/javascript; charset=utf-8", APP_JS),
-        "app.css" => ("text/css; charset=utf-8", APP_CSS),
-        _ => return (StatusCode::NOT_FOUND, "no such asset").into_response(),
+    let Some((name, body)) = ASSETS.iter().find(|(name, _)| *name == file) else {
+        return (StatusCode::NOT_FOUND, "no such asset").into_response();
     };
     (
         [
-            (header::CONTENT_TYPE, kind),
+            (header::CONTENT_TYPE, content_type(name)),
             (header::CACHE_CONTROL, "no-cache"),
         ],
-        body,
+        *body,
     )
         .into_response()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every file the page names (`./NAME.js` imports, `/assets/NAME` links) is served.
+    #[test]
+    fn every_imported_module_is_served() {
+        let served = |n: &str| ASSETS.iter().any(|(name, _)| *name == n);
+        let mut texts: Vec<&str> = ASSETS.iter().map(|(_, t)| *t).collect();
+        texts.push(INDEX);
+        for text in texts {
+            for quote in ["'./", "\"/assets/"] {
+                for part in text.split(quote).skip(1) {
+                    let name = part.split(['\'', '"']).next().unwrap_or("");
+                    if name.ends_with(".js") || name.ends_with(".css") {
+                        assert!(served(name), "{name} is referenced but not served");
+                    }
+                }
+            }
+        }
+        assert!(served("main.js") && INDEX.contains("src=\"/assets/main.js\""));
+    }
+
+    #[test]
+    fn content_types() {
+        assert_eq!(content_type("main.js"), "text/javascript; charset=utf-8");
+        assert_eq!(content_type("app.css"), "text/css; charset=utf-8");
+    }
 }

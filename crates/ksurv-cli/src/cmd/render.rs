@@ -3,8 +3,8 @@
 
 use super::{common, output, pictures};
 use clap::Args;
-use ksurv::eval::{evaluate, Method};
-use ksurv::report::Report;
+use ksurv::eval::report::{evaluate_report, EvalRequest};
+use ksurv::eval::Method;
 use ksurv::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,14 +41,12 @@ pub fn run(a: RenderArgs) -> anyhow::Result<ExitCode> {
         Some(p) => {
             output::input("plan file", p);
             let paths = problem.read_paths(p)?;
-            let ev = evaluate(
-                &problem.traps,
-                &problem.map.graph,
-                &paths,
-                problem.k,
-                Method::Exact,
-            )?;
-            let report = Report::new(&problem, problem.k, &paths, &ev);
+            let exact = EvalRequest {
+                method: Method::Exact,
+                time_limit: None,
+                give_up: None,
+            };
+            let report = evaluate_report(&problem, &paths, problem.k, &exact)?;
             (Some(paths), Some(report))
         }
         None => (None, None),

@@ -12,7 +12,7 @@ use axum::extract::{Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use ksurv::eval::report::{evaluate_report, EvalRequest};
-use ksurv::eval::{evaluate, Method};
+use ksurv::eval::Method;
 use ksurv::graph::VertexId;
 use ksurv::report::Report;
 use ksurv::Problem;
@@ -21,8 +21,9 @@ use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// Refuses fields of the body other than `allowed`.
-fn fields(body: &Value, allowed: &[&str]) -> Result<(), ApiError> {
+/// The body as JSON, refusing fields other than `allowed`.
+fn read(body: Result<Bytes, BytesRejection>, allowed: &[&str]) -> Result<Value, ApiError> {
+    let body = json_body(body)?;
     if let Some(k) = body
         .as_object()
         .and_then(|o| o.keys().find(|k| !allowed.contains(&k.as_str())))
@@ -33,7 +34,7 @@ fn fields(body: &Value, allowed: &[&str]) -> Result<(), ApiError> {
             format!("unknown field (expected {})", allowed.join(", ")),
         ));
     }
-    Ok(())
+    Ok(body)
 }
 
 /// The body's `paths`: a list of paths (each a list of vertices in the map's notation or ids),
@@ -52,19 +53,26 @@ fn paths(problem: &Problem, body: &Value) -> Result<Vec<Vec<VertexId>>, ApiError
     Ok(problem.parse_paths(v, "paths")?)
 }
 
+/// The exact report of the body's paths (as `ksurv render` makes for its title).
+fn exact_report(problem: &Problem, paths: &[Vec<VertexId>]) -> Result<Report, ApiError> {
+    let req = EvalRequest {
+        method: Method::Exact,
+        time_limit: None,
+        give_up: None,
+    };
+    Ok(evaluate_report(problem, paths, problem.k, &req)?)
+}
+
 /// `POST /api/scene`.
 pub async fn scene(
     State(s): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
-    let body = json_body(body)?;
-    fields(&body, &["problem"])?;
-    let state = s.clone();
+    let body = read(body, &["problem"])?;
     let out = s
-        .blocking(s.cancel(), move |_| {
-            let problem = state.problem(&body, None)?;
+        .with_problem(body, None, |problem, body| {
             let inline = body["problem"]["map"].get("grid").is_some();
-            Ok(crate::scene::scene(&problem, inline).to_string())
+            Ok(crate::scene::scene(problem, inline).to_string())
         })
         .await?;
     Ok(json_text(out))
@@ -75,18 +83,13 @@ pub async fn eval(
     State(s): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
-    let body = json_body(body)?;
-    fields(&body, &["problem", "paths", "options"])?;
+    let body = read(body, &["problem", "paths", "options"])?;
     let o = options::eval(&options::object(body.get("options"))?)?;
     s.check_time_limit(o.time_limit)?;
-    let state = s.clone();
-    let cancel = s.cancel();
-    let guard = cancel.guard();
     let give_up = Instant::now() + s.config.request_timeout;
     let out = s
-        .blocking(cancel, move |_| {
-            let problem = state.problem(&body, o.k)?;
-            let paths = paths(&problem, &body)?;
+        .with_problem(body, o.k, move |problem, body| {
+            let paths = paths(problem, body)?;
             let method = match o.method {
                 EvalMethod::Exact => Method::Exact,
                 EvalMethod::InclusionExclusion => Method::InclusionExclusion,
@@ -100,10 +103,9 @@ pub async fn eval(
                 time_limit: o.time_limit,
                 give_up: Some(give_up),
             };
-            Ok(evaluate_report(&problem, &paths, problem.k, &req)?.to_json())
+            Ok(evaluate_report(problem, &paths, problem.k, &req)?.to_json())
         })
         .await?;
-    guard.disarm();
     Ok(json_text(out))
 }
 
@@ -112,15 +114,12 @@ pub async fn sample(
     State(s): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
-    let body = json_body(body)?;
-    fields(&body, &["problem", "paths", "options"])?;
+    let body = read(body, &["problem", "paths", "options"])?;
     let (seed, _) = options::picture(&options::object(body.get("options"))?, "seed")?;
-    let state = s.clone();
     let out = s
-        .blocking(s.cancel(), move |_| {
-            let problem = state.problem(&body, None)?;
-            let paths = paths(&problem, &body)?;
-            Ok(realisation(&problem, &paths, seed).to_string())
+        .with_problem(body, None, move |problem, body| {
+            let paths = paths(problem, body)?;
+            Ok(realisation(problem, &paths, seed).to_string())
         })
         .await?;
     Ok(json_text(out))
@@ -166,24 +165,14 @@ pub async fn render(
             ))
         }
     };
-    let body = json_body(body)?;
-    fields(&body, &["problem", "paths", "options"])?;
+    let body = read(body, &["problem", "paths", "options"])?;
     let (traps_seed, k) = options::picture(&options::object(body.get("options"))?, "traps_seed")?;
-    let state = s.clone();
     let bytes = s
-        .blocking(s.cancel(), move |_| {
-            let problem = state.problem(&body, k)?;
+        .with_problem(body, k, move |problem, body| {
             let (paths, report) = match body.get("paths") {
                 Some(_) => {
-                    let paths = paths(&problem, &body)?;
-                    let ev = evaluate(
-                        &problem.traps,
-                        &problem.map.graph,
-                        &paths,
-                        problem.k,
-                        Method::Exact,
-                    )?;
-                    let report = Report::new(&problem, problem.k, &paths, &ev);
+                    let paths = paths(problem, body)?;
+                    let report = exact_report(problem, &paths)?;
                     (Some(paths), Some(report))
                 }
                 None => (None, None),
@@ -194,7 +183,7 @@ pub async fn render(
                 k: report.as_ref().map(|r| r.k),
                 ..Default::default()
             };
-            let svg = ksurv_render::render_svg(&problem, paths.as_deref(), &opts);
+            let svg = ksurv_render::render_svg(problem, paths.as_deref(), &opts);
             if png {
                 ksurv_render::svg_to_png(&svg).map_err(|e| {
                     ApiError::status(
@@ -216,22 +205,12 @@ pub async fn geojson(
     State(s): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
-    let body = json_body(body)?;
-    fields(&body, &["problem", "paths"])?;
-    let state = s.clone();
+    let body = read(body, &["problem", "paths"])?;
     let text = s
-        .blocking(s.cancel(), move |_| {
-            let problem = state.problem(&body, None)?;
-            let paths = paths(&problem, &body)?;
-            let ev = evaluate(
-                &problem.traps,
-                &problem.map.graph,
-                &paths,
-                problem.k,
-                Method::Exact,
-            )?;
-            let report = Report::new(&problem, problem.k, &paths, &ev);
-            ksurv_render::plan_geojson(&problem, &report)
+        .with_problem(body, None, |problem, body| {
+            let paths = paths(problem, body)?;
+            let report = exact_report(problem, &paths)?;
+            ksurv_render::plan_geojson(problem, &report)
                 .map_err(|e| ApiError::field("request", "paths", e))
         })
         .await?;

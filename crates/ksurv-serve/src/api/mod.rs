@@ -87,6 +87,24 @@ impl AppState {
         Ok(())
     }
 
+    /// Runs `work` on the body's problem (its k overridden by `k`) on a blocking thread once a
+    /// slot is free; the work is told to stop if the request ends first.
+    pub async fn with_problem<T: Send + 'static>(
+        self: &Arc<Self>,
+        body: Value,
+        k: Option<usize>,
+        work: impl FnOnce(&Problem, &Value) -> Result<T, ApiError> + Send + 'static,
+    ) -> Result<T, ApiError> {
+        let cancel = self.cancel();
+        let guard = cancel.guard();
+        let state = self.clone();
+        let out = self
+            .blocking(cancel, move |_| work(&state.problem(&body, k)?, &body))
+            .await;
+        guard.disarm();
+        out
+    }
+
     /// A cancel token whose deadline is the request timeout from now.
     pub fn cancel(&self) -> Cancel {
         Cancel::new(Instant::now() + self.config.request_timeout)
