@@ -20,10 +20,12 @@ evaluations compare with ``==`` (the same ``Problem`` object, the same paths and
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, overload
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = ["__version__", "Problem", "Plan", "Evaluation", "evaluate", "_restore"]
 
 __version__: str
 
@@ -33,12 +35,13 @@ _Path = Union[Sequence[int], Sequence[Sequence[float]], npt.ArrayLike]
 _Generate = str  # "penalty" | "random-tree" | "k-shortest"
 _Select = str  # "first-n" | "random" | "remote-clique" | "remote-edge" | "remote-pseudoforest" | "survivability"
 
+@final
 class Problem:
     """A kSP instance: map, trap model, robots and k (immutable)."""
 
     @staticmethod
     def from_file(path: _PathLike, k: Optional[int] = None) -> "Problem":
-        """Reads a problem file (docs/FORMATS.md); ``k`` overrides the file's k."""
+        """Reads a problem file (as ``ksurv plan PROBLEM``); ``k`` overrides the file's k."""
     @staticmethod
     def grid(
         occupancy: npt.ArrayLike,
@@ -46,8 +49,8 @@ class Problem:
         goal: _Vertex,
         robots: int = 5,
         k: int = 1,
-        radius: float = 5.0,
-        p: float = 0.004,
+        radius: Optional[float] = None,
+        p: Optional[float] = None,
         neighborhood: int = 4,
         *,
         model: str = "disc",
@@ -62,9 +65,9 @@ class Problem:
         from ``start`` to ``goal``. Traps: ``model="disc"`` (a disc of ``radius`` cells about
         every free cell, each present with probability ``p``) or ``"variable-disc"``
         (``radius`` is the mean radius). ``neighborhood`` is 4 or 8. The defaults are those of
-        ``ksurv plan --map``.
+        ``ksurv plan --map`` (``radius`` 5 and ``p`` 0.004 when left out).
 
-        Soft hazards (docs/FORMATS.md): ``lethality`` (a profile dict such as
+        Soft hazards: ``lethality`` (a profile dict such as
         ``{"profile": "linear", "radius": 4, "peak": 0.8}``; profiles ``step``, ``linear``,
         ``exponential`` with ``scale``, ``table`` with ``distances`` and ``values``) makes every
         free cell the centre of a hazard of presence ``p`` with that profile, in place of
@@ -80,7 +83,7 @@ class Problem:
         goal: _Vertex,
         robots: int = 5,
         k: int = 1,
-        radius: float = 5.0,
+        radius: Optional[float] = None,
         p: float = 0.004,
         *,
         model: str = "disc",
@@ -154,11 +157,12 @@ class Problem:
         paths: Sequence[_Path],
         k: Optional[int] = None,
         method: str = "exact",
-        samples: int = 100_000,
-        seed: int = 1,
+        samples: Optional[int] = None,
+        seed: Optional[int] = None,
     ) -> "Evaluation":
         """``ksurv.evaluate(self, paths, ...)``."""
 
+@final
 class Plan:
     """One path per robot, its exact survivor distribution and the planner's report."""
 
@@ -207,7 +211,7 @@ class Plan:
         """The plan as ``ksurv plan`` writes it (only the phases' ``ms`` differ between runs)."""
     def to_dict(self) -> Dict[str, Any]:
         """``json.loads(to_json())``."""
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, value: object, /) -> bool:
         """Plans of the same ``Problem`` object with the same paths and figures (timings aside)."""
     def svg(self, traps_seed: int = 1) -> str:
         """The picture of ``ksurv plan --svg`` as text."""
@@ -225,11 +229,12 @@ class Plan:
         self,
         k: Optional[int] = None,
         method: str = "exact",
-        samples: int = 100_000,
-        seed: int = 1,
+        samples: Optional[int] = None,
+        seed: Optional[int] = None,
     ) -> "Evaluation":
         """Evaluates the plan's paths again, e.g. by Monte Carlo."""
 
+@final
 class Evaluation:
     """The survivor distribution of given paths (``ksurv eval``)."""
 
@@ -259,7 +264,7 @@ class Evaluation:
         """The evaluation as ``ksurv eval`` writes it."""
     def to_dict(self) -> Dict[str, Any]:
         """``json.loads(to_json())``."""
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, value: object, /) -> bool:
         """Evaluations of the same ``Problem`` object with the same paths and figures."""
 
 def evaluate(
@@ -267,14 +272,17 @@ def evaluate(
     paths: Sequence[_Path],
     k: Optional[int] = None,
     method: str = "exact",
-    samples: int = 100_000,
-    seed: int = 1,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
 ) -> Evaluation:
     """The survivor distribution of one path per robot, as ``ksurv eval`` computes it.
 
     ``paths``: what ``Plan.paths`` gives (``(L, 2)`` cells on grids, coordinates otherwise) or
     lists of vertex ids. ``method``: ``"exact"`` (falls back to Monte Carlo, flagged
     ``exact=False``, past its limits), ``"inclusion-exclusion"`` (the paper's formula) or
-    ``"monte-carlo"`` (``samples``, ``seed``; adds ``confidence_interval``). ``k`` overrides
-    the problem's k.
+    ``"monte-carlo"`` (``samples``, default 100000, and ``seed``, default 1; adds
+    ``confidence_interval``). ``k`` overrides the problem's k.
     """
+
+def _restore(kind: str, problem: Problem, paths: List[List[int]], report: str) -> Any:
+    """Rebuilds a pickled ``Plan`` or ``Evaluation`` (``kind`` ``"plan"`` or ``"evaluation"``)."""

@@ -312,10 +312,62 @@ fn evaluate_ids(
     })
 }
 
-/// Evaluates one path per robot (`paths`: what `Plan.paths` or `Plan.vertices` give) by
-/// `method`: `exact`, `inclusion-exclusion` or `monte-carlo` (`samples`, `seed`).
+/// The survivor distribution of one path per robot, as ``ksurv eval`` computes it.
+///
+/// Parameters
+/// ----------
+/// problem : Problem
+///     The problem the paths are on.
+/// paths : sequence of array_like
+///     One path per robot, from its start to its goal through adjacent vertices: what
+///     :attr:`Plan.paths` gives (``(L, 2)`` cells ``(x, y)`` on grids, coordinates
+///     otherwise) or lists of vertex ids (:attr:`Plan.vertices`).
+/// k : int, optional
+///     Overrides the problem's ``k``.
+/// method : str, default "exact"
+///     ``"exact"`` (the fastest exact evaluator that fits; past their limits a Monte Carlo
+///     estimate flagged ``exact=False``), ``"inclusion-exclusion"`` (the paper's formula, for
+///     few robots: at most 2^24 terms) or ``"monte-carlo"`` (``samples`` seeded samples, with a
+///     95% interval).
+/// samples : int, optional
+///     ``method="monte-carlo"`` only: number of samples (default 100000, at most 10^9).
+/// seed : int, optional
+///     ``method="monte-carlo"`` only: the seed (default 1); a seed and sample count give the
+///     same figures on any machine and thread count.
+///
+/// Returns
+/// -------
+/// Evaluation
+///     The survivor distribution and figures, as ``ksurv eval`` writes them.
+///
+/// Raises
+/// ------
+/// ValueError
+///     Bad paths (``<paths>: paths[i]: what is wrong``: the wrong count, a path that does not
+///     start at its robot's start, end at its goal or move along edges), bad options
+///     (``<options>: NAME: ...``; ``samples`` or ``seed`` with another method), or a request
+///     beyond a limit.
+/// TypeError
+///     ``problem`` is not a :class:`Problem`, or ``method`` is not a string.
+///
+/// Examples
+/// --------
+/// >>> import numpy as np, ksurv
+/// >>> occupancy = np.zeros((5, 8), dtype=bool)
+/// >>> occupancy[1:4, 4] = True
+/// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+/// >>> plan = problem.plan()
+/// >>> ev = ksurv.evaluate(problem, plan.paths)
+/// >>> ev.survivability == plan.survivability, ev.evaluator
+/// (True, 'subset-transform')
+/// >>> mc = ksurv.evaluate(problem, plan.paths, method="monte-carlo", samples=10_000, seed=2)
+/// >>> [round(x, 3) for x in mc.confidence_interval]
+/// [0.492, 0.512]
 #[pyfunction]
-#[pyo3(signature = (problem, paths, k=None, method="exact", samples=None, seed=None))]
+#[pyo3(
+    signature = (problem, paths, k=None, method="exact", samples=None, seed=None),
+    text_signature = "(problem, paths, k=None, method='exact', samples=None, seed=None)"
+)]
 pub fn evaluate(
     py: Python<'_>,
     problem: &Bound<'_, crate::problem::Problem>,
@@ -330,7 +382,22 @@ pub fn evaluate(
     Ok(ev)
 }
 
-/// The survivor distribution of given paths.
+/// The survivor distribution of given paths, as ``ksurv eval`` reports it.
+///
+/// Made by :func:`ksurv.evaluate`, :meth:`Problem.evaluate` or :meth:`Plan.evaluate`; the
+/// class has no public constructor. An evaluation is a value: it pickles, copies and compares
+/// with ``==``.
+///
+/// Examples
+/// --------
+/// >>> import numpy as np, ksurv
+/// >>> occupancy = np.zeros((5, 8), dtype=bool)
+/// >>> occupancy[1:4, 4] = True
+/// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+/// >>> plan = problem.plan()
+/// >>> ev = plan.evaluate(k=2)
+/// >>> ev
+/// <ksurv.Evaluation n = 2, k = 2, survivability = 0.174825 (subset-transform)>
 #[pyclass(frozen, module = "ksurv")]
 pub struct Evaluation {
     pub(crate) problem: Arc<ksurv::Problem>,
@@ -342,73 +409,100 @@ pub struct Evaluation {
 
 #[pymethods]
 impl Evaluation {
-    /// `Survive_k`: the probability that at least `k` robots arrive (estimated by Monte Carlo).
+    /// float: Survive_k, the probability that at least ``k`` robots arrive (an estimate for
+    /// Monte Carlo).
     #[getter]
     fn survivability(&self) -> f64 {
         self.report.survivability
     }
 
-    /// `distribution[j]`: the probability that exactly `j` robots arrive, `j = 0..=n`.
+    /// list of float: ``distribution[j]`` is the probability that exactly ``j`` robots
+    /// arrive, ``j = 0..n``.
     #[getter]
     fn distribution(&self) -> Vec<f64> {
         self.report.distribution.clone()
     }
 
-    /// `Pr(P_i)` of each path alone (exact for every method).
+    /// list of float: Pr(P_i), each path's probability of not being blocked alone (exact for
+    /// every method).
     #[getter]
     fn survival(&self) -> Vec<f64> {
         self.report.paths.iter().map(|p| p.survival).collect()
     }
 
-    /// Monte Carlo only: the 95% Wilson interval `(low, high)` of `Survive_k`; else `None`.
+    /// tuple of float or None: Monte Carlo only, the 95% Wilson interval ``(low, high)`` of
+    /// Survive_k; ``None`` for exact figures.
     #[getter]
     fn confidence_interval(&self) -> Option<(f64, f64)> {
         self.report.confidence_interval.map(|[a, b]| (a, b))
     }
 
-    /// Are the figures exact? (`False` for Monte Carlo, and for exact evaluation's Monte Carlo
-    /// fallback on problems too large for it.)
+    /// bool: Are the figures exact? ``False`` for Monte Carlo, and for the exact method's
+    /// Monte Carlo fallback on problems too large for it.
     #[getter]
     fn exact(&self) -> bool {
         self.report.exact
     }
 
-    /// `subset-transform`, `window-sweep`, `lattice`, `inclusion-exclusion` or `monte-carlo`.
+    /// str: The evaluator: ``"subset-transform"``, ``"window-sweep"``, ``"lattice"``,
+    /// ``"inclusion-exclusion"`` or ``"monte-carlo"``.
     #[getter]
     fn evaluator(&self) -> String {
         self.report.evaluator.to_string()
     }
 
-    /// The survivability parameter of `survivability`.
+    /// int: The survivability parameter of ``survivability``.
     #[getter]
     fn k(&self) -> usize {
         self.report.k
     }
 
-    /// Number of robots.
+    /// int: Number of robots.
     #[getter]
     fn n(&self) -> usize {
         self.report.n
     }
 
-    /// The paths evaluated, as `Plan.paths` gives them.
+    /// list of numpy.ndarray: The paths evaluated, as :attr:`Plan.paths` gives them.
     #[getter]
     fn paths<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyAny>> {
         paths_arrays(py, &self.problem, &self.paths)
     }
 
-    /// The paths evaluated, as vertex ids.
+    /// list of list of int: The paths evaluated, as vertex ids.
     #[getter]
     fn vertices(&self) -> Vec<Vec<u32>> {
         self.paths.clone()
     }
 
-    /// The evaluation as `ksurv eval` writes it (pretty JSON with a trailing newline).
+    /// The evaluation as ``ksurv eval`` writes it.
+    ///
+    /// Returns
+    /// -------
+    /// str
+    ///     Pretty-printed JSON with a trailing newline, the bytes ``ksurv eval`` prints.
+    ///
+    /// Raises
+    /// ------
+    /// None
+    ///     It does not fail.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> import json
+    /// >>> json.loads(plan.evaluate().to_json())["evaluator"]
+    /// 'subset-transform'
+    #[pyo3(text_signature = "($self)")]
     fn to_json(&self) -> String {
         self.report.to_json()
     }
 
-    /// Pickles as its problem, paths and report ([`crate::pickle`]).
+    /// Pickles as its problem, paths and report.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::pickle::reduce_result(
             py,
@@ -420,12 +514,34 @@ impl Evaluation {
         )
     }
 
-    /// The evaluation as `ksurv eval` writes it, as Python dicts and lists.
+    /// The evaluation as ``ksurv eval`` writes it, as Python dicts and lists.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``json.loads(self.to_json())``.
+    ///
+    /// Raises
+    /// ------
+    /// None
+    ///     It does not fail.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> d = plan.evaluate(method="monte-carlo", samples=1000).to_dict()
+    /// >>> d["evaluator"], len(d["confidence_interval"])
+    /// ('monte-carlo', 2)
+    #[pyo3(text_signature = "($self)")]
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::plan::to_dict(py, &self.report)
     }
 
-    /// Evaluations of the same `Problem` object are equal when their paths and figures are.
+    /// Evaluations of the same ``Problem`` object are equal when their paths and figures are.
     fn __eq__(&self, other: &Evaluation) -> bool {
         Arc::ptr_eq(&self.problem, &other.problem)
             && self.paths == other.paths

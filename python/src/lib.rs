@@ -53,7 +53,41 @@ pub(crate) fn value_error(file: &str, field: &str, message: impl std::fmt::Displ
     PyValueError::new_err(ksurv::Error::input(file, field, message).to_string())
 }
 
-/// Plan paths for expendable robots through random traps, maximising k-survivability.
+/// ksurv: plan paths for expendable robots through random traps, maximising k-survivability.
+///
+/// ``n`` robots cross a map on which traps (or soft hazards) appear at random; a robot whose
+/// path meets a trap is lost. :meth:`Problem.plan` chooses one path per robot maximising
+/// Survive_k, the probability that at least ``k`` robots arrive, and computes it exactly;
+/// :func:`evaluate` computes the survivor distribution of any paths.
+///
+/// Build a :class:`Problem` with :meth:`Problem.grid` (a numpy occupancy grid),
+/// :meth:`Problem.graph` (an explicit graph) or :meth:`Problem.from_file` (a problem file of the
+/// ``ksurv`` command line). Results are :class:`Plan` and :class:`Evaluation` objects.
+///
+/// Errors: bad input raises ``ValueError`` with the message ``ksurv`` (the command line) prints
+/// after ``error:``, of the form ``SOURCE: FIELD: what is wrong``. Problems built in code are
+/// ``<code>`` (or their ``label``); options of ``plan`` and ``evaluate`` are ``<options>``,
+/// named by their Python argument; paths given to ``evaluate`` are ``<paths>``. A problem or map
+/// file that does not exist raises ``FileNotFoundError`` (other unreadable files ``OSError``),
+/// with that message as the exception's only argument. A string option that is not a string
+/// raises ``TypeError``.
+///
+/// Planning, evaluating, loading and rendering release the GIL, so threads run them in
+/// parallel; Ctrl-C (``KeyboardInterrupt``) interrupts a plan at once. ``Problem``, ``Plan`` and
+/// ``Evaluation`` are values: they pickle and copy (so they travel to ``multiprocessing``
+/// workers) and come back with the same figures.
+///
+/// Examples
+/// --------
+/// >>> import numpy as np, ksurv
+/// >>> occupancy = np.zeros((5, 8), dtype=bool)     # True = blocked, indexed [y, x]
+/// >>> occupancy[1:4, 4] = True
+/// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, k=1, radius=1, p=0.05)
+/// >>> plan = problem.plan(seed=1)
+/// >>> round(plan.survivability, 4)
+/// 0.5063
+/// >>> plan.paths[0][:3].tolist()
+/// [[0, 2], [0, 1], [0, 0]]
 #[pymodule]
 #[pyo3(name = "ksurv")]
 fn ksurv_py(m: &Bound<'_, PyModule>) -> PyResult<()> {

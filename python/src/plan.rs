@@ -164,7 +164,23 @@ pub(crate) fn to_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'
         .call_method1("loads", (report.to_json(),))
 }
 
-/// A plan: one path per robot, its exact survivor distribution and the planner's report.
+/// One path per robot, its survivor distribution and the planner's report.
+///
+/// Made by :meth:`Problem.plan`; the class has no public constructor. A plan is a value: it
+/// pickles and copies, and compares with ``==`` (the same ``Problem`` object, the same paths
+/// and figures, the phases' timings aside).
+///
+/// Examples
+/// --------
+/// >>> import numpy as np, ksurv
+/// >>> occupancy = np.zeros((5, 8), dtype=bool)
+/// >>> occupancy[1:4, 4] = True
+/// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+/// >>> plan = problem.plan()
+/// >>> plan
+/// <ksurv.Plan n = 2, k = 1, survivability = 0.506299>
+/// >>> [round(x, 4) for x in plan.distribution]
+/// [0.4937, 0.3315, 0.1748]
 #[pyclass(frozen, module = "ksurv")]
 pub struct Plan {
     pub(crate) problem: Arc<ksurv::Problem>,
@@ -204,86 +220,93 @@ fn traps_seed(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 
 #[pymethods]
 impl Plan {
-    /// `Survive_k` of the paths: the probability that at least `k` robots arrive.
+    /// float: Survive_k of the paths: the probability that at least ``k`` robots arrive.
     #[getter]
     fn survivability(&self) -> f64 {
         self.report.survivability
     }
 
-    /// `distribution[j]`: the probability that exactly `j` robots arrive, `j = 0..=n`.
+    /// list of float: ``distribution[j]`` is the probability that exactly ``j`` robots
+    /// arrive, ``j = 0..n``.
     #[getter]
     fn distribution(&self) -> Vec<f64> {
         self.report.distribution.clone()
     }
 
-    /// Each robot's path as an `(L, 2)` numpy array: cells `(x, y)` (int64) on grid maps,
-    /// map coordinates (float64) otherwise.
+    /// list of numpy.ndarray: Each robot's path as an ``(L, 2)`` array: cells ``(x, y)``
+    /// (int64) on grid maps, map coordinates (float64; ``[lon, lat]`` on OSM maps) otherwise.
     #[getter]
     fn paths<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyAny>> {
         paths_arrays(py, &self.problem, &self.paths)
     }
 
-    /// Each robot's path as vertex ids.
+    /// list of list of int: Each robot's path as vertex ids.
     #[getter]
     fn vertices(&self) -> Vec<Vec<u32>> {
         self.paths.clone()
     }
 
-    /// Each path in map notation (the JSON's `coords`: cells, world metres or `[lon, lat]`).
+    /// list of list of (float, float): Each path in map notation, as the JSON's ``coords``
+    /// (cells, world metres on ROS maps, or ``[lon, lat]``).
     #[getter]
     fn coords(&self) -> Vec<Vec<[f64; 2]>> {
         self.report.paths.iter().map(|p| p.coords.clone()).collect()
     }
 
-    /// `Pr(P_i)`: the probability that each path alone is not blocked.
+    /// list of float: Pr(P_i), the probability that each robot's path alone is not blocked.
     #[getter]
     fn survival(&self) -> Vec<f64> {
         self.report.paths.iter().map(|p| p.survival).collect()
     }
 
-    /// Each path's length (the sum of its edge lengths).
+    /// list of float: Each path's length (the sum of its edge lengths).
     #[getter]
     fn lengths(&self) -> Vec<f64> {
         self.report.paths.iter().map(|p| p.length).collect()
     }
 
-    /// `True` only when the complete search proved the plan optimal.
+    /// bool: ``True`` only when the complete search (``method="exact"``) proved the plan
+    /// optimal.
     #[getter]
     fn optimal(&self) -> bool {
         self.report.optimal
     }
 
-    /// The complete search's proven upper bound on the optimum (`None` for the heuristic).
+    /// float or None: The complete search's proven upper bound on the optimum; ``None`` for
+    /// the heuristic.
     #[getter]
     fn upper_bound(&self) -> Option<f64> {
         self.report.upper_bound
     }
 
-    /// The survivability parameter the plan was made for.
+    /// int: The survivability parameter the plan was made for.
     #[getter]
     fn k(&self) -> usize {
         self.report.k
     }
 
-    /// Number of robots.
+    /// int: Number of robots.
     #[getter]
     fn n(&self) -> usize {
         self.report.n
     }
 
-    /// Are the figures exact? (`False`: a Monte Carlo estimate.)
+    /// bool: Are the figures exact? ``False`` for a Monte Carlo estimate (the exact
+    /// evaluator's fallback on problems too large for it).
     #[getter]
     fn exact(&self) -> bool {
         self.report.exact
     }
 
-    /// The evaluator of the figures (`subset-transform`, `window-sweep`, `lattice`, `monte-carlo`).
+    /// str: The evaluator of the figures: ``"subset-transform"``, ``"window-sweep"``,
+    /// ``"lattice"`` or ``"monte-carlo"``.
     #[getter]
     fn evaluator(&self) -> String {
         self.report.evaluator.to_string()
     }
 
-    /// The planner's phases: dicts with `name`, `ms` (wall clock) and `survivability`.
+    /// list of dict: The planner's phases, each ``{"name", "ms", "survivability"}`` (``ms``:
+    /// wall clock).
     #[getter]
     fn phases<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let phases = self.report.phases.as_deref().unwrap_or_default();
@@ -299,7 +322,7 @@ impl Plan {
             .collect()
     }
 
-    /// Did `time_limit` cut the plan short?
+    /// bool: Did ``time_limit`` cut the plan short?
     #[getter]
     fn stopped_early(&self) -> bool {
         self.report
@@ -308,12 +331,35 @@ impl Plan {
             .is_some_and(|m| m.stopped_early())
     }
 
-    /// The plan as `ksurv plan` writes it (pretty JSON with a trailing newline).
+    /// The plan as ``ksurv plan`` writes it.
+    ///
+    /// Returns
+    /// -------
+    /// str
+    ///     Pretty-printed JSON with a trailing newline; only the phases' ``ms`` differ
+    ///     between two runs of the same plan.
+    ///
+    /// Raises
+    /// ------
+    /// None
+    ///     It does not fail.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> import json
+    /// >>> json.loads(plan.to_json())["survivability"] == plan.survivability
+    /// True
+    #[pyo3(text_signature = "($self)")]
     fn to_json(&self) -> String {
         self.report.to_json()
     }
 
-    /// Pickles as its problem, paths and report ([`crate::pickle`]).
+    /// Pickles as its problem, paths and report.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::pickle::reduce_result(
             py,
@@ -325,28 +371,109 @@ impl Plan {
         )
     }
 
-    /// The plan as `ksurv plan` writes it, as Python dicts and lists (`json.loads(to_json())`).
+    /// The plan as ``ksurv plan`` writes it, as Python dicts and lists.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``json.loads(self.to_json())``: ``k``, ``n``, ``survivability``, ``distribution``,
+    ///     ``paths`` (each with ``vertices``, ``coords``, ``length``, ``survival``),
+    ///     ``method``, ``phases``, ``optimal``, ``exact`` and ``evaluator``.
+    ///
+    /// Raises
+    /// ------
+    /// None
+    ///     It does not fail.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> d = plan.to_dict()
+    /// >>> d["k"], d["n"], d["method"]["name"]
+    /// (1, 2, 'heuristic')
+    #[pyo3(text_signature = "($self)")]
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_dict(py, &self.report)
     }
 
-    /// Plans of the same `Problem` object are equal when their paths and figures are (the
-    /// phases' timings aside): `p.plan() == p.plan()`.
+    /// Plans of the same ``Problem`` object are equal when their paths and figures are (the
+    /// phases' timings aside): ``p.plan() == p.plan()``.
     fn __eq__(&self, other: &Plan) -> bool {
         Arc::ptr_eq(&self.problem, &other.problem)
             && self.paths == other.paths
             && without_timings(&self.report) == without_timings(&other.report)
     }
 
-    /// The plan's picture as SVG text (the traps of the realisation `traps_seed`).
-    #[pyo3(signature = (traps_seed=None))]
-    fn svg(&self, traps_seed: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    /// The plan's picture as SVG text, as ``ksurv plan --svg`` draws it.
+    ///
+    /// Parameters
+    /// ----------
+    /// traps_seed : int, default 1
+    ///     The seed of the trap realisation drawn (the one :meth:`Problem.sample` gives for
+    ///     that seed).
+    ///
+    /// Returns
+    /// -------
+    /// str
+    ///     The SVG document.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     ``traps_seed`` is not a non-negative integer.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> plan.svg().startswith("<svg")
+    /// True
+    #[pyo3(signature = (traps_seed=None), text_signature = "($self, traps_seed=1)")]
+    fn svg(&self, py: Python<'_>, traps_seed: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         let seed = self::traps_seed(traps_seed)?;
-        Ok(svg(&self.problem, &self.paths, &self.report, seed))
+        Ok(py.detach(|| svg(&self.problem, &self.paths, &self.report, seed)))
     }
 
-    /// Writes the plan's picture as SVG, as `ksurv plan --svg PATH`.
-    #[pyo3(signature = (path, traps_seed=None))]
+    /// Writes the plan's picture as SVG, as ``ksurv plan --svg PATH`` (the same bytes).
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    ///     The file to write.
+    /// traps_seed : int, default 1
+    ///     The seed of the trap realisation drawn.
+    ///
+    /// Returns
+    /// -------
+    /// None
+    ///
+    /// Raises
+    /// ------
+    /// OSError
+    ///     The file cannot be written.
+    /// ValueError
+    ///     ``traps_seed`` is not a non-negative integer.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> import os, tempfile
+    /// >>> path = os.path.join(tempfile.mkdtemp(), "plan.svg")
+    /// >>> plan.render_svg(path)
+    /// >>> open(path).read() == plan.svg()
+    /// True
+    #[pyo3(signature = (path, traps_seed=None), text_signature = "($self, path, traps_seed=1)")]
     fn render_svg(
         &self,
         py: Python<'_>,
@@ -358,9 +485,38 @@ impl Plan {
         write(&path, text.as_bytes())
     }
 
-    /// The plan's picture as PNG, as `ksurv plan --png PATH`: written to `path`, or returned as
-    /// `bytes` when no path is given.
-    #[pyo3(signature = (path=None, traps_seed=None))]
+    /// The plan's picture as PNG, as ``ksurv plan --png PATH`` draws it.
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike, optional
+    ///     The file to write (the bytes of ``ksurv plan --png PATH``); without it the PNG is
+    ///     returned.
+    /// traps_seed : int, default 1
+    ///     The seed of the trap realisation drawn.
+    ///
+    /// Returns
+    /// -------
+    /// bytes or None
+    ///     The PNG when no ``path`` is given, else ``None``.
+    ///
+    /// Raises
+    /// ------
+    /// OSError
+    ///     The file cannot be written.
+    /// ValueError
+    ///     ``traps_seed`` is not a non-negative integer, or the picture cannot be rasterised.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> plan.render_png()[1:4]
+    /// b'PNG'
+    #[pyo3(signature = (path=None, traps_seed=None), text_signature = "($self, path=None, traps_seed=1)")]
     fn render_png<'py>(
         &self,
         py: Python<'py>,
@@ -379,13 +535,73 @@ impl Plan {
         }
     }
 
-    /// The picture Jupyter shows for a plan: its SVG, with the realisation of `traps_seed` 1.
+    /// The picture Jupyter shows for a plan: ``self.svg()`` (the realisation of
+    /// ``traps_seed=1``).
+    ///
+    /// Returns
+    /// -------
+    /// str
+    ///     The SVG document.
+    ///
+    /// Raises
+    /// ------
+    /// None
+    ///     It does not fail.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> plan._repr_svg_() == plan.svg()
+    /// True
+    #[pyo3(text_signature = "($self)")]
     fn _repr_svg_(&self, py: Python<'_>) -> String {
         py.detach(|| svg(&self.problem, &self.paths, &self.report, 1))
     }
 
-    /// Evaluates the plan's paths again (for example by Monte Carlo); see `ksurv.evaluate`.
-    #[pyo3(signature = (k=None, method="exact", samples=None, seed=None))]
+    /// Evaluates the plan's paths again, for example by Monte Carlo or for another ``k``.
+    ///
+    /// Parameters
+    /// ----------
+    /// k : int, optional
+    ///     Overrides the plan's ``k``.
+    /// method : str, default "exact"
+    ///     ``"exact"``, ``"inclusion-exclusion"`` or ``"monte-carlo"``; see
+    ///     :func:`ksurv.evaluate`.
+    /// samples : int, optional
+    ///     ``method="monte-carlo"``: number of samples (default 100000).
+    /// seed : int, optional
+    ///     ``method="monte-carlo"``: the seed of the samples (default 1).
+    ///
+    /// Returns
+    /// -------
+    /// Evaluation
+    ///     The survivor distribution of the plan's paths.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A bad option (``<options>: NAME: ...``).
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan()
+    /// >>> mc = plan.evaluate(method="monte-carlo", samples=10_000, seed=2)
+    /// >>> mc.evaluator, mc.exact, mc.survivability
+    /// ('monte-carlo', False, 0.502)
+    /// >>> round(plan.evaluate(k=2).survivability, 4)
+    /// 0.1748
+    #[pyo3(
+        signature = (k=None, method="exact", samples=None, seed=None),
+        text_signature = "($self, k=None, method='exact', samples=None, seed=None)"
+    )]
     fn evaluate(
         &self,
         py: Python<'_>,

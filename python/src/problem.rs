@@ -11,7 +11,23 @@ use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// A kSP instance: map, trap model, robots and k (immutable).
+/// A k-survivability problem: a map, its random traps, the robots and ``k`` (immutable).
+///
+/// Make one with :meth:`Problem.grid` (a numpy occupancy grid), :meth:`Problem.graph` (an
+/// explicit graph) or :meth:`Problem.from_file` (a problem file, as ``ksurv plan`` reads);
+/// the class has no public constructor. A problem is a value: it pickles (as the call that made
+/// it) and copies.
+///
+/// Examples
+/// --------
+/// >>> import numpy as np, ksurv
+/// >>> occupancy = np.zeros((5, 8), dtype=bool)
+/// >>> occupancy[1:4, 4] = True
+/// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+/// >>> problem
+/// <ksurv.Problem <code>: 8x5 grid, 37 vertices, n = 2, k = 1>
+/// >>> round(problem.plan().survivability, 4)
+/// 0.5063
 #[pyclass(frozen, module = "ksurv")]
 pub struct Problem {
     pub(crate) inner: Arc<ksurv::Problem>,
@@ -125,9 +141,47 @@ fn finish(
 
 #[pymethods]
 impl Problem {
-    /// Reads a problem file (SPEC section 3).
+    /// Reads a problem file, as ``ksurv plan PROBLEM`` does.
+    ///
+    /// A problem file is JSON with ``map`` (an inline ``grid`` of rows, a MovingAI or ROS map
+    /// file, an OSM extract or an explicit ``graph``), ``traps``, ``robots`` and ``k``.
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    ///     The problem file. Map files it names are read relative to its folder.
+    /// k : int, optional
+    ///     Overrides the file's ``k`` (``1 <= k <= n``).
+    ///
+    /// Returns
+    /// -------
+    /// Problem
+    ///     The problem; it pickles as ``from_file`` of the file's absolute path.
+    ///
+    /// Raises
+    /// ------
+    /// FileNotFoundError
+    ///     The file (or a map file it names) does not exist.
+    /// OSError
+    ///     It cannot be read.
+    /// ValueError
+    ///     The file is not a valid problem (``FILE: FIELD: what is wrong``), or ``k`` is out
+    ///     of range.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import json, os, tempfile, ksurv
+    /// >>> spec = {"map": {"grid": ["......", ".@@@@.", "......"]},
+    /// ...         "traps": {"model": "disc", "radius": 1.5, "p": 0.05},
+    /// ...         "robots": {"count": 3, "start": [0, 1], "goal": [5, 1]}, "k": 2}
+    /// >>> path = os.path.join(tempfile.mkdtemp(), "tiny.json")
+    /// >>> with open(path, "w") as f:
+    /// ...     json.dump(spec, f)
+    /// >>> problem = ksurv.Problem.from_file(path, k=1)
+    /// >>> problem.n, problem.k, problem.grid_size
+    /// (3, 1, (6, 3))
     #[staticmethod]
-    #[pyo3(signature = (path, k=None))]
+    #[pyo3(signature = (path, k=None), text_signature = "(path, k=None)")]
     fn from_file(py: Python<'_>, path: PathBuf, k: Option<&Bound<'_, PyAny>>) -> PyResult<Problem> {
         let k = args::opt_usize(k, OPTIONS, "k")?;
         let mut problem = py
@@ -156,9 +210,80 @@ impl Problem {
         })
     }
 
-    /// A grid from a 2-D numpy bool array (`True` = blocked, indexed `[y, x]`).
+    /// A grid map from a 2-D numpy array, with traps, robots and ``k``.
+    ///
+    /// The defaults are those of ``ksurv plan --map``: 5 robots, ``k = 1``, a disc trap of
+    /// radius 5 cells about every free cell, each present with probability 0.004.
+    ///
+    /// Parameters
+    /// ----------
+    /// occupancy : array_like
+    ///     A 2-D array indexed ``[y, x]``: bools (``True`` = blocked) or integers (non-zero =
+    ///     blocked), so a 0/1 mask or a uint8 image works as it is. Free cells are the vertices,
+    ///     numbered row by row.
+    /// start, goal : int or (int, int)
+    ///     Every robot's start and goal: a cell ``(x, y)`` or a vertex id.
+    /// robots : int, default 5
+    ///     Number of robots, all from ``start`` to ``goal``.
+    /// k : int, default 1
+    ///     Survive_k is the probability that at least ``k`` robots arrive (``1 <= k <= robots``).
+    /// radius : float, optional
+    ///     The trap radius in cells (default 5; the mean radius for ``model="variable-disc"``).
+    ///     Leave it out with ``lethality`` or ``risk``.
+    /// p : float, optional
+    ///     Each trap's probability of being present (default 0.004). Leave it out with ``risk``.
+    /// neighborhood : int, default 4
+    ///     4 (moves along rows and columns) or 8 (diagonals too).
+    /// model : str, default "disc"
+    ///     ``"disc"`` (a disc of ``radius`` about every free cell) or ``"variable-disc"``
+    ///     (discs of random radius, geometric with mean ``radius``).
+    /// lethality : dict, optional
+    ///     A soft-hazard profile: a hazard about every free cell, present with probability
+    ///     ``p``, that kills a robot passing at distance ``d`` with probability
+    ///     ``lethality(d)``. Profiles: ``{"profile": "step", "radius": r, "peak": q}``,
+    ///     ``"linear"`` (``radius``, ``peak``), ``"exponential"`` (``scale``, ``radius``,
+    ///     ``peak``) and ``"table"`` (``distances``, ``values``).
+    /// risk : array_like, optional
+    ///     A float array of the occupancy's shape: each cell's hazard presence probability
+    ///     (cells of value 0 hold no hazard), with the ``lethality`` profile (required).
+    /// label : str, optional
+    ///     The problem's name in error messages (default ``"<code>"``).
+    ///
+    /// Returns
+    /// -------
+    /// Problem
+    ///     The problem.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A bad argument, named as ``LABEL: FIELD: what is wrong``: an array that is not 2-D
+    ///     bools or integers, a blocked or outside start or goal, a goal not reachable, a
+    ///     probability outside [0, 1], ``k`` outside ``1..robots``, conflicting hazard
+    ///     arguments, an unknown model.
+    /// TypeError
+    ///     ``model`` or ``label`` is not a string.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=np.uint8)
+    /// >>> occupancy[1:4, 4] = 255                  # a wall, as in a grey-level image
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> problem.grid_size, problem.num_vertices, problem.n, problem.k
+    /// ((8, 5), 37, 2, 1)
+    ///
+    /// Soft hazards, linear in the distance:
+    ///
+    /// >>> soft = ksurv.Problem.grid(occupancy, (0, 2), (7, 2), robots=2, p=0.05,
+    /// ...                           lethality={"profile": "linear", "radius": 2, "peak": 0.5})
+    /// >>> 0 < soft.plan().survivability < 1
+    /// True
     #[staticmethod]
-    #[pyo3(signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", lethality=None, risk=None, label=None))]
+    #[pyo3(
+        signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", lethality=None, risk=None, label=None),
+        text_signature = "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn grid(
         py: Python<'_>,
@@ -224,10 +349,67 @@ impl Problem {
         })
     }
 
-    /// An explicit graph: vertex coordinates `(N, 2)` and undirected edges `(M, 2)` (length:
-    /// the distance of the endpoints) or `(M, 3)` (with lengths).
+    /// An explicit graph map from vertex coordinates and undirected edges.
+    ///
+    /// Traps are discs about every vertex, as on grids; a trap covers the vertices within
+    /// ``radius`` of its centre (in the coordinates' units).
+    ///
+    /// Parameters
+    /// ----------
+    /// vertices : array_like
+    ///     ``(N, 2)`` coordinates, row ``i`` being vertex ``i``.
+    /// edges : array_like
+    ///     ``(M, 2)`` vertex ids (each edge's length is the distance of its endpoints) or
+    ///     ``(M, 3)`` rows ``(u, v, length)``; a list may mix the two forms.
+    /// start, goal : int or (float, float)
+    ///     Every robot's start and goal: a vertex id, or a point ``(x, y)`` (its nearest
+    ///     vertex).
+    /// robots : int, default 5
+    ///     Number of robots.
+    /// k : int, default 1
+    ///     Survive_k is the probability that at least ``k`` robots arrive.
+    /// radius : float, optional
+    ///     The trap radius (default 5). Leave it out with ``lethality``.
+    /// p : float, default 0.004
+    ///     Each trap's probability of being present.
+    /// model : str, default "disc"
+    ///     ``"disc"`` or ``"variable-disc"`` (random radii of mean ``radius``).
+    /// lethality : dict, optional
+    ///     A soft-hazard profile, as for :meth:`Problem.grid`.
+    /// label : str, optional
+    ///     The problem's name in error messages (default ``"<code>"``).
+    ///
+    /// Returns
+    /// -------
+    /// Problem
+    ///     The problem.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     Bad arrays (named ``map.graph.vertices`` or ``map.graph.edges``), an edge to a
+    ///     vertex that does not exist, a goal not reachable, or another bad argument.
+    /// TypeError
+    ///     ``model`` or ``label`` is not a string.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import ksurv
+    /// >>> vertices = [[0, 0], [1, 1], [1, -1], [2, 0]]
+    /// >>> edges = [(0, 1), (1, 3), (0, 2), (2, 3)]
+    /// >>> problem = ksurv.Problem.graph(vertices, edges, start=0, goal=3, robots=2, radius=0.5, p=0.3)
+    /// >>> problem.num_vertices, problem.num_edges
+    /// (4, 4)
+    /// >>> plan = problem.plan()
+    /// >>> sorted(plan.vertices)
+    /// [[0, 1, 3], [0, 2, 3]]
+    /// >>> round(plan.survivability, 4)    # 0.7^2 (1 - 0.3^2)
+    /// 0.4459
     #[staticmethod]
-    #[pyo3(signature = (vertices, edges, start, goal, robots=None, k=None, radius=None, p=None, *, model="disc", lethality=None, label=None))]
+    #[pyo3(
+        signature = (vertices, edges, start, goal, robots=None, k=None, radius=None, p=None, *, model="disc", lethality=None, label=None),
+        text_signature = "(vertices, edges, start, goal, robots=5, k=1, radius=None, p=0.004, *, model='disc', lethality=None, label=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn graph(
         py: Python<'_>,
@@ -275,45 +457,48 @@ impl Problem {
         })
     }
 
-    /// Number of robots.
+    /// int: Number of robots.
     #[getter]
     fn n(&self) -> usize {
         self.inner.n()
     }
 
-    /// The survivability parameter.
+    /// int: The survivability parameter: Survive_k counts the outcomes where at least ``k``
+    /// robots arrive.
     #[getter]
     fn k(&self) -> usize {
         self.inner.k
     }
 
-    /// Where the problem came from (the file, or `<code>`), as errors name it.
+    /// str: Where the problem came from, as its error messages name it: the file, or
+    /// ``"<code>"`` (or the ``label`` given).
     #[getter]
     fn label(&self) -> &str {
         &self.inner.file
     }
 
-    /// Number of vertices of the graph.
+    /// int: Number of vertices of the map's graph (free cells on grids).
     #[getter]
     fn num_vertices(&self) -> usize {
         self.inner.map.graph.num_vertices()
     }
 
-    /// Number of undirected edges of the graph.
+    /// int: Number of undirected edges of the map's graph.
     #[getter]
     fn num_edges(&self) -> usize {
         self.inner.map.graph.num_edges()
     }
 
-    /// `(width, height)` of a grid map, `None` for other maps.
+    /// tuple of int or None: ``(width, height)`` of a grid map; ``None`` for other maps.
     #[getter]
     fn grid_size(&self) -> Option<(usize, usize)> {
         self.inner.map.grid().map(|g| (g.width, g.height))
     }
 
-    /// Every vertex in the map's notation, a `(V, 2)` array indexed by vertex id: cells
-    /// `(x, y)` (int64) on grid maps, coordinates (float64) elsewhere (world metres, or
-    /// `[lon, lat]` on OSM maps), as `Plan.paths` and `Plan.coords` give them.
+    /// numpy.ndarray: Every vertex in the map's notation, ``(V, 2)`` by vertex id.
+    ///
+    /// Cells ``(x, y)`` (int64) on grid maps, coordinates (float64) elsewhere (world metres on
+    /// ROS maps, ``[lon, lat]`` on OSM maps), as :attr:`Plan.paths` gives them.
     #[getter]
     fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         let all: Vec<u32> = (0..self.inner.map.graph.num_vertices() as u32).collect();
@@ -322,8 +507,9 @@ impl Problem {
             .expect("one array")
     }
 
-    /// Every vertex's coordinates (float64 `(V, 2)`, indexed by vertex id): world metres on ROS
-    /// grids, `[lon, lat]` on OSM maps, cells on other grids.
+    /// numpy.ndarray: Every vertex's coordinates, float64 ``(V, 2)`` by vertex id.
+    ///
+    /// World metres on ROS grids, ``[lon, lat]`` on OSM maps, cells on other grids.
     #[getter]
     fn coords<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         let map = &self.inner.map;
@@ -334,8 +520,8 @@ impl Problem {
         numpy::PyArray2::from_owned_array(py, a).into_any()
     }
 
-    /// The grid's occupancy, a bool array indexed `[y, x]` (`True` = blocked) as
-    /// `Problem.grid` takes it; `None` for maps that are not grids.
+    /// numpy.ndarray or None: The grid's occupancy, bool ``[y, x]`` with ``True`` = blocked
+    /// (as :meth:`Problem.grid` takes it); ``None`` for maps that are not grids.
     #[getter]
     fn occupancy<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
         let g = self.inner.map.grid()?;
@@ -344,7 +530,7 @@ impl Problem {
         Some(numpy::PyArray2::from_owned_array(py, a).into_any())
     }
 
-    /// Each robot's `(start, goal)` vertex ids.
+    /// list of (int, int): Each robot's ``(start, goal)`` vertex ids.
     #[getter]
     fn robots(&self) -> Vec<(u32, u32)> {
         self.inner
@@ -354,13 +540,112 @@ impl Problem {
             .collect()
     }
 
-    /// A path named vertex by vertex (ids, cells on grids, points otherwise) as vertex ids.
+    /// A path named vertex by vertex, as vertex ids.
+    ///
+    /// Parameters
+    /// ----------
+    /// vertices : array_like
+    ///     Vertex ids (a 1-D integer sequence), or an ``(L, 2)`` array: cells ``(x, y)`` on
+    ///     grid maps, points (their nearest vertex) on graphs, ``[lon, lat]`` on OSM maps.
+    ///
+    /// Returns
+    /// -------
+    /// list of int
+    ///     The vertex ids. Consecutive vertices need not be adjacent here (``evaluate``
+    ///     checks that).
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A cell outside the grid or blocked, an id out of range, or an array of another
+    ///     shape.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> problem.path([(0, 2), (0, 1), (0, 0)])
+    /// [15, 8, 0]
+    #[pyo3(signature = (vertices), text_signature = "($self, vertices)")]
     fn path(&self, vertices: &Bound<'_, PyAny>) -> PyResult<Vec<u32>> {
         crate::evaluate::one_path(&self.inner, vertices, "<path>", "path")
     }
 
-    /// Plans paths maximising Survive_k; see the stubs (`ksurv.pyi`) for the options.
-    #[pyo3(signature = (k=None, seed=None, candidates=None, local_maxima=None, generate="penalty", select="first-n", improve="joint", method="heuristic", time_limit=None, *, penalty_factor=None, window=None, max_routes=None, node_limit=None))]
+    /// Plans one path per robot maximising Survive_k, as ``ksurv plan`` does.
+    ///
+    /// The same problem, options and seed give the same plan, bit for bit, as the CLI's.
+    /// The plan runs on a worker thread without the GIL; Ctrl-C (``KeyboardInterrupt``) stops
+    /// it within about 50 ms.
+    ///
+    /// Parameters
+    /// ----------
+    /// k : int, optional
+    ///     Overrides the problem's ``k``.
+    /// seed : int, default 1
+    ///     The seed of the randomised steps.
+    /// candidates : int, default 100
+    ///     Number ``w`` of candidate paths generated.
+    /// local_maxima : int, default 3
+    ///     Number ``T`` of local maxima the replacement step climbs to.
+    /// generate : str, default "penalty"
+    ///     Candidate generator: ``"penalty"`` (the iterative penalty method),
+    ///     ``"random-tree"`` (uniform random spanning trees) or ``"k-shortest"`` (Yen's k
+    ///     shortest loopless paths).
+    /// select : str, default "first-n"
+    ///     Initial selection: ``"first-n"`` (the first n generated), ``"random"``,
+    ///     ``"remote-clique"``, ``"remote-edge"``, ``"remote-pseudoforest"`` (Frechet
+    ///     distance diversity) or ``"survivability"``.
+    /// improve : str, default "joint"
+    ///     Local search: ``"joint"`` (joint moves of coinciding paths) or ``"paper"`` (the
+    ///     paper's Algorithm 1).
+    /// method : str, default "heuristic"
+    ///     ``"heuristic"``, or ``"exact"``: the complete search seeded with the heuristic plan
+    ///     (at most 12 robots), which proves the plan optimal unless stopped.
+    /// time_limit : float, optional
+    ///     Seconds; past them the best plan so far is returned (``stopped_early``).
+    /// penalty_factor : float, default 2.0
+    ///     The ``"penalty"`` generator's factor on reused edges.
+    /// window : int, default 24
+    ///     Longest subpath (in vertices) that shortening replaces in one move.
+    /// max_routes : int, default 12
+    ///     Most distinct routes the plan uses (1 to 24); past it robots share routes.
+    /// node_limit : int, optional
+    ///     ``method="exact"``: stop after this many search nodes, with a proven
+    ///     ``upper_bound``.
+    ///
+    /// Returns
+    /// -------
+    /// Plan
+    ///     The paths, their exact survivor distribution and the planner's report.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A bad option (``<options>: NAME: what is wrong``), or a problem beyond a limit
+    ///     (``method="exact"`` with more than 12 robots).
+    /// TypeError
+    ///     A string option that is not a string.
+    /// KeyboardInterrupt
+    ///     Ctrl-C during the plan.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> plan = problem.plan(seed=1)
+    /// >>> round(plan.survivability, 4), [len(p) for p in plan.paths]
+    /// (0.5063, [12, 12])
+    /// >>> best = problem.plan(method="exact")
+    /// >>> best.optimal, round(best.survivability, 4)
+    /// (True, 0.5063)
+    #[pyo3(
+        signature = (k=None, seed=None, candidates=None, local_maxima=None, generate="penalty", select="first-n", improve="joint", method="heuristic", time_limit=None, *, penalty_factor=None, window=None, max_routes=None, node_limit=None),
+        text_signature = "($self, k=None, seed=1, candidates=100, local_maxima=3, generate='penalty', select='first-n', improve='joint', method='heuristic', time_limit=None, *, penalty_factor=2.0, window=24, max_routes=12, node_limit=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -402,13 +687,52 @@ impl Problem {
         Ok(plan)
     }
 
-    /// Pickles as the call that made the problem ([`crate::pickle`]).
+    /// Pickles as the call that made the problem, with copies of its arguments.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::pickle::reduce_problem(py, self)
     }
 
-    /// Evaluates one path per robot; see `ksurv.evaluate`.
-    #[pyo3(signature = (paths, k=None, method="exact", samples=None, seed=None))]
+    /// The survivor distribution of one path per robot: ``ksurv.evaluate(self, paths, ...)``.
+    ///
+    /// Parameters
+    /// ----------
+    /// paths : sequence of array_like
+    ///     One path per robot, as :attr:`Plan.paths` or :attr:`Plan.vertices` give them.
+    /// k : int, optional
+    ///     Overrides the problem's ``k``.
+    /// method : str, default "exact"
+    ///     ``"exact"``, ``"inclusion-exclusion"`` or ``"monte-carlo"``; see
+    ///     :func:`ksurv.evaluate`.
+    /// samples : int, optional
+    ///     ``method="monte-carlo"``: number of samples (default 100000).
+    /// seed : int, optional
+    ///     ``method="monte-carlo"``: the seed of the samples (default 1).
+    ///
+    /// Returns
+    /// -------
+    /// Evaluation
+    ///     The survivor distribution and figures.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     Bad paths (``<paths>: paths[i]: ...``) or options (``<options>: NAME: ...``).
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np, ksurv
+    /// >>> occupancy = np.zeros((5, 8), dtype=bool)
+    /// >>> occupancy[1:4, 4] = True
+    /// >>> problem = ksurv.Problem.grid(occupancy, start=(0, 2), goal=(7, 2), robots=2, radius=1, p=0.05)
+    /// >>> paths = [[(0, 2), (0, 1), (0, 0), (1, 0), (2, 0), (3, 0), (4, 0), (5, 0), (6, 0),
+    /// ...           (7, 0), (7, 1), (7, 2)]] * 2
+    /// >>> ev = problem.evaluate(paths)
+    /// >>> round(ev.survivability, 4), ev.evaluator
+    /// (0.3406, 'subset-transform')
+    #[pyo3(
+        signature = (paths, k=None, method="exact", samples=None, seed=None),
+        text_signature = "($self, paths, k=None, method='exact', samples=None, seed=None)"
+    )]
     fn evaluate(
         &self,
         py: Python<'_>,
