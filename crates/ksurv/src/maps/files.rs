@@ -4,9 +4,9 @@
 //! names, `map.osm`) and the data of some trap models (a `raster` model's `image`, a `geojson`
 //! model's `file`). A command line reads them from disk, next to the problem; a server that
 //! parses problems sent by others must not let them read whatever they name. So every such read
-//! goes through a [`Files`] ([`Problem::from_json_with`]):
+//! goes through a [`Files`] (`Problem::from_json_with`):
 //!
-//! * [`Disk`]: names relative to a folder, absolute names as they are ([`Problem::from_json`]);
+//! * [`Disk`]: names relative to a folder, absolute names as they are (`Problem::from_json`);
 //! * [`Within`]: one folder, read-only, with no name (`..`, an absolute path, a symlink)
 //!   escaping it;
 //! * [`NoFiles`]: every name refused, for problems that must give their data inline;
@@ -15,8 +15,6 @@
 //! A `Files` only opens; the readers apply each format's size limit to the reader it returns, so
 //! a file past its limit is refused (`too large: more than N bytes`) whatever its source.
 //!
-//! [`Problem::from_json_with`]: super::Problem::from_json_with
-//! [`Problem::from_json`]: super::Problem::from_json
 
 use crate::error::excerpt;
 use crate::{Error, Result};
@@ -26,7 +24,8 @@ use std::path::{Component, Path, PathBuf};
 /// Where the files that a problem names are read from.
 ///
 /// ```
-/// use ksurv::problem::{Files, Opened, Problem};
+/// use ksurv::maps::files::{Files, Opened};
+/// use ksurv::maps::MapSource;
 /// use std::collections::HashMap;
 ///
 /// /// Uploaded files, by the names the problem gives them.
@@ -43,14 +42,10 @@ use std::path::{Component, Path, PathBuf};
 ///
 /// let map = "type octile\nheight 2\nwidth 3\nmap\n...\n...\n";
 /// let store = Store(HashMap::from([("a.map".to_string(), map.as_bytes().to_vec())]));
-/// let json = serde_json::json!({
-///     "map": {"movingai": "a.map"},
-///     "traps": {"model": "disc", "radius": 1, "p": 0.1},
-///     "robots": {"count": 2, "start": [0, 0], "goal": [2, 1]},
-///     "k": 1
-/// });
-/// let p = Problem::from_json_with(&json, &store, "upload").unwrap();
-/// assert_eq!(p.map.graph.num_vertices(), 6);
+/// let source = MapSource::MovingAi { path: "a.map".into(), neighborhood: 4 };
+/// let map = ksurv::maps::load_with(&source, &store, "upload").unwrap();
+/// assert_eq!(map.graph.num_vertices(), 6);
+/// // A problem naming `a.map` reads it the same way: `Problem::from_json_with(&json, &store, ..)`.
 /// ```
 pub trait Files: Send + Sync {
     /// Opens the file `name` as the problem writes it (`field` of problem `file` names it, for
@@ -79,7 +74,7 @@ impl Opened {
     ///
     /// ```
     /// use std::io::Read;
-    /// let mut o = ksurv::problem::Opened::from_bytes(b"abc".to_vec(), "upload 1");
+    /// let mut o = ksurv::maps::files::Opened::from_bytes(b"abc".to_vec(), "upload 1");
     /// let mut s = String::new();
     /// o.reader.read_to_string(&mut s).unwrap();
     /// assert_eq!((s.as_str(), o.label.as_str(), o.len), ("abc", "upload 1", Some(3)));
@@ -107,14 +102,14 @@ impl std::fmt::Debug for Opened {
 }
 
 /// Files on disk: relative names against `base`, absolute names as they are. What
-/// [`Problem::from_json`](super::Problem::from_json) reads through, with `base` the problem
+/// `Problem::from_json` reads through, with `base` the problem
 /// file's folder.
 ///
 /// Directories, sockets, block devices and named pipes are refused
-/// ([`open_input`](crate::maps::open_input)); labels are the joined paths.
+/// ([`open_input`]); labels are the joined paths.
 ///
 /// ```
-/// use ksurv::problem::{Disk, Files};
+/// use ksurv::maps::files::{Disk, Files};
 /// let disk = Disk { base: std::env::temp_dir() };
 /// let e = disk.open("no-such-ksurv-file.map", "p.json", "map.movingai").unwrap_err();
 /// assert!(e.to_string().contains("no-such-ksurv-file.map"), "{e}");
@@ -127,7 +122,7 @@ pub struct Disk {
 
 impl Files for Disk {
     fn open(&self, name: &str, _file: &str, _field: &str) -> Result<Opened> {
-        crate::maps::open_path(&self.base.join(name))
+        open_path(&self.base.join(name))
     }
 }
 
@@ -140,7 +135,7 @@ impl Files for Disk {
 /// should not be writable by those who send problems).
 ///
 /// ```
-/// use ksurv::problem::{Files, Within};
+/// use ksurv::maps::files::{Files, Within};
 /// let dir = std::env::temp_dir().join(format!("ksurv-within-doc-{}", std::process::id()));
 /// std::fs::create_dir_all(&dir).unwrap();
 /// std::fs::write(dir.join("a.map"), "type octile\nheight 1\nwidth 1\nmap\n.\n").unwrap();
@@ -198,7 +193,7 @@ impl Files for Within {
         if !real.starts_with(&self.root) {
             return Err(outside());
         }
-        crate::maps::open_path_as(&real, name.to_string())
+        open_path_as(&real, name.to_string())
     }
 }
 
@@ -223,7 +218,7 @@ fn lexically_normal(path: &Path) -> PathBuf {
 /// that must give their data inline (a `grid` or `graph` map, traps listed in the file).
 ///
 /// ```
-/// use ksurv::problem::{Files, NoFiles};
+/// use ksurv::maps::files::{Files, NoFiles};
 /// let e = NoFiles.open("a.map", "request", "map.movingai").unwrap_err();
 /// assert_eq!(
 ///     e.to_string(),
@@ -261,7 +256,7 @@ pub(crate) fn in_field(e: Error, file: &str, field: &str) -> Error {
 /// folder, or `other` itself when it is absolute.
 ///
 /// ```
-/// use ksurv::problem::files::sibling;
+/// use ksurv::maps::files::sibling;
 /// assert_eq!(sibling("maps/a.yaml", "a.pgm"), "maps/a.pgm");
 /// assert_eq!(sibling("a.yaml", "a.pgm"), "a.pgm");
 /// assert_eq!(sibling("maps/a.yaml", "/srv/a.pgm"), "/srv/a.pgm");
@@ -274,4 +269,60 @@ pub fn sibling(name: &str, other: &str) -> String {
         Some(dir) => dir.join(other).to_string_lossy().into_owned(),
         None => other.to_string(),
     }
+}
+
+/// Opens an input file, refusing what is no file or could wait forever: a directory, a socket,
+/// a block device and a named pipe (FIFO), which blocks until some writer opens it. Pipes are
+/// read only through the process's own descriptors (`/dev/stdin`, `/dev/fd/N`,
+/// `/proc/self/fd/N`), which are already open. Regular files and character devices are read,
+/// through `Limited` or [`read_limited`](super::read_limited), never past their limit.
+pub fn open_input(path: &Path) -> Result<std::fs::File> {
+    open_file(path, &path.display().to_string())
+}
+
+/// [`open_input`], with errors labelled `label`.
+fn open_file(path: &Path, label: &str) -> Result<std::fs::File> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(label, e))?;
+    let kind = meta.file_type();
+    if kind.is_dir() {
+        return Err(Error::input(label, "", IS_A_DIRECTORY));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let shown = path.to_string_lossy();
+        let own = ["/dev/stdin", "/dev/fd/", "/proc/self/fd/"]
+            .iter()
+            .any(|p| shown.starts_with(p));
+        if kind.is_fifo() && !own {
+            return Err(Error::input(
+                label,
+                "",
+                "not a regular file: a named pipe (FIFO), which could wait forever for a writer (pipe it into /dev/stdin instead)",
+            ));
+        }
+        if kind.is_socket() || kind.is_block_device() {
+            return Err(Error::input(label, "", "not a regular file"));
+        }
+    }
+    std::fs::File::open(path).map_err(|e| Error::io(label, e))
+}
+
+/// What [`open_input`] says of a directory.
+pub(crate) const IS_A_DIRECTORY: &str = "is a directory, not a file";
+
+/// [`open_input`] as an [`Opened`] labelled by the path.
+pub(crate) fn open_path(path: &Path) -> Result<Opened> {
+    open_path_as(path, path.display().to_string())
+}
+
+/// [`open_input`] as an [`Opened`] labelled `label`.
+pub(crate) fn open_path_as(path: &Path, label: String) -> Result<Opened> {
+    let file = open_file(path, &label)?;
+    let len = file.metadata().ok().map(|m| m.len());
+    Ok(Opened {
+        reader: Box::new(file),
+        label,
+        len,
+    })
 }

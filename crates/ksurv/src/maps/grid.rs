@@ -4,9 +4,9 @@
 //! 4-neighbourhood has unit edges; the 8-neighbourhood adds diagonals of length √2 that never cut
 //! a blocked corner (both orthogonal cells must be passable), as in the MovingAI benchmarks.
 
+use super::files::Opened;
 use super::{Map, MapKind, MAX_CELLS};
 use crate::graph::{Graph, VertexId};
-use crate::problem::files::Opened;
 use crate::{Error, Result};
 use std::path::Path;
 

@@ -8,6 +8,7 @@
 //! a [`MapKind`] if its vertices have a notation of their own.
 
 pub mod explicit;
+pub mod files;
 pub mod grid;
 #[cfg(feature = "osm")]
 pub mod osm;
@@ -17,8 +18,11 @@ pub mod vertex;
 
 pub use vertex::{Resolved, SnapError, Snapper, VertexRef};
 
+pub use crate::maps::files::open_input;
+pub(crate) use crate::maps::files::{open_path, IS_A_DIRECTORY};
+
 use crate::graph::{Graph, VertexId};
-use crate::problem::files::{Files, NoFiles, Opened};
+use crate::maps::files::{Files, NoFiles, Opened};
 use crate::{Error, Result};
 use std::path::Path;
 
@@ -172,7 +176,7 @@ pub fn load(source: &MapSource, file: &str) -> Result<Map> {
 /// ```
 /// use ksurv::maps::{self, MapSource};
 /// let source = MapSource::MovingAi { path: "a.map".into(), neighborhood: 4 };
-/// let e = maps::load_with(&source, &ksurv::problem::NoFiles, "request").unwrap_err();
+/// let e = maps::load_with(&source, &ksurv::maps::files::NoFiles, "request").unwrap_err();
 /// assert!(e.to_string().starts_with("request: map.movingai: names the file `a.map`"), "{e}");
 /// ```
 pub fn load_with(source: &MapSource, files: &dyn Files, file: &str) -> Result<Map> {
@@ -196,11 +200,7 @@ pub fn load_with(source: &MapSource, files: &dyn Files, file: &str) -> Result<Ma
             let yaml = name(path, field)?;
             let opened = files.open(&yaml, file, field)?;
             ros::read_ros(opened, *neighborhood, |image, label| {
-                files.open(
-                    &crate::problem::files::sibling(&yaml, image),
-                    label,
-                    "image",
-                )
+                files.open(&crate::maps::files::sibling(&yaml, image), label, "image")
             })
         }
         #[cfg(feature = "osm")]
@@ -246,62 +246,6 @@ pub fn nearest_vertex(graph: &Graph, xy: [f64; 2]) -> Option<VertexId> {
         }
     }
     best.map(|b| b.1)
-}
-
-/// Opens an input file, refusing what is no file or could wait forever: a directory, a socket,
-/// a block device and a named pipe (FIFO), which blocks until some writer opens it. Pipes are
-/// read only through the process's own descriptors (`/dev/stdin`, `/dev/fd/N`,
-/// `/proc/self/fd/N`), which are already open. Regular files and character devices are read,
-/// through `Limited` or [`read_limited`], never past their limit.
-pub fn open_input(path: &Path) -> Result<std::fs::File> {
-    open_file(path, &path.display().to_string())
-}
-
-/// [`open_input`], with errors labelled `label`.
-fn open_file(path: &Path, label: &str) -> Result<std::fs::File> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(label, e))?;
-    let kind = meta.file_type();
-    if kind.is_dir() {
-        return Err(Error::input(label, "", IS_A_DIRECTORY));
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        let shown = path.to_string_lossy();
-        let own = ["/dev/stdin", "/dev/fd/", "/proc/self/fd/"]
-            .iter()
-            .any(|p| shown.starts_with(p));
-        if kind.is_fifo() && !own {
-            return Err(Error::input(
-                label,
-                "",
-                "not a regular file: a named pipe (FIFO), which could wait forever for a writer (pipe it into /dev/stdin instead)",
-            ));
-        }
-        if kind.is_socket() || kind.is_block_device() {
-            return Err(Error::input(label, "", "not a regular file"));
-        }
-    }
-    std::fs::File::open(path).map_err(|e| Error::io(label, e))
-}
-
-/// What [`open_input`] says of a directory.
-pub(crate) const IS_A_DIRECTORY: &str = "is a directory, not a file";
-
-/// [`open_input`] as an [`Opened`] labelled by the path.
-pub(crate) fn open_path(path: &Path) -> Result<Opened> {
-    open_path_as(path, path.display().to_string())
-}
-
-/// [`open_input`] as an [`Opened`] labelled `label`.
-pub(crate) fn open_path_as(path: &Path, label: String) -> Result<Opened> {
-    let file = open_file(path, &label)?;
-    let len = file.metadata().ok().map(|m| m.len());
-    Ok(Opened {
-        reader: Box::new(file),
-        label,
-        len,
-    })
 }
 
 /// The error of an input past its size limit.

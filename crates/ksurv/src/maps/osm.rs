@@ -44,9 +44,9 @@
 //! ignored. Malformed, truncated or corrupt input is an [`Error::Input`] naming the file and what
 //! is wrong; a file with no usable highway is an error too, since it would give an empty map.
 
+use super::files::Opened;
 use super::{GeoInfo, Map, MapKind, MAX_VERTICES};
 use crate::graph::{Graph, VertexId};
-use crate::problem::files::Opened;
 use crate::{Error, Result};
 use std::io::{BufRead, BufReader};
 use std::path::Path;

@@ -7,7 +7,8 @@
 //! ([`Problem::plan`], [`Problem::solve`]) and evaluate ([`Problem::evaluate`]).
 
 pub mod builder;
-pub mod files;
+/// Where the files a problem names are read from (the map loaders' [`crate::maps::files`]).
+pub use crate::maps::files;
 mod hazards;
 pub mod json;
 mod strict;

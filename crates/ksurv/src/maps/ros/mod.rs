@@ -19,7 +19,7 @@ pub use yaml::{parse_yaml, Mode, RosYaml, MAX_YAML_BYTES};
 
 use super::grid::{self, GridFrame};
 use super::{Map, MAX_CELLS};
-use crate::problem::files::Opened;
+use crate::maps::files::Opened;
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
