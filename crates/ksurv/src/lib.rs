@@ -45,6 +45,7 @@
 // Index loops over parallel arrays (masks, signatures, slots) read more clearly than zips here.
 #![allow(clippy::needless_range_loop)]
 
+pub mod defend;
 pub mod error;
 pub mod eval;
 pub mod experiment;
