@@ -20,7 +20,20 @@ evaluations compare with ``==`` (the same ``Problem`` object, the same paths and
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final, overload
+from typing import (
+    Any,
+    Callable,
+    Dict,
+    Hashable,
+    List,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    Union,
+    final,
+    overload,
+)
 
 import numpy as np
 import numpy.typing as npt
@@ -93,6 +106,52 @@ class Problem:
         """An explicit graph: ``vertices`` ``(N, 2)`` coordinates, ``edges`` ``(M, 2)`` vertex
         ids (length: the distance of the endpoints) or ``(M, 3)`` with lengths. ``start`` and
         ``goal`` are vertex ids, or points ``(x, y)`` (their nearest vertex)."""
+    @staticmethod
+    def from_networkx(
+        G: Any,
+        start: Hashable,
+        goal: Hashable,
+        *,
+        pos: Union[str, Mapping[Any, Any]] = "pos",
+        weight: Union[str, Callable[[Any, Any, Dict[Any, Any]], Optional[float]], None] = "weight",
+        robots: int = 5,
+        k: int = 1,
+        radius: Optional[float] = None,
+        p: float = 0.004,
+        model: str = "disc",
+        lethality: Optional[Dict[str, Any]] = None,
+        label: Optional[str] = None,
+    ) -> "Problem":
+        """An explicit graph from an undirected networkx graph: vertex ``i`` is the ``i``-th
+        node of ``G.nodes`` (any hashable labels; ``node_labels`` lists them, ``Plan.node_paths``
+        gives paths as nodes). ``start``/``goal`` are nodes; ``pos`` is the node attribute of
+        ``(x, y)`` or a mapping ``{node: (x, y)}``; ``weight`` the edge attribute of the length
+        (missing: the distance), a callable ``weight(u, v, data)``, or ``None``. A ``G`` that
+        is not a networkx graph raises ``TypeError`` (networkx is never imported)."""
+    @staticmethod
+    def from_rustworkx(
+        G: Any,
+        start: int,
+        goal: int,
+        *,
+        pos: Union[str, Mapping[int, Any], Callable[[Any], Any]] = "pos",
+        weight: Union[str, Callable[[Any], Optional[float]], None] = "weight",
+        robots: int = 5,
+        k: int = 1,
+        radius: Optional[float] = None,
+        p: float = 0.004,
+        model: str = "disc",
+        lethality: Optional[Dict[str, Any]] = None,
+        label: Optional[str] = None,
+    ) -> "Problem":
+        """An explicit graph from a rustworkx ``PyGraph``: vertex ``i`` is the ``i``-th of
+        ``G.node_indices()`` (the labels). ``pos``: the key of ``(x, y)`` in each node payload
+        (a dict), a mapping ``{index: (x, y)}`` or a callable ``pos(payload)``; ``weight``: the
+        key of the length in each edge payload (a dict; else the distance), a callable
+        ``weight(payload)``, or ``None``."""
+    @property
+    def node_labels(self) -> Optional[List[Any]]:
+        """The node of each vertex id (``from_networkx``, ``from_rustworkx``), else ``None``."""
     @property
     def n(self) -> int:
         """Number of robots."""
@@ -180,6 +239,9 @@ class Plan:
     def vertices(self) -> List[List[int]]:
         """Each path as vertex ids."""
     @property
+    def node_paths(self) -> List[List[Any]]:
+        """Each path as node labels (``Problem.from_networkx``/``from_rustworkx``), else ids."""
+    @property
     def coords(self) -> List[List[Tuple[float, float]]]:
         """Each path in map notation, as the JSON's ``coords`` (world metres on ROS maps)."""
     @property
@@ -260,6 +322,9 @@ class Evaluation:
     def paths(self) -> List[npt.NDArray[np.generic]]: ...
     @property
     def vertices(self) -> List[List[int]]: ...
+    @property
+    def node_paths(self) -> List[List[Any]]:
+        """The paths as node labels, as ``Plan.node_paths``."""
     def to_json(self) -> str:
         """The evaluation as ``ksurv eval`` writes it."""
     def to_dict(self) -> Dict[str, Any]:

@@ -307,6 +307,7 @@ fn evaluate_ids(
     Ok(Evaluation {
         problem: problem.clone(),
         recipe: None,
+        labels: None,
         paths,
         report,
     })
@@ -379,6 +380,7 @@ pub fn evaluate(
 ) -> PyResult<Evaluation> {
     let mut ev = run(py, &problem.get().inner, paths, k, method, samples, seed)?;
     ev.recipe = problem.get().recipe.as_ref().map(|r| r.clone_ref(py));
+    ev.labels = problem.get().labels.as_ref().map(|l| l.clone_ref(py));
     Ok(ev)
 }
 
@@ -403,6 +405,8 @@ pub struct Evaluation {
     pub(crate) problem: Arc<ksurv::Problem>,
     /// The problem's recipe, for pickling ([`crate::pickle`]).
     pub(crate) recipe: Option<Py<PyAny>>,
+    /// The problem's node labels ([`crate::networks`]).
+    pub(crate) labels: Option<Py<pyo3::types::PyList>>,
     pub(crate) paths: Vec<Vec<u32>>,
     pub(crate) report: Report,
 }
@@ -475,6 +479,12 @@ impl Evaluation {
         self.paths.clone()
     }
 
+    /// list of list: The paths evaluated as node labels (:attr:`Plan.node_paths`).
+    #[getter]
+    fn node_paths<'py>(&self, py: Python<'py>) -> PyResult<Vec<Vec<Bound<'py, PyAny>>>> {
+        crate::networks::node_paths(py, &self.labels, &self.paths)
+    }
+
     /// The evaluation as ``ksurv eval`` writes it.
     ///
     /// Returns
@@ -509,6 +519,7 @@ impl Evaluation {
             "evaluation",
             &self.problem,
             &self.recipe,
+            &self.labels,
             &self.paths,
             &self.report,
         )

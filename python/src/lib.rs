@@ -5,6 +5,7 @@
 //! * [`evaluate`]: `ksurv.evaluate`, `Problem.evaluate` and `ksurv.Evaluation`.
 //! * [`inputs`]: the arrays and dicts of `Problem.grid` and `Problem.graph`.
 //! * [`interrupt`]: Ctrl-C during a plan.
+//! * [`networks`]: `Problem.from_networkx` and `Problem.from_rustworkx`.
 //! * [`pickle`]: `Problem`, `Plan` and `Evaluation` as values (pickling, copies).
 //!
 //! Errors: a [`ksurv::Error`] becomes `ValueError` with the message the CLI prints after
@@ -17,6 +18,7 @@ mod args;
 mod evaluate;
 mod inputs;
 mod interrupt;
+mod networks;
 mod pickle;
 mod plan;
 mod problem;

@@ -12,7 +12,7 @@ use crate::plan::Plan;
 use crate::problem::Problem;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 /// A recipe: `(constructor name, args, kwargs)`, the arguments deep-copied.
 pub fn recipe<'py>(
@@ -26,8 +26,10 @@ pub fn recipe<'py>(
     let copy = |x: &Bound<'py, PyAny>| deepcopy.call1((x,));
     let args: Vec<Bound<'py, PyAny>> = args.iter().map(copy).collect::<PyResult<_>>()?;
     let kw = PyDict::new(py);
+    // An argument left out is `None` here; one given as Python's `None` is kept (as `weight=None`
+    // of `from_networkx`, which differs from its default).
     for (key, value) in kwargs {
-        if let Some(v) = value.filter(|v| !v.is_none()) {
+        if let Some(v) = value {
             kw.set_item(key, copy(v)?)?;
         }
     }
@@ -59,12 +61,14 @@ fn problem_object<'py>(
     py: Python<'py>,
     inner: &std::sync::Arc<ksurv::Problem>,
     recipe: &Option<Py<PyAny>>,
+    labels: &Option<Py<PyList>>,
 ) -> PyResult<Bound<'py, Problem>> {
     Bound::new(
         py,
         Problem {
             inner: inner.clone(),
             recipe: recipe.as_ref().map(|r| r.clone_ref(py)),
+            labels: labels.as_ref().map(|l| l.clone_ref(py)),
         },
     )
 }
@@ -75,11 +79,12 @@ pub fn reduce_result<'py>(
     kind: &str,
     inner: &std::sync::Arc<ksurv::Problem>,
     recipe: &Option<Py<PyAny>>,
+    labels: &Option<Py<PyList>>,
     paths: &[Vec<u32>],
     report: &ksurv::report::Report,
 ) -> PyResult<Bound<'py, PyAny>> {
     let restore = py.import("ksurv")?.getattr("_restore")?;
-    let problem = problem_object(py, inner, recipe)?;
+    let problem = problem_object(py, inner, recipe, labels)?;
     let args = (kind, problem, paths.to_vec(), report.to_json());
     Ok((restore, args).into_pyobject(py)?.into_any())
 }
@@ -97,12 +102,14 @@ pub fn _restore(
         .map_err(|e| PyValueError::new_err(format!("<pickle>: report: {e}")))?;
     let p = problem.get();
     let (inner, recipe) = (p.inner.clone(), p.recipe.as_ref().map(|r| r.clone_ref(py)));
+    let labels = p.labels.as_ref().map(|l| l.clone_ref(py));
     match kind {
         "plan" => Ok(Py::new(
             py,
             Plan {
                 problem: inner,
                 recipe,
+                labels,
                 paths,
                 report,
             },
@@ -113,6 +120,7 @@ pub fn _restore(
             Evaluation {
                 problem: inner,
                 recipe,
+                labels,
                 paths,
                 report,
             },

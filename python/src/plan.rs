@@ -143,6 +143,7 @@ pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResul
     Ok(Plan {
         problem: problem.clone(),
         recipe: None,
+        labels: None,
         paths,
         report,
     })
@@ -186,6 +187,8 @@ pub struct Plan {
     pub(crate) problem: Arc<ksurv::Problem>,
     /// The problem's recipe, for pickling ([`crate::pickle`]).
     pub(crate) recipe: Option<Py<PyAny>>,
+    /// The problem's node labels ([`crate::networks`]).
+    pub(crate) labels: Option<Py<pyo3::types::PyList>>,
     pub(crate) paths: Vec<Vec<u32>>,
     pub(crate) report: Report,
 }
@@ -244,6 +247,14 @@ impl Plan {
     #[getter]
     fn vertices(&self) -> Vec<Vec<u32>> {
         self.paths.clone()
+    }
+
+    /// list of list: Each robot's path as node labels of the graph the problem came from
+    /// (:meth:`Problem.from_networkx`, :meth:`Problem.from_rustworkx`); vertex ids for other
+    /// problems.
+    #[getter]
+    fn node_paths<'py>(&self, py: Python<'py>) -> PyResult<Vec<Vec<Bound<'py, PyAny>>>> {
+        crate::networks::node_paths(py, &self.labels, &self.paths)
     }
 
     /// list of list of (float, float): Each path in map notation, as the JSON's ``coords``
@@ -366,6 +377,7 @@ impl Plan {
             "plan",
             &self.problem,
             &self.recipe,
+            &self.labels,
             &self.paths,
             &self.report,
         )
@@ -624,6 +636,7 @@ impl Plan {
             seed,
         )?;
         ev.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
+        ev.labels = self.labels.as_ref().map(|l| l.clone_ref(py));
         Ok(ev)
     }
 

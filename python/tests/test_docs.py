@@ -29,6 +29,8 @@ SIGNATURES = {
     "Problem.grid": "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None)",
     "Problem.graph": "(vertices, edges, start, goal, robots=5, k=1, radius=None, p=0.004, *, model='disc', lethality=None, label=None)",
     "Problem.path": "(self, /, vertices)",
+    "Problem.from_networkx": "(G, start, goal, *, pos='pos', weight='weight', robots=5, k=1, radius=None, p=0.004, model='disc', lethality=None, label=None)",
+    "Problem.from_rustworkx": "(G, start, goal, *, pos='pos', weight='weight', robots=5, k=1, radius=None, p=0.004, model='disc', lethality=None, label=None)",
     "Problem.plan": "(self, /, k=None, seed=1, candidates=100, local_maxima=3, generate='penalty', select='first-n', improve='joint', method='heuristic', time_limit=None, *, penalty_factor=2.0, window=24, max_routes=12, node_limit=None)",
     "Problem.evaluate": "(self, /, paths, k=None, method='exact', samples=None, seed=None)",
     "Plan.to_json": "(self, /)",
@@ -150,6 +152,9 @@ EXAMPLES = sorted(n for n, d in DOCS.items() if ">>> " in d)
 
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_examples_run(name, tmp_path, monkeypatch):
+    for library in ("networkx", "rustworkx"):
+        if f"import {library}" in DOCS[name]:
+            pytest.importorskip(library)
     monkeypatch.chdir(tmp_path)
     test = doctest.DocTestParser().get_doctest(DOCS[name], {}, f"ksurv.{name}", None, 0)
     output = []
