@@ -70,6 +70,7 @@ class Problem:
         lethality: Optional[Dict[str, Any]] = None,
         risk: Optional[npt.ArrayLike] = None,
         label: Optional[str] = None,
+        threshold: Optional[float] = None,
     ) -> "Problem":
         """A grid map from a 2-D numpy array of bools or integers (``True`` or non-zero =
         blocked, so a uint8 image or a 0/1 mask works as it is; indexed ``[y, x]``).
@@ -87,6 +88,10 @@ class Problem:
         ``radius``. ``risk`` (a float array of the occupancy's shape, presence probabilities
         per cell, obstacles included) makes each cell of positive value a hazard with the
         ``lethality`` profile, in place of ``radius`` and ``p``.
+
+        ``threshold``: cells whose value is greater than it are blocked, and ``occupancy`` may
+        then hold floats (occupancy probabilities, grey levels; NaN is refused). Without it,
+        bools or integers only (non-zero = blocked).
         """
     @staticmethod
     def graph(

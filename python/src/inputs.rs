@@ -66,24 +66,64 @@ pub(crate) fn risk_values(risk: &Bound<'_, PyAny>, label: &str) -> PyResult<(Vec
     Ok((values, shape[1]))
 }
 
-/// A grid's rows in MovingAI characters from a 2-D bool array (`True` = blocked, `[y, x]`).
-pub(crate) fn occupancy_rows(occupancy: &Bound<'_, PyAny>, label: &str) -> PyResult<Vec<String>> {
+/// A grid's rows in MovingAI characters from a 2-D array indexed `[y, x]`: without a
+/// threshold, bools (`True` = blocked) or integers (non-zero = blocked); with one, bools,
+/// integers or floats, blocked where the value is greater than the threshold.
+pub(crate) fn occupancy_rows(
+    occupancy: &Bound<'_, PyAny>,
+    label: &str,
+    threshold: Option<f64>,
+) -> PyResult<Vec<String>> {
     let mut arr = asarray(occupancy)?;
     let (shape, kind) = shape_kind(&arr)?;
-    if shape.len() != 2 || !matches!(kind, 'b' | 'u' | 'i') {
+    if let Some(t) = threshold.filter(|t| t.is_nan()) {
+        return Err(value_error(
+            label,
+            "threshold",
+            format!("{t} is not a number to compare the cells with"),
+        ));
+    }
+    let float_ok = threshold.is_some();
+    if shape.len() != 2 || !(matches!(kind, 'b' | 'u' | 'i') || (float_ok && kind == 'f')) {
+        let hint = if shape.len() == 2 && kind == 'f' {
+            "; for floats give threshold= (cells above it are blocked)"
+        } else {
+            ""
+        };
+        let what = if float_ok {
+            "must be a 2-D numpy array of bools, integers or floats (blocked where greater \
+             than threshold, indexed [y, x])"
+        } else {
+            "must be a 2-D numpy array of bools or integers (True or non-zero = blocked, \
+             indexed [y, x])"
+        };
         return Err(value_error(
             label,
             "occupancy",
-            format!(
-                "must be a 2-D numpy array of bools or integers (True or non-zero = blocked, \
-                 indexed [y, x]), got {}",
-                describe(&arr)
-            ),
+            format!("{what}, got {}{hint}", describe(&arr)),
         ));
     }
-    if kind != 'b' {
+    match threshold {
+        Some(t) => {
+            if kind == 'f' {
+                // NaN is neither above nor below: refused rather than read as free.
+                let np = arr.py().import("numpy")?;
+                let nan = np.call_method1("argwhere", (np.call_method1("isnan", (&arr,))?,))?;
+                if nan.len()? > 0 {
+                    let yx: Vec<usize> = nan.get_item(0)?.call_method0("tolist")?.extract()?;
+                    let (y, x) = (yx[0], yx[1]);
+                    return Err(value_error(
+                        label,
+                        "occupancy",
+                        format!("cell [{x}, {y}] is NaN; with a threshold every cell is a number"),
+                    ));
+                }
+            }
+            arr = arr.call_method1("__gt__", (t,))?;
+        }
         // Integers (uint8 images, 0/1 masks): non-zero is blocked.
-        arr = arr.call_method1("__ne__", (0,))?;
+        None if kind != 'b' => arr = arr.call_method1("__ne__", (0,))?,
+        None => {}
     }
     if shape[0] == 0 || shape[1] == 0 {
         return Err(value_error(label, "occupancy", "the grid is empty"));

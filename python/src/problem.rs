@@ -254,6 +254,11 @@ impl Problem {
     ///     (cells of value 0 hold no hazard), with the ``lethality`` profile (required).
     /// label : str, optional
     ///     The problem's name in error messages (default ``"<code>"``).
+    /// threshold : float, optional
+    ///     With a threshold, the cells whose value is greater than it are blocked and the
+    ///     others free, and ``occupancy`` may hold floats (occupancy probabilities, a
+    ///     grey-level image, a cost map); NaN cells are refused. Without one, bools and
+    ///     integers only, non-zero blocked.
     ///
     /// Returns
     /// -------
@@ -264,7 +269,7 @@ impl Problem {
     /// ------
     /// ValueError
     ///     A bad argument, named as ``LABEL: FIELD: what is wrong``: an array that is not 2-D
-    ///     bools or integers, a blocked or outside start or goal, a goal not reachable, a
+    ///     bools or integers (or, with ``threshold``, floats without NaN), a blocked or outside start or goal, a goal not reachable, a
     ///     probability outside [0, 1], ``k`` outside ``1..robots``, conflicting hazard
     ///     arguments, an unknown model.
     /// TypeError
@@ -285,10 +290,17 @@ impl Problem {
     /// ...                           lethality={"profile": "linear", "radius": 2, "peak": 0.5})
     /// >>> 0 < soft.plan().survivability < 1
     /// True
+    ///
+    /// Occupancy probabilities, blocked above one half:
+    ///
+    /// >>> probabilities = np.full((5, 8), 0.1)
+    /// >>> probabilities[1:4, 4] = 0.9
+    /// >>> ksurv.Problem.grid(probabilities, (0, 2), (7, 2), threshold=0.5).num_vertices
+    /// 37
     #[staticmethod]
     #[pyo3(
-        signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", lethality=None, risk=None, label=None),
-        text_signature = "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None)"
+        signature = (occupancy, start, goal, robots=None, k=None, radius=None, p=None, neighborhood=None, *, model="disc", lethality=None, risk=None, label=None, threshold=None),
+        text_signature = "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None, threshold=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn grid(
@@ -305,9 +317,11 @@ impl Problem {
         lethality: Option<&Bound<'_, PyAny>>,
         risk: Option<&Bound<'_, PyAny>>,
         label: Option<String>,
+        threshold: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Problem> {
         let label = label.unwrap_or_else(|| DEFAULT_LABEL.to_string());
-        let rows = occupancy_rows(occupancy, &label)?;
+        let cutoff = args::opt_float(threshold, &label, "threshold")?;
+        let rows = occupancy_rows(occupancy, &label, cutoff)?;
         let neighborhood_arg = neighborhood;
         let degree = match neighborhood {
             Some(n) if !n.is_none() => args::uint(n, &label, "map.neighborhood")?,
@@ -347,6 +361,7 @@ impl Problem {
                 ("lethality", lethality),
                 ("risk", risk),
                 ("label", Some(&label)),
+                ("threshold", threshold),
             ],
         )?;
         Ok(Problem {

@@ -26,7 +26,7 @@ CLASSES = [ksurv.Problem, ksurv.Plan, ksurv.Evaluation]
 SIGNATURES = {
     "evaluate": "(problem, paths, k=None, method='exact', samples=None, seed=None)",
     "Problem.from_file": "(path, k=None)",
-    "Problem.grid": "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None)",
+    "Problem.grid": "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None, threshold=None)",
     "Problem.graph": "(vertices, edges, start, goal, robots=5, k=1, radius=None, p=0.004, *, model='disc', lethality=None, label=None)",
     "Problem.path": "(self, /, vertices)",
     "Problem.from_networkx": "(G, start, goal, *, pos='pos', weight='weight', robots=5, k=1, radius=None, p=0.004, model='disc', lethality=None, label=None)",

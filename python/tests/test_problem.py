@@ -122,7 +122,7 @@ def test_malformed_json_raises_value_error(tmp_path):
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(occupancy=np.zeros((3, 3), dtype=float)), "<code>: occupancy: must be a 2-D numpy array of bools or integers (True or non-zero = blocked, indexed [y, x]), got a float64 array of shape (3, 3)"),
+        (dict(occupancy=np.zeros((3, 3), dtype=float)), "<code>: occupancy: must be a 2-D numpy array of bools or integers (True or non-zero = blocked, indexed [y, x]), got a float64 array of shape (3, 3); for floats give threshold= (cells above it are blocked)"),
         (dict(occupancy=np.zeros(9, dtype=bool)), "<code>: occupancy: must be a 2-D numpy array of bools or integers (True or non-zero = blocked, indexed [y, x]), got a bool array of shape (9,)"),
         (dict(occupancy=np.zeros((0, 3), dtype=bool)), "<code>: occupancy: the grid is empty"),
         (dict(neighborhood=6), "<code>: map.neighborhood: 6 must be 4 or 8"),
