@@ -16,7 +16,7 @@
 //!   independent traps and hazards, so a placement's exact `Survive_k` against known paths costs
 //!   `O(|S| · L)` for a lattice of `L` survivor counts, without re-evaluating the map. Thousands
 //!   of sites are scored against many responses for the price of one plan.
-//! * **Search** (`search.rs`): greedy placement that re-plans the attacker against the few best
+//! * **Search** (`search.rs`, run in order by `run.rs`): greedy placement that re-plans the attacker against the few best
 //!   sites of each step, swaps, and a double oracle: keep every attacker response found so far,
 //!   place against all of them (minimise the maximum of their exact `Survive_k`), ask the
 //!   attacker for its best response to that placement, and repeat until the attacker finds
@@ -35,6 +35,7 @@ mod build;
 mod oracle;
 mod parse;
 mod report;
+mod run;
 mod score;
 mod search;
 
@@ -223,5 +224,5 @@ pub fn defend(
     }
     opts.attacker.validate()?;
     let sites = candidate_sites(problem, &defence.sites)?;
-    search::run(problem, defence, &sites, opts, progress)
+    run::run(problem, defence, &sites, opts, progress)
 }
