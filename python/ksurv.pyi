@@ -216,6 +216,13 @@ class Problem:
         ``upper_bound``). ``time_limit`` (seconds) returns the best plan found so far.
         ``k`` overrides the problem's k.
         """
+    def sample(
+        self, paths: Union["Plan", "Evaluation", Sequence[_Path]], seed: int = 1
+    ) -> Dict[str, Any]:
+        """One realisation of the traps (the one ``Plan.svg(traps_seed=seed)`` draws) and each
+        robot's fate: ``{"seed", "traps", "arrived", "destroyed", "survivors"}``, each trap
+        ``{"at": (x, y), "radius": r}`` (discs, in the map's notation) or ``{"vertices": [...],
+        "ids": [...]}``."""
     def evaluate(
         self,
         paths: Sequence[_Path],

@@ -237,6 +237,19 @@ pub fn run(
         None => problem.k,
     };
     let method_checked = method_of(method, samples, seed)?;
+    let ids = paths_of(problem, paths)?;
+    evaluate_ids(py, problem, ids, k, method_checked)
+}
+
+/// Paths given in Python as a list of paths (each as [`one_path`] reads it), or the paths of a
+/// `Plan` or `Evaluation`.
+pub fn paths_of(problem: &ksurv::Problem, paths: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<u32>>> {
+    if let Ok(plan) = paths.cast::<crate::plan::Plan>() {
+        return Ok(plan.get().paths.clone());
+    }
+    if let Ok(ev) = paths.cast::<Evaluation>() {
+        return Ok(ev.get().paths.clone());
+    }
     if paths.is_instance_of::<pyo3::types::PyString>() {
         return Err(value_error(
             PATHS,
@@ -248,12 +261,31 @@ pub fn run(
         .try_iter()
         .and_then(|it| it.collect::<PyResult<_>>())
         .map_err(|_| value_error(PATHS, "paths", "must be a list of paths, one per robot"))?;
-    let ids = list
-        .iter()
+    list.iter()
         .enumerate()
         .map(|(i, p)| one_path(problem, p, PATHS, &format!("paths[{i}]")))
-        .collect::<PyResult<Vec<_>>>()?;
-    evaluate_ids(py, problem, ids, k, method_checked)
+        .collect()
+}
+
+/// One path per robot, each from its start to its goal along edges, or a `ValueError`.
+pub fn check_paths(problem: &ksurv::Problem, paths: &[Vec<u32>]) -> PyResult<()> {
+    if paths.len() != problem.n() {
+        return Err(value_error(
+            PATHS,
+            "paths",
+            format!(
+                "has {} paths, the problem has {} robots",
+                paths.len(),
+                problem.n()
+            ),
+        ));
+    }
+    for (i, p) in paths.iter().enumerate() {
+        problem
+            .check_path(i, p)
+            .map_err(|e| value_error(PATHS, &format!("paths[{i}]"), e))?;
+    }
+    Ok(())
 }
 
 /// Evaluates paths of vertex ids.
@@ -278,22 +310,7 @@ fn evaluate_ids(
     method: Method,
 ) -> PyResult<Evaluation> {
     crate::problem::check_k(k, problem.n())?;
-    if paths.len() != problem.n() {
-        return Err(value_error(
-            PATHS,
-            "paths",
-            format!(
-                "has {} paths, the problem has {} robots",
-                paths.len(),
-                problem.n()
-            ),
-        ));
-    }
-    for (i, p) in paths.iter().enumerate() {
-        problem
-            .check_path(i, p)
-            .map_err(|e| value_error(PATHS, &format!("paths[{i}]"), e))?;
-    }
+    check_paths(problem, &paths)?;
     let p: &ksurv::Problem = problem;
     let result = py.detach(|| {
         if method == Method::InclusionExclusion {

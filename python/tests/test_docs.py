@@ -33,6 +33,7 @@ SIGNATURES = {
     "Problem.from_rustworkx": "(G, start, goal, *, pos='pos', weight='weight', robots=5, k=1, radius=None, p=0.004, model='disc', lethality=None, label=None)",
     "Problem.plan": "(self, /, k=None, seed=1, candidates=100, local_maxima=3, generate='penalty', select='first-n', improve='joint', method='heuristic', time_limit=None, *, penalty_factor=2.0, window=24, max_routes=12, node_limit=None)",
     "Problem.evaluate": "(self, /, paths, k=None, method='exact', samples=None, seed=None)",
+    "Problem.sample": "(self, /, paths, seed=1)",
     "Plan.to_json": "(self, /)",
     "Plan.to_dict": "(self, /)",
     "Plan.svg": "(self, /, traps_seed=1)",
