@@ -65,8 +65,18 @@ def browser(width=1400, height=900):
               "--user-data-dir=" + tempfile.mkdtemp(prefix="ksurv-chromium-")]:
         opts.add_argument(a)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    downloads = tempfile.mkdtemp(prefix="ksurv-downloads-")
+    opts.add_experimental_option("prefs", {
+        "download.default_directory": downloads, "download.prompt_for_download": False})
     os.environ.setdefault("SE_OFFLINE", "true")  # selenium must not look for drivers online
-    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+    driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+    try:  # headless Chromium saves downloads only when told where
+        driver.execute_cdp_cmd("Browser.setDownloadBehavior",
+                               {"behavior": "allow", "downloadPath": downloads})
+    except Exception:  # noqa: BLE001 - an older driver: the preference above is all there is
+        pass
+    driver.download_dir = downloads
+    return driver
 
 
 def testid(driver, name):
@@ -100,6 +110,59 @@ def wait_ready(driver, previous=None, timeout=60.0):
         p = plan_json(driver)
         return p if status == "ready" and p and p != previous else None
     return wait("a plan", done, timeout)
+
+
+def wait_example(driver, name, timeout=60.0):
+    """Waits for the plan of the problem `name` (an example's name, as the page shows it)."""
+    def done():
+        status = testid(driver, "status").text.strip()
+        if status == "error":
+            raise AssertionError("%s: the page shows an error: %s" % (name, testid(driver, "error").text))
+        return status == "ready" and driver.execute_script(
+            "const s = window.ksurv.state; return s.name === arguments[0] && s.planProblem !== null"
+            " && window.ksurv.plan !== null;", name)
+    return wait("the plan of %s" % name, done, timeout)
+
+
+def timings(driver):
+    """window.ksurv.timings: scene_ms, layers_ms, draw_ms, plan_ms, replan_ms, plans_drawn."""
+    return driver.execute_script("return Object.assign({}, window.ksurv.timings);")
+
+
+def plans_drawn(driver):
+    return driver.execute_script("return window.ksurv.timings.plans_drawn;")
+
+
+def wait_plans_drawn(driver, more_than, timeout=60.0):
+    """Waits for the page to have drawn more than `more_than` plans; returns the timings."""
+    def done():
+        if testid(driver, "status").text.strip() == "error":
+            raise AssertionError("the page shows an error: " + testid(driver, "error").text)
+        t = timings(driver)
+        return t if t["plans_drawn"] > more_than else None
+    return wait("a plan drawn", done, timeout)
+
+
+def load(driver, problem, plan=True, name="loaded", timeout=120):
+    """window.ksurv.load(problem): resolves when its scene is drawn; returns the timings then
+    and the time (ms, performance.now()) from the call to the scene drawn as `load_ms`."""
+    driver.set_script_timeout(timeout)
+    r = driver.execute_async_script(
+        "const done = arguments[arguments.length - 1], t0 = performance.now();"
+        "window.ksurv.load(arguments[0], {plan: arguments[1], name: arguments[2]})"
+        ".then((t) => done(Object.assign({load_ms: performance.now() - t0}, t)),"
+        "      (e) => done({error: String(e)}));", problem, plan, name)
+    if "error" in r:
+        raise AssertionError("load() failed: " + r["error"])
+    return r
+
+
+def read_download(driver, name_glob, timeout=20.0):
+    """The text of the file the page downloaded whose name matches `name_glob`."""
+    d = Path(driver.download_dir)
+    f = wait("a download " + name_glob, lambda: next(
+        (p for p in d.glob(name_glob) if not p.name.endswith(".crdownload")), None), timeout)
+    return f.read_text()
 
 
 def to_client(driver, xy):
