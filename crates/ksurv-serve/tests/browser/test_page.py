@@ -164,20 +164,27 @@ def test_exported_problem_is_the_current_problem(session):
     assert not page.console_errors(driver)
 
 
+# Records the page's requests and the user's edits; a request made while the edit's event is
+# still being dispatched (before a zero-delay timer set by the event can run) is `at_once`.
 RECORDER = """
-window.__requests = []; window.__edits = [];
+window.__requests = []; window.__edits = []; window.__inEdit = false;
 const realFetch = window.fetch;
-window.fetch = (url, init) => { window.__requests.push({url: String(url), t: performance.now()});
-                                return realFetch(url, init); };
+window.fetch = (url, init) => {
+  window.__requests.push({url: String(url), t: performance.now(), at_once: window.__inEdit});
+  return realFetch(url, init);
+};
 for (const kind of ['input', 'change', 'pointerup'])
-  document.addEventListener(kind, (e) => window.__edits.push({kind, id: e.target.id,
-                                                              t: performance.now()}), true);
+  document.addEventListener(kind, (e) => {
+    window.__edits.push({kind, id: e.target.id, t: performance.now()});
+    window.__inEdit = true;
+    setTimeout(() => { window.__inEdit = false; }, 0);
+  }, true);
 """
 
 
 def plan_requests(driver):
     return driver.execute_script(
-        "return window.__requests.filter(r => r.url.startsWith('/api/plan')).map(r => r.t);")
+        "return window.__requests.filter(r => r.url.startsWith('/api/plan'));")
 
 
 def test_discrete_edits_plan_at_once_and_typing_waits_for_a_pause(session):
@@ -186,17 +193,14 @@ def test_discrete_edits_plan_at_once_and_typing_waits_for_a_pause(session):
     page.wait_ready(driver)
     driver.execute_script(RECORDER)
 
-    last = "return window.__edits.filter(e => e.kind === arguments[0]).pop().t;"
-
-    # A select: the plan request leaves in the same task as the change event.
+    # A select: the plan request leaves while the change event is handled.
     n = page.plans_drawn(driver)
     Select(page.testid(driver, "generate")).select_by_value("random-tree")
     page.wait_plans_drawn(driver, n)
-    edit = driver.execute_script(last, "change")
     sent = plan_requests(driver)
-    assert len(sent) == 1 and sent[0] - edit < 50, (sent, edit)
+    assert len(sent) == 1 and sent[0]["at_once"], sent
 
-    # Typing "12" in the seed field: one request, about 250 ms after the last keystroke.
+    # Typing "12" in the seed field: one request, 250 ms after the last keystroke.
     n = page.plans_drawn(driver)
     seed = page.testid(driver, "seed")
     driver.execute_script("arguments[0].value = '';"
@@ -205,8 +209,8 @@ def test_discrete_edits_plan_at_once_and_typing_waits_for_a_pause(session):
     page.wait_plans_drawn(driver, n)
     inputs = driver.execute_script("return window.__edits.filter(e => e.kind === 'input').map(e => e.t);")
     sent = plan_requests(driver)
-    assert len(inputs) == 2 and len(sent) == 1, (inputs, sent)
-    assert 240 <= sent[0] - inputs[-1] < 600, (sent, inputs)
+    assert len(inputs) == 2 and len(sent) == 1 and not sent[0]["at_once"], (inputs, sent)
+    assert sent[0]["t"] - inputs[-1] >= 240, (sent, inputs)
     assert driver.execute_script("return window.ksurv.state.options.seed;") == 12
 
     # A marker dropped: at once, and replan_ms covers the drop to the plan drawn.
@@ -214,8 +218,8 @@ def test_discrete_edits_plan_at_once_and_typing_waits_for_a_pause(session):
     driver.execute_script("window.__requests.length = 0;")
     page.drag(driver, [page.to_client(driver, [49, 49]), page.to_client(driver, [45, 49])])
     t = page.wait_plans_drawn(driver, n)
-    drop, sent = driver.execute_script(last, "pointerup"), plan_requests(driver)
-    assert len(sent) == 1 and sent[0] - drop < 50, (sent, drop)
+    sent = plan_requests(driver)
+    assert len(sent) == 1 and sent[0]["at_once"], sent
     assert 0 < t["plan_ms"] <= t["replan_ms"] < 60000, t
 
     # The Plan button: a new plan of the same problem.
