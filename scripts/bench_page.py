@@ -33,6 +33,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.dont_write_bytecode = True  # no __pycache__ beside the tests
 sys.path.insert(0, str(ROOT / "crates" / "ksurv-serve" / "tests" / "browser"))
 import page  # noqa: E402
 
