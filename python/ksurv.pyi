@@ -26,6 +26,7 @@ from typing import (
     Dict,
     Hashable,
     List,
+    Literal,
     Mapping,
     Optional,
     Sequence,
@@ -45,6 +46,7 @@ __version__: str
 _Vertex = Union[int, Tuple[int, int], Tuple[float, float], Sequence[float]]
 _PathLike = Union[str, "os.PathLike[str]"]
 _Path = Union[Sequence[int], Sequence[Sequence[float]], npt.ArrayLike]
+_Counts = npt.NDArray[np.unsignedinteger[Any]]
 _Generate = str  # "penalty" | "random-tree" | "k-shortest"
 _Select = str  # "first-n" | "random" | "remote-clique" | "remote-edge" | "remote-pseudoforest" | "survivability"
 
@@ -223,6 +225,7 @@ class Problem:
         robot's fate: ``{"seed", "traps", "arrived", "destroyed", "survivors"}``, each trap
         ``{"at": (x, y), "radius": r}`` (discs, in the map's notation) or ``{"vertices": [...],
         "ids": [...]}``."""
+    @overload
     def evaluate(
         self,
         paths: Sequence[_Path],
@@ -230,8 +233,22 @@ class Problem:
         method: str = "exact",
         samples: Optional[int] = None,
         seed: Optional[int] = None,
+        *,
+        return_samples: Literal[False] = False,
     ) -> "Evaluation":
         """``ksurv.evaluate(self, paths, ...)``."""
+    @overload
+    def evaluate(
+        self,
+        paths: Sequence[_Path],
+        k: Optional[int] = None,
+        method: str = "exact",
+        samples: Optional[int] = None,
+        seed: Optional[int] = None,
+        *,
+        return_samples: Literal[True],
+    ) -> Tuple["Evaluation", _Counts]:
+        """``ksurv.evaluate(self, paths, ..., return_samples=True)``."""
 
 @final
 class Plan:
@@ -299,14 +316,28 @@ class Plan:
         """The picture of ``ksurv plan --png`` as PNG bytes, when no path is given."""
     def _repr_svg_(self) -> str:
         """The picture Jupyter shows: the SVG of ``svg()``."""
+    @overload
     def evaluate(
         self,
         k: Optional[int] = None,
         method: str = "exact",
         samples: Optional[int] = None,
         seed: Optional[int] = None,
+        *,
+        return_samples: Literal[False] = False,
     ) -> "Evaluation":
         """Evaluates the plan's paths again, e.g. by Monte Carlo."""
+    @overload
+    def evaluate(
+        self,
+        k: Optional[int] = None,
+        method: str = "exact",
+        samples: Optional[int] = None,
+        seed: Optional[int] = None,
+        *,
+        return_samples: Literal[True],
+    ) -> Tuple["Evaluation", _Counts]:
+        """The Monte Carlo evaluation and each sample's survivor count."""
 
 @final
 class Evaluation:
@@ -344,6 +375,7 @@ class Evaluation:
     def __eq__(self, value: object, /) -> bool:
         """Evaluations of the same ``Problem`` object with the same paths and figures."""
 
+@overload
 def evaluate(
     problem: Problem,
     paths: Sequence[_Path],
@@ -351,6 +383,8 @@ def evaluate(
     method: str = "exact",
     samples: Optional[int] = None,
     seed: Optional[int] = None,
+    *,
+    return_samples: Literal[False] = False,
 ) -> Evaluation:
     """The survivor distribution of one path per robot, as ``ksurv eval`` computes it.
 
@@ -358,8 +392,25 @@ def evaluate(
     lists of vertex ids. ``method``: ``"exact"`` (falls back to Monte Carlo, flagged
     ``exact=False``, past its limits), ``"inclusion-exclusion"`` (the paper's formula) or
     ``"monte-carlo"`` (``samples``, default 100000, and ``seed``, default 1; adds
-    ``confidence_interval``). ``k`` overrides the problem's k.
+    ``confidence_interval``). ``k`` overrides the problem's k. The evaluation runs on a worker
+    thread without the GIL; Ctrl-C interrupts it (a Monte Carlo estimate within a chunk).
     """
+
+@overload
+def evaluate(
+    problem: Problem,
+    paths: Sequence[_Path],
+    k: Optional[int] = None,
+    method: str = "exact",
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    *,
+    return_samples: Literal[True],
+) -> Tuple[Evaluation, _Counts]:
+    """With ``return_samples=True`` (Monte Carlo): also each sample's survivor count, a 1-D
+    array of ``samples`` counts (uint8 up to 255 robots, uint16 up to 65535, else uint32), the
+    samples the estimate counts (``np.bincount(counts) / samples == distribution``); at most
+    10^8 samples."""
 
 def _restore(kind: str, problem: Problem, paths: List[List[int]], report: str) -> Any:
     """Rebuilds a pickled ``Plan`` or ``Evaluation`` (``kind`` ``"plan"`` or ``"evaluation"``)."""

@@ -8,7 +8,7 @@ use ksurv::maps::MapKind;
 use ksurv::report::Report;
 use ksurv::VertexRef;
 use numpy::ndarray::Array2;
-use numpy::PyArray2;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -222,7 +222,52 @@ fn method_of(
     }
 }
 
+/// Most samples `return_samples=True` keeps: one count a sample, 100 MB as uint8.
+pub const MAX_RETURNED_SAMPLES: u64 = 100_000_000;
+
+/// Each sample's survivor count, in the narrowest unsigned type that holds `n`.
+pub enum Counts {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+/// An evaluation for Python: the `Evaluation`, or `(Evaluation, counts)` with the per-sample
+/// survivor counts as a numpy array.
+pub fn wrap(py: Python<'_>, ev: Evaluation, counts: Option<Counts>) -> PyResult<Py<PyAny>> {
+    let ev = Py::new(py, ev)?.into_any();
+    let array = match counts {
+        None => return Ok(ev),
+        Some(Counts::U8(v)) => PyArray1::from_vec(py, v).into_any(),
+        Some(Counts::U16(v)) => PyArray1::from_vec(py, v).into_any(),
+        Some(Counts::U32(v)) => PyArray1::from_vec(py, v).into_any(),
+    };
+    Ok((ev, array).into_pyobject(py)?.into_any().unbind())
+}
+
+/// `return_samples=True` applies to Monte Carlo, up to [`MAX_RETURNED_SAMPLES`].
+fn check_return_samples(method: &Method, return_samples: bool) -> PyResult<()> {
+    match method {
+        _ if !return_samples => Ok(()),
+        Method::MonteCarlo { samples, .. } if *samples > MAX_RETURNED_SAMPLES => Err(value_error(
+            OPTIONS,
+            "samples",
+            format!(
+                "{samples} is over the limit of {MAX_RETURNED_SAMPLES} with return_samples=True \
+                 (one count is kept per sample)"
+            ),
+        )),
+        Method::MonteCarlo { .. } => Ok(()),
+        _ => Err(value_error(
+            OPTIONS,
+            "return_samples",
+            "applies to method=\"monte-carlo\" only",
+        )),
+    }
+}
+
 /// Evaluates Python paths (see [`one_path`]).
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     py: Python<'_>,
     problem: &Arc<ksurv::Problem>,
@@ -231,14 +276,16 @@ pub fn run(
     method: &str,
     samples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Evaluation> {
+    return_samples: bool,
+) -> PyResult<(Evaluation, Option<Counts>)> {
     let k = match args::opt_usize(k, OPTIONS, "k")? {
         Some(k) => k,
         None => problem.k,
     };
     let method_checked = method_of(method, samples, seed)?;
+    check_return_samples(&method_checked, return_samples)?;
     let ids = paths_of(problem, paths)?;
-    evaluate_ids(py, problem, ids, k, method_checked)
+    evaluate_ids(py, problem, ids, k, method_checked, return_samples)
 }
 
 /// Paths given in Python as a list of paths (each as [`one_path`] reads it), or the paths of a
@@ -289,6 +336,7 @@ pub fn check_paths(problem: &ksurv::Problem, paths: &[Vec<u32>]) -> PyResult<()>
 }
 
 /// Evaluates paths of vertex ids.
+#[allow(clippy::too_many_arguments)]
 pub fn run_ids(
     py: Python<'_>,
     problem: &Arc<ksurv::Problem>,
@@ -297,37 +345,116 @@ pub fn run_ids(
     method: &str,
     samples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Evaluation> {
+    return_samples: bool,
+) -> PyResult<(Evaluation, Option<Counts>)> {
     let method = method_of(method, samples, seed)?;
-    evaluate_ids(py, problem, paths, k, method)
+    check_return_samples(&method, return_samples)?;
+    evaluate_ids(py, problem, paths, k, method, return_samples)
 }
 
+/// Evaluates on a worker thread without the GIL, as plans run ([`crate::interrupt`]): Ctrl-C
+/// raises `KeyboardInterrupt` within about 50 ms, and a Monte Carlo estimate stops at its next
+/// chunk of samples.
 fn evaluate_ids(
     py: Python<'_>,
     problem: &Arc<ksurv::Problem>,
     paths: Vec<Vec<u32>>,
     k: usize,
     method: Method,
-) -> PyResult<Evaluation> {
+    return_samples: bool,
+) -> PyResult<(Evaluation, Option<Counts>)> {
     crate::problem::check_k(k, problem.n())?;
     check_paths(problem, &paths)?;
-    let p: &ksurv::Problem = problem;
-    let result = py.detach(|| {
-        if method == Method::InclusionExclusion {
-            // Refused before anything is computed per path, as `ksurv eval` does.
-            ksurv::eval::inclusion_exclusion::check(paths.len())?;
-        }
-        let ev = ksurv::eval::evaluate(&p.traps, &p.map.graph, &paths, k, method)?;
-        Ok::<_, ksurv::Error>(Report::new(p, k, &paths, &ev))
-    });
-    let report = result.map_err(|e| py_err_at(e, PATHS, "paths"))?;
-    Ok(Evaluation {
+    let shared = problem.clone();
+    let (result, paths) = crate::interrupt::run(py, move |cancel| {
+        let out = compute(&shared, &paths, k, method, return_samples, cancel.flag());
+        (out, paths)
+    })?;
+    let (report, counts) = result.map_err(|e| py_err_at(e, PATHS, "paths"))?;
+    let ev = Evaluation {
         problem: problem.clone(),
         recipe: None,
         labels: None,
         paths,
         report,
-    })
+    };
+    Ok((ev, counts))
+}
+
+/// The report of `ksurv eval`, and the per-sample counts when asked for (Monte Carlo).
+fn compute(
+    p: &ksurv::Problem,
+    paths: &[Vec<u32>],
+    k: usize,
+    method: Method,
+    keep: bool,
+    cancel: &std::sync::atomic::AtomicBool,
+) -> ksurv::Result<(Report, Option<Counts>)> {
+    let (ev, counts) = match method {
+        Method::MonteCarlo { samples, seed } => {
+            monte_carlo(p, paths, k, samples, seed, keep, cancel)?
+        }
+        _ => {
+            if method == Method::InclusionExclusion {
+                // Refused before anything is computed per path, as `ksurv eval` does.
+                ksurv::eval::inclusion_exclusion::check(paths.len())?;
+            }
+            let ev = ksurv::eval::evaluate(&p.traps, &p.map.graph, paths, k, method)?;
+            (ev, None)
+        }
+    };
+    Ok((Report::new(p, k, paths, &ev), counts))
+}
+
+/// `ksurv::eval::evaluate` with `Method::MonteCarlo`, step by step (the same calls, so the same
+/// figures), with a cancel flag and, when `keep`, each sample's survivor count.
+fn monte_carlo(
+    p: &ksurv::Problem,
+    paths: &[Vec<u32>],
+    k: usize,
+    samples: u64,
+    seed: u64,
+    keep: bool,
+    cancel: &std::sync::atomic::AtomicBool,
+) -> ksurv::Result<(ksurv::eval::Evaluation, Option<Counts>)> {
+    use ksurv::eval::monte_carlo::estimate_with;
+    let (model, cancel) = (&p.traps, Some(cancel));
+    let fs = ksurv::eval::forbids(model, &p.map.graph, paths);
+    // One survival per distinct path, as `evaluate` computes them.
+    let mut memo: std::collections::HashMap<*const ksurv::traps::Forbid, f64> = Default::default();
+    let survival = fs
+        .iter()
+        .map(|f| {
+            *memo
+                .entry(Arc::as_ptr(f))
+                .or_insert_with(|| model.survival(f))
+        })
+        .collect();
+    let n = paths.len();
+    let len = usize::try_from(samples).unwrap_or(0);
+    let (est, counts) = if !keep {
+        let est = estimate_with::<u8>(model, &fs, samples, seed, cancel, None)?;
+        (est, None)
+    } else if n <= u8::MAX as usize {
+        let mut v = vec![0u8; len];
+        let est = estimate_with(model, &fs, samples, seed, cancel, Some(&mut v))?;
+        (est, Some(Counts::U8(v)))
+    } else if n <= u16::MAX as usize {
+        let mut v = vec![0u16; len];
+        let est = estimate_with(model, &fs, samples, seed, cancel, Some(&mut v))?;
+        (est, Some(Counts::U16(v)))
+    } else {
+        let mut v = vec![0u32; len];
+        let est = estimate_with(model, &fs, samples, seed, cancel, Some(&mut v))?;
+        (est, Some(Counts::U32(v)))
+    };
+    let ev = ksurv::eval::Evaluation {
+        distribution: est.distribution(),
+        survival,
+        confidence_interval: Some(est.wilson(k)),
+        evaluator: ksurv::eval::Evaluator::MonteCarlo,
+    };
+    Ok((ev, counts))
 }
 
 /// The survivor distribution of one path per robot, as ``ksurv eval`` computes it.
@@ -348,15 +475,22 @@ fn evaluate_ids(
 ///     few robots: at most 2^24 terms) or ``"monte-carlo"`` (``samples`` seeded samples, with a
 ///     95% interval).
 /// samples : int, optional
-///     ``method="monte-carlo"`` only: number of samples (default 100000, at most 10^9).
+///     ``method="monte-carlo"`` only: number of samples (default 100000, at most 10^9, or
+///     10^8 with ``return_samples``).
 /// seed : int, optional
 ///     ``method="monte-carlo"`` only: the seed (default 1); a seed and sample count give the
 ///     same figures on any machine and thread count.
+/// return_samples : bool, default False
+///     ``method="monte-carlo"`` only: also return each sample's survivor count, the samples
+///     the estimate counts (so their histogram is ``distribution`` times ``samples``, and
+///     the first ``m`` of them are the samples of ``samples=m``).
 ///
 /// Returns
 /// -------
-/// Evaluation
-///     The survivor distribution and figures, as ``ksurv eval`` writes them.
+/// Evaluation or (Evaluation, numpy.ndarray)
+///     The survivor distribution and figures, as ``ksurv eval`` writes them; with
+///     ``return_samples=True`` also a 1-D array of ``samples`` survivor counts (uint8 for up
+///     to 255 robots, uint16 up to 65535, else uint32).
 ///
 /// Raises
 /// ------
@@ -367,6 +501,9 @@ fn evaluate_ids(
 ///     beyond a limit.
 /// TypeError
 ///     ``problem`` is not a :class:`Problem`, or ``method`` is not a string.
+/// KeyboardInterrupt
+///     Ctrl-C: the evaluation runs on a worker thread without the GIL, and a Monte Carlo
+///     estimate stops within a chunk of samples.
 ///
 /// Examples
 /// --------
@@ -381,11 +518,18 @@ fn evaluate_ids(
 /// >>> mc = ksurv.evaluate(problem, plan.paths, method="monte-carlo", samples=10_000, seed=2)
 /// >>> [round(x, 3) for x in mc.confidence_interval]
 /// [0.492, 0.512]
+/// >>> mc, survivors = ksurv.evaluate(problem, plan.paths, method="monte-carlo", samples=10_000,
+/// ...                                seed=2, return_samples=True)
+/// >>> survivors.dtype, survivors.shape
+/// (dtype('uint8'), (10000,))
+/// >>> (np.bincount(survivors, minlength=3) / 10_000).tolist() == mc.distribution
+/// True
 #[pyfunction]
 #[pyo3(
-    signature = (problem, paths, k=None, method="exact", samples=None, seed=None),
-    text_signature = "(problem, paths, k=None, method='exact', samples=None, seed=None)"
+    signature = (problem, paths, k=None, method="exact", samples=None, seed=None, *, return_samples=false),
+    text_signature = "(problem, paths, k=None, method='exact', samples=None, seed=None, *, return_samples=False)"
 )]
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     py: Python<'_>,
     problem: &Bound<'_, crate::problem::Problem>,
@@ -394,11 +538,22 @@ pub fn evaluate(
     method: &str,
     samples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Evaluation> {
-    let mut ev = run(py, &problem.get().inner, paths, k, method, samples, seed)?;
-    ev.recipe = problem.get().recipe.as_ref().map(|r| r.clone_ref(py));
-    ev.labels = problem.get().labels.as_ref().map(|l| l.clone_ref(py));
-    Ok(ev)
+    return_samples: bool,
+) -> PyResult<Py<PyAny>> {
+    let p = problem.get();
+    let (mut ev, counts) = run(
+        py,
+        &p.inner,
+        paths,
+        k,
+        method,
+        samples,
+        seed,
+        return_samples,
+    )?;
+    ev.recipe = p.recipe.as_ref().map(|r| r.clone_ref(py));
+    ev.labels = p.labels.as_ref().map(|l| l.clone_ref(py));
+    wrap(py, ev, counts)
 }
 
 /// The survivor distribution of given paths, as ``ksurv eval`` reports it.

@@ -1,8 +1,10 @@
-//! Interrupts during long calls: the call runs on a worker thread while the calling thread waits
-//! for it in steps of [`EVERY`], running Python's signal handlers between steps
-//! (`Python::check_signals`, with the GIL). A handler's exception (Ctrl-C: `KeyboardInterrupt`)
-//! is raised at once; the worker is told to stop through its progress sink ([`Cancel`]) and ends
-//! at its next progress report, its result dropped.
+//! Interrupts during long calls (plans, evaluations): the call runs on a worker thread while the
+//! calling thread waits for it in steps of [`EVERY`], running Python's signal handlers between
+//! steps (`Python::check_signals`, with the GIL). A handler's exception (Ctrl-C:
+//! `KeyboardInterrupt`) is raised at once; the worker is told to stop through [`Cancel`] (a
+//! plan's progress sink, a Monte Carlo estimate's flag) and ends at its next progress report or
+//! chunk of samples, its result dropped. Exact evaluations have no such check: they run to
+//! their end in the background, their result dropped.
 
 use ksurv::progress::{Progress, Update};
 use pyo3::prelude::*;
@@ -21,6 +23,13 @@ const STACK: usize = 16 << 20;
 /// A progress sink that asks the computation to stop once cancelled.
 #[derive(Default)]
 pub struct Cancel(AtomicBool);
+
+impl Cancel {
+    /// The flag itself, set once cancelled (for [`ksurv::eval::monte_carlo::estimate_with`]).
+    pub fn flag(&self) -> &AtomicBool {
+        &self.0
+    }
+}
 
 impl Progress for Cancel {
     fn update(&self, _: &Update) -> bool {
@@ -63,7 +72,7 @@ pub fn run<T: Send + 'static>(
             }
             Err(RecvTimeoutError::Disconnected) => {
                 return Err(pyo3::exceptions::PyRuntimeError::new_err(
-                    "the planner's thread ended without a result",
+                    "ksurv's worker thread ended without a result",
                 ))
             }
         }

@@ -587,16 +587,22 @@ impl Plan {
     ///     ``method="monte-carlo"``: number of samples (default 100000).
     /// seed : int, optional
     ///     ``method="monte-carlo"``: the seed of the samples (default 1).
+    /// return_samples : bool, default False
+    ///     ``method="monte-carlo"``: also return each sample's survivor count, as
+    ///     :func:`ksurv.evaluate` does.
     ///
     /// Returns
     /// -------
-    /// Evaluation
-    ///     The survivor distribution of the plan's paths.
+    /// Evaluation or (Evaluation, numpy.ndarray)
+    ///     The survivor distribution of the plan's paths (and with ``return_samples=True``
+    ///     the per-sample survivor counts).
     ///
     /// Raises
     /// ------
     /// ValueError
     ///     A bad option (``<options>: NAME: ...``).
+    /// KeyboardInterrupt
+    ///     Ctrl-C during the evaluation.
     ///
     /// Examples
     /// --------
@@ -611,8 +617,8 @@ impl Plan {
     /// >>> round(plan.evaluate(k=2).survivability, 4)
     /// 0.1748
     #[pyo3(
-        signature = (k=None, method="exact", samples=None, seed=None),
-        text_signature = "($self, k=None, method='exact', samples=None, seed=None)"
+        signature = (k=None, method="exact", samples=None, seed=None, *, return_samples=false),
+        text_signature = "($self, k=None, method='exact', samples=None, seed=None, *, return_samples=False)"
     )]
     fn evaluate(
         &self,
@@ -621,12 +627,13 @@ impl Plan {
         method: &str,
         samples: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<crate::evaluate::Evaluation> {
+        return_samples: bool,
+    ) -> PyResult<Py<PyAny>> {
         let k = match args::opt_usize(k, OPTIONS, "k")? {
             Some(k) => k,
             None => self.report.k,
         };
-        let mut ev = crate::evaluate::run_ids(
+        let (mut ev, counts) = crate::evaluate::run_ids(
             py,
             &self.problem,
             self.paths.clone(),
@@ -634,10 +641,11 @@ impl Plan {
             method,
             samples,
             seed,
+            return_samples,
         )?;
         ev.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
         ev.labels = self.labels.as_ref().map(|l| l.clone_ref(py));
-        Ok(ev)
+        crate::evaluate::wrap(py, ev, counts)
     }
 
     fn __repr__(&self) -> String {

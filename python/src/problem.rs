@@ -1044,16 +1044,22 @@ impl Problem {
     ///     ``method="monte-carlo"``: number of samples (default 100000).
     /// seed : int, optional
     ///     ``method="monte-carlo"``: the seed of the samples (default 1).
+    /// return_samples : bool, default False
+    ///     ``method="monte-carlo"``: also return each sample's survivor count, as
+    ///     :func:`ksurv.evaluate` does.
     ///
     /// Returns
     /// -------
-    /// Evaluation
-    ///     The survivor distribution and figures.
+    /// Evaluation or (Evaluation, numpy.ndarray)
+    ///     The survivor distribution and figures (and with ``return_samples=True`` the
+    ///     per-sample survivor counts).
     ///
     /// Raises
     /// ------
     /// ValueError
     ///     Bad paths (``<paths>: paths[i]: ...``) or options (``<options>: NAME: ...``).
+    /// KeyboardInterrupt
+    ///     Ctrl-C during the evaluation.
     ///
     /// Examples
     /// --------
@@ -1067,9 +1073,10 @@ impl Problem {
     /// >>> round(ev.survivability, 4), ev.evaluator
     /// (0.3406, 'subset-transform')
     #[pyo3(
-        signature = (paths, k=None, method="exact", samples=None, seed=None),
-        text_signature = "($self, paths, k=None, method='exact', samples=None, seed=None)"
+        signature = (paths, k=None, method="exact", samples=None, seed=None, *, return_samples=false),
+        text_signature = "($self, paths, k=None, method='exact', samples=None, seed=None, *, return_samples=False)"
     )]
+    #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
         py: Python<'_>,
@@ -1078,11 +1085,21 @@ impl Problem {
         method: &str,
         samples: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<crate::evaluate::Evaluation> {
-        let mut ev = crate::evaluate::run(py, &self.inner, paths, k, method, samples, seed)?;
+        return_samples: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let (mut ev, counts) = crate::evaluate::run(
+            py,
+            &self.inner,
+            paths,
+            k,
+            method,
+            samples,
+            seed,
+            return_samples,
+        )?;
         ev.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
         ev.labels = self.labels.as_ref().map(|l| l.clone_ref(py));
-        Ok(ev)
+        crate::evaluate::wrap(py, ev, counts)
     }
 
     fn __repr__(&self) -> String {

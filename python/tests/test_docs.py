@@ -24,7 +24,7 @@ CLASSES = [ksurv.Problem, ksurv.Plan, ksurv.Evaluation]
 # `__text_signature__`): the defaults are the real ones (a `None` default is one whose
 # meaning depends on other arguments, documented in the docstring).
 SIGNATURES = {
-    "evaluate": "(problem, paths, k=None, method='exact', samples=None, seed=None)",
+    "evaluate": "(problem, paths, k=None, method='exact', samples=None, seed=None, *, return_samples=False)",
     "Problem.from_file": "(path, k=None)",
     "Problem.grid": "(occupancy, start, goal, robots=5, k=1, radius=None, p=None, neighborhood=4, *, model='disc', lethality=None, risk=None, label=None, threshold=None)",
     "Problem.graph": "(vertices, edges, start, goal, robots=5, k=1, radius=None, p=0.004, *, model='disc', lethality=None, label=None)",
@@ -32,7 +32,7 @@ SIGNATURES = {
     "Problem.from_networkx": "(G, start, goal, *, pos='pos', weight='weight', robots=5, k=1, radius=None, p=0.004, model='disc', lethality=None, label=None)",
     "Problem.from_rustworkx": "(G, start, goal, *, pos='pos', weight='weight', robots=5, k=1, radius=None, p=0.004, model='disc', lethality=None, label=None)",
     "Problem.plan": "(self, /, k=None, seed=1, candidates=100, local_maxima=3, generate='penalty', select='first-n', improve='joint', method='heuristic', time_limit=None, *, penalty_factor=2.0, window=24, max_routes=12, node_limit=None)",
-    "Problem.evaluate": "(self, /, paths, k=None, method='exact', samples=None, seed=None)",
+    "Problem.evaluate": "(self, /, paths, k=None, method='exact', samples=None, seed=None, *, return_samples=False)",
     "Problem.sample": "(self, /, paths, seed=1)",
     "Plan.to_json": "(self, /)",
     "Plan.to_dict": "(self, /)",
@@ -40,7 +40,7 @@ SIGNATURES = {
     "Plan.render_svg": "(self, /, path, traps_seed=1)",
     "Plan.render_png": "(self, /, path=None, traps_seed=1)",
     "Plan._repr_svg_": "(self, /)",
-    "Plan.evaluate": "(self, /, k=None, method='exact', samples=None, seed=None)",
+    "Plan.evaluate": "(self, /, k=None, method='exact', samples=None, seed=None, *, return_samples=False)",
     "Evaluation.to_json": "(self, /)",
     "Evaluation.to_dict": "(self, /)",
 }

@@ -10,6 +10,7 @@ use crate::{Error, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 const CHUNK: u64 = 1 << 14;
@@ -173,6 +174,54 @@ pub fn estimate_until(
     seed: u64,
     deadline: Option<std::time::Instant>,
 ) -> Result<Estimate> {
+    run::<u8>(model, fs, samples, seed, deadline, None, None)
+}
+
+/// The error of an estimate given up because its cancel flag was set ([`estimate_with`]).
+pub const CANCELLED: &str = "the Monte Carlo estimate was cancelled";
+
+/// [`estimate`], with two controls for callers such as the Python module:
+///
+/// * `survivors`: each sample's survivor count, written to `survivors[s]` for sample `s` (its
+///   length must be `samples`). They are the samples the estimate counts, so their histogram
+///   is [`Estimate::counts`]; `S` must hold `n` (`u8` for up to 255 robots).
+/// * `cancel`: once set (by another thread), the estimate stops at the start of its next chunk
+///   and returns [`Error::Limit`] with the message [`CANCELLED`].
+///
+/// Neither changes the figures: the estimate equals [`estimate`]'s with the same arguments.
+///
+/// ```
+/// use ksurv::eval::monte_carlo::{estimate, estimate_with};
+/// use ksurv::traps::{FixedTraps, TrapModel};
+/// let g = ksurv::graph::Graph::from_edges(vec![[0.0, 0.0], [1.0, 0.0]], &[(0, 1, 1.0)]);
+/// let model = TrapModel::Fixed(FixedTraps::new(vec![(vec![1], 0.25)], 2).unwrap());
+/// let fs = ksurv::eval::forbids(&model, &g, &[vec![0, 1], vec![0, 1]]);
+/// let mut each = vec![0u8; 1000];
+/// let e = estimate_with(&model, &fs, 1000, 7, None, Some(&mut each)).unwrap();
+/// assert_eq!(e, estimate(&model, &fs, 1000, 7).unwrap());
+/// assert_eq!(each.iter().filter(|&&s| s == 0).count() as u64, e.counts[0]);
+/// ```
+pub fn estimate_with<S: TryFrom<usize> + Copy + Send>(
+    model: &TrapModel,
+    fs: &[Arc<Forbid>],
+    samples: u64,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+    survivors: Option<&mut [S]>,
+) -> Result<Estimate> {
+    run(model, fs, samples, seed, None, cancel, survivors)
+}
+
+/// [`estimate_until`] and [`estimate_with`]: the one sampling loop.
+fn run<S: TryFrom<usize> + Copy + Send>(
+    model: &TrapModel,
+    fs: &[Arc<Forbid>],
+    samples: u64,
+    seed: u64,
+    deadline: Option<std::time::Instant>,
+    cancel: Option<&AtomicBool>,
+    mut survivors: Option<&mut [S]>,
+) -> Result<Estimate> {
     let n = fs.len();
     if samples == 0 {
         return Err(Error::input("<options>", "samples", "must be at least 1"));
@@ -203,15 +252,33 @@ pub fn estimate_until(
             }
         }
     }
+    if let Some(out) = &survivors {
+        if out.len() as u64 != samples {
+            return Err(Error::Limit(format!(
+                "{} survivor counts for {samples} samples",
+                out.len()
+            )));
+        }
+        if S::try_from(n).is_err() {
+            return Err(Error::Limit(format!(
+                "the survivor counts' type cannot hold n = {n}"
+            )));
+        }
+    }
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let sampler = build(&model.bind(distinct.iter().map(|f| &**f))?);
     let words = distinct.len().div_ceil(64).max(1);
     let chunks = samples.div_ceil(CHUNK);
     let soft = matches!(&sampler, Sampler::Composite { hazards, .. } if !hazards.is_empty());
-    let chunk = |c: u64, counts: &mut Vec<u64>, blocked: &mut Vec<u64>| {
+    let chunk = |c: u64, counts: &mut Vec<u64>, blocked: &mut Vec<u64>, out: Option<&mut [S]>| {
+        if cancelled() {
+            return;
+        }
+        let mut out = out;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(c);
         let mut surv = vec![1.0f64; if soft { distinct.len() } else { 0 }];
-        for _ in 0..CHUNK.min(samples - c * CHUNK) {
+        for s in 0..CHUNK.min(samples - c * CHUNK) {
             blocked.iter_mut().for_each(|w| *w = 0);
             sample(&sampler, &mut rng, blocked, &mut surv);
             let mut lost = 0;
@@ -230,6 +297,10 @@ pub fn estimate_until(
                 *s = 1.0;
             }
             counts[n - lost] += 1;
+            if let Some(out) = out.as_deref_mut() {
+                // `S` holds `n` (checked above), so every count up to it.
+                out[s as usize] = S::try_from(n - lost).unwrap_or_else(|_| unreachable!());
+            }
         }
     };
     let add = |mut a: Vec<u64>, b: Vec<u64>| {
@@ -248,19 +319,36 @@ pub fn estimate_until(
             per_batch
         };
         let end = chunks.min(done + batch_len);
-        let batch = (done..end)
-            .into_par_iter()
-            .fold(
-                || (vec![0u64; n + 1], vec![0u64; words]),
-                |(mut counts, mut blocked), c| {
-                    chunk(c, &mut counts, &mut blocked);
-                    (counts, blocked)
-                },
-            )
-            .map(|(counts, _)| counts)
-            .reduce(|| vec![0u64; n + 1], add);
+        let init = || (vec![0u64; n + 1], vec![0u64; words]);
+        let step = |(mut counts, mut blocked): (Vec<u64>, Vec<u64>), (c, out)| {
+            chunk(c, &mut counts, &mut blocked, out);
+            (counts, blocked)
+        };
+        // Each chunk's counts are integers added up, so the split between threads (and the
+        // survivors' slices) changes nothing.
+        let batch = match survivors.as_deref_mut() {
+            Some(all) => {
+                let (lo, hi) = (done * CHUNK, samples.min(end * CHUNK));
+                all[lo as usize..hi as usize]
+                    .par_chunks_mut(CHUNK as usize)
+                    .enumerate()
+                    .map(|(i, out)| (done + i as u64, Some(out)))
+                    .fold(init, step)
+                    .map(|(counts, _)| counts)
+                    .reduce(|| vec![0u64; n + 1], add)
+            }
+            None => (done..end)
+                .into_par_iter()
+                .map(|c| (c, None))
+                .fold(init, step)
+                .map(|(counts, _)| counts)
+                .reduce(|| vec![0u64; n + 1], add),
+        };
         counts = add(counts, batch);
         done = end;
+        if cancelled() {
+            return Err(Error::Limit(CANCELLED.into()));
+        }
         if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             break;
         }
@@ -465,5 +553,122 @@ fn sample<R: Rng>(s: &Sampler, rng: &mut R, blocked: &mut [u64], surv: &mut [f64
                 c = c.saturating_add(1).saturating_add(skip(*p, rng));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::maps::MapSource;
+    use crate::traps::hazard::{Profile, Shape};
+    use crate::{Problem, VertexRef};
+
+    /// Problems of each sampler: fixed discs (the paper's), variable discs, a hazard field.
+    fn problems() -> Vec<(Problem, Vec<Vec<u32>>)> {
+        let paper = crate::paper::environment(1, 5, 2);
+        let rows: Vec<String> = (0..6)
+            .map(|y| {
+                (0..9)
+                    .map(|x| {
+                        if x == 4 && (1..5).contains(&y) {
+                            '@'
+                        } else {
+                            '.'
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let grid = |b: crate::ProblemBuilder| {
+            b.source(MapSource::Grid {
+                rows: rows.clone(),
+                neighborhood: 4,
+            })
+            .robots(3, VertexRef::Cell(0, 2), VertexRef::Cell(8, 2))
+            .k(1)
+            .build()
+            .unwrap()
+        };
+        let variable = grid(Problem::builder().variable_disc_traps(1.5, 0.05));
+        let lethality = Profile {
+            shape: Shape::Linear { radius: 2.0 },
+            peak: 0.6,
+        };
+        let field = grid(Problem::builder().hazard_field(0.05, lethality));
+        [paper, variable, field]
+            .into_iter()
+            .map(|p| {
+                let paths = p.plan(&Default::default()).unwrap().paths;
+                (p, paths)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn estimate_with_gives_the_figures_of_estimate_and_each_sample() {
+        // Sample counts past a chunk and not a multiple of it, to cover the last, short chunk.
+        for (p, paths) in problems() {
+            let fs = crate::eval::forbids(&p.traps, &p.map.graph, &paths);
+            for samples in [1, 1000, 3 * CHUNK + 17] {
+                let plain = estimate(&p.traps, &fs, samples, 9).unwrap();
+                let flag = AtomicBool::new(false);
+                let quiet =
+                    estimate_with::<u8>(&p.traps, &fs, samples, 9, Some(&flag), None).unwrap();
+                assert_eq!(quiet, plain);
+                let mut each = vec![u16::MAX; samples as usize];
+                let e = estimate_with(&p.traps, &fs, samples, 9, None, Some(&mut each)).unwrap();
+                assert_eq!(e, plain);
+                let mut histogram = vec![0u64; paths.len() + 1];
+                each.iter().for_each(|&s| histogram[s as usize] += 1);
+                assert_eq!(histogram, plain.counts);
+                // The first samples of a longer run are the samples of a shorter one.
+                if samples > 1000 {
+                    let mut short = vec![0u8; 1000];
+                    estimate_with(&p.traps, &fs, 1000, 9, None, Some(&mut short)).unwrap();
+                    let long: Vec<u8> = each[..1000].iter().map(|&s| s as u8).collect();
+                    assert_eq!(short, long);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn estimate_with_is_cancelled_by_its_flag() {
+        let (p, paths) = problems().swap_remove(0);
+        let fs = crate::eval::forbids(&p.traps, &p.map.graph, &paths);
+        let flag = AtomicBool::new(true);
+        let e = estimate_with::<u8>(&p.traps, &fs, 10 * CHUNK, 1, Some(&flag), None).unwrap_err();
+        assert_eq!(e.to_string(), CANCELLED);
+        // Set from another thread during a long estimate: it stops within a chunk or two.
+        let flag = AtomicBool::new(false);
+        let started = std::time::Instant::now();
+        let e = std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(std::time::Duration::from_millis(100));
+                flag.store(true, Ordering::Relaxed);
+            });
+            estimate_with::<u8>(&p.traps, &fs, MAX_SAMPLES, 1, Some(&flag), None)
+        });
+        assert_eq!(e.unwrap_err().to_string(), CANCELLED);
+        assert!(started.elapsed() < std::time::Duration::from_secs(5));
+    }
+
+    #[test]
+    fn estimate_with_checks_the_survivors_slice() {
+        let (p, paths) = problems().swap_remove(0);
+        let fs = crate::eval::forbids(&p.traps, &p.map.graph, &paths);
+        let mut short = vec![0u8; 9];
+        let e = estimate_with(&p.traps, &fs, 10, 1, None, Some(&mut short)).unwrap_err();
+        assert_eq!(e.to_string(), "9 survivor counts for 10 samples");
+        let many: Vec<Arc<Forbid>> = (0..300).map(|i| fs[i % fs.len()].clone()).collect();
+        let mut small = vec![0u8; 10];
+        let e = estimate_with(&p.traps, &many, 10, 1, None, Some(&mut small)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the survivor counts' type cannot hold n = 300"
+        );
+        let mut wide = vec![0u16; 10];
+        let e = estimate_with(&p.traps, &many, 10, 1, None, Some(&mut wide)).unwrap();
+        assert_eq!(e, estimate(&p.traps, &many, 10, 1).unwrap());
     }
 }
