@@ -68,7 +68,7 @@ export function whenSceneDrawn() {
 /** A new problem replaces the current one: every request of the old one is dropped. */
 export function newProblem() {
   abortPlan();
-  clearTimeout(sceneTimer);
+  clearTimeout(sceneTimer); sceneTimer = null;
   if (sceneCtl) sceneCtl.abort();
   sceneCtl = null; scenePending = null; sceneSeq++;
   generation++;
@@ -78,7 +78,7 @@ export function newProblem() {
 
 /** Asks for the scene of the problem as it is now; resolves to null, or to the Error. */
 function requestScene() {
-  clearTimeout(sceneTimer);
+  clearTimeout(sceneTimer); sceneTimer = null;
   if (sceneCtl) sceneCtl.abort();
   const ctl = new AbortController(), gen = generation, seq = ++sceneSeq;
   sceneCtl = ctl; sceneDirty = false;
