@@ -67,7 +67,7 @@ pub(super) fn run(
         pool: Vec::new(),
         budget,
         direct: HashMap::new(),
-        exact_responses: certify.filter(|_| opts.node_limit.is_some() || nv <= CERTIFY_VERTICES),
+        exact_responses: certify.filter(|_| nv <= EXHAUSTIVE_VERTICES),
         rng: ChaCha8Rng::seed_from_u64(opts.attacker.seed.wrapping_add(0x5eed)),
     };
     let mut phases = Vec::new();
@@ -80,7 +80,6 @@ pub(super) fn run(
     let search_plan = g.att.plan(&[], false)?;
     g.add(&search_plan.paths)?;
     phase(&mut phases, "undefended", since, Some(undefended.value));
-    let since = Instant::now();
     let base = baselines::placements(
         problem,
         sites,
@@ -89,18 +88,31 @@ pub(super) fn run(
         opts.attacker.seed,
         opts.random_draws,
     );
-    let listed: Vec<&Vec<usize>> = base
+    let listed: Vec<Vec<usize>> = base
         .random
         .iter()
         .chain([&base.shortest, &base.routes])
+        .cloned()
         .collect();
-    for p in &listed {
-        let plan = g.att.plan(p, true)?;
-        g.add(&plan.paths)?;
+    // Their answers are responses for the search. Under a time limit they come after it,
+    // with the time kept back for them.
+    let plan_baselines = |g: &mut Game, phases: &mut Vec<DefencePhase>| -> Result<()> {
+        let since = Instant::now();
+        t.stage(Stage::Generation, None);
+        for p in &listed {
+            let plan = g.att.plan(p, true)?;
+            g.add(&plan.paths)?;
+        }
+        phase(phases, "baselines", since, None);
+        Ok(())
+    };
+    if opts.time_limit.is_none() {
+        plan_baselines(&mut g, &mut phases)?;
     }
-    phase(&mut phases, "baselines", since, None);
 
-    // The search, within the time left after what the reported plans need.
+    // The search, within the time left after what the reported plans need: the chosen
+    // defence's and the baselines', estimated at twice the undefended plan's time each (the
+    // hazards slow plans down), and the certifications' shares.
     let plan_time = Duration::from_secs_f64(undefended.ms.max(search_plan.ms) / 1e3);
     if let Some(limit) = opts.time_limit {
         let shares = if certify.is_some() {
@@ -108,7 +120,8 @@ pub(super) fn run(
         } else {
             0.0
         };
-        let reserve = plan_time * 2 + limit.mul_f64(shares);
+        let plans = 1 + listed.len() as u32;
+        let reserve = plan_time * 2 * plans + limit.mul_f64(shares);
         let end = started + limit;
         t.deadline(Some(
             end.checked_sub(reserve)
@@ -161,8 +174,11 @@ pub(super) fn run(
     }
 
     // The reported plans, certified where the complete search applies.
-    let since = Instant::now();
     t.deadline(None);
+    if opts.time_limit.is_some() {
+        plan_baselines(&mut g, &mut phases)?;
+    }
+    let since = Instant::now();
     t.stage(Stage::Search, None);
     let eo = |share: f64| {
         certify.map(|n| ExactOptions {

@@ -329,7 +329,11 @@ fn lattice(weights: &[usize], k: usize, hard: bool) -> Option<Vec<(Vec<usize>, f
     for _ in 0..size {
         let total: usize = u.iter().sum();
         if total >= k {
-            let sign = if (total - k).is_multiple_of(2) { 1.0 } else { -1.0 };
+            let sign = if (total - k).is_multiple_of(2) {
+                1.0
+            } else {
+                -1.0
+            };
             let mut coef = sign * binom[total - 1][k - 1];
             for c in 0..m {
                 coef *= binom[weights[c]][u[c]];

@@ -34,7 +34,7 @@ pub(super) struct Game<'a> {
     pub budget: usize,
     /// Values of declined scorers, by response and placement.
     pub direct: HashMap<(usize, Vec<usize>), f64>,
-    /// The complete search's node limit where it answers with the plans (small maps).
+    /// The complete search's node limit where it answers with the plans (tiny maps).
     pub exact_responses: Option<u64>,
     pub rng: ChaCha8Rng,
 }
@@ -52,7 +52,7 @@ impl Game<'_> {
 
     /// The attacker's (search) answer to a placement, kept; returns the placement's value.
     ///
-    /// On small maps (`exact_responses`) the complete search, seeded with the plan, answers
+    /// On tiny maps (`exact_responses`) the complete search, seeded with the plan, answers
     /// too: its plan is the attacker's true best response where it proves the optimum.
     pub(super) fn respond(&mut self, placement: &[usize]) -> Result<f64> {
         let plan = self.att.plan(placement, false)?;
