@@ -27,3 +27,11 @@ def test_stubs_name_every_public_method():
         for name in dir(cls):
             if not name.startswith("_"):
                 assert f"def {name}(" in stubs, f"{cls.__name__}.{name} is not in ksurv.pyi"
+
+
+def test_the_extension_uses_the_stable_abi():
+    # Built with PyO3's abi3-py39: one module (`ksurv.abi3.so`, a `cp39-abi3` wheel) for
+    # CPython 3.9 and later, not one per Python version (`ksurv.cpython-311-....so`).
+    origin = importlib.util.find_spec("ksurv.ksurv").origin
+    name = pathlib.Path(origin).name
+    assert name.endswith((".abi3.so", ".pyd")), name
