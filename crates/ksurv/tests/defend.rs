@@ -215,6 +215,11 @@ fn tiny_graphs_against_brute_force() {
                     assert!(!r.optimal, "{tag}: only the exhaustive search proves");
                 }
                 assert_eq!(r.sites.len(), budget);
+                assert!(
+                    r.method.floor <= best + 1e-12,
+                    "{tag}: floor {}",
+                    r.method.floor
+                );
                 assert!(r.undefended_survivability >= r.attacker_survivability - 1e-12);
             }
         }

@@ -54,8 +54,12 @@ pub struct DefenceMethod {
     /// sites (at least `attacker_survivability` up to rounding, and more where an earlier
     /// response beats the reported plan).
     pub best_known_response: f64,
-    /// Which search found the chosen sites: `greedy`, `swaps`, `double-oracle` or
-    /// `exhaustive`.
+    /// `(1 − p)^B · undefended_survivability`: with probability `(1 − p)^B` no placed hazard
+    /// is present, so the undefended plan keeps at least this against any placement, and no
+    /// defence holds the attacker's optimum below it.
+    pub floor: f64,
+    /// Which search found the chosen sites: `greedy`, `swaps`, `double-oracle`,
+    /// `exhaustive`, or a baseline's name where no search beat it.
     pub found_by: String,
     /// The complete search's node limit per certification, where it ran.
     pub node_limit: Option<u64>,

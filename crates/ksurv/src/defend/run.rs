@@ -18,6 +18,8 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
+/// Most search nodes the automatic mode's exhaustive search spends, all searches together.
+const EXHAUSTIVE_NODES: u64 = 5_000_000;
 /// Most placements the forced exhaustive search visits.
 const FORCED_MAX: u64 = 1_000_000;
 /// Shares of the time limit for the certification of the chosen defence and of each baseline.
@@ -94,20 +96,30 @@ pub(super) fn run(
         .chain([&base.shortest, &base.routes])
         .cloned()
         .collect();
-    // Their answers are responses for the search. Under a time limit they come after it,
-    // with the time kept back for them.
-    let plan_baselines = |g: &mut Game, phases: &mut Vec<DefencePhase>| -> Result<()> {
-        let since = Instant::now();
-        t.stage(Stage::Generation, None);
-        for p in &listed {
-            let plan = g.att.plan(p, true)?;
-            g.add(&plan.paths)?;
-        }
-        phase(phases, "baselines", since, None);
-        Ok(())
-    };
+    let labels: Vec<&'static str> = base
+        .random
+        .iter()
+        .map(|_| "random")
+        .chain(["shortest-path", "plan-routes"])
+        .collect();
+    // Their answers are responses for the search, and they are placements the attacker has
+    // answered: the defence is the best of the search's and theirs. Under a time limit they
+    // come after the search, with the time kept back for them.
+    let plan_baselines =
+        |g: &mut Game, phases: &mut Vec<DefencePhase>, tried: &mut Tried| -> Result<()> {
+            let since = Instant::now();
+            t.stage(Stage::Generation, None);
+            for (p, label) in listed.iter().zip(&labels) {
+                let plan = g.att.plan(p, true)?;
+                g.add(&plan.paths)?;
+                tried.push(p.clone(), label);
+            }
+            phase(phases, "baselines", since, None);
+            Ok(())
+        };
+    let mut tried = Tried::default();
     if opts.time_limit.is_none() {
-        plan_baselines(&mut g, &mut phases)?;
+        plan_baselines(&mut g, &mut phases, &mut tried)?;
     }
 
     // The search, within the time left after what the reported plans need: the chosen
@@ -129,7 +141,6 @@ pub(super) fn run(
                 .max(Instant::now()),
         ));
     }
-    let mut tried = Tried::default();
     let since = Instant::now();
     let greedy = g.greedy(Vec::new(), opts.replan, t)?;
     g.respond(&greedy)?;
@@ -159,12 +170,11 @@ pub(super) fn run(
     let mut proven = false;
     if exhaustive {
         let since = Instant::now();
-        let eo = ExactOptions {
-            node_limit: Some(opts.node_limit.unwrap_or(DEFAULT_NODE_LIMIT)),
-            time_limit: t.remaining(),
-        };
-        // Its best starts at `best` and changes only for a strictly better placement.
-        if let Some((c, v, pr)) = g.exhaustive(&best, &eo, t)? {
+        // Its best starts at `best` and changes only for a strictly better placement. The
+        // automatic mode stops it after EXHAUSTIVE_NODES nodes in all.
+        let node_limit = opts.node_limit.unwrap_or(DEFAULT_NODE_LIMIT);
+        let max_nodes = (opts.search == SearchMode::Auto).then_some(EXHAUSTIVE_NODES);
+        if let Some((c, v, pr)) = g.exhaustive(&best, node_limit, max_nodes, t)? {
             tried.push(c.clone(), "exhaustive");
             best = c;
             best_value = v;
@@ -176,7 +186,10 @@ pub(super) fn run(
     // The reported plans, certified where the complete search applies.
     t.deadline(None);
     if opts.time_limit.is_some() {
-        plan_baselines(&mut g, &mut phases)?;
+        plan_baselines(&mut g, &mut phases, &mut tried)?;
+        if !proven {
+            (best, best_value) = g.best_of(&tried)?;
+        }
     }
     let since = Instant::now();
     t.stage(Stage::Search, None);
@@ -238,6 +251,7 @@ pub(super) fn run(
         method: DefenceMethod {
             attacker_plan: cert.flags.clone(),
             best_known_response: best_known.max(attacker_value),
+            floor: (1.0 - defence.hazard.p).powi(budget as i32) * undefended.value,
             found_by: tried
                 .found_by
                 .get(&best)

@@ -272,7 +272,7 @@ impl Game<'_> {
                 best = Some((c.clone(), x));
             }
         }
-        Ok(best.expect("the greedy placement is tried first"))
+        Ok(best.expect("a placement is tried before the first call"))
     }
 
     /// The kept response that reaches most against a placement.
@@ -287,16 +287,22 @@ impl Game<'_> {
         Ok(self.pool[best.1].paths.clone())
     }
 
-    /// Every placement of `budget` sites against the complete search, best lower bound first,
-    /// pruning those whose kept responses already reach the best proven value. Returns the best
-    /// placement, its attacker optimum and whether every search proved its optimum; `None` where
-    /// the complete search does not apply.
+    /// Every placement of `budget` sites against the complete search (`node_limit` nodes each,
+    /// within the time left), best lower bound first, pruning those whose kept responses
+    /// already reach the best proven value; it stops once its searches have used `max_nodes`.
+    /// Returns the best placement, its attacker optimum and whether every search proved its
+    /// optimum; `None` where the complete search does not apply.
     pub(super) fn exhaustive(
         &mut self,
         incumbent: &[usize],
-        eo: &ExactOptions,
+        node_limit: u64,
+        max_nodes: Option<u64>,
         t: &Tracker,
     ) -> Result<Option<(Vec<usize>, f64, bool)>> {
+        let eo = |t: &Tracker| ExactOptions {
+            node_limit: Some(node_limit),
+            time_limit: t.remaining(),
+        };
         let mut all = Vec::new();
         combinations(self.att.sites.len(), self.budget, &mut |c| {
             all.push(c.to_vec())
@@ -310,11 +316,12 @@ impl Game<'_> {
         let mut incumbent = incumbent.to_vec();
         incumbent.sort_unstable();
         let paths = self.strongest(&incumbent)?;
-        let Some(out) = self.att.solve(&incumbent, &paths, eo)? else {
+        let Some(out) = self.att.solve(&incumbent, &paths, &eo(t))? else {
             return Ok(None);
         };
         self.add(&out.paths)?;
         let mut proven = out.optimal;
+        let mut nodes = out.nodes;
         let mut best = (incumbent, out.survivability);
         for (i, &a) in order.iter().enumerate() {
             t.stage(Stage::Search, Some(i as f64 / order.len() as f64));
@@ -324,16 +331,17 @@ impl Game<'_> {
             if all[a] == best.0 || self.objective(&all[a])? >= best.1 - EPS {
                 continue;
             }
-            if !t.go_on() {
+            if !t.go_on() || max_nodes.is_some_and(|m| nodes > m) {
                 proven = false;
                 break;
             }
             let paths = self.strongest(&all[a])?;
-            let Some(out) = self.att.solve(&all[a], &paths, eo)? else {
+            let Some(out) = self.att.solve(&all[a], &paths, &eo(t))? else {
                 return Ok(None);
             };
             self.add(&out.paths)?;
             proven &= out.optimal;
+            nodes += out.nodes;
             if out.survivability < best.1 - EPS {
                 best = (all[a].clone(), out.survivability);
             }
