@@ -28,6 +28,8 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// The main job with no files: plan 5 robots on the paper's environment for k = 1 and 2.
     Demo(cmd::demo::DemoArgs),
+    /// Place defences (hazards) that minimise the team's best Survive_k.
+    Defend(Box<cmd::defend::DefendArgs>),
     /// Plan in the browser: a local page and JSON API (opens with PROBLEM or the demo).
     Serve(cmd::serve::ServeArgs),
 }
@@ -93,6 +95,7 @@ fn run() -> anyhow::Result<ExitCode> {
         }
         Command::Demo(a) => cmd::demo::run(a),
         Command::Serve(a) => cmd::serve::run(a),
+        Command::Defend(a) => cmd::defend::run(*a),
         Command::Bench(a) => cmd::bench::run(a),
     }
 }
