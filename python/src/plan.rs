@@ -493,8 +493,10 @@ impl Plan {
         traps_seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let seed = self::traps_seed(traps_seed)?;
-        let text = py.detach(|| svg(&self.problem, &self.paths, &self.report, seed));
-        write(&path, text.as_bytes())
+        py.detach(|| {
+            let text = svg(&self.problem, &self.paths, &self.report, seed);
+            write(&path, text.as_bytes())
+        })
     }
 
     /// The plan's picture as PNG, as ``ksurv plan --png PATH`` draws it.
@@ -542,7 +544,7 @@ impl Plan {
             })
             .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("rendering PNG: {e}")))?;
         match path {
-            Some(path) => write(&path, &png).map(|()| None),
+            Some(path) => py.detach(|| write(&path, &png)).map(|()| None),
             None => Ok(Some(pyo3::types::PyBytes::new(py, &png))),
         }
     }
