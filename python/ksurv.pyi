@@ -9,8 +9,8 @@ A problem or map file that does not exist raises ``FileNotFoundError`` (a subcla
 only argument, so ``str(e)`` is that message and ``e.filename`` is ``None``). Numbers and
 vertices of the wrong kind (a negative count, ``2.5`` robots, a string start) raise
 ``ValueError`` too; a string option (``generate``, ``method``, ...) that is not a string raises
-``TypeError``. Planning, evaluating, loading and rasterising release the GIL; Ctrl-C
-(``KeyboardInterrupt``) interrupts a plan at once.
+``TypeError``. Planning, evaluating, sampling, loading and rendering release the GIL (threads run
+them in parallel); Ctrl-C (``KeyboardInterrupt``) interrupts a plan or an evaluation at once.
 
 ``Problem``, ``Plan`` and ``Evaluation`` are values: they pickle and copy (so they travel to
 ``multiprocessing`` and ``ProcessPoolExecutor`` workers) and come back with the same figures. A

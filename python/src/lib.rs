@@ -4,7 +4,7 @@
 //! * [`plan`]: `Problem.plan` and `ksurv.Plan` (figures, paths, JSON, pictures).
 //! * [`evaluate`]: `ksurv.evaluate`, `Problem.evaluate` and `ksurv.Evaluation`.
 //! * [`inputs`]: the arrays and dicts of `Problem.grid` and `Problem.graph`.
-//! * [`interrupt`]: Ctrl-C during a plan.
+//! * [`interrupt`]: Ctrl-C during a plan or an evaluation.
 //! * [`networks`]: `Problem.from_networkx` and `Problem.from_rustworkx`.
 //! * [`pickle`]: `Problem`, `Plan` and `Evaluation` as values (pickling, copies).
 //!
@@ -63,8 +63,10 @@ pub(crate) fn value_error(file: &str, field: &str, message: impl std::fmt::Displ
 /// :func:`evaluate` computes the survivor distribution of any paths.
 ///
 /// Build a :class:`Problem` with :meth:`Problem.grid` (a numpy occupancy grid),
-/// :meth:`Problem.graph` (an explicit graph) or :meth:`Problem.from_file` (a problem file of the
-/// ``ksurv`` command line). Results are :class:`Plan` and :class:`Evaluation` objects.
+/// :meth:`Problem.graph` (an explicit graph), :meth:`Problem.from_networkx` or
+/// :meth:`Problem.from_rustworkx` (a graph of those libraries), or :meth:`Problem.from_file` (a
+/// problem file of the ``ksurv`` command line). Results are :class:`Plan` and
+/// :class:`Evaluation` objects; :meth:`Problem.sample` draws one realisation of the traps.
 ///
 /// Errors: bad input raises ``ValueError`` with the message ``ksurv`` (the command line) prints
 /// after ``error:``, of the form ``SOURCE: FIELD: what is wrong``. Problems built in code are
@@ -74,8 +76,8 @@ pub(crate) fn value_error(file: &str, field: &str, message: impl std::fmt::Displ
 /// with that message as the exception's only argument. A string option that is not a string
 /// raises ``TypeError``.
 ///
-/// Planning, evaluating, loading and rendering release the GIL, so threads run them in
-/// parallel; Ctrl-C (``KeyboardInterrupt``) interrupts a plan at once. ``Problem``, ``Plan`` and
+/// Planning, evaluating, sampling, loading and rendering release the GIL, so threads run them in
+/// parallel; Ctrl-C (``KeyboardInterrupt``) interrupts a plan or an evaluation at once. ``Problem``, ``Plan`` and
 /// ``Evaluation`` are values: they pickle and copy (so they travel to ``multiprocessing``
 /// workers) and come back with the same figures.
 ///
