@@ -220,3 +220,96 @@ fn bad_input_gets_one_error_line() {
     let out = ksurv(&["defend", &dir.join("absent.json").display().to_string()]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Every flag `ksurv defend --help` lists is applied (found in the output) or refused; a new
+/// flag without a check fails this test.
+#[test]
+fn every_defend_flag_is_applied_or_refused() {
+    let dir = temp_dir("defend-flags");
+    let p = grid_problem(json!({"budget": 3, "sites": "all", "hazard": step_hazard()}));
+    let file = write(&dir, "p.json", p.to_string());
+    let run = |extra: &[&str]| -> Value {
+        let mut args = vec!["defend", file.as_str(), "--node-limit", "2000"];
+        args.extend_from_slice(extra);
+        ok(&args)
+    };
+    let path = |name: &str| dir.join(name).display().to_string();
+    let mut checked = std::collections::BTreeSet::new();
+    let mut check = |flag: &'static str, ok: bool| {
+        assert!(ok, "{flag}");
+        checked.insert(flag.to_string());
+    };
+    let out = run(&["--budget", "2"]);
+    check(
+        "--budget",
+        out["budget"] == 2 && out["sites"].as_array().unwrap().len() == 2,
+    );
+    let out = run(&[
+        "-k", "1", "--seed", "5", "--replan", "2", "--search", "greedy",
+    ]);
+    check("-k", out["attacker"]["k"] == 1);
+    check(
+        "--seed",
+        out["method"]["seed"] == 5 && out["attacker"]["method"]["seed"] == 5,
+    );
+    check("--replan", out["method"]["replan"] == 2);
+    check("--search", out["method"]["search"] == "greedy");
+    check("--node-limit", out["method"]["node_limit"] == 2000);
+    let out = run(&["--time-limit", "0.5", "--attacker-time-limit", "0.25"]);
+    check("--time-limit", out["method"]["time_limit"] == 0.5);
+    check(
+        "--attacker-time-limit",
+        out["attacker"]["method"]["time_limit"] == 0.25,
+    );
+    let (svg1, svg3, png) = (path("a.svg"), path("b.svg"), path("a.png"));
+    let (o, op) = (path("out.json"), path("defended.json"));
+    let printed = ksurv(&[
+        "defend",
+        &file,
+        "--out",
+        &o,
+        "--out-problem",
+        &op,
+        "--svg",
+        &svg1,
+        "--png",
+        &png,
+        "--progress",
+    ]);
+    assert!(printed.status.success());
+    check(
+        "--out",
+        printed.stdout.is_empty() && std::fs::metadata(&o).is_ok(),
+    );
+    check("--out-problem", std::fs::metadata(&op).is_ok());
+    check(
+        "--png",
+        std::fs::read(&png).unwrap().starts_with(b"\x89PNG"),
+    );
+    check("--progress", printed.status.success());
+    ok(&["defend", &file, "--svg", &svg3, "--traps-seed", "3"]);
+    let (a, b) = (
+        std::fs::read_to_string(&svg1).unwrap(),
+        std::fs::read_to_string(&svg3).unwrap(),
+    );
+    check("--svg", a.contains("<svg"));
+    check("--traps-seed", a != b);
+    let line = refused(
+        &["defend", &file, "--geojson", &path("p.geojson")],
+        &["--geojson"],
+    );
+    check("--geojson", line.contains("OSM"));
+    let out = support::ksurv(&["defend", "--help"]);
+    let listed: std::collections::BTreeSet<String> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim_start();
+            let l = l.strip_prefix("-k, ").map(|_| "-k ").unwrap_or(l);
+            (l.starts_with("--") || l.starts_with("-k "))
+                .then(|| l.split([' ', '<', ',']).next().unwrap().to_string())
+        })
+        .filter(|f| f != "--help")
+        .collect();
+    assert_eq!(listed, checked, "defend flags without a check");
+}

@@ -9,6 +9,7 @@ use super::pictures::PictureArgs;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ksurv::defend::{self, DefendOptions, SearchMode};
+use ksurv::maps::MapKind;
 use ksurv::plan::heuristic::HeuristicOptions;
 use ksurv::problem::read_json;
 use ksurv::progress::{Stage, Update};
@@ -108,6 +109,14 @@ pub fn run(a: DefendArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let defence = defend::parse_defence(&block, &problem.map, &label)?;
+    if a.pictures.geojson.is_some() && !matches!(problem.map.kind, MapKind::Geo(_)) {
+        return Err(Error::input(
+            FLAGS,
+            "--geojson",
+            "GeoJSON needs an OSM map (its paths in [lon, lat])",
+        )
+        .into());
+    }
     let mut outputs = common::out_flag(&a.out);
     if let Some(p) = &a.out_problem {
         outputs.push(("--out-problem", p.as_path()));

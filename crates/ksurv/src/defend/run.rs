@@ -70,6 +70,8 @@ pub(super) fn run(
         budget,
         direct: HashMap::new(),
         exact_responses: certify.filter(|_| nv <= EXHAUSTIVE_VERTICES),
+        end: None,
+        plan_time: Duration::ZERO,
         rng: ChaCha8Rng::seed_from_u64(opts.attacker.seed.wrapping_add(0x5eed)),
     };
     let mut phases = Vec::new();
@@ -123,9 +125,9 @@ pub(super) fn run(
     }
 
     // The search, within the time left after what the reported plans need: the chosen
-    // defence's and the baselines', estimated at twice the undefended plan's time each (the
-    // hazards slow plans down), and the certifications' shares.
-    let plan_time = Duration::from_secs_f64(undefended.ms.max(search_plan.ms) / 1e3);
+    // defence's and the baselines', at the longest plan time seen (at first twice the
+    // undefended plan's, as the hazards slow plans down), and the certifications' shares.
+    g.plan_time = Duration::from_secs_f64(undefended.ms.max(search_plan.ms) / 1e3) * 2;
     if let Some(limit) = opts.time_limit {
         let shares = if certify.is_some() {
             FINAL_SHARE + 3.0 * BASELINE_SHARE
@@ -133,13 +135,8 @@ pub(super) fn run(
             0.0
         };
         let plans = 1 + listed.len() as u32;
-        let reserve = plan_time * 2 * plans + limit.mul_f64(shares);
-        let end = started + limit;
-        t.deadline(Some(
-            end.checked_sub(reserve)
-                .unwrap_or(started)
-                .max(Instant::now()),
-        ));
+        g.end = Some((started + limit, plans, limit.mul_f64(shares)));
+        g.refresh_deadline();
     }
     let since = Instant::now();
     let greedy = g.greedy(Vec::new(), opts.replan, t)?;

@@ -15,6 +15,7 @@ use crate::progress::Stage;
 use crate::Result;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
+use std::time::{Duration, Instant};
 
 /// Most double-oracle rounds.
 const MAX_ROUNDS: usize = 40;
@@ -36,6 +37,11 @@ pub(super) struct Game<'a> {
     pub direct: HashMap<(usize, Vec<usize>), f64>,
     /// The complete search's node limit where it answers with the plans (tiny maps).
     pub exact_responses: Option<u64>,
+    /// Under a time limit: its end, and what to keep back from it for the reported plans
+    /// (how many, and the certifications' time).
+    pub end: Option<(Instant, u32, Duration)>,
+    /// The longest attacker plan so far (at least twice the undefended one).
+    pub plan_time: Duration,
     pub rng: ChaCha8Rng,
 }
 
@@ -67,6 +73,16 @@ impl Game<'_> {
             }
         }
         self.objective(placement)
+    }
+
+    /// Sets the search's deadline: the end of the time limit, less the time the reported plans
+    /// will take at the longest plan time seen.
+    pub(super) fn refresh_deadline(&self) {
+        if let Some((end, plans, shares)) = self.end {
+            let reserve = self.plan_time * plans + shares;
+            let at = end.checked_sub(reserve).unwrap_or_else(Instant::now);
+            self.att.tracker.deadline(Some(at));
+        }
     }
 
     /// Response `r`'s exact `Survive_k` against a placement.
