@@ -94,6 +94,29 @@ fn length(obj: &Bound<'_, PyAny>, label: &str, field: &str) -> PyResult<f64> {
     Ok(w)
 }
 
+/// Refuses `pos` and `weight` of another kind than the documented ones: a `TypeError`.
+fn check_kinds(
+    pos: &Bound<'_, PyAny>,
+    weight: &Bound<'_, PyAny>,
+    pos_callable: bool,
+    pos_what: &str,
+) -> PyResult<()> {
+    let mapping = pos.hasattr("__getitem__")? && !pos.is_instance_of::<PyString>();
+    if !(pos.is_instance_of::<PyString>() || mapping || (pos_callable && pos.is_callable())) {
+        return Err(PyTypeError::new_err(format!(
+            "pos must be {pos_what}, got {}",
+            type_name(pos)
+        )));
+    }
+    if !(weight.is_none() || weight.is_instance_of::<PyString>() || weight.is_callable()) {
+        return Err(PyTypeError::new_err(format!(
+            "weight must be the name of the edge attribute holding the length, a callable or None, got {}",
+            type_name(weight)
+        )));
+    }
+    Ok(())
+}
+
 /// The node labels and their index.
 fn nodes<'py>(py: Python<'py>, labels: Bound<'py, PyList>) -> PyResult<Network<'py>> {
     let index = PyDict::new(py);
@@ -164,6 +187,12 @@ pub fn networkx<'py>(
         )));
     }
     undirected(g, label, "G.to_undirected()")?;
+    check_kinds(
+        pos,
+        weight,
+        false,
+        "the name of the node attribute holding (x, y) or a mapping {node: (x, y)}",
+    )?;
     let labels = PyList::new(
         py,
         g.getattr("nodes")?
@@ -262,6 +291,12 @@ pub fn rustworkx<'py>(
             type_name(g)
         )));
     }
+    check_kinds(
+        pos,
+        weight,
+        true,
+        "the key of (x, y) in the node payloads, a mapping {index: (x, y)} or a callable",
+    )?;
     let ids: Vec<Bound<'_, PyAny>> = g
         .call_method0("node_indices")?
         .try_iter()?

@@ -260,3 +260,21 @@ def test_rustworkx_bad_graphs(rx):
         ksurv.Problem.from_rustworkx(nx.Graph(), 0, 1)
     with pytest.raises(TypeError, match=r"^G must be a networkx graph .*, got rustworkx\.PyGraph$"):
         ksurv.Problem.from_networkx(G, 0, 1)
+
+
+def test_pos_and_weight_of_another_kind_are_type_errors(nx):
+    G = labelled_diamond(nx)
+    with pytest.raises(TypeError, match=r"^pos must be the name of the node attribute holding \(x, y\) or a mapping \{node: \(x, y\)\}, got int$"):
+        ksurv.Problem.from_networkx(G, "depot", "dock", pos=5)
+    with pytest.raises(TypeError, match=r"^pos must be .*, got function$"):
+        ksurv.Problem.from_networkx(G, "depot", "dock", pos=lambda node: (0, 0))
+    with pytest.raises(TypeError, match=r"^weight must be the name of the edge attribute holding the length, a callable or None, got float$"):
+        ksurv.Problem.from_networkx(G, "depot", "dock", weight=2.0)
+
+
+def test_rustworkx_pos_of_another_kind_is_a_type_error(rx):
+    G, ids = rx_diamond(rx)
+    with pytest.raises(TypeError, match=r"^pos must be the key of \(x, y\) in the node payloads, a mapping \{index: \(x, y\)\} or a callable, got int$"):
+        ksurv.Problem.from_rustworkx(G, 0, 3, pos=5)
+    with pytest.raises(TypeError, match=r"^weight must be .*, got int$"):
+        ksurv.Problem.from_rustworkx(G, 0, 3, weight=1)
