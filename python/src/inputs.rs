@@ -6,7 +6,7 @@ use crate::{py_err, value_error};
 use ksurv::maps::explicit::GraphSpec;
 use pyo3::prelude::*;
 
-/// The soft-hazard arguments of `grid` and `graph` (SPEC section 6).
+/// The soft-hazard arguments of `grid` and `graph` (lethality profiles and risk maps).
 pub(crate) struct Hazards<'a, 'py> {
     /// A profile dict, e.g. `{"profile": "linear", "radius": 4}`.
     pub lethality: Option<&'a Bound<'py, PyAny>>,
