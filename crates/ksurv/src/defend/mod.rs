@@ -8,7 +8,7 @@
 //! whose inner problem (kSP) is already NP-hard, so the defence is found by search against an
 //! attacker *oracle*, the planner itself:
 //!
-//! * **The attacker** ([`oracle`]) is `ksurv plan` on the defended problem ([`defended`]: the
+//! * **The attacker** (`oracle.rs`) is `ksurv plan` on the defended problem ([`defended`]: the
 //!   original with one `hazards` model appended), with the given seed and options, so that its
 //!   answer can be re-checked by anyone. Where the complete search (paper section V.A) applies
 //!   it also certifies the answer: a proven optimum, or a proven upper bound.
@@ -16,12 +16,14 @@
 //!   independent traps and hazards, so a placement's exact `Survive_k` against known paths costs
 //!   `O(|S| · L)` for a lattice of `L` survivor counts, without re-evaluating the map. Thousands
 //!   of sites are scored against many responses for the price of one plan.
-//! * **Search** (`search.rs`, run in order by `run.rs`): greedy placement that re-plans the attacker against the few best
-//!   sites of each step, swaps, and a double oracle: keep every attacker response found so far,
-//!   place against all of them (minimise the maximum of their exact `Survive_k`), ask the
-//!   attacker for its best response to that placement, and repeat until the attacker finds
-//!   nothing better than the responses kept. Tiny instances are solved by exhaustive search
-//!   over placements, each against the complete search, which proves the optimum.
+//! * **Search** (`search.rs`, run in order by `run.rs`): greedy placement that re-plans the
+//!   attacker against the few best sites of each step, swaps, and a double oracle: keep every
+//!   attacker response found so far, place against all of them (minimise the maximum of their
+//!   exact `Survive_k`), ask the attacker for its best response to that placement, and repeat
+//!   until the attacker finds nothing better than the responses kept. Tiny instances are
+//!   solved by exhaustive search over placements, each against the complete search, which
+//!   proves the optimum. The defence is never worse, by the responses kept, than a baseline:
+//!   the baselines' placements compete with the search's.
 //! * **Baselines** (`baselines.rs`), judged by the same attacker: random placements, sites
 //!   spread along the undefended shortest route, and the undefended plan's most used vertices.
 //!
