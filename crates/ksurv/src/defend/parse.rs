@@ -9,8 +9,9 @@
 use super::{Defence, DefenceHazard, Sites};
 use crate::maps::Map;
 use crate::problem::parse_profile;
+use crate::problem::strict::{allow_keys as allow, object, required};
 use crate::{Error, Result};
-use serde_json::{Map as JsonMap, Value};
+use serde_json::Value;
 
 /// Removes the top-level `"defence"` block from a problem's JSON and returns it (`None` when
 /// there is none, or the JSON is not an object).
@@ -136,30 +137,4 @@ fn parse_hazard(v: &Value, file: &str) -> Result<DefenceHazard> {
         "defence.hazard.lethality",
     )?;
     Ok(DefenceHazard { p, lethality })
-}
-
-fn object<'a>(v: &'a Value, file: &str, field: &str) -> Result<&'a JsonMap<String, Value>> {
-    v.as_object()
-        .ok_or_else(|| Error::input(file, field, "must be a JSON object"))
-}
-
-fn allow(o: &JsonMap<String, Value>, keys: &[&str], file: &str, field: &str) -> Result<()> {
-    match o.keys().find(|k| !keys.contains(&k.as_str())) {
-        Some(k) => Err(Error::input(
-            file,
-            format!("{field}.{k}"),
-            format!("unknown field (expected one of: {})", keys.join(", ")),
-        )),
-        None => Ok(()),
-    }
-}
-
-fn required<'a>(
-    o: &'a JsonMap<String, Value>,
-    key: &str,
-    file: &str,
-    field: &str,
-) -> Result<&'a Value> {
-    o.get(key)
-        .ok_or_else(|| Error::input(file, format!("{field}.{key}"), "missing required field"))
 }

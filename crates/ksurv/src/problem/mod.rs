@@ -11,7 +11,7 @@ pub mod builder;
 pub use crate::maps::files;
 mod hazards;
 pub mod json;
-mod strict;
+pub(crate) mod strict;
 
 pub use builder::ProblemBuilder;
 pub use files::{Disk, Files, NoFiles, Opened, Within};

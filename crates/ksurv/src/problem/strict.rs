@@ -126,7 +126,7 @@ pub(super) fn join(prefix: &str, key: &str) -> String {
     }
 }
 
-pub(super) fn object<'a>(
+pub(crate) fn object<'a>(
     v: &'a Value,
     file: &str,
     field: &str,
@@ -140,7 +140,7 @@ pub(super) fn object<'a>(
     })
 }
 
-pub(super) fn allow_keys(
+pub(crate) fn allow_keys(
     o: &JsonMap<String, Value>,
     allowed: &[&str],
     file: &str,
@@ -159,7 +159,7 @@ pub(super) fn allow_keys(
     Ok(())
 }
 
-pub(super) fn required<'a>(
+pub(crate) fn required<'a>(
     o: &'a JsonMap<String, Value>,
     key: &str,
     file: &str,
