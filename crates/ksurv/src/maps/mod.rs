@@ -19,7 +19,7 @@ pub mod vertex;
 pub use vertex::{Resolved, SnapError, Snapper, VertexRef};
 
 pub use crate::maps::files::open_input;
-pub(crate) use crate::maps::files::{open_path, IS_A_DIRECTORY};
+pub(crate) use crate::maps::files::open_path;
 
 use crate::graph::{Graph, VertexId};
 use crate::maps::files::{Files, NoFiles, Opened};
