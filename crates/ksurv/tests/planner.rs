@@ -14,15 +14,7 @@ use std::path::Path;
 
 fn random_instance(seed: u64) -> serde_json::Value {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (w, h) = (rng.random_range(3..=4usize), rng.random_range(3..=4usize));
-    let mut rows: Vec<Vec<char>> = vec![vec!['.'; w]; h];
-    for _ in 0..rng.random_range(0..=2) {
-        let (x, y) = (rng.random_range(0..w), rng.random_range(0..h));
-        if (x, y) != (0, 0) && (x, y) != (w - 1, h - 1) {
-            rows[y][x] = '@';
-        }
-    }
-    let rows: Vec<String> = rows.into_iter().map(|r| r.into_iter().collect()).collect();
+    let (rows, w, h) = common::tiny_grid(&mut rng);
     let n = rng.random_range(2..=3usize);
     let k = rng.random_range(1..=n);
     let traps = if rng.random_bool(0.5) {

@@ -128,3 +128,18 @@ pub fn padded_value(problem: &Problem, k: usize, mut paths: Vec<Vec<VertexId>>) 
     .unwrap()
     .survive_k(k)
 }
+
+/// A random grid of 3–4 × 3–4 cells with up to two obstacles, none on the corners `(0, 0)` and
+/// `(w − 1, h − 1)` where the tests put starts and goals: its rows, width and height.
+pub fn tiny_grid(rng: &mut impl rand::Rng) -> (Vec<String>, usize, usize) {
+    let (w, h) = (rng.random_range(3..=4usize), rng.random_range(3..=4usize));
+    let mut rows: Vec<Vec<char>> = vec![vec!['.'; w]; h];
+    for _ in 0..rng.random_range(0..=2) {
+        let (x, y) = (rng.random_range(0..w), rng.random_range(0..h));
+        if (x, y) != (0, 0) && (x, y) != (w - 1, h - 1) {
+            rows[y][x] = '@';
+        }
+    }
+    let rows = rows.into_iter().map(|r| r.into_iter().collect()).collect();
+    (rows, w, h)
+}
