@@ -1,4 +1,4 @@
-//! The paper's experiment (section VI, SPEC section 5) as a library, for `ksurv bench paper`.
+//! The paper's experiment (section VI) as a library, for `ksurv bench paper`.
 //!
 //! It exists so that the paper's Table I and Figure 6 can be recomputed with ksurv's own code in
 //! one call, and ksurv's default planner compared with the paper's method rows on the same

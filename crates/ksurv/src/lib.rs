@@ -23,23 +23,25 @@
 //! ```
 //!
 //! [`Problem::builder`] names vertices by id, grid cell, world coordinates or longitude and
-//! latitude ([`VertexRef`]); [`Problem::from_file`] reads the problem files of the SPEC. Every
+//! latitude ([`VertexRef`]); [`Problem::from_file`] reads problem files (`docs/FORMATS.md`). Every
 //! error is an [`Error`] that names its source and field.
 //!
 //! The crate reads like the paper: [`graph`] is the free space `G`, [`maps`] reads real map
 //! formats into it, [`traps`] holds the trap models `M` and their forbidden sets, [`eval`]
-//! computes the survivor distribution (exact, inclusion–exclusion, Monte Carlo), [`plan`] finds
-//! paths (the heuristic of Algorithm 1 and the complete search) and [`problem`] ties them
-//! together and parses the problem and paths files of the SPEC.
+//! computes the survivor distribution (exact: the subset transform, the window sweep or the
+//! lattice; inclusion–exclusion; Monte Carlo), [`plan`] finds paths (the heuristic of
+//! Algorithm 1 and the complete search), [`problem`] ties them together and parses the problem
+//! and paths files, and [`defend`] solves the reverse problem: placing hazards against a team.
 //!
 //! # Features
 //!
 //! * `osm` (default): OpenStreetMap maps.
-//! * `ros` (default): ROS `map_server` occupancy grids.
+//! * `ros` (default): ROS `map_server` occupancy grids, and PNG/PGM risk rasters (the `raster`
+//!   trap model).
 //! * `clap`: clap's `ValueEnum` for the planner's option enums, for command-line tools.
 //!
 //! Without them the crate reads MovingAI and inline grids and explicit graphs only, and pulls
-//! in no map-format dependency.
+//! in no map-format or image dependency.
 #![forbid(missing_docs)]
 #![forbid(unsafe_code)]
 // Index loops over parallel arrays (masks, signatures, slots) read more clearly than zips here.

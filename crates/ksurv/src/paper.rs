@@ -1,4 +1,4 @@
-//! The paper's experimental environment (section VI.A, SPEC section 5).
+//! The paper's experimental environment (section VI.A).
 //!
 //! A 50 × 50 4-connected grid with 80 axis-aligned rectangular obstacles, each with width and
 //! height uniform in `1..=5` and a uniform top-left cell (clipped at the border), start `(0, 0)`

@@ -1,5 +1,5 @@
 //! `ksurv demo`: the main job with no files needed. Plans 5 robots on the paper's environment
-//! (seed 1) for k = 1 and k = 2 and writes `demo-k{1,2}.{json,svg,png}`.
+//! (seed 1) for k = 1 and k = 2 and writes `demo-problem.json` and `demo-k{1,2}.{json,svg,png}`.
 
 use super::output::{self, say};
 use super::{pictures, plan};

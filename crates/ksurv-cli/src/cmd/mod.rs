@@ -1,4 +1,6 @@
-//! One file per subcommand, plus the shared problem loading of [`common`].
+//! One file per subcommand, plus what they share: problem loading ([`common`]), atomic output
+//! files and messages ([`output`]), pictures ([`pictures`]), progress lines ([`progress`]) and
+//! the trap flags ([`trap_flags`]).
 
 pub mod bench;
 pub mod common;

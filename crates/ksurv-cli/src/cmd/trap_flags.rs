@@ -1,5 +1,5 @@
-//! The trap flags of `ksurv plan` and `ksurv eval`: `--radius`, `--p`, `--lethality`, `--risk`
-//! and `--p-max`, written into the problem's `traps` (SPEC sections 3 and 6). Each flag applies
+//! The trap flags of `ksurv plan`: `--radius`, `--p`, `--lethality`, `--risk` and `--p-max`,
+//! written into the problem's `traps` (docs/FORMATS.md). Each flag applies
 //! to the model it names or is refused with the reason; none is dropped.
 
 use ksurv::Error;
