@@ -71,11 +71,13 @@ pub(crate) fn read_ros(
             "image",
             format!("cannot read `{}` ({file}): {source}", yaml.image),
         ),
-        Error::Input { file, message, .. } if message == crate::maps::files::IS_A_DIRECTORY => Error::input(
-            &label,
-            "image",
-            format!("`{}` ({file}) is not a file", yaml.image),
-        ),
+        Error::Input { file, message, .. } if message == crate::maps::files::IS_A_DIRECTORY => {
+            Error::input(
+                &label,
+                "image",
+                format!("`{}` ({file}) is not a file", yaml.image),
+            )
+        }
         other => other,
     })?;
     let image_label = image.label.clone();
