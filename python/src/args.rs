@@ -1,5 +1,6 @@
 //! Reading Python arguments: integers, vertices and numpy arrays, with ksurv's error messages
-//! (`ValueError("FILE: FIELD: what is wrong")`) instead of PyO3's `TypeError`/`OverflowError`.
+//! (`ValueError("FILE: FIELD: what is wrong")`) instead of PyO3's `TypeError`/`OverflowError`,
+//! and the options that several calls share (`k`, seeds, `time_limit`), read in one place.
 
 use crate::value_error;
 use ksurv::VertexRef;
@@ -73,6 +74,83 @@ pub fn opt_usize(
         Some(o) if !o.is_none() => usize_arg(o, file, field).map(Some),
         _ => Ok(None),
     }
+}
+
+/// Was an optional argument given (not left out, not `None`)?
+pub fn given(obj: Option<&Bound<'_, PyAny>>) -> bool {
+    obj.is_some_and(|x| !x.is_none())
+}
+
+/// An optional non-negative integer option of `plan`, `evaluate`, `sample`, `defend` or the
+/// pictures (named `<options>: FIELD`), or `default` when left out.
+pub fn uint_or(obj: Option<&Bound<'_, PyAny>>, field: &str, default: u64) -> PyResult<u64> {
+    match obj {
+        Some(o) if !o.is_none() => uint(o, OPTIONS, field),
+        _ => Ok(default),
+    }
+}
+
+/// An optional [`usize`] option (`<options>: FIELD`), or `default` when left out.
+pub fn usize_or(obj: Option<&Bound<'_, PyAny>>, field: &str, default: usize) -> PyResult<usize> {
+    Ok(opt_usize(obj, OPTIONS, field)?.unwrap_or(default))
+}
+
+/// A seed option (`seed`, `traps_seed`): a non-negative integer, 1 when left out.
+pub fn seed(obj: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<u64> {
+    uint_or(obj, field, 1)
+}
+
+/// A `k` option: the given `k` (its type checked here; its range by [`check_k`], where the
+/// call checks it), or `default` when left out.
+pub fn k_or(obj: Option<&Bound<'_, PyAny>>, default: usize) -> PyResult<usize> {
+    usize_or(obj, "k", default)
+}
+
+/// `k` within `1..=n`, as an option of `from_file`, `plan`, `evaluate` or `defend`.
+pub fn check_k(k: usize, n: usize) -> PyResult<()> {
+    if k < 1 || k > n {
+        return Err(value_error(
+            OPTIONS,
+            "k",
+            format!("k = {k} is outside 1..{n}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A time limit option in seconds (`time_limit`, `attacker_time_limit`), checked as the
+/// library checks one ([`ksurv::plan::time_limit`]).
+pub fn time_limit(obj: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<Option<f64>> {
+    let Some(t) = opt_float(obj, OPTIONS, field)? else {
+        return Ok(None);
+    };
+    ksurv::plan::time_limit(t, OPTIONS, field).map_err(crate::py_err)?;
+    Ok(Some(t))
+}
+
+/// A string option naming one of a library enum's values (`generate="penalty"`), parsed by
+/// its `FromStr`, or a `ValueError` with the library's words (`<options>: FIELD: ...`).
+pub fn name<T: std::str::FromStr>(s: &str, field: &str) -> PyResult<T>
+where
+    T::Err: std::fmt::Display,
+{
+    s.parse::<T>().map_err(|e| value_error(OPTIONS, field, e))
+}
+
+/// A string argument that must be one of `choices`: its index, or `FILE: FIELD: unknown WHAT
+/// `x` (expected one of: ...)`.
+pub fn choice(s: &str, file: &str, field: &str, what: &str, choices: &[&str]) -> PyResult<usize> {
+    choices.iter().position(|c| *c == s).ok_or_else(|| {
+        value_error(
+            file,
+            field,
+            format!(
+                "unknown {what} `{}` (expected one of: {})",
+                ksurv::error::excerpt(s),
+                choices.join(", ")
+            ),
+        )
+    })
 }
 
 /// A finite or infinite float (ints accepted), or a `ValueError`.

@@ -19,6 +19,15 @@ pub(crate) fn profile(
     obj: &Bound<'_, PyAny>,
     label: &str,
 ) -> PyResult<ksurv::traps::hazard::Profile> {
+    profile_at(obj, label, "traps.lethality")
+}
+
+/// A lethality profile from a dict, its errors named `label: field...`.
+pub(crate) fn profile_at(
+    obj: &Bound<'_, PyAny>,
+    label: &str,
+    field: &str,
+) -> PyResult<ksurv::traps::hazard::Profile> {
     let text: String = obj
         .py()
         .import("json")?
@@ -26,7 +35,7 @@ pub(crate) fn profile(
         .map_err(|_| {
             value_error(
                 label,
-                "traps.lethality",
+                field,
                 format!(
                     "must be a dict such as {{\"profile\": \"linear\", \"radius\": 4}}, got {}",
                     args::repr(obj)
@@ -34,9 +43,9 @@ pub(crate) fn profile(
             )
         })?
         .extract()?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| value_error(label, "traps.lethality", e.to_string()))?;
-    ksurv::problem::parse_profile(&value, label, "traps.lethality").map_err(py_err)
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| value_error(label, field, e.to_string()))?;
+    ksurv::problem::parse_profile(&value, label, field).map_err(py_err)
 }
 
 /// A risk map's values (row-major) and width, from a 2-D float array.

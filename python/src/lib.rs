@@ -1,12 +1,19 @@
 //! The `ksurv` Python module: ksurv's library API for Python, with numpy arrays in and out.
 //!
-//! * [`problem`]: `ksurv.Problem` (`from_file`, `grid`, `graph`).
+//! * [`problem`]: `ksurv.Problem`, its constructors (`from_file`, `grid`, `graph`,
+//!   `from_networkx`, `from_rustworkx`) and accessors.
 //! * [`plan`]: `Problem.plan` and `ksurv.Plan` (figures, paths, JSON, pictures).
 //! * [`evaluate`]: `ksurv.evaluate`, `Problem.evaluate` and `ksurv.Evaluation`.
+//! * [`sample`]: `Problem.sample`, one realisation of the traps.
+//! * [`defend`]: `Problem.defend` and `ksurv.Defence`, the reverse problem.
+//! * [`args`]: the Python arguments and the options several calls share.
 //! * [`inputs`]: the arrays and dicts of `Problem.grid` and `Problem.graph`.
-//! * [`interrupt`]: Ctrl-C during a plan or an evaluation.
-//! * [`networks`]: `Problem.from_networkx` and `Problem.from_rustworkx`.
-//! * [`pickle`]: `Problem`, `Plan` and `Evaluation` as values (pickling, copies).
+//! * [`networks`]: the graphs of networkx and rustworkx.
+//! * [`interrupt`]: the worker thread of long calls, and Ctrl-C during them.
+//! * [`pickle`]: `Problem`, `Plan`, `Evaluation` and `Defence` as values (pickling, copies).
+//!
+//! The classes' methods are spread over these modules (PyO3's `multiple-pymethods`), each next
+//! to what it calls.
 //!
 //! Errors: a [`ksurv::Error`] becomes `ValueError` with the message the CLI prints after
 //! `error: `; a file that does not exist becomes `FileNotFoundError` (other I/O failures
@@ -15,6 +22,7 @@
 #![forbid(unsafe_code)]
 
 mod args;
+mod defend;
 mod evaluate;
 mod inputs;
 mod interrupt;
@@ -22,6 +30,7 @@ mod networks;
 mod pickle;
 mod plan;
 mod problem;
+mod sample;
 
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyValueError};
 use pyo3::prelude::*;
@@ -66,20 +75,23 @@ pub(crate) fn value_error(file: &str, field: &str, message: impl std::fmt::Displ
 /// :meth:`Problem.graph` (an explicit graph), :meth:`Problem.from_networkx` or
 /// :meth:`Problem.from_rustworkx` (a graph of those libraries), or :meth:`Problem.from_file` (a
 /// problem file of the ``ksurv`` command line). Results are :class:`Plan` and
-/// :class:`Evaluation` objects; :meth:`Problem.sample` draws one realisation of the traps.
+/// :class:`Evaluation` objects; :meth:`Problem.sample` draws one realisation of the traps, and
+/// :meth:`Problem.defend` solves the reverse problem (where to place hazards against the team),
+/// giving a :class:`Defence`.
 ///
 /// Errors: bad input raises ``ValueError`` with the message ``ksurv`` (the command line) prints
 /// after ``error:``, of the form ``SOURCE: FIELD: what is wrong``. Problems built in code are
-/// ``<code>`` (or their ``label``); options of ``plan`` and ``evaluate`` are ``<options>``,
+/// ``<code>`` (or their ``label``); options of ``plan``, ``evaluate`` and ``defend`` are ``<options>``,
 /// named by their Python argument; paths given to ``evaluate`` are ``<paths>``. A problem or map
 /// file that does not exist raises ``FileNotFoundError`` (other unreadable files ``OSError``),
 /// with that message as the exception's only argument. A string option that is not a string
 /// raises ``TypeError``.
 ///
-/// Planning, evaluating, sampling, loading and rendering release the GIL, so threads run them in
-/// parallel; Ctrl-C (``KeyboardInterrupt``) interrupts a plan or an evaluation at once. ``Problem``, ``Plan`` and
-/// ``Evaluation`` are values: they pickle and copy (so they travel to ``multiprocessing``
-/// workers) and come back with the same figures.
+/// Planning, defending, evaluating, sampling, loading and rendering release the GIL, so threads
+/// run them in parallel; Ctrl-C (``KeyboardInterrupt``) interrupts a plan, a defence, an
+/// evaluation, a sample or a load at once. ``Problem``, ``Plan``, ``Evaluation`` and ``Defence``
+/// are values: they pickle and copy (so they travel to ``multiprocessing`` workers), come back
+/// with the same figures, and compare equal to their originals.
 ///
 /// Examples
 /// --------
@@ -99,6 +111,7 @@ fn ksurv_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<problem::Problem>()?;
     m.add_class::<plan::Plan>()?;
     m.add_class::<evaluate::Evaluation>()?;
+    m.add_class::<defend::Defence>()?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(pickle::_restore, m)?)?;
     Ok(())

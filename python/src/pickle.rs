@@ -1,18 +1,21 @@
 //! Pickling: `Problem`, `Plan` and `Evaluation` are values that travel to other processes
 //! (`multiprocessing`, `concurrent.futures.ProcessPoolExecutor`, joblib).
 //!
-//! A `Problem` keeps its *recipe*: the constructor it came from (`from_file`, `grid`, `graph`)
-//! with deep copies of its arguments, and pickles as that call (a problem file by its absolute path,
-//! which the other process must be able to read). A `Plan` or `Evaluation` pickles as its
-//! problem, its paths and its report's JSON, and is rebuilt from them by [`_restore`] with the
-//! same figures, bit for bit.
+//! A `Problem` keeps its *recipe*: the constructor it came from (`from_file`, `grid`, `graph`,
+//! `from_networkx`, `from_rustworkx`) with deep copies of its arguments, and pickles as that
+//! call (a problem file by its absolute path, which the other process must be able to read); a
+//! defended problem pickles as its undefended problem, the sites and the hazard
+//! (`Problem._defended`). A `Plan`, `Evaluation` or `Defence` pickles as its problem, its paths
+//! and its report's JSON, and is rebuilt from them by [`_restore`] with the same figures, bit for
+//! bit.
 
+use crate::defend::Defence;
 use crate::evaluate::Evaluation;
 use crate::plan::Plan;
 use crate::problem::Problem;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 
 /// A recipe: `(constructor name, args, kwargs)`, the arguments deep-copied.
 pub fn recipe<'py>(
@@ -56,40 +59,23 @@ pub fn reduce_problem<'py>(py: Python<'py>, problem: &Problem) -> PyResult<Bound
     Ok((partial, args).into_pyobject(py)?.into_any())
 }
 
-/// The problem of a plan or evaluation, as a `Problem` object again.
-fn problem_object<'py>(
-    py: Python<'py>,
-    inner: &std::sync::Arc<ksurv::Problem>,
-    recipe: &Option<Py<PyAny>>,
-    labels: &Option<Py<PyList>>,
-) -> PyResult<Bound<'py, Problem>> {
-    Bound::new(
-        py,
-        Problem {
-            inner: inner.clone(),
-            recipe: recipe.as_ref().map(|r| r.clone_ref(py)),
-            labels: labels.as_ref().map(|l| l.clone_ref(py)),
-        },
-    )
-}
-
-/// `Plan.__reduce__` / `Evaluation.__reduce__`: `ksurv._restore(kind, problem, paths, json)`.
+/// `Plan.__reduce__`, `Evaluation.__reduce__`, `Defence.__reduce__`: `ksurv._restore(kind,
+/// problem, paths, json)`.
 pub fn reduce_result<'py>(
     py: Python<'py>,
     kind: &str,
-    inner: &std::sync::Arc<ksurv::Problem>,
-    recipe: &Option<Py<PyAny>>,
-    labels: &Option<Py<PyList>>,
+    problem: &Py<Problem>,
     paths: &[Vec<u32>],
-    report: &ksurv::report::Report,
+    json: String,
 ) -> PyResult<Bound<'py, PyAny>> {
     let restore = py.import("ksurv")?.getattr("_restore")?;
-    let problem = problem_object(py, inner, recipe, labels)?;
-    let args = (kind, problem, paths.to_vec(), report.to_json());
+    let args = (kind, problem.clone_ref(py), paths.to_vec(), json);
     Ok((restore, args).into_pyobject(py)?.into_any())
 }
 
-/// Rebuilds a pickled `Plan` or `Evaluation` (`kind` `"plan"` or `"evaluation"`).
+/// Rebuilds a pickled `Plan`, `Evaluation` or `Defence` (`kind` `"plan"`, `"evaluation"` or
+/// `"defence"`; for a defence, `problem` is the defended problem and `report` the defence's
+/// JSON).
 #[pyfunction]
 pub fn _restore(
     py: Python<'_>,
@@ -98,36 +84,33 @@ pub fn _restore(
     paths: Vec<Vec<u32>>,
     report: &str,
 ) -> PyResult<Py<PyAny>> {
-    let report: ksurv::report::Report = serde_json::from_str(report)
-        .map_err(|e| PyValueError::new_err(format!("<pickle>: report: {e}")))?;
-    let p = problem.get();
-    let (inner, recipe) = (p.inner.clone(), p.recipe.as_ref().map(|r| r.clone_ref(py)));
-    let labels = p.labels.as_ref().map(|l| l.clone_ref(py));
+    let bad = |e: serde_json::Error| PyValueError::new_err(format!("<pickle>: report: {e}"));
+    let problem = problem.clone().unbind();
     match kind {
         "plan" => Ok(Py::new(
             py,
             Plan {
-                problem: inner,
-                recipe,
-                labels,
+                problem,
                 paths,
-                report,
+                report: serde_json::from_str(report).map_err(bad)?,
             },
         )?
         .into_any()),
         "evaluation" => Ok(Py::new(
             py,
             Evaluation {
-                problem: inner,
-                recipe,
-                labels,
+                problem,
                 paths,
-                report,
+                report: serde_json::from_str(report).map_err(bad)?,
             },
         )?
         .into_any()),
+        "defence" => {
+            let report = serde_json::from_str(report).map_err(bad)?;
+            Ok(Py::new(py, Defence::new(py, problem, paths, report)?)?.into_any())
+        }
         other => Err(PyValueError::new_err(format!(
-            "<pickle>: kind: `{}` is neither plan nor evaluation",
+            "<pickle>: kind: `{}` is neither plan, evaluation nor defence",
             ksurv::error::excerpt(other)
         ))),
     }

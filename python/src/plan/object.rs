@@ -1,175 +1,21 @@
-//! `Problem.plan` and `ksurv.Plan`: the heuristic planner or the complete search, with the
-//! report `ksurv plan` writes, both from the library's one code path
-//! ([`ksurv::plan::plan_report`]).
+//! `ksurv.Plan`: one path per robot with the report `ksurv plan` writes, its figures, JSON and
+//! pictures.
 
-use crate::args::{self, OPTIONS};
-use crate::evaluate::paths_arrays;
-use crate::{py_err, py_err_at, value_error};
-use ksurv::plan::generate::Generator;
-use ksurv::plan::heuristic::{HeuristicOptions, DEFAULT_MAX_ROUTES};
-use ksurv::plan::improve::{Mode, DEFAULT_WINDOW};
-use ksurv::plan::names::DEFAULT_PENALTY_FACTOR;
-use ksurv::plan::select::Selector;
-use ksurv::plan::{Planned, Planner};
+use super::without_timings;
+use crate::args;
+use crate::evaluate::paths::paths_arrays;
+use crate::problem::Problem;
+use crate::py_err;
 use ksurv::report::Report;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::time::Duration;
-
-/// The options of `Problem.plan` as Python gave them.
-pub struct RawOptions<'a, 'py> {
-    pub k: Option<&'a Bound<'py, PyAny>>,
-    pub seed: Option<&'a Bound<'py, PyAny>>,
-    pub candidates: Option<&'a Bound<'py, PyAny>>,
-    pub local_maxima: Option<&'a Bound<'py, PyAny>>,
-    pub generate: &'a str,
-    pub select: &'a str,
-    pub improve: &'a str,
-    pub method: &'a str,
-    pub time_limit: Option<&'a Bound<'py, PyAny>>,
-    pub penalty_factor: Option<&'a Bound<'py, PyAny>>,
-    pub window: Option<&'a Bound<'py, PyAny>>,
-    pub max_routes: Option<&'a Bound<'py, PyAny>>,
-    pub node_limit: Option<&'a Bound<'py, PyAny>>,
-}
-
-/// A checked plan request.
-pub struct Request {
-    k: usize,
-    opts: HeuristicOptions,
-    exact: bool,
-    node_limit: Option<u64>,
-}
-
-fn name<T: std::str::FromStr>(s: &str, field: &str) -> PyResult<T>
-where
-    T::Err: std::fmt::Display,
-{
-    s.parse::<T>().map_err(|e| value_error(OPTIONS, field, e))
-}
-
-/// `time_limit` in seconds, checked as `ksurv plan --time-limit` ([`ksurv::plan::time_limit`]).
-pub fn time_limit(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
-    let Some(t) = args::opt_float(obj, OPTIONS, "time_limit")? else {
-        return Ok(None);
-    };
-    ksurv::plan::time_limit(t, OPTIONS, "time_limit").map_err(value_error_of)?;
-    Ok(Some(t))
-}
-
-impl Request {
-    /// Checks the options; the library checks the rest ([`HeuristicOptions::validate`]).
-    pub fn parse(problem: &ksurv::Problem, o: RawOptions<'_, '_>) -> PyResult<Request> {
-        let k = match args::opt_usize(o.k, OPTIONS, "k")? {
-            Some(k) => {
-                crate::problem::check_k(k, problem.n())?;
-                k
-            }
-            None => problem.k,
-        };
-        let exact = match o.method {
-            "heuristic" => false,
-            "exact" => true,
-            m => {
-                return Err(value_error(
-                    OPTIONS,
-                    "method",
-                    format!(
-                        "unknown method `{}` (expected one of: heuristic, exact)",
-                        ksurv::error::excerpt(m)
-                    ),
-                ))
-            }
-        };
-        let mut generate: Generator = name(o.generate, "generate")?;
-        if let Generator::Penalty { factor } = &mut generate {
-            *factor = args::opt_float(o.penalty_factor, OPTIONS, "penalty_factor")?
-                .unwrap_or(DEFAULT_PENALTY_FACTOR);
-        }
-        let node_limit = match o.node_limit {
-            Some(n) if !n.is_none() => Some(args::uint(n, OPTIONS, "node_limit")?),
-            _ => None,
-        };
-        let time_limit_s = time_limit(o.time_limit)?;
-        let seed = match o.seed {
-            Some(s) if !s.is_none() => args::uint(s, OPTIONS, "seed")?,
-            _ => 1,
-        };
-        let opts = HeuristicOptions {
-            generate,
-            select: name::<Selector>(o.select, "select")?,
-            candidates: args::opt_usize(o.candidates, OPTIONS, "candidates")?.unwrap_or(100),
-            local_maxima: args::opt_usize(o.local_maxima, OPTIONS, "local_maxima")?.unwrap_or(3),
-            improve: name::<Mode>(o.improve, "improve")?,
-            seed,
-            window: args::opt_usize(o.window, OPTIONS, "window")?.unwrap_or(DEFAULT_WINDOW),
-            max_routes: args::opt_usize(o.max_routes, OPTIONS, "max_routes")?
-                .unwrap_or(DEFAULT_MAX_ROUTES),
-            time_limit: time_limit_s.map(Duration::from_secs_f64),
-        };
-        opts.validate().map_err(value_error_of)?;
-        Ok(Request {
-            k,
-            opts,
-            exact,
-            node_limit,
-        })
-    }
-}
-
-fn value_error_of(e: ksurv::Error) -> PyErr {
-    pyo3::exceptions::PyValueError::new_err(e.to_string())
-}
-
-/// Plans without the GIL, on a worker thread; a signal handler's exception (Ctrl-C:
-/// `KeyboardInterrupt`) is raised within about 50 ms, and the plan stops at its next progress
-/// report ([`crate::interrupt`]).
-pub fn run(py: Python<'_>, problem: &Arc<ksurv::Problem>, r: Request) -> PyResult<Plan> {
-    let p: &ksurv::Problem = problem;
-    let planner = if r.exact {
-        Planner::Exact {
-            node_limit: r.node_limit,
-        }
-    } else {
-        Planner::Heuristic
-    };
-    let (shared, k, opts) = (problem.clone(), r.k, r.opts);
-    let result = crate::interrupt::run(py, move |sink| {
-        ksurv::plan::plan_report(&shared, k, planner, &opts, sink)
-    })?;
-    let Planned { paths, report } = result.map_err(|e| py_err_at(e, &p.file, "robots"))?;
-    Ok(Plan {
-        problem: problem.clone(),
-        recipe: None,
-        labels: None,
-        paths,
-        report,
-    })
-}
-
-/// A report without the phases' wall-clock `ms`, the only part that differs between two runs of
-/// the same plan: what `==` compares.
-pub(crate) fn without_timings(report: &Report) -> Report {
-    let mut r = report.clone();
-    if let Some(phases) = &mut r.phases {
-        phases.iter_mut().for_each(|p| p.ms = 0.0);
-    }
-    r
-}
-
-/// `json.loads(text)`: a report as Python dicts and lists.
-pub(crate) fn to_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyAny>> {
-    py.import("json")?
-        .call_method1("loads", (report.to_json(),))
-}
 
 /// One path per robot, its survivor distribution and the planner's report.
 ///
 /// Made by :meth:`Problem.plan`; the class has no public constructor. A plan is a value: it
-/// pickles and copies, and compares with ``==`` (the same ``Problem`` object, the same paths
-/// and figures, the phases' timings aside).
+/// pickles and copies, and compares with ``==`` (equal problems, the same paths and figures,
+/// the phases' timings aside).
 ///
 /// Examples
 /// --------
@@ -184,13 +30,17 @@ pub(crate) fn to_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'
 /// [0.4937, 0.3315, 0.1748]
 #[pyclass(frozen, module = "ksurv")]
 pub struct Plan {
-    pub(crate) problem: Arc<ksurv::Problem>,
-    /// The problem's recipe, for pickling ([`crate::pickle`]).
-    pub(crate) recipe: Option<Py<PyAny>>,
-    /// The problem's node labels ([`crate::networks`]).
-    pub(crate) labels: Option<Py<pyo3::types::PyList>>,
+    /// The problem planned (its node labels name [`Plan::node_paths`]; it pickles with the
+    /// plan).
+    pub(crate) problem: Py<Problem>,
     pub(crate) paths: Vec<Vec<u32>>,
     pub(crate) report: Report,
+}
+
+impl Plan {
+    fn inner(&self) -> &ksurv::Problem {
+        &self.problem.get().inner
+    }
 }
 
 /// The SVG of a problem and its paths, as `ksurv plan --svg` draws it.
@@ -215,10 +65,7 @@ fn write(path: &std::path::Path, bytes: &[u8]) -> PyResult<()> {
 }
 
 fn traps_seed(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
-    match obj {
-        Some(s) if !s.is_none() => args::uint(s, OPTIONS, "traps_seed"),
-        _ => Ok(1),
-    }
+    args::seed(obj, "traps_seed")
 }
 
 #[pymethods]
@@ -240,7 +87,7 @@ impl Plan {
     /// (int64) on grid maps, map coordinates (float64; ``[lon, lat]`` on OSM maps) otherwise.
     #[getter]
     fn paths<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyAny>> {
-        paths_arrays(py, &self.problem, &self.paths)
+        paths_arrays(py, self.inner(), &self.paths)
     }
 
     /// list of list of int: Each robot's path as vertex ids.
@@ -254,7 +101,14 @@ impl Plan {
     /// problems.
     #[getter]
     fn node_paths<'py>(&self, py: Python<'py>) -> PyResult<Vec<Vec<Bound<'py, PyAny>>>> {
-        crate::networks::node_paths(py, &self.labels, &self.paths)
+        crate::networks::node_paths(py, &self.problem.get().labels, &self.paths)
+    }
+
+    /// Problem: The problem the plan was made for (for a defence's plan, the defended
+    /// problem).
+    #[getter]
+    fn problem(&self, py: Python<'_>) -> Py<Problem> {
+        self.problem.clone_ref(py)
     }
 
     /// list of list of (float, float): Each path in map notation, as the JSON's ``coords``
@@ -376,10 +230,8 @@ impl Plan {
             py,
             "plan",
             &self.problem,
-            &self.recipe,
-            &self.labels,
             &self.paths,
-            &self.report,
+            self.report.to_json(),
         )
     }
 
@@ -409,15 +261,15 @@ impl Plan {
     /// (1, 2, 'heuristic')
     #[pyo3(text_signature = "($self)")]
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_dict(py, &self.report)
+        super::json_value(py, &self.report.to_json())
     }
 
-    /// Plans of the same ``Problem`` object are equal when their paths and figures are (the
-    /// phases' timings aside): ``p.plan() == p.plan()``.
-    fn __eq__(&self, other: &Plan) -> bool {
-        Arc::ptr_eq(&self.problem, &other.problem)
-            && self.paths == other.paths
+    /// Plans of equal problems are equal when their paths and figures are (the phases'
+    /// timings aside): ``p.plan() == p.plan()``, and a pickled plan equals its original.
+    fn __eq__(&self, py: Python<'_>, other: &Plan) -> PyResult<bool> {
+        Ok(self.paths == other.paths
             && without_timings(&self.report) == without_timings(&other.report)
+            && self.problem.get().same(py, other.problem.get())?)
     }
 
     /// The plan's picture as SVG text, as ``ksurv plan --svg`` draws it.
@@ -450,7 +302,7 @@ impl Plan {
     #[pyo3(signature = (traps_seed=None), text_signature = "($self, traps_seed=1)")]
     fn svg(&self, py: Python<'_>, traps_seed: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         let seed = self::traps_seed(traps_seed)?;
-        Ok(py.detach(|| svg(&self.problem, &self.paths, &self.report, seed)))
+        Ok(py.detach(|| svg(self.inner(), &self.paths, &self.report, seed)))
     }
 
     /// Writes the plan's picture as SVG, as ``ksurv plan --svg PATH`` (the same bytes).
@@ -494,7 +346,7 @@ impl Plan {
     ) -> PyResult<()> {
         let seed = self::traps_seed(traps_seed)?;
         py.detach(|| {
-            let text = svg(&self.problem, &self.paths, &self.report, seed);
+            let text = svg(self.inner(), &self.paths, &self.report, seed);
             write(&path, text.as_bytes())
         })
     }
@@ -540,7 +392,7 @@ impl Plan {
         let seed = self::traps_seed(traps_seed)?;
         let png = py
             .detach(|| {
-                ksurv_render::svg_to_png(&svg(&self.problem, &self.paths, &self.report, seed))
+                ksurv_render::svg_to_png(&svg(self.inner(), &self.paths, &self.report, seed))
             })
             .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("rendering PNG: {e}")))?;
         match path {
@@ -573,7 +425,7 @@ impl Plan {
     /// True
     #[pyo3(text_signature = "($self)")]
     fn _repr_svg_(&self, py: Python<'_>) -> String {
-        py.detach(|| svg(&self.problem, &self.paths, &self.report, 1))
+        py.detach(|| svg(self.inner(), &self.paths, &self.report, 1))
     }
 
     /// Evaluates the plan's paths again, for example by Monte Carlo or for another ``k``.
@@ -631,23 +483,10 @@ impl Plan {
         seed: Option<&Bound<'_, PyAny>>,
         return_samples: bool,
     ) -> PyResult<Py<PyAny>> {
-        let k = match args::opt_usize(k, OPTIONS, "k")? {
-            Some(k) => k,
-            None => self.report.k,
-        };
-        let (mut ev, counts) = crate::evaluate::run_ids(
-            py,
-            &self.problem,
-            self.paths.clone(),
-            k,
-            method,
-            samples,
-            seed,
-            return_samples,
-        )?;
-        ev.recipe = self.recipe.as_ref().map(|r| r.clone_ref(py));
-        ev.labels = self.labels.as_ref().map(|l| l.clone_ref(py));
-        crate::evaluate::wrap(py, ev, counts)
+        let k = args::k_or(k, self.report.k)?;
+        let options = crate::evaluate::Options::parse(method, samples, seed, return_samples)?;
+        let paths = self.paths.clone();
+        crate::evaluate::run(py, self.problem.bind(py), paths, k, options)
     }
 
     fn __repr__(&self) -> String {
