@@ -16,7 +16,13 @@ them in parallel); Ctrl-C (``KeyboardInterrupt``) interrupts a plan or an evalua
 ``multiprocessing`` and ``ProcessPoolExecutor`` workers) and come back with the same figures. A
 problem pickles as the call that made it, with copies of its arrays; one read from a file
 pickles as that file's absolute path, which the other process must be able to read. Plans and
-evaluations compare with ``==`` (the same ``Problem`` object, the same paths and figures).
+evaluations compare with ``==`` (equal problems, the same paths and figures), so a pickled plan
+equals its original. Problems compare by value (map, traps, robots, ``k``, defence block and node
+labels; their labels aside) and hash consistently.
+
+``Problem.defend`` solves the reverse problem of ``ksurv defend``: where to place at most
+``budget`` hazards so that the team's best Survive_k is as low as possible; its ``Defence`` holds
+the JSON ``ksurv defend`` prints, the defended problem and the attacker's plan on it.
 """
 
 import os
@@ -39,7 +45,7 @@ from typing import (
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["__version__", "Problem", "Plan", "Evaluation", "evaluate", "_restore"]
+__all__ = ["__version__", "Problem", "Plan", "Evaluation", "Defence", "evaluate", "_restore"]
 
 __version__: str
 
@@ -49,6 +55,7 @@ _Path = Union[Sequence[int], Sequence[Sequence[float]], npt.ArrayLike]
 _Counts = npt.NDArray[np.unsignedinteger[Any]]
 _Generate = str  # "penalty" | "random-tree" | "k-shortest"
 _Select = str  # "first-n" | "random" | "remote-clique" | "remote-edge" | "remote-pseudoforest" | "survivability"
+_Search = str  # "auto" | "greedy" | "double-oracle" | "exhaustive"
 
 @final
 class Problem:
@@ -192,6 +199,31 @@ class Problem:
         """Each robot's ``(start, goal)`` vertex ids."""
     def path(self, vertices: _Path) -> List[int]:
         """A path given by cells, points or ids, as vertex ids."""
+    def __eq__(self, value: object, /) -> bool:
+        """The same map, traps, robots, k, defence block and node labels (labels aside)."""
+    def __hash__(self) -> int: ...
+    def __copy__(self) -> "Problem": ...
+    def __deepcopy__(self, memo: Any, /) -> "Problem": ...
+    def defend(
+        self,
+        budget: Optional[int] = None,
+        sites: Union[str, Sequence[_Vertex], npt.ArrayLike, None] = None,
+        p: Optional[float] = None,
+        lethality: Optional[Dict[str, Any]] = None,
+        *,
+        k: Optional[int] = None,
+        seed: int = 1,
+        time_limit: Optional[float] = None,
+        attacker_time_limit: Optional[float] = None,
+        node_limit: Optional[int] = None,
+        replan: int = 4,
+        search: _Search = "auto",
+    ) -> "Defence":
+        """Places at most ``budget`` hazards (presence ``p``, profile ``lethality``) at
+        ``sites`` (``"all"`` or vertices) so that the attacker's best Survive_k is as low as
+        possible, as ``ksurv defend`` does; the problem file's ``defence`` block gives the
+        fields left out. The attacker is ``Problem.plan(seed=seed)`` on the defended problem.
+        """
     def plan(
         self,
         k: Optional[int] = None,
@@ -303,7 +335,10 @@ class Plan:
     def to_dict(self) -> Dict[str, Any]:
         """``json.loads(to_json())``."""
     def __eq__(self, value: object, /) -> bool:
-        """Plans of the same ``Problem`` object with the same paths and figures (timings aside)."""
+        """Plans of equal problems with the same paths and figures (timings aside)."""
+    @property
+    def problem(self) -> Problem:
+        """The problem planned (for a defence's plan, the defended problem)."""
     def svg(self, traps_seed: int = 1) -> str:
         """The picture of ``ksurv plan --svg`` as text."""
     def render_svg(self, path: _PathLike, traps_seed: int = 1) -> None:
@@ -373,7 +408,55 @@ class Evaluation:
     def to_dict(self) -> Dict[str, Any]:
         """``json.loads(to_json())``."""
     def __eq__(self, value: object, /) -> bool:
-        """Evaluations of the same ``Problem`` object with the same paths and figures."""
+        """Evaluations of equal problems with the same paths and figures."""
+    @property
+    def problem(self) -> Problem:
+        """The problem of the paths."""
+
+@final
+class Defence:
+    """The result of ``Problem.defend``: the chosen sites, the defended problem and the
+    attacker's plan on it, with the JSON ``ksurv defend`` prints."""
+
+    @property
+    def budget(self) -> int:
+        """The budget asked for."""
+    @property
+    def sites(self) -> List[Any]:
+        """The chosen sites in the map's notation, ascending by vertex id."""
+    @property
+    def vertices(self) -> List[int]:
+        """The chosen sites as vertex ids."""
+    @property
+    def attacker_survivability(self) -> float:
+        """The attacker's Survive_k against the defence."""
+    @property
+    def attacker_upper_bound(self) -> Optional[float]:
+        """The complete search's proven bound on the attacker's optimum, or ``None``."""
+    @property
+    def undefended_survivability(self) -> float:
+        """The attacker's Survive_k without the defence."""
+    @property
+    def optimal(self) -> bool:
+        """Are the placement and the attacker's answer both proven optimal?"""
+    @property
+    def stopped_early(self) -> bool:
+        """Did ``time_limit`` cut the search short?"""
+    @property
+    def baselines(self) -> Dict[str, Dict[str, Any]]:
+        """``{"random", "shortest-path", "plan-routes"}``, judged by the same attacker."""
+    @property
+    def problem(self) -> Problem:
+        """The defended problem."""
+    @property
+    def plan(self) -> Plan:
+        """The attacker's plan on the defended problem."""
+    def to_json(self) -> str:
+        """The defence as ``ksurv defend`` prints it (only the phases' ``ms`` differ)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """``json.loads(to_json())``."""
+    def __eq__(self, value: object, /) -> bool:
+        """Equal defended problems, attacker paths and figures (timings aside)."""
 
 @overload
 def evaluate(
@@ -413,4 +496,5 @@ def evaluate(
     10^8 samples."""
 
 def _restore(kind: str, problem: Problem, paths: List[List[int]], report: str) -> Any:
-    """Rebuilds a pickled ``Plan`` or ``Evaluation`` (``kind`` ``"plan"`` or ``"evaluation"``)."""
+    """Rebuilds a pickled ``Plan``, ``Evaluation`` or ``Defence`` (``kind`` ``"plan"``,
+    ``"evaluation"`` or ``"defence"``)."""

@@ -18,7 +18,7 @@ import ksurv
 
 HERE = pathlib.Path(__file__).resolve().parent
 PACKAGE = HERE.parent
-CLASSES = [ksurv.Problem, ksurv.Plan, ksurv.Evaluation]
+CLASSES = [ksurv.Problem, ksurv.Plan, ksurv.Evaluation, ksurv.Defence]
 
 # Every public callable and its signature as `inspect.signature` shows it (from
 # `__text_signature__`): the defaults are the real ones (a `None` default is one whose
@@ -34,6 +34,7 @@ SIGNATURES = {
     "Problem.plan": "(self, /, k=None, seed=1, candidates=100, local_maxima=3, generate='penalty', select='first-n', improve='joint', method='heuristic', time_limit=None, *, penalty_factor=2.0, window=24, max_routes=12, node_limit=None)",
     "Problem.evaluate": "(self, /, paths, k=None, method='exact', samples=None, seed=None, *, return_samples=False)",
     "Problem.sample": "(self, /, paths, seed=1)",
+    "Problem.defend": "(self, /, budget=None, sites=None, p=None, lethality=None, *, k=None, seed=1, time_limit=None, attacker_time_limit=None, node_limit=None, replan=4, search='auto')",
     "Plan.to_json": "(self, /)",
     "Plan.to_dict": "(self, /)",
     "Plan.svg": "(self, /, traps_seed=1)",
@@ -43,6 +44,8 @@ SIGNATURES = {
     "Plan.evaluate": "(self, /, k=None, method='exact', samples=None, seed=None, *, return_samples=False)",
     "Evaluation.to_json": "(self, /)",
     "Evaluation.to_dict": "(self, /)",
+    "Defence.to_json": "(self, /)",
+    "Defence.to_dict": "(self, /)",
 }
 
 

@@ -132,3 +132,39 @@ def test_inclusion_exclusion_refuses_many_paths():
     paths = [[0, 1, 2]] * 30
     with pytest.raises(ValueError, match=r"^<paths>: paths: "):
         ksurv.evaluate(problem, paths, method="inclusion-exclusion")
+
+
+def test_ctrl_c_interrupts_a_long_exact_evaluation():
+    # 22 distinct paths across an open 50 x 50 grid: the exact window sweep runs for seconds
+    # (about 10 s on a busy 2-core machine). A SIGINT 1 s into it raises KeyboardInterrupt
+    # within 0.5 s. (The exact evaluators have no stop check: the evaluation finishes on its
+    # worker thread in the background, its result dropped.)
+    import _thread
+    import threading
+    import time
+
+    width = 50
+    occ = np.zeros((width, width), dtype=bool)
+
+    def path(row):
+        return ([(0, y) for y in range(row + 1)] + [(x, row) for x in range(1, width)]
+                + [(width - 1, y) for y in range(row + 1, width)])
+
+    problem = ksurv.Problem.grid(occ, (0, 0), (width - 1, width - 1), robots=22, radius=2, p=0.01)
+    paths = [path(2 * i) for i in range(22)]
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        problem.evaluate(paths)
+    elapsed = time.monotonic() - start
+    timer.join()
+    assert elapsed < 1.5, f"raised {elapsed - 1.0:.2f} s after the interrupt"
+    # Let the evaluation end in the background before the next tests (which measure the
+    # process's CPU time after their own interrupts).
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        cpu = time.process_time()
+        time.sleep(0.5)
+        if time.process_time() - cpu < 0.1:
+            break

@@ -70,3 +70,45 @@ def test_a_process_pool_sweep_equals_the_loop():
     with ProcessPoolExecutor(max_workers=2) as pool:
         pooled = [without_timings(t) for t in pool.map(plan_with, [(problem, s) for s in seeds])]
     assert pooled == loop
+
+
+@pytest.mark.parametrize("problem", problems(), ids=["file", "grid", "graph"])
+def test_unpickled_values_equal_their_originals(problem):
+    back = pickle.loads(pickle.dumps(problem))
+    assert back == problem and hash(back) == hash(problem)
+    assert copy.deepcopy(problem) is problem and copy.copy(problem) is problem
+    plan = problem.plan(candidates=10)
+    assert pickle.loads(pickle.dumps(plan)) == plan
+    assert copy.deepcopy(plan) == plan
+    ev = plan.evaluate()
+    assert pickle.loads(pickle.dumps(ev)) == ev
+    # A plan of the unpickled problem equals the original's plan.
+    assert back.plan(candidates=10) == plan
+    assert pickle.loads(pickle.dumps(plan)).problem == problem
+
+
+def test_problems_compare_by_value():
+    occ = np.zeros((4, 6), dtype=bool)
+    occ[1:3, 3] = True
+    make = lambda **kw: ksurv.Problem.grid(occ, (0, 0), (5, 3), **{"robots": 2, "p": 0.1, **kw})
+    a = make()
+    # The same instance built again (other arrays, another label, numpy scalars): equal.
+    assert a == make(label="another") == ksurv.Problem.grid(
+        occ.astype(np.uint8), np.array([0, 0]), (np.int64(5), 3), robots=np.int64(2), p=0.1)
+    assert len({a, make(), make(label="x")}) == 1
+    # Anything that changes the instance: not equal.
+    for other in (make(p=0.2), make(k=2), make(robots=3), make(radius=4), make(neighborhood=8),
+                  make(model="variable-disc"), make(lethality={"profile": "linear", "radius": 2}),
+                  ksurv.Problem.grid(occ, (0, 0), (5, 0), robots=2, p=0.1),
+                  ksurv.Problem.grid(np.zeros((4, 6), bool), (0, 0), (5, 3), robots=2, p=0.1)):
+        assert a != other
+    assert a != "a problem" and a != None  # noqa: E711
+    # From a file and from code: the same map, traps, robots and k.
+    demo = ksurv.Problem.from_file(DEMO)
+    assert demo == ksurv.Problem.from_file(DEMO) and demo != ksurv.Problem.from_file(DEMO, k=2)
+    # Plans and evaluations of equal problems compare equal.
+    assert a.plan() == make(label="again").plan()
+    # Graphs: the same vertices and edges, and networkx node labels.
+    g = lambda p: ksurv.Problem.graph([[0, 0], [1, 1], [1, -1], [2, 0]],
+                                       [[0, 1], [1, 3], [0, 2], [2, 3]], 0, 3, robots=2, radius=0.5, p=p)
+    assert g(0.3) == g(0.3) and g(0.3) != g(0.4) and g(0.3) != a

@@ -197,8 +197,9 @@ impl Defence {
     /// ...                               [(0, 1), (1, 3), (0, 2), (2, 3)], start=0, goal=3,
     /// ...                               robots=1, radius=0.5, p=0.0)
     /// >>> d = problem.defend(budget=2, p=0.5, lethality={"profile": "step", "radius": 0.5})
-    /// >>> d.to_dict()["method"]["found_by"] in ("greedy", "swaps", "double-oracle", "exhaustive")
-    /// True
+    /// >>> report = d.to_dict()
+    /// >>> report["method"]["name"], report["sites"], report["attacker"]["survivability"]
+    /// ('defence', [1, 2], 0.5)
     #[pyo3(text_signature = "($self)")]
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         json_value(py, &self.report.to_json())
