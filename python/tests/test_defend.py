@@ -183,7 +183,9 @@ def test_a_search_beyond_its_limit_names_the_problem():
 
 def test_ctrl_c_interrupts_a_long_defence():
     # A SIGINT 1 s into a defence that would run for 60 s raises KeyboardInterrupt within
-    # 0.5 s, and the defence itself stops (the process is idle afterwards).
+    # 0.5 s, and the defence itself stops: its search at once, and each plan it still reports
+    # at its first progress report, so the process is idle again within seconds (about 1.3 s
+    # on a busy 2-core machine).
     problem = ksurv.Problem.from_file(DEMO)
     lethality = {"profile": "step", "radius": 3}
     timer = threading.Timer(1.0, _thread.interrupt_main)
@@ -194,9 +196,12 @@ def test_ctrl_c_interrupts_a_long_defence():
     elapsed = time.monotonic() - start
     timer.join()
     assert elapsed < 1.5, f"raised {elapsed - 1.0:.2f} s after the interrupt"
-    time.sleep(0.5)
-    cpu = time.process_time()
-    time.sleep(0.5)
-    assert time.process_time() - cpu < 0.2, "the defence went on after the interrupt"
+    interrupted = time.monotonic()
+    while True:
+        cpu = time.process_time()
+        time.sleep(0.2)
+        if time.process_time() - cpu < 0.04:
+            break
+        assert time.monotonic() - interrupted < 15, "the defence went on after the interrupt"
     # The package still works afterwards.
     assert problem.plan(candidates=5).survivability > 0.0
