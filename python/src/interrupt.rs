@@ -1,10 +1,12 @@
-//! Interrupts during long calls (plans, evaluations): the call runs on a worker thread while the
-//! calling thread waits for it in steps of [`EVERY`], running Python's signal handlers between
-//! steps (`Python::check_signals`, with the GIL). A handler's exception (Ctrl-C:
-//! `KeyboardInterrupt`) is raised at once; the worker is told to stop through [`Cancel`] (a
-//! plan's progress sink, a Monte Carlo estimate's flag) and ends at its next progress report or
-//! chunk of samples, its result dropped. Exact evaluations have no such check: they run to
-//! their end in the background, their result dropped.
+//! Interrupts during long calls (plans, defences, evaluations, samples, loading and building
+//! problems, pictures): the call runs on a worker thread while the calling thread waits for it
+//! in steps of [`EVERY`], running Python's signal handlers between steps
+//! (`Python::check_signals`, with the GIL). A handler's exception (Ctrl-C: `KeyboardInterrupt`)
+//! is raised at once; the worker is told to stop through [`Cancel`] (a plan's or a defence's
+//! progress sink, a Monte Carlo estimate's flag) and ends at its next progress report or chunk
+//! of samples, its result dropped. The other calls (exact evaluations, loads, builds, samples,
+//! pictures) have no such check in the library: they run to their end in the background, their
+//! result dropped.
 
 use ksurv::progress::{Progress, Update};
 use pyo3::prelude::*;

@@ -41,6 +41,13 @@ impl Plan {
     fn inner(&self) -> &ksurv::Problem {
         &self.problem.get().inner
     }
+
+    /// The plan's SVG, drawn on the interruptible worker thread ([`crate::interrupt`]).
+    fn draw(&self, py: Python<'_>, traps_seed: u64) -> PyResult<String> {
+        let problem = self.problem.get().inner.clone();
+        let (paths, report) = (self.paths.clone(), self.report.clone());
+        crate::interrupt::run(py, move |_| svg(&problem, &paths, &report, traps_seed))
+    }
 }
 
 /// The SVG of a problem and its paths, as `ksurv plan --svg` draws it.
@@ -302,7 +309,7 @@ impl Plan {
     #[pyo3(signature = (traps_seed=None), text_signature = "($self, traps_seed=1)")]
     fn svg(&self, py: Python<'_>, traps_seed: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         let seed = self::traps_seed(traps_seed)?;
-        Ok(py.detach(|| svg(self.inner(), &self.paths, &self.report, seed)))
+        self.draw(py, seed)
     }
 
     /// Writes the plan's picture as SVG, as ``ksurv plan --svg PATH`` (the same bytes).
@@ -345,10 +352,8 @@ impl Plan {
         traps_seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let seed = self::traps_seed(traps_seed)?;
-        py.detach(|| {
-            let text = svg(self.inner(), &self.paths, &self.report, seed);
-            write(&path, text.as_bytes())
-        })
+        let text = self.draw(py, seed)?;
+        py.detach(|| write(&path, text.as_bytes()))
     }
 
     /// The plan's picture as PNG, as ``ksurv plan --png PATH`` draws it.
@@ -390,11 +395,13 @@ impl Plan {
         traps_seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<Bound<'py, pyo3::types::PyBytes>>> {
         let seed = self::traps_seed(traps_seed)?;
-        let png = py
-            .detach(|| {
-                ksurv_render::svg_to_png(&svg(self.inner(), &self.paths, &self.report, seed))
-            })
-            .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("rendering PNG: {e}")))?;
+        let problem = self.problem.get().inner.clone();
+        let (paths, report) = (self.paths.clone(), self.report.clone());
+        let png = crate::interrupt::run(py, move |_| {
+            ksurv_render::svg_to_png(&svg(&problem, &paths, &report, seed))
+                .map_err(|e| e.to_string())
+        })?
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("rendering PNG: {e}")))?;
         match path {
             Some(path) => py.detach(|| write(&path, &png)).map(|()| None),
             None => Ok(Some(pyo3::types::PyBytes::new(py, &png))),
@@ -424,8 +431,8 @@ impl Plan {
     /// >>> plan._repr_svg_() == plan.svg()
     /// True
     #[pyo3(text_signature = "($self)")]
-    fn _repr_svg_(&self, py: Python<'_>) -> String {
-        py.detach(|| svg(self.inner(), &self.paths, &self.report, 1))
+    fn _repr_svg_(&self, py: Python<'_>) -> PyResult<String> {
+        self.draw(py, 1)
     }
 
     /// Evaluates the plan's paths again, for example by Monte Carlo or for another ``k``.
