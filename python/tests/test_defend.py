@@ -56,10 +56,12 @@ CASES = [
 def test_the_json_of_ksurv_defend(cli, tmp_path, flags, options):
     path = defence_file(tmp_path)
     out_problem = tmp_path / "defended.json"
-    code, out, err = cli("defend", path, *flags, "--out-problem", out_problem)
+    svg = tmp_path / "cli.svg"
+    code, out, err = cli("defend", path, *flags, "--out-problem", out_problem, "--svg", svg)
     assert code == 0, err
     d = ksurv.Problem.from_file(path).defend(**options)
     assert without_ms(d.to_json()) == without_ms(out)
+    assert d.plan.svg() == svg.read_text()  # the picture of `ksurv defend --svg`
     assert d.to_dict() == json.loads(d.to_json())
     # The defended problem is the one `--out-problem` writes, and the attacker's plan is
     # `ksurv plan` on it, bit for bit.
