@@ -90,6 +90,14 @@ pub fn uint_or(obj: Option<&Bound<'_, PyAny>>, field: &str, default: u64) -> PyR
     }
 }
 
+/// An optional non-negative integer option (`<options>: FIELD`), `None` when left out.
+pub fn opt_uint(obj: Option<&Bound<'_, PyAny>>, field: &str) -> PyResult<Option<u64>> {
+    match obj {
+        Some(o) if !o.is_none() => uint(o, OPTIONS, field).map(Some),
+        _ => Ok(None),
+    }
+}
+
 /// An optional [`usize`] option (`<options>: FIELD`), or `default` when left out.
 pub fn usize_or(obj: Option<&Bound<'_, PyAny>>, field: &str, default: usize) -> PyResult<usize> {
     Ok(opt_usize(obj, OPTIONS, field)?.unwrap_or(default))

@@ -287,7 +287,7 @@ impl Problem {
                 ..Default::default()
             },
             time_limit: seconds(args::time_limit(time_limit, "time_limit")?),
-            node_limit: args::opt_usize(node_limit, OPTIONS, "node_limit")?.map(|n| n as u64),
+            node_limit: args::opt_uint(node_limit, "node_limit")?,
             replan: args::usize_or(replan, "replan", 4)?,
             search,
             ..Default::default()

@@ -61,10 +61,7 @@ impl Request {
             *factor = args::opt_float(o.penalty_factor, OPTIONS, "penalty_factor")?
                 .unwrap_or(DEFAULT_PENALTY_FACTOR);
         }
-        let node_limit = match o.node_limit {
-            Some(n) if !n.is_none() => Some(args::uint(n, OPTIONS, "node_limit")?),
-            _ => None,
-        };
+        let node_limit = args::opt_uint(o.node_limit, "node_limit")?;
         let time_limit = args::time_limit(o.time_limit, "time_limit")?;
         let seed = args::seed(o.seed, "seed")?;
         let opts = HeuristicOptions {
