@@ -107,6 +107,7 @@ pub(crate) fn value_error(file: &str, field: &str, message: impl std::fmt::Displ
 #[pymodule]
 #[pyo3(name = "ksurv")]
 fn ksurv_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    interrupt::init();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<problem::Problem>()?;
     m.add_class::<plan::Plan>()?;

@@ -112,3 +112,27 @@ def test_problems_compare_by_value():
     g = lambda p: ksurv.Problem.graph([[0, 0], [1, 1], [1, -1], [2, 0]],
                                        [[0, 1], [1, 3], [0, 2], [2, 3]], 0, 3, robots=2, radius=0.5, p=p)
     assert g(0.3) == g(0.3) and g(0.3) != g(0.4) and g(0.3) != a
+
+
+def monte_carlo_with(args):
+    plan, seed = args
+    return plan.evaluate(method="monte-carlo", samples=20_000, seed=seed).to_json()
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="no fork on this platform")
+def test_forked_workers_run_parallel_loops():
+    # Monte Carlo runs in parallel (rayon). After the parent has run one, forked workers (the
+    # default of multiprocessing on Linux) run theirs too, with the same figures; a child of
+    # the parent's thread pool would wait for threads it does not have.
+    import multiprocessing
+
+    plan = ksurv.Problem.from_file(DEMO).plan(candidates=10)
+    seeds = [1, 2, 3]
+    loop = [monte_carlo_with((plan, s)) for s in seeds]
+    pool = multiprocessing.get_context("fork").Pool(2)
+    try:
+        forked = pool.map_async(monte_carlo_with, [(plan, s) for s in seeds]).get(timeout=120)
+    finally:
+        pool.terminate()
+        pool.join()
+    assert forked == loop
