@@ -120,10 +120,12 @@ const HINTS: [(&str, &str); 3] = [
 ];
 
 fn main() -> ExitCode {
-    // SIGINT, SIGTERM, SIGHUP: remove the temporary files of writes in progress (the file being
-    // replaced stays as it was), then exit with 130. If the handler cannot be installed, the
-    // signals keep their default action and the next write sweeps what they leave.
+    // SIGINT, SIGTERM, SIGHUP: clear the progress spinner's line, remove the temporary files of
+    // writes in progress (the file being replaced stays as it was), then exit with 130. If the
+    // handler cannot be installed, the signals keep their default action and the next write
+    // sweeps what they leave.
     let _ = ctrlc::set_handler(|| {
+        cmd::progress::clear_all();
         cmd::output::remove_temporaries();
         std::process::exit(130);
     });

@@ -7,19 +7,15 @@ use super::common;
 use super::output;
 use super::pictures::PictureArgs;
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ksurv::defend::{self, DefendOptions, SearchMode};
 use ksurv::maps::MapKind;
 use ksurv::plan::heuristic::HeuristicOptions;
 use ksurv::problem::read_json;
-use ksurv::progress::{Stage, Update};
+use ksurv::progress::Update;
 use ksurv::Error;
 use serde_json::Value;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
 
 const FLAGS: &str = "<flags>";
 
@@ -149,7 +145,7 @@ pub fn run(a: DefendArgs) -> anyhow::Result<ExitCode> {
         },
         ..Default::default()
     };
-    let reporter = Reporter::new(a.progress);
+    let reporter = super::progress::Reporter::with_words(a.progress, super::progress::DEFEND);
     let sink = |u: &Update| reporter.update(u);
     let out = defend::defend(&problem, &defence, &opts, &sink);
     reporter.finish();
@@ -206,80 +202,6 @@ fn relocate(json: &mut Value, base: &Path, out: &Path) {
                     fix(v);
                 }
             }
-        }
-    }
-}
-
-/// What each progress stage means in a defence.
-fn stage_name(s: Stage) -> &'static str {
-    match s {
-        Stage::Generation => "undefended plan and baselines",
-        Stage::Selection => "greedy placement",
-        Stage::Replacement | Stage::Improvement => "swaps and double oracle",
-        Stage::Search => "exhaustive search and certification",
-    }
-}
-
-/// Draws the defence's progress: a spinner on a terminal once the run has lasted a second;
-/// with `--progress` off a terminal, plain lines at most once a second.
-struct Reporter {
-    bar: Option<ProgressBar>,
-    plain: bool,
-    started: Instant,
-    last: Mutex<Option<Instant>>,
-}
-
-impl Reporter {
-    fn new(force: bool) -> Reporter {
-        let terminal = std::io::stderr().is_terminal();
-        let bar = terminal.then(|| {
-            let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-            bar.set_style(
-                ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}")
-                    .expect("a valid template"),
-            );
-            bar
-        });
-        Reporter {
-            bar,
-            plain: force && !terminal,
-            started: Instant::now(),
-            last: Mutex::new(None),
-        }
-    }
-
-    fn update(&self, u: &Update) -> bool {
-        if self.started.elapsed() < Duration::from_secs(1) {
-            return true;
-        }
-        let mut msg = format!("defend: {}", stage_name(u.stage));
-        if let Some(f) = u.fraction {
-            msg += &format!(" {:.0}%", f * 100.0);
-        }
-        if let Some(b) = u.best {
-            msg += &format!(", attacker {b:.6}");
-        }
-        if let Some(b) = u.bound {
-            msg += &format!(", bound {b:.6}");
-        }
-        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(bar) = &self.bar {
-            if last.is_none() {
-                *last = Some(Instant::now());
-                bar.set_draw_target(ProgressDrawTarget::stderr());
-                bar.enable_steady_tick(Duration::from_millis(200));
-            }
-            bar.set_message(msg);
-        } else if self.plain && last.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
-            *last = Some(Instant::now());
-            output::stderr(&format!("progress: {msg}"));
-        }
-        true
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
         }
     }
 }

@@ -40,6 +40,8 @@ mod report;
 mod run;
 mod score;
 mod search;
+#[cfg(test)]
+mod tests;
 
 pub use build::{candidate_sites, defended, defended_json, hazard_at, profile_json, site_notation};
 pub use parse::{parse_defence, take_defence};
@@ -131,7 +133,8 @@ pub struct DefendOptions {
     /// (the chosen defence's, the baselines', the undefended one); the search's own re-plans
     /// run without it.
     pub attacker: HeuristicOptions,
-    /// The defender's anytime budget for the whole run (see [`defend`]).
+    /// The defender's anytime budget for the whole run, reported plans included (see
+    /// [`defend`]).
     pub time_limit: Option<Duration>,
     /// The complete search's node limit for each certification; `None`:
     /// [`DEFAULT_NODE_LIMIT`], and certification only on maps of at most
@@ -175,11 +178,15 @@ pub struct Defended {
 /// the attacker's best `Survive_k` (at `problem.k`), and reports it with the attacker's answer,
 /// the undefended value and the baselines (module doc).
 ///
-/// Under `opts.time_limit` the run is anytime: every phase of the search looks at the clock
-/// and stops with the best placement so far. The plans the output reports (the undefended
-/// problem, the baselines, the chosen defence) are the attacker's full plans, and time is kept
-/// back for them, estimated from the undefended plan; so a budget shorter than about five
-/// plans leaves the search only the exact scoring against known responses.
+/// Under `opts.time_limit` the run is anytime and ends within the limit (up to the last
+/// check of the clock): the undefended plans have a quarter of it; the search stops at a
+/// deadline that keeps back the time of the plans still to report (at the longest plan time
+/// seen) and of their certifications, but never more than 70% of what is left; then the
+/// baselines' plans, the chosen defence's plan and the certifications share the rest, each in
+/// proportion to what it is expected to take. A plan that its share cuts short is the
+/// attacker's best plan so far, and its report says `stopped_early` (as `ksurv plan
+/// --time-limit` reports one), so on a map where one plan takes a good part of the limit the
+/// reported answers are weaker than the full attacker's.
 ///
 /// Errors: as [`candidate_sites`] (no site), [`defended`] and the planners do; options out of
 /// range (`replan` or `random_draws` 0, a budget of 0).

@@ -16,7 +16,7 @@ use std::collections::HashMap;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// What the search is doing, for the reports it forwards.
 #[derive(Debug, Clone, Copy)]
@@ -175,6 +175,8 @@ pub(super) struct Attacker<'a> {
     cache: HashMap<(Vec<VertexId>, bool), Rc<Plan>>,
     /// Plans made (cache misses).
     pub plans: usize,
+    /// The longest plan against a placement that ran to its end.
+    pub longest: Duration,
 }
 
 impl<'a> Attacker<'a> {
@@ -197,6 +199,7 @@ impl<'a> Attacker<'a> {
             tracker,
             cache: HashMap::new(),
             plans: 0,
+            longest: Duration::ZERO,
         }
     }
 
@@ -223,7 +226,8 @@ impl<'a> Attacker<'a> {
     }
 
     /// The attacker's plan against `placement`: the reported attacker's (`reported`) or the
-    /// search's. Plans cut short by a stop or a deadline are not kept.
+    /// search's. Plans cut short by a stop or a deadline are not kept, and their reports say
+    /// `stopped_early`.
     pub(super) fn plan(&mut self, placement: &[usize], reported: bool) -> Result<Rc<Plan>> {
         let key = (self.vertices(placement), reported || self.same());
         if let Some(p) = self.cache.get(&key) {
@@ -234,15 +238,25 @@ impl<'a> Attacker<'a> {
         let started = Instant::now();
         let cuts = self.tracker.cuts();
         let out = plan_report(&problem, problem.k, Planner::Heuristic, &opts, self.tracker)?;
-        let ms = started.elapsed().as_secs_f64() * 1e3;
+        let elapsed = started.elapsed();
         self.plans += 1;
+        let cut = self.tracker.cuts() != cuts;
+        let mut report = out.report;
+        if cut {
+            // As `ksurv plan` marks a plan that its time limit stopped.
+            if let Some(MethodReport::Heuristic(m)) = &mut report.method {
+                m.stopped_early = Some(true);
+            }
+        } else if !placement.is_empty() {
+            self.longest = self.longest.max(elapsed);
+        }
         let plan = Rc::new(Plan {
-            value: out.report.survivability,
+            value: report.survivability,
             paths: out.paths,
-            report: out.report,
-            ms,
+            report,
+            ms: elapsed.as_secs_f64() * 1e3,
         });
-        if self.tracker.cuts() == cuts {
+        if !cut {
             self.cache.insert(key, plan.clone());
         }
         Ok(plan)

@@ -5,7 +5,7 @@
 use super::baselines;
 use super::oracle::{Attacker, Certified, Plan, Tracker};
 use super::report::{Baseline, Baselines, DefenceMethod, DefencePhase, DefenceReport};
-use super::search::{binomial, Game, Tried, EPS};
+use super::search::{binomial, Game, Tried, Window, EPS};
 use super::{site_notation, Defence, DefendOptions, Defended, SearchMode};
 use super::{CERTIFY_VERTICES, DEFAULT_NODE_LIMIT, EXHAUSTIVE_MAX, EXHAUSTIVE_VERTICES};
 use crate::graph::VertexId;
@@ -25,6 +25,46 @@ const FORCED_MAX: u64 = 1_000_000;
 /// Shares of the time limit for the certification of the chosen defence and of each baseline.
 const FINAL_SHARE: f64 = 0.1;
 const BASELINE_SHARE: f64 = 0.025;
+/// The undefended plans' share of the time limit.
+const UNDEFENDED_SHARE: f64 = 0.25;
+
+/// The reported plans and certifications after the search, each given its share of the time
+/// left (in proportion to its weight among those still to come) as the tracker's deadline.
+struct Schedule {
+    end: Option<Instant>,
+    /// The weights of the steps to come, in order (expected seconds).
+    weights: Vec<Duration>,
+}
+
+impl Schedule {
+    /// Starts the next step: sets its deadline and returns its time (`None`: no time limit).
+    fn next(&mut self, t: &Tracker) -> Option<Duration> {
+        let end = self.end?;
+        let total: Duration = self.weights.iter().sum();
+        let w = if self.weights.is_empty() {
+            Duration::ZERO
+        } else {
+            self.weights.remove(0)
+        };
+        let left = end.saturating_duration_since(Instant::now());
+        let slot = if total.is_zero() {
+            left
+        } else {
+            left.mul_f64(w.as_secs_f64() / total.as_secs_f64())
+        };
+        t.deadline(Some(Instant::now() + slot));
+        Some(slot)
+    }
+}
+
+/// A plan's weight: the expected plan time, or nothing for a plan already made.
+fn weight(costs: bool, estimate: Duration) -> Duration {
+    if costs {
+        estimate
+    } else {
+        Duration::ZERO
+    }
+}
 
 fn phase(phases: &mut Vec<DefencePhase>, name: &str, since: Instant, value: Option<f64>) {
     phases.push(DefencePhase {
@@ -75,14 +115,19 @@ pub(super) fn run(
         rng: ChaCha8Rng::seed_from_u64(opts.attacker.seed.wrapping_add(0x5eed)),
     };
     let mut phases = Vec::new();
+    let limit = opts.time_limit;
+    let end = limit.map(|l| started + l);
 
-    // The undefended problem and the baselines, whose answers are the first responses.
+    // The undefended problem and the baselines, whose answers are the first responses. Under
+    // a time limit the undefended plans have a share of it.
     let since = Instant::now();
     t.stage(Stage::Generation, None);
+    t.deadline(limit.map(|l| started + l.mul_f64(UNDEFENDED_SHARE)));
     let undefended = g.att.plan(&[], true)?;
     g.add(&undefended.paths)?;
     let search_plan = g.att.plan(&[], false)?;
     g.add(&search_plan.paths)?;
+    t.deadline(None);
     phase(&mut phases, "undefended", since, Some(undefended.value));
     let base = baselines::placements(
         problem,
@@ -107,35 +152,50 @@ pub(super) fn run(
     // Their answers are responses for the search, and they are placements the attacker has
     // answered: the defence is the best of the search's and theirs. Under a time limit they
     // come after the search, with the time kept back for them.
-    let plan_baselines =
-        |g: &mut Game, phases: &mut Vec<DefencePhase>, tried: &mut Tried| -> Result<()> {
-            let since = Instant::now();
-            t.stage(Stage::Generation, None);
-            for (p, label) in listed.iter().zip(&labels) {
-                let plan = g.att.plan(p, true)?;
-                g.add(&plan.paths)?;
-                tried.push(p.clone(), label);
-            }
-            phase(phases, "baselines", since, None);
-            Ok(())
-        };
+    let certify_time = |share: f64| match (certify, limit) {
+        (Some(_), Some(l)) => l.mul_f64(share),
+        _ => Duration::ZERO,
+    };
+    let mut sched = Schedule {
+        end,
+        weights: Vec::new(),
+    };
+    let plan_baselines = |g: &mut Game,
+                          phases: &mut Vec<DefencePhase>,
+                          tried: &mut Tried,
+                          sched: &mut Schedule|
+     -> Result<Vec<std::rc::Rc<Plan>>> {
+        let since = Instant::now();
+        t.stage(Stage::Generation, None);
+        let mut plans = Vec::with_capacity(listed.len());
+        for (p, label) in listed.iter().zip(&labels) {
+            sched.next(t);
+            let plan = g.att.plan(p, true)?;
+            g.add(&plan.paths)?;
+            tried.push(p.clone(), label);
+            plans.push(plan);
+        }
+        phase(phases, "baselines", since, None);
+        Ok(plans)
+    };
     let mut tried = Tried::default();
-    if opts.time_limit.is_none() {
-        plan_baselines(&mut g, &mut phases, &mut tried)?;
+    let mut base_plans = Vec::new();
+    if limit.is_none() {
+        base_plans = plan_baselines(&mut g, &mut phases, &mut tried, &mut sched)?;
     }
 
     // The search, within the time left after what the reported plans need: the chosen
-    // defence's and the baselines', at the longest plan time seen (at first twice the
-    // undefended plan's, as the hazards slow plans down), and the certifications' shares.
-    g.plan_time = Duration::from_secs_f64(undefended.ms.max(search_plan.ms) / 1e3) * 2;
-    if let Some(limit) = opts.time_limit {
-        let shares = if certify.is_some() {
-            FINAL_SHARE + 3.0 * BASELINE_SHARE
-        } else {
-            0.0
-        };
-        let plans = 1 + listed.len() as u32;
-        g.end = Some((started + limit, plans, limit.mul_f64(shares)));
+    // defence's and the baselines', at the expected plan time (at first three times the
+    // undefended plan's: the hazards' evaluation is slower), and the certifications'.
+    g.plan_time = Duration::from_secs_f64(undefended.ms.max(search_plan.ms) / 1e3) * 3;
+    let certs = certify_time(FINAL_SHARE) + certify_time(BASELINE_SHARE) * 3;
+    if let Some(end) = end {
+        g.end = Some(Window {
+            start: Instant::now().min(end),
+            end,
+            plans: 1 + listed.len() as u32,
+            certify: certs,
+        });
         g.refresh_deadline();
     }
     let since = Instant::now();
@@ -180,28 +240,53 @@ pub(super) fn run(
         phase(&mut phases, "exhaustive", since, Some(best_value));
     }
 
-    // The reported plans, certified where the complete search applies.
+    // The reported plans, certified where the complete search applies. Under a time limit
+    // each has its share of what is left, in proportion to what it is expected to take.
     t.deadline(None);
-    if opts.time_limit.is_some() {
-        plan_baselines(&mut g, &mut phases, &mut tried)?;
+    let estimate = g.plan_estimate();
+    if limit.is_some() {
+        sched.weights = listed
+            .iter()
+            .map(|p| weight(!g.att.planned(p, true), estimate))
+            .collect();
+        base_plans = plan_baselines(&mut g, &mut phases, &mut tried, &mut sched)?;
         if !proven {
             (best, best_value) = g.best_of(&tried)?;
         }
     }
     let since = Instant::now();
     t.stage(Stage::Search, None);
-    let eo = |share: f64| {
+    let eo = |slot: Option<Duration>| {
         certify.map(|n| ExactOptions {
             node_limit: Some(n),
-            time_limit: opts.time_limit.map(|l| l.mul_f64(share)),
+            time_limit: slot,
         })
     };
-    let fin = g.att.plan(&best, true)?;
+    let listed_plan = listed
+        .iter()
+        .position(|p| *p == best)
+        .map(|i| base_plans[i].clone());
+    let final_cost = listed_plan.is_none() && !g.att.planned(&best, true);
+    // The defence's own plan weighs double: it is the one the output is about.
+    sched.weights = vec![
+        weight(final_cost, estimate) * 2,
+        certify_time(FINAL_SHARE),
+        certify_time(BASELINE_SHARE),
+        certify_time(BASELINE_SHARE),
+        certify_time(BASELINE_SHARE),
+    ];
+    sched.next(t);
+    let fin = match listed_plan {
+        Some(p) => p,
+        None => g.att.plan(&best, true)?,
+    };
     g.add(&fin.paths)?;
-    let cert = g.att.certify(&best, &fin, eo(FINAL_SHARE).as_ref())?;
+    let slot = sched.next(t);
+    let cert = g.att.certify(&best, &fin, eo(slot).as_ref())?;
     g.add(&cert.paths)?;
-    let judge = |g: &mut Game, p: &[usize], plan: &Plan| -> Result<(Certified, Baseline)> {
-        let c = g.att.certify(p, plan, eo(BASELINE_SHARE).as_ref())?;
+    let mut judge = |g: &mut Game, p: &[usize], plan: &Plan| -> Result<(Certified, Baseline)> {
+        let slot = sched.next(t);
+        let c = g.att.certify(p, plan, eo(slot).as_ref())?;
         let b = Baseline {
             sites: notation(problem, &g.att.vertices(p)),
             attacker_survivability: c.report.survivability,
@@ -210,22 +295,21 @@ pub(super) fn run(
         };
         Ok((c, b))
     };
+    let nr = base.random.len();
     let mut draws = Vec::new();
-    let mut pick: Option<(f64, Vec<usize>, std::rc::Rc<Plan>)> = None;
-    for p in &base.random {
-        let plan = g.att.plan(p, true)?;
+    let mut pick: Option<(f64, usize)> = None;
+    for (i, plan) in base_plans[..nr].iter().enumerate() {
         draws.push(plan.value);
-        if pick.as_ref().is_none_or(|b| plan.value < b.0 - EPS) {
-            pick = Some((plan.value, p.clone(), plan));
+        if pick.is_none_or(|b| plan.value < b.0 - EPS) {
+            pick = Some((plan.value, i));
         }
     }
-    let (_, rp, rplan) = pick.expect("at least one random draw");
-    let (_, mut random) = judge(&mut g, &rp, &rplan)?;
+    let (_, ri) = pick.expect("at least one random draw");
+    let (_, mut random) = judge(&mut g, &base.random[ri], &base_plans[ri])?;
     random.draws = Some(draws);
-    let plan = g.att.plan(&base.shortest, true)?;
-    let (_, shortest_path) = judge(&mut g, &base.shortest, &plan)?;
-    let plan = g.att.plan(&base.routes, true)?;
-    let (_, plan_routes) = judge(&mut g, &base.routes, &plan)?;
+    let (_, shortest_path) = judge(&mut g, &base.shortest, &base_plans[nr])?;
+    let (_, plan_routes) = judge(&mut g, &base.routes, &base_plans[nr + 1])?;
+    t.deadline(None);
     let best_known = g.objective(&best)?;
     phase(&mut phases, "final", since, Some(cert.report.survivability));
 

@@ -37,13 +37,31 @@ pub(super) struct Game<'a> {
     pub direct: HashMap<(usize, Vec<usize>), f64>,
     /// The complete search's node limit where it answers with the plans (tiny maps).
     pub exact_responses: Option<u64>,
-    /// Under a time limit: its end, and what to keep back from it for the reported plans
-    /// (how many, and the certifications' time).
-    pub end: Option<(Instant, u32, Duration)>,
-    /// The longest attacker plan so far (at least twice the undefended one).
+    /// Under a time limit: when the search may run, and what it keeps back for the reported
+    /// plans.
+    pub end: Option<Window>,
+    /// The first estimate of an attacker plan's time; the longest plan seen replaces it when
+    /// longer.
     pub plan_time: Duration,
     pub rng: ChaCha8Rng,
 }
+
+/// The search's share of a time limit.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Window {
+    /// When the search started.
+    pub start: Instant,
+    /// The end of the time limit.
+    pub end: Instant,
+    /// Attacker plans the output still needs after the search.
+    pub plans: u32,
+    /// Time the certifications after the search take.
+    pub certify: Duration,
+}
+
+/// Most of the search's window kept back for the reported plans: the search always has the
+/// rest, and the reported plans are cut to fit when they would take longer.
+const MAX_RESERVE: f64 = 0.7;
 
 impl Game<'_> {
     /// Keeps a response (once).
@@ -62,6 +80,7 @@ impl Game<'_> {
     /// too: its plan is the attacker's true best response where it proves the optimum.
     pub(super) fn respond(&mut self, placement: &[usize]) -> Result<f64> {
         let plan = self.att.plan(placement, false)?;
+        self.refresh_deadline();
         self.add(&plan.paths)?;
         if let Some(n) = self.exact_responses {
             let eo = ExactOptions {
@@ -75,13 +94,20 @@ impl Game<'_> {
         self.objective(placement)
     }
 
+    /// The time an attacker plan is expected to take: the longest seen, or the first estimate.
+    pub(super) fn plan_estimate(&self) -> Duration {
+        self.plan_time.max(self.att.longest)
+    }
+
     /// Sets the search's deadline: the end of the time limit, less the time the reported plans
-    /// will take at the longest plan time seen.
+    /// will take at [`Game::plan_estimate`] and the certifications' time, but never less than
+    /// `1 − MAX_RESERVE` of the search's window.
     pub(super) fn refresh_deadline(&self) {
-        if let Some((end, plans, shares)) = self.end {
-            let reserve = self.plan_time * plans + shares;
-            let at = end.checked_sub(reserve).unwrap_or_else(Instant::now);
-            self.att.tracker.deadline(Some(at));
+        if let Some(w) = self.end {
+            let window = w.end.saturating_duration_since(w.start);
+            let reserve =
+                (self.plan_estimate() * w.plans + w.certify).min(window.mul_f64(MAX_RESERVE));
+            self.att.tracker.deadline(Some(w.end - reserve));
         }
     }
 
