@@ -170,6 +170,8 @@ pub struct Defended {
     pub problem: Problem,
     /// The attacker's paths against it.
     pub paths: Vec<Vec<VertexId>>,
+    /// The attacker's paths on the problem without the defence (`undefended_survivability`).
+    pub undefended: Vec<Vec<VertexId>>,
     /// The output object.
     pub report: DefenceReport,
 }

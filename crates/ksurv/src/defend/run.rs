@@ -357,6 +357,7 @@ pub(super) fn run(
         problem: g.att.problem_for(&best)?,
         sites: vertices,
         paths: cert.paths,
+        undefended: undefended.paths.clone(),
         report,
     })
 }

@@ -184,6 +184,28 @@ impl Game<'_> {
         scored.into_iter().take(SHORTLIST).map(|x| x.1).collect()
     }
 
+    /// The `budget` sites that hit the least-hit kept response hardest (most by
+    /// [`Scorer::proxy`], then most over all responses): sites every route passes, such as
+    /// those about a start or a goal or on a corridor, which single swaps away from a
+    /// placement that several responses each evade in a different place do not reach.
+    fn common(&self) -> Vec<usize> {
+        let mut scored: Vec<(f64, f64, usize)> = (0..self.att.sites.len())
+            .map(|s| {
+                let hits = self.pool.iter().map(|r| r.proxy(s));
+                let least = hits.clone().fold(f64::INFINITY, f64::min);
+                (least, hits.sum(), s)
+            })
+            .collect();
+        scored.sort_by(|a, b| {
+            b.0.total_cmp(&a.0)
+                .then(b.1.total_cmp(&a.1))
+                .then(a.2.cmp(&b.2))
+        });
+        let mut out: Vec<usize> = scored.iter().take(self.budget).map(|x| x.2).collect();
+        out.sort_unstable();
+        out
+    }
+
     /// Fills `s` up to the budget, each step the site of least objective, re-planning the
     /// attacker against the `replan` best first.
     pub(super) fn greedy(
@@ -263,8 +285,9 @@ impl Game<'_> {
             }
             rounds += 1;
             // Place against every kept response: over every placement where they are few,
-            // else from the best so far, from the greedy on the objective and from random
-            // placements, each improved by swaps.
+            // else from the best so far, from the greedy on the objective, from the sites
+            // that hit every response ([`Game::common`]) and from random placements, each
+            // improved by swaps.
             let (incumbent, _) = self.best_of(tried)?;
             let n = self.att.sites.len();
             let mut best: Option<(f64, Vec<usize>)> = None;
@@ -278,7 +301,7 @@ impl Game<'_> {
                     }
                 }
             } else {
-                let mut starts = vec![incumbent, self.greedy(Vec::new(), 0, t)?];
+                let mut starts = vec![incumbent, self.greedy(Vec::new(), 0, t)?, self.common()];
                 for _ in 0..RESTARTS {
                     starts.push(rand::seq::index::sample(&mut self.rng, n, self.budget).into_vec());
                 }

@@ -18,7 +18,7 @@ use std::collections::HashMap;
 use std::time::Duration;
 
 const N: usize = 14;
-const K: usize = 3;
+const K: usize = 10;
 
 /// Start 0 and goal 1 far below and above a row of `N` vertices `2..2 + N` at `(i, 0)`; robot
 /// `i` goes through vertex `2 + i`, so every robot has its own route.
