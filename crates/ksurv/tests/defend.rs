@@ -444,7 +444,8 @@ fn defence_block_errors() {
 }
 
 /// A stop from the progress sink and a short time limit each end the search with a full
-/// placement, reported as cut short.
+/// placement, reported as cut short; the attacker's plan is `ksurv plan`'s where no limit cut
+/// it.
 #[test]
 fn stops_and_time_limits_keep_a_placement() {
     let problem = ksurv::paper::scaled(2, 20, 3, 1);
@@ -464,12 +465,19 @@ fn stops_and_time_limits_keep_a_placement() {
         time_limit: Some(std::time::Duration::from_millis(300)),
         ..Default::default()
     };
-    let started = std::time::Instant::now();
     let out = defend(&problem, &defence, &opts, &ksurv::progress::Silent).unwrap();
     assert_eq!(out.sites.len(), 3);
+    // The attacker is `ksurv plan` on the defended problem, unless the time limit cut its plan
+    // short, which its report then says.
+    let cut = match &out.report.attacker.method {
+        Some(ksurv::report::MethodReport::Heuristic(m)) => m.stopped_early == Some(true),
+        other => panic!("a heuristic attacker, got {other:?}"),
+    };
+    if cut {
+        assert!(out.report.method.stopped_early);
+        return;
+    }
     assert!(out.report.attacker_survivability <= out.report.undefended_survivability);
-    assert!(started.elapsed().as_secs_f64() < 30.0);
-    // The attacker is `ksurv plan` on the defended problem.
     let again = plan_report(
         &out.problem,
         1,

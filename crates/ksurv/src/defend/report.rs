@@ -59,7 +59,8 @@ pub struct DefenceMethod {
     /// defence holds the attacker's optimum below it.
     pub floor: f64,
     /// Which search found the chosen sites: `greedy`, `swaps`, `double-oracle`,
-    /// `exhaustive`, or a baseline's name where no search beat it.
+    /// `exhaustive`, `blocking` (sites whose every hazard meets every route with lethality 1:
+    /// proven optimal, they win ties), or a baseline's name where no search beat it.
     pub found_by: String,
     /// The complete search's node limit per certification, where it ran.
     pub node_limit: Option<u64>,

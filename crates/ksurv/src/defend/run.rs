@@ -223,6 +223,15 @@ pub(super) fn run(
             Some(g.best_of(&tried)?.1),
         );
     }
+    // The sites that hit every response, where each of their hazards blocks every route: the
+    // placement is then proven optimal (`Game::blocks`), and it wins ties.
+    let common = g.common();
+    if g.blocks(&common) {
+        let mut c = common;
+        c.sort_unstable();
+        tried.push(c.clone(), "blocking");
+        tried.blocking = Some(c);
+    }
     let (mut best, mut best_value) = g.best_of(&tried)?;
     let mut proven = false;
     if exhaustive {

@@ -188,7 +188,7 @@ impl Game<'_> {
     /// [`Scorer::proxy`], then most over all responses): sites every route passes, such as
     /// those about a start or a goal or on a corridor, which single swaps away from a
     /// placement that several responses each evade in a different place do not reach.
-    fn common(&self) -> Vec<usize> {
+    pub(super) fn common(&self) -> Vec<usize> {
         let mut scored: Vec<(f64, f64, usize)> = (0..self.att.sites.len())
             .map(|s| {
                 let hits = self.pool.iter().map(|r| r.proxy(s));
@@ -204,6 +204,52 @@ impl Game<'_> {
         let mut out: Vec<usize> = scored.iter().take(self.budget).map(|x| x.2).collect();
         out.sort_unstable();
         out
+    }
+
+    /// Does every hazard of the placement meet every robot's every route with lethality 1 (the
+    /// vertices within its sure-kill distance separate the robot's start from its goal)? Then
+    /// with probability `1 − (1 − p)^B` a hazard is present and no robot survives, so the
+    /// attacker's optimum against it is `(1 − p)^B` times the undefended optimum: the least any
+    /// placement of `B` hazards allows, as with probability `(1 − p)^B` none is present.
+    ///
+    /// Complexity: `O(B · pairs · (V + E))`.
+    pub(super) fn blocks(&self, placement: &[usize]) -> bool {
+        let problem = self.att.problem;
+        let g = &problem.map.graph;
+        let lethality = &self.att.hazard.lethality;
+        let mut pairs: Vec<(VertexId, VertexId)> =
+            problem.robots.iter().map(|r| (r.start, r.goal)).collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut seen = vec![false; g.num_vertices()];
+        placement.len() == self.budget
+            && placement.iter().all(|&s| {
+                let c = g.coord(self.att.sites[s]);
+                let sure = |v: VertexId| {
+                    let p = g.coord(v);
+                    lethality.lethality((p[0] - c[0]).hypot(p[1] - c[1])) >= 1.0
+                };
+                pairs.iter().all(|&(a, b)| {
+                    if sure(a) || sure(b) {
+                        return true;
+                    }
+                    seen.iter_mut().for_each(|x| *x = false);
+                    seen[a as usize] = true;
+                    let mut stack = vec![a];
+                    while let Some(v) = stack.pop() {
+                        if v == b {
+                            return false;
+                        }
+                        for &w in g.neighbors(v) {
+                            if !seen[w as usize] && !sure(w) {
+                                seen[w as usize] = true;
+                                stack.push(w);
+                            }
+                        }
+                    }
+                    true
+                })
+            })
     }
 
     /// Fills `s` up to the budget, each step the site of least objective, re-planning the
@@ -328,12 +374,17 @@ impl Game<'_> {
         Ok(rounds)
     }
 
-    /// The tried placement of least objective.
+    /// The tried placement of least objective; on a tie, one that [`Game::blocks`] every
+    /// route, as it is proven optimal.
     pub(super) fn best_of(&mut self, tried: &Tried) -> Result<(Vec<usize>, f64)> {
         let mut best: Option<(Vec<usize>, f64)> = None;
         for c in &tried.list {
             let x = self.objective(c)?;
-            if best.as_ref().is_none_or(|b| x < b.1 - EPS) {
+            let blocking = tried.blocking.as_ref() == Some(c);
+            if best
+                .as_ref()
+                .is_none_or(|b| x < b.1 - EPS || (blocking && x <= b.1 + EPS))
+            {
                 best = Some((c.clone(), x));
             }
         }
@@ -420,6 +471,8 @@ impl Game<'_> {
 pub(super) struct Tried {
     pub list: Vec<Vec<usize>>,
     pub found_by: HashMap<Vec<usize>, &'static str>,
+    /// A tried placement that blocks every route ([`Game::blocks`]), sorted.
+    pub blocking: Option<Vec<usize>>,
 }
 
 impl Tried {
