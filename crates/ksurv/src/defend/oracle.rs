@@ -145,6 +145,8 @@ pub(super) struct Plan {
     pub report: Report,
     /// Wall-clock milliseconds of the plan.
     pub ms: f64,
+    /// Did a deadline or a stop cut it short (its report's `method.stopped_early`)?
+    pub cut: bool,
 }
 
 /// A plan and what the complete search proved about it.
@@ -255,6 +257,7 @@ impl<'a> Attacker<'a> {
             paths: out.paths,
             report,
             ms: elapsed.as_secs_f64() * 1e3,
+            cut,
         });
         if !cut {
             self.cache.insert(key, plan.clone());

@@ -18,6 +18,10 @@ pub struct Baseline {
     /// that leaves the attacker least, is reported above).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub draws: Option<Vec<f64>>,
+    /// Did the time limit cut the attacker's plan against it short, or leave no time for one?
+    /// `attacker_survivability` is then the most that any attacker response found during the
+    /// run (the cut plan among them) reaches against the sites.
+    pub stopped_early: bool,
 }
 
 /// The three baselines.

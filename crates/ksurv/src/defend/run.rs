@@ -3,7 +3,7 @@
 //! certified by the complete search where it applies, and the output object.
 
 use super::baselines;
-use super::oracle::{Attacker, Certified, Plan, Tracker};
+use super::oracle::{Attacker, Plan, Tracker};
 use super::report::{Baseline, Baselines, DefenceMethod, DefencePhase, DefenceReport};
 use super::search::{binomial, Game, Tried, Window, EPS};
 use super::{site_notation, Defence, DefendOptions, Defended, SearchMode};
@@ -25,6 +25,8 @@ const FORCED_MAX: u64 = 1_000_000;
 /// Shares of the time limit for the certification of the chosen defence and of each baseline.
 const FINAL_SHARE: f64 = 0.1;
 const BASELINE_SHARE: f64 = 0.025;
+/// Under a time limit, a certification with less time than this is not started.
+const MIN_CERTIFY: Duration = Duration::from_millis(20);
 /// The undefended plans' share of the time limit.
 const UNDEFENDED_SHARE: f64 = 0.25;
 
@@ -152,6 +154,7 @@ pub(super) fn run(
     // Their answers are responses for the search, and they are placements the attacker has
     // answered: the defence is the best of the search's and theirs. Under a time limit they
     // come after the search, with the time kept back for them.
+    let least_plan = Duration::from_secs_f64(undefended.ms / 1e3);
     let certify_time = |share: f64| match (certify, limit) {
         (Some(_), Some(l)) => l.mul_f64(share),
         _ => Duration::ZERO,
@@ -164,16 +167,21 @@ pub(super) fn run(
                           phases: &mut Vec<DefencePhase>,
                           tried: &mut Tried,
                           sched: &mut Schedule|
-     -> Result<Vec<std::rc::Rc<Plan>>> {
+     -> Result<Vec<Option<std::rc::Rc<Plan>>>> {
         let since = Instant::now();
         t.stage(Stage::Generation, None);
         let mut plans = Vec::with_capacity(listed.len());
         for (p, label) in listed.iter().zip(&labels) {
-            sched.next(t);
+            // A share shorter than the undefended plan took cannot hold a plan: none is made.
+            let slot = sched.next(t);
+            if slot.is_some_and(|s| s < least_plan) && !g.att.planned(p, true) {
+                plans.push(None);
+                continue;
+            }
             let plan = g.att.plan(p, true)?;
             g.add(&plan.paths)?;
             tried.push(p.clone(), label);
-            plans.push(plan);
+            plans.push(Some(plan));
         }
         phase(phases, "baselines", since, None);
         Ok(plans)
@@ -200,7 +208,9 @@ pub(super) fn run(
     }
     let since = Instant::now();
     let greedy = g.greedy(Vec::new(), opts.replan, t)?;
-    g.respond(&greedy)?;
+    if t.go_on() {
+        g.respond(&greedy)?;
+    }
     tried.push(greedy.clone(), "greedy");
     t.best(g.best_of(&tried)?.1);
     phase(&mut phases, "greedy", since, Some(g.best_of(&tried)?.1));
@@ -209,7 +219,7 @@ pub(super) fn run(
         let since = Instant::now();
         t.stage(Stage::Improvement, None);
         let mut s = greedy.clone();
-        if g.swaps(&mut s, t)? {
+        if g.swaps(&mut s, t)? && t.go_on() {
             g.respond(&s)?;
             tried.push(s, "swaps");
         }
@@ -265,16 +275,19 @@ pub(super) fn run(
     }
     let since = Instant::now();
     t.stage(Stage::Search, None);
+    // Under a time limit, a certification with too little time is not started.
     let eo = |slot: Option<Duration>| {
-        certify.map(|n| ExactOptions {
-            node_limit: Some(n),
-            time_limit: slot,
-        })
+        certify
+            .filter(|_| slot.is_none_or(|s| s >= MIN_CERTIFY))
+            .map(|n| ExactOptions {
+                node_limit: Some(n),
+                time_limit: slot,
+            })
     };
     let listed_plan = listed
         .iter()
         .position(|p| *p == best)
-        .map(|i| base_plans[i].clone());
+        .and_then(|i| base_plans[i].clone());
     let final_cost = listed_plan.is_none() && !g.att.planned(&best, true);
     // The defence's own plan weighs double: it is the one the output is about.
     sched.weights = vec![
@@ -293,31 +306,51 @@ pub(super) fn run(
     let slot = sched.next(t);
     let cert = g.att.certify(&best, &fin, eo(slot).as_ref())?;
     g.add(&cert.paths)?;
-    let mut judge = |g: &mut Game, p: &[usize], plan: &Plan| -> Result<(Certified, Baseline)> {
+    // A baseline whose plan the time limit cut short, or left no time for, is judged by the
+    // strongest attacker response found (its own cut plan among them).
+    let mut judge = |g: &mut Game, p: &[usize], plan: Option<&Plan>| -> Result<Baseline> {
         let slot = sched.next(t);
+        let sites = notation(problem, &g.att.vertices(p));
+        let Some(plan) = plan else {
+            return Ok(Baseline {
+                sites,
+                attacker_survivability: g.objective(p)?,
+                attacker_upper_bound: None,
+                draws: None,
+                stopped_early: true,
+            });
+        };
         let c = g.att.certify(p, plan, eo(slot).as_ref())?;
-        let b = Baseline {
-            sites: notation(problem, &g.att.vertices(p)),
-            attacker_survivability: c.report.survivability,
+        let known = if plan.cut { g.objective(p)? } else { 0.0 };
+        Ok(Baseline {
+            sites,
+            attacker_survivability: c.report.survivability.max(known),
             attacker_upper_bound: c.upper,
             draws: None,
-        };
-        Ok((c, b))
+            stopped_early: plan.cut,
+        })
+    };
+    let value = |g: &mut Game, i: usize| -> Result<f64> {
+        match &base_plans[i] {
+            Some(p) if !p.cut => Ok(p.value),
+            _ => g.objective(&listed[i]),
+        }
     };
     let nr = base.random.len();
     let mut draws = Vec::new();
     let mut pick: Option<(f64, usize)> = None;
-    for (i, plan) in base_plans[..nr].iter().enumerate() {
-        draws.push(plan.value);
-        if pick.is_none_or(|b| plan.value < b.0 - EPS) {
-            pick = Some((plan.value, i));
+    for i in 0..nr {
+        let v = value(&mut g, i)?;
+        draws.push(v);
+        if pick.is_none_or(|b| v < b.0 - EPS) {
+            pick = Some((v, i));
         }
     }
     let (_, ri) = pick.expect("at least one random draw");
-    let (_, mut random) = judge(&mut g, &base.random[ri], &base_plans[ri])?;
+    let mut random = judge(&mut g, &base.random[ri], base_plans[ri].as_deref())?;
     random.draws = Some(draws);
-    let (_, shortest_path) = judge(&mut g, &base.shortest, &base_plans[nr])?;
-    let (_, plan_routes) = judge(&mut g, &base.routes, &base_plans[nr + 1])?;
+    let shortest_path = judge(&mut g, &base.shortest, base_plans[nr].as_deref())?;
+    let plan_routes = judge(&mut g, &base.routes, base_plans[nr + 1].as_deref())?;
     t.deadline(None);
     let best_known = g.objective(&best)?;
     phase(&mut phases, "final", since, Some(cert.report.survivability));
