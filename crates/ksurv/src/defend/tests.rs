@@ -91,7 +91,7 @@ fn the_fallback_scores_a_team_past_the_lattice_exactly() {
     let h = hazard();
     let sites: Vec<VertexId> = (2..2 + N as VertexId).collect();
     let scorer = Scorer::new(&problem, &paths, &sites, &h).unwrap();
-    assert!(1usize << N > MAX_LATTICE);
+    const { assert!(1usize << N > MAX_LATTICE) };
     assert!(!scorer.exact(), "the scorer declines {N} soft routes");
     assert_eq!(scorer.value(&[0]), None);
     assert!((scorer.undefended - 1.0).abs() < 1e-12);
