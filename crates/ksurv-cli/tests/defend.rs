@@ -100,6 +100,11 @@ fn the_attacker_is_ksurv_plan_on_the_defended_problem() {
         }
         let pic = std::fs::read_to_string(&svg).unwrap();
         assert!(pic.starts_with("<svg") || pic.starts_with("<?xml"));
+        // Two panels (the undefended plan, the defended one) and a mark per chosen site.
+        assert_eq!(pic.matches("<svg ").count(), 3, "{svg}");
+        assert!(pic.contains("undefended") && pic.contains("3 hazards of p = 0.5"));
+        assert_eq!(pic.matches("class=\"site\"").count(), 3, "{svg}");
+        assert_eq!(pic.matches("class=\"site-reach\"").count(), 3, "{svg}");
     }
 }
 
