@@ -23,7 +23,10 @@
 //!   until the attacker finds nothing better than the responses kept. Tiny instances are
 //!   solved by exhaustive search over placements, each against the complete search, which
 //!   proves the optimum. The defence is never worse, by the responses kept, than a baseline:
-//!   the baselines' placements compete with the search's.
+//!   the baselines' placements compete with the search's. A placement whose every hazard meets
+//!   every route with lethality 1 (about a start or a goal, on a corridor) is proven optimal:
+//!   against it the attacker keeps `(1 − p)^B` times its undefended optimum, the least any
+//!   placement allows, as with probability `(1 − p)^B` no hazard is present; it wins ties.
 //! * **Baselines** (`baselines.rs`), judged by the same attacker: random placements, sites
 //!   spread along the undefended shortest route, and the undefended plan's most used vertices.
 //!
