@@ -23,7 +23,10 @@
 //!   until the attacker finds nothing better than the responses kept. Tiny instances are
 //!   solved by exhaustive search over placements, each against the complete search, which
 //!   proves the optimum. The defence is never worse, by the responses kept, than a baseline:
-//!   the baselines' placements compete with the search's.
+//!   the baselines' placements compete with the search's. A placement whose every hazard meets
+//!   every route with lethality 1 (about a start or a goal, on a corridor) is proven optimal:
+//!   against it the attacker keeps `(1 − p)^B` times its undefended optimum, the least any
+//!   placement allows, as with probability `(1 − p)^B` no hazard is present; it wins ties.
 //! * **Baselines** (`baselines.rs`), judged by the same attacker: random placements, sites
 //!   spread along the undefended shortest route, and the undefended plan's most used vertices.
 //!
@@ -40,6 +43,8 @@ mod report;
 mod run;
 mod score;
 mod search;
+#[cfg(test)]
+mod tests;
 
 pub use build::{candidate_sites, defended, defended_json, hazard_at, profile_json, site_notation};
 pub use parse::{parse_defence, take_defence};
@@ -131,7 +136,8 @@ pub struct DefendOptions {
     /// (the chosen defence's, the baselines', the undefended one); the search's own re-plans
     /// run without it.
     pub attacker: HeuristicOptions,
-    /// The defender's anytime budget for the whole run (see [`defend`]).
+    /// The defender's anytime budget for the whole run, reported plans included (see
+    /// [`defend`]).
     pub time_limit: Option<Duration>,
     /// The complete search's node limit for each certification; `None`:
     /// [`DEFAULT_NODE_LIMIT`], and certification only on maps of at most
@@ -167,6 +173,8 @@ pub struct Defended {
     pub problem: Problem,
     /// The attacker's paths against it.
     pub paths: Vec<Vec<VertexId>>,
+    /// The attacker's paths on the problem without the defence (`undefended_survivability`).
+    pub undefended: Vec<Vec<VertexId>>,
     /// The output object.
     pub report: DefenceReport,
 }
@@ -175,11 +183,15 @@ pub struct Defended {
 /// the attacker's best `Survive_k` (at `problem.k`), and reports it with the attacker's answer,
 /// the undefended value and the baselines (module doc).
 ///
-/// Under `opts.time_limit` the run is anytime: every phase of the search looks at the clock
-/// and stops with the best placement so far. The plans the output reports (the undefended
-/// problem, the baselines, the chosen defence) are the attacker's full plans, and time is kept
-/// back for them, estimated from the undefended plan; so a budget shorter than about five
-/// plans leaves the search only the exact scoring against known responses.
+/// Under `opts.time_limit` the run is anytime and ends within the limit (up to the last
+/// check of the clock): the undefended plans have a quarter of it; the search stops at a
+/// deadline that keeps back the time of the plans still to report (at the longest plan time
+/// seen) and of their certifications, but never more than 70% of what is left; then the
+/// baselines' plans, the chosen defence's plan and the certifications share the rest, each in
+/// proportion to what it is expected to take. A plan that its share cuts short is the
+/// attacker's best plan so far, and its report says `stopped_early` (as `ksurv plan
+/// --time-limit` reports one), so on a map where one plan takes a good part of the limit the
+/// reported answers are weaker than the full attacker's.
 ///
 /// Errors: as [`candidate_sites`] (no site), [`defended`] and the planners do; options out of
 /// range (`replan` or `random_draws` 0, a budget of 0).

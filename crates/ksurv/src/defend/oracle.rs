@@ -16,7 +16,7 @@ use std::collections::HashMap;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// What the search is doing, for the reports it forwards.
 #[derive(Debug, Clone, Copy)]
@@ -145,6 +145,8 @@ pub(super) struct Plan {
     pub report: Report,
     /// Wall-clock milliseconds of the plan.
     pub ms: f64,
+    /// Did a deadline or a stop cut it short (its report's `method.stopped_early`)?
+    pub cut: bool,
 }
 
 /// A plan and what the complete search proved about it.
@@ -175,6 +177,8 @@ pub(super) struct Attacker<'a> {
     cache: HashMap<(Vec<VertexId>, bool), Rc<Plan>>,
     /// Plans made (cache misses).
     pub plans: usize,
+    /// The longest plan against a placement that ran to its end.
+    pub longest: Duration,
 }
 
 impl<'a> Attacker<'a> {
@@ -197,6 +201,7 @@ impl<'a> Attacker<'a> {
             tracker,
             cache: HashMap::new(),
             plans: 0,
+            longest: Duration::ZERO,
         }
     }
 
@@ -223,7 +228,8 @@ impl<'a> Attacker<'a> {
     }
 
     /// The attacker's plan against `placement`: the reported attacker's (`reported`) or the
-    /// search's. Plans cut short by a stop or a deadline are not kept.
+    /// search's. Plans cut short by a stop or a deadline are not kept, and their reports say
+    /// `stopped_early`.
     pub(super) fn plan(&mut self, placement: &[usize], reported: bool) -> Result<Rc<Plan>> {
         let key = (self.vertices(placement), reported || self.same());
         if let Some(p) = self.cache.get(&key) {
@@ -234,15 +240,26 @@ impl<'a> Attacker<'a> {
         let started = Instant::now();
         let cuts = self.tracker.cuts();
         let out = plan_report(&problem, problem.k, Planner::Heuristic, &opts, self.tracker)?;
-        let ms = started.elapsed().as_secs_f64() * 1e3;
+        let elapsed = started.elapsed();
         self.plans += 1;
+        let cut = self.tracker.cuts() != cuts;
+        let mut report = out.report;
+        if cut {
+            // As `ksurv plan` marks a plan that its time limit stopped.
+            if let Some(MethodReport::Heuristic(m)) = &mut report.method {
+                m.stopped_early = Some(true);
+            }
+        } else if !placement.is_empty() {
+            self.longest = self.longest.max(elapsed);
+        }
         let plan = Rc::new(Plan {
-            value: out.report.survivability,
+            value: report.survivability,
             paths: out.paths,
-            report: out.report,
-            ms,
+            report,
+            ms: elapsed.as_secs_f64() * 1e3,
+            cut,
         });
-        if self.tracker.cuts() == cuts {
+        if !cut {
             self.cache.insert(key, plan.clone());
         }
         Ok(plan)

@@ -18,6 +18,10 @@ pub struct Baseline {
     /// that leaves the attacker least, is reported above).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub draws: Option<Vec<f64>>,
+    /// Did the time limit cut the attacker's plan against it short, or leave no time for one?
+    /// `attacker_survivability` is then the most that any attacker response found during the
+    /// run (the cut plan among them) reaches against the sites.
+    pub stopped_early: bool,
 }
 
 /// The three baselines.
@@ -59,7 +63,8 @@ pub struct DefenceMethod {
     /// defence holds the attacker's optimum below it.
     pub floor: f64,
     /// Which search found the chosen sites: `greedy`, `swaps`, `double-oracle`,
-    /// `exhaustive`, or a baseline's name where no search beat it.
+    /// `exhaustive`, `blocking` (sites whose every hazard meets every route with lethality 1:
+    /// proven optimal, they win ties), or a baseline's name where no search beat it.
     pub found_by: String,
     /// The complete search's node limit per certification, where it ran.
     pub node_limit: Option<u64>,

@@ -37,13 +37,31 @@ pub(super) struct Game<'a> {
     pub direct: HashMap<(usize, Vec<usize>), f64>,
     /// The complete search's node limit where it answers with the plans (tiny maps).
     pub exact_responses: Option<u64>,
-    /// Under a time limit: its end, and what to keep back from it for the reported plans
-    /// (how many, and the certifications' time).
-    pub end: Option<(Instant, u32, Duration)>,
-    /// The longest attacker plan so far (at least twice the undefended one).
+    /// Under a time limit: when the search may run, and what it keeps back for the reported
+    /// plans.
+    pub end: Option<Window>,
+    /// The first estimate of an attacker plan's time; the longest plan seen replaces it when
+    /// longer.
     pub plan_time: Duration,
     pub rng: ChaCha8Rng,
 }
+
+/// The search's share of a time limit.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Window {
+    /// When the search started.
+    pub start: Instant,
+    /// The end of the time limit.
+    pub end: Instant,
+    /// Attacker plans the output still needs after the search.
+    pub plans: u32,
+    /// Time the certifications after the search take.
+    pub certify: Duration,
+}
+
+/// Most of the search's window kept back for the reported plans: the search always has the
+/// rest, and the reported plans are cut to fit when they would take longer.
+const MAX_RESERVE: f64 = 0.7;
 
 impl Game<'_> {
     /// Keeps a response (once).
@@ -62,6 +80,7 @@ impl Game<'_> {
     /// too: its plan is the attacker's true best response where it proves the optimum.
     pub(super) fn respond(&mut self, placement: &[usize]) -> Result<f64> {
         let plan = self.att.plan(placement, false)?;
+        self.refresh_deadline();
         self.add(&plan.paths)?;
         if let Some(n) = self.exact_responses {
             let eo = ExactOptions {
@@ -75,13 +94,20 @@ impl Game<'_> {
         self.objective(placement)
     }
 
+    /// The time an attacker plan is expected to take: the longest seen, or the first estimate.
+    pub(super) fn plan_estimate(&self) -> Duration {
+        self.plan_time.max(self.att.longest)
+    }
+
     /// Sets the search's deadline: the end of the time limit, less the time the reported plans
-    /// will take at the longest plan time seen.
+    /// will take at [`Game::plan_estimate`] and the certifications' time, but never less than
+    /// `1 − MAX_RESERVE` of the search's window.
     pub(super) fn refresh_deadline(&self) {
-        if let Some((end, plans, shares)) = self.end {
-            let reserve = self.plan_time * plans + shares;
-            let at = end.checked_sub(reserve).unwrap_or_else(Instant::now);
-            self.att.tracker.deadline(Some(at));
+        if let Some(w) = self.end {
+            let window = w.end.saturating_duration_since(w.start);
+            let reserve =
+                (self.plan_estimate() * w.plans + w.certify).min(window.mul_f64(MAX_RESERVE));
+            self.att.tracker.deadline(Some(w.end - reserve));
         }
     }
 
@@ -156,6 +182,74 @@ impl Game<'_> {
             .collect();
         scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         scored.into_iter().take(SHORTLIST).map(|x| x.1).collect()
+    }
+
+    /// The `budget` sites that hit the least-hit kept response hardest (most by
+    /// [`Scorer::proxy`], then most over all responses): sites every route passes, such as
+    /// those about a start or a goal or on a corridor, which single swaps away from a
+    /// placement that several responses each evade in a different place do not reach.
+    pub(super) fn common(&self) -> Vec<usize> {
+        let mut scored: Vec<(f64, f64, usize)> = (0..self.att.sites.len())
+            .map(|s| {
+                let hits = self.pool.iter().map(|r| r.proxy(s));
+                let least = hits.clone().fold(f64::INFINITY, f64::min);
+                (least, hits.sum(), s)
+            })
+            .collect();
+        scored.sort_by(|a, b| {
+            b.0.total_cmp(&a.0)
+                .then(b.1.total_cmp(&a.1))
+                .then(a.2.cmp(&b.2))
+        });
+        let mut out: Vec<usize> = scored.iter().take(self.budget).map(|x| x.2).collect();
+        out.sort_unstable();
+        out
+    }
+
+    /// Does every hazard of the placement meet every robot's every route with lethality 1 (the
+    /// vertices within its sure-kill distance separate the robot's start from its goal)? Then
+    /// with probability `1 − (1 − p)^B` a hazard is present and no robot survives, so the
+    /// attacker's optimum against it is `(1 − p)^B` times the undefended optimum: the least any
+    /// placement of `B` hazards allows, as with probability `(1 − p)^B` none is present.
+    ///
+    /// Complexity: `O(B · pairs · (V + E))`.
+    pub(super) fn blocks(&self, placement: &[usize]) -> bool {
+        let problem = self.att.problem;
+        let g = &problem.map.graph;
+        let lethality = &self.att.hazard.lethality;
+        let mut pairs: Vec<(VertexId, VertexId)> =
+            problem.robots.iter().map(|r| (r.start, r.goal)).collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut seen = vec![false; g.num_vertices()];
+        placement.len() == self.budget
+            && placement.iter().all(|&s| {
+                let c = g.coord(self.att.sites[s]);
+                let sure = |v: VertexId| {
+                    let p = g.coord(v);
+                    lethality.lethality((p[0] - c[0]).hypot(p[1] - c[1])) >= 1.0
+                };
+                pairs.iter().all(|&(a, b)| {
+                    if sure(a) || sure(b) {
+                        return true;
+                    }
+                    seen.iter_mut().for_each(|x| *x = false);
+                    seen[a as usize] = true;
+                    let mut stack = vec![a];
+                    while let Some(v) = stack.pop() {
+                        if v == b {
+                            return false;
+                        }
+                        for &w in g.neighbors(v) {
+                            if !seen[w as usize] && !sure(w) {
+                                seen[w as usize] = true;
+                                stack.push(w);
+                            }
+                        }
+                    }
+                    true
+                })
+            })
     }
 
     /// Fills `s` up to the budget, each step the site of least objective, re-planning the
@@ -237,8 +331,9 @@ impl Game<'_> {
             }
             rounds += 1;
             // Place against every kept response: over every placement where they are few,
-            // else from the best so far, from the greedy on the objective and from random
-            // placements, each improved by swaps.
+            // else from the best so far, from the greedy on the objective, from the sites
+            // that hit every response ([`Game::common`]) and from random placements, each
+            // improved by swaps.
             let (incumbent, _) = self.best_of(tried)?;
             let n = self.att.sites.len();
             let mut best: Option<(f64, Vec<usize>)> = None;
@@ -252,7 +347,7 @@ impl Game<'_> {
                     }
                 }
             } else {
-                let mut starts = vec![incumbent, self.greedy(Vec::new(), 0, t)?];
+                let mut starts = vec![incumbent, self.greedy(Vec::new(), 0, t)?, self.common()];
                 for _ in 0..RESTARTS {
                     starts.push(rand::seq::index::sample(&mut self.rng, n, self.budget).into_vec());
                 }
@@ -279,12 +374,17 @@ impl Game<'_> {
         Ok(rounds)
     }
 
-    /// The tried placement of least objective.
+    /// The tried placement of least objective; on a tie, one that [`Game::blocks`] every
+    /// route, as it is proven optimal.
     pub(super) fn best_of(&mut self, tried: &Tried) -> Result<(Vec<usize>, f64)> {
         let mut best: Option<(Vec<usize>, f64)> = None;
         for c in &tried.list {
             let x = self.objective(c)?;
-            if best.as_ref().is_none_or(|b| x < b.1 - EPS) {
+            let blocking = tried.blocking.as_ref() == Some(c);
+            if best
+                .as_ref()
+                .is_none_or(|b| x < b.1 - EPS || (blocking && x <= b.1 + EPS))
+            {
                 best = Some((c.clone(), x));
             }
         }
@@ -371,6 +471,8 @@ impl Game<'_> {
 pub(super) struct Tried {
     pub list: Vec<Vec<usize>>,
     pub found_by: HashMap<Vec<usize>, &'static str>,
+    /// A tried placement that blocks every route ([`Game::blocks`]), sorted.
+    pub blocking: Option<Vec<usize>>,
 }
 
 impl Tried {
