@@ -119,3 +119,102 @@ impl Ticker {
         }
     }
 }
+
+/// When a computation must stop: at an instant, when a progress sink answers `false`, both, or
+/// never. One value is passed down a phase's loops, so that every check honours both the time
+/// limit and a cancel from the sink (the sink is asked at most every [`Deadline::ASK_EVERY`],
+/// with the phase's report).
+///
+/// ```
+/// use ksurv::progress::{Deadline, Stage, Update};
+/// use std::time::{Duration, Instant};
+/// assert!(!Deadline::never().reached());
+/// assert!(Deadline::at(Some(Instant::now())).reached());
+/// let no = |_: &Update| false;
+/// let report = Update { stage: Stage::Generation, fraction: None, best: None, bound: None, robots: 1 };
+/// let d = Deadline::with_sink(None, &no, report);
+/// std::thread::sleep(Deadline::ASK_EVERY);
+/// assert!(d.reached() && d.cancelled());
+/// ```
+pub struct Deadline<'a> {
+    at: Option<Instant>,
+    sink: Option<(&'a dyn Progress, Update)>,
+    next_ask: std::cell::Cell<Instant>,
+    cancelled: std::cell::Cell<bool>,
+}
+
+impl std::fmt::Debug for Deadline<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Deadline")
+            .field("at", &self.at)
+            .field("sink", &self.sink.is_some())
+            .field("cancelled", &self.cancelled.get())
+            .finish()
+    }
+}
+
+impl<'a> Deadline<'a> {
+    /// How often [`Deadline::reached`] asks the sink.
+    pub const ASK_EVERY: Duration = Duration::from_millis(50);
+
+    /// No limit.
+    pub fn never() -> Deadline<'static> {
+        Deadline::at(None)
+    }
+
+    /// Stops at `at` (if any).
+    pub fn at(at: Option<Instant>) -> Deadline<'static> {
+        Deadline {
+            at,
+            sink: None,
+            next_ask: std::cell::Cell::new(Instant::now()),
+            cancelled: std::cell::Cell::new(false),
+        }
+    }
+
+    /// Stops at `at` (if any), or once `sink` answers `report` with `false`.
+    pub fn with_sink(at: Option<Instant>, sink: &'a dyn Progress, report: Update) -> Deadline<'a> {
+        Deadline {
+            at,
+            sink: Some((sink, report)),
+            next_ask: std::cell::Cell::new(Instant::now() + Self::ASK_EVERY),
+            cancelled: std::cell::Cell::new(false),
+        }
+    }
+
+    /// The instant, if any.
+    pub fn instant(&self) -> Option<Instant> {
+        self.at
+    }
+
+    /// Must the computation stop now? (The clock is read on every call.)
+    pub fn reached(&self) -> bool {
+        if self.cancelled.get() {
+            return true;
+        }
+        let now = Instant::now();
+        if self.at.is_some_and(|d| now >= d) {
+            return true;
+        }
+        if let Some((sink, report)) = &self.sink {
+            if now >= self.next_ask.get() {
+                self.next_ask.set(now + Self::ASK_EVERY);
+                if !sink.update(report) {
+                    self.cancelled.set(true);
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Did the sink ask to stop?
+    pub fn cancelled(&self) -> bool {
+        self.cancelled.get()
+    }
+
+    /// Records a stop the sink asked for elsewhere (a report answered `false`).
+    pub fn cancel(&self) {
+        self.cancelled.set(true);
+    }
+}

@@ -36,8 +36,12 @@ pub enum MethodReport {
     Heuristic(HeuristicMethod),
     /// The complete search, seeded with the heuristic (`name: "exact"`).
     Exact(ExactMethod),
-    /// A Monte Carlo estimate under a time limit (`name: "monte-carlo"`).
+    /// A Monte Carlo estimate under a time limit (`name: "monte-carlo"`), asked for or the
+    /// default method's fallback.
     MonteCarlo(MonteCarloMethod),
+    /// The default evaluation under a time limit, when an exact evaluator fitted in it
+    /// (`name: "exact"`).
+    Evaluation(EvalMethod),
 }
 
 impl MethodReport {
@@ -47,6 +51,7 @@ impl MethodReport {
             MethodReport::Heuristic(h) => h.stopped_early.unwrap_or(false),
             MethodReport::Exact(e) => e.stopped_early,
             MethodReport::MonteCarlo(m) => m.stopped_early,
+            MethodReport::Evaluation(e) => e.stopped_early,
         }
     }
 }
@@ -117,10 +122,23 @@ pub struct MonteCarloMethod {
     pub time_limit: f64,
 }
 
+/// The default evaluation under a time limit, evaluated exactly.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct EvalMethod {
+    /// `exact`.
+    pub name: Cow<'static, str>,
+    /// Always `false`: an exact evaluator runs only when its estimated time fits the limit.
+    pub stopped_early: bool,
+    /// The time limit in seconds.
+    pub time_limit: f64,
+}
+
 /// One phase of a planner run.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Phase {
-    /// `generation`, `selection`, `replacement`, `improvement`, or `search`.
+    /// `load` (reading the problem and binding its map and traps, before any time limit
+    /// starts), then `generation`, `selection`, `replacement`, `improvement`, or `heuristic`
+    /// and `search`; for an evaluation under a time limit, `load` and `evaluation`.
     pub name: String,
     /// Wall-clock milliseconds.
     pub ms: f64,
@@ -147,7 +165,7 @@ pub struct Report {
     /// Planner settings (plan, and `eval` under a time limit).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<MethodReport>,
-    /// Planner phases (plan only).
+    /// Planner phases (plan, and `eval` under a time limit).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phases: Option<Vec<Phase>>,
     /// `true` only when a complete method proved the optimum.

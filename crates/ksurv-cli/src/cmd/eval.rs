@@ -4,10 +4,16 @@ use super::{common, output};
 use clap::{Args, ValueEnum};
 use ksurv::eval::report::{evaluate_report, EvalRequest};
 use ksurv::eval::{monte_carlo, Method};
-use ksurv::report::MethodReport;
+use ksurv::report::{MethodReport, Phase};
 use ksurv::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
+
+/// Milliseconds since `t`, to the microsecond (as the planner's phases).
+pub(super) fn ms_since(t: Instant) -> f64 {
+    (t.elapsed().as_secs_f64() * 1e6).round() / 1e3
+}
 
 /// Monte Carlo samples without `--samples`.
 const DEFAULT_SAMPLES: u64 = 100_000;
@@ -37,8 +43,10 @@ pub struct EvalArgs {
     /// only.
     #[arg(long)]
     pub samples: Option<u64>,
-    /// Monte Carlo: stop drawing samples after this many seconds and report those drawn so far
-    /// (their count is in the output's `method.samples`).
+    /// Stop after this many seconds, counted after loading. Monte Carlo reports the samples
+    /// drawn so far (`method.samples`); the default method evaluates exactly when that fits
+    /// the limit and otherwise draws its Monte Carlo fallback until it. Not for
+    /// inclusion-exclusion.
     #[arg(long)]
     pub time_limit: Option<f64>,
     /// Monte Carlo seed [default: 1]; with --method monte-carlo only.
@@ -84,18 +92,20 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         return Err(Error::input("<flags>", "--samples", why).into());
     }
     let seed = a.seed.unwrap_or(1);
-    if time_limit.is_some() && !matches!(a.method, EvalMethod::MonteCarlo) {
+    if time_limit.is_some() && matches!(a.method, EvalMethod::InclusionExclusion) {
         return Err(Error::input(
             "<flags>",
             "--time-limit",
-            "applies to --method monte-carlo only",
+            "applies to the default method and --method monte-carlo, not inclusion-exclusion",
         )
         .into());
     }
+    let started = Instant::now();
     let problem = common::load_problem(&a.problem, a.k)?;
     output::input("paths file", &a.paths);
     let paths = problem.read_paths(&a.paths)?;
     output::check(&common::out_flag(&a.out))?;
+    let load_ms = ms_since(started);
     let method = match a.method {
         EvalMethod::Exact => Method::Exact,
         EvalMethod::InclusionExclusion => Method::InclusionExclusion,
@@ -106,7 +116,23 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         time_limit,
         give_up: None,
     };
-    let report = evaluate_report(&problem, &paths, problem.k, &req)?;
+    let evaluating = Instant::now();
+    let mut report = evaluate_report(&problem, &paths, problem.k, &req)?;
+    if time_limit.is_some() {
+        // Under a time limit the output says where the time went: loading comes before it.
+        report.phases = Some(vec![
+            Phase {
+                name: "load".into(),
+                ms: load_ms,
+                survivability: None,
+            },
+            Phase {
+                name: "evaluation".into(),
+                ms: ms_since(evaluating),
+                survivability: Some(report.survivability),
+            },
+        ]);
+    }
     if let Some(MethodReport::MonteCarlo(m)) = &report.method {
         if m.stopped_early {
             output::note!(

@@ -467,9 +467,11 @@ pub fn plan_report(
 
 /// Runs `ksurv plan`.
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
+    let started = std::time::Instant::now();
     let problem = a.flags.load(a.problem.as_deref(), a.k)?;
     super::output::check(&[common::out_flag(&a.out), a.pictures.outputs()].concat())?;
     let opts = heuristic_options(&a)?;
+    let load_ms = super::eval::ms_since(started);
     let reporter = super::progress::Reporter::new(a.progress);
     let sink = |u: &ksurv::progress::Update| reporter.update(u);
     let planner = match a.method {
@@ -481,7 +483,18 @@ pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let report =
         ksurv::plan::plan_report(&problem, problem.k, planner, &opts, &sink).map(|p| p.report);
     reporter.finish();
-    let report = report?;
+    let mut report = report?;
+    // Loading (reading the problem, binding its map and traps) comes before any time limit.
+    if let Some(phases) = &mut report.phases {
+        phases.insert(
+            0,
+            ksurv::report::Phase {
+                name: "load".into(),
+                ms: load_ms,
+                survivability: None,
+            },
+        );
+    }
     common::write_output(common::opt_path(&a.out), &report.to_json())?;
     let paths: Vec<Vec<u32>> = report.paths.iter().map(|p| p.vertices.clone()).collect();
     super::pictures::write_all(&a.pictures, &problem, Some(&paths), Some(&report))?;

@@ -175,7 +175,10 @@ pub fn evaluate(
         })
         .collect();
     let (distribution, confidence_interval, evaluator) = match method {
-        Method::Exact => exact_auto(model, graph, paths, &fs, k)?,
+        Method::Exact => {
+            let (d, ci, e, _) = exact_auto(model, graph, paths, &fs, k, None)?;
+            (d, ci, e)
+        }
         Method::InclusionExclusion => (
             inclusion_exclusion::distribution(model, &fs)?,
             None,
@@ -195,14 +198,42 @@ pub fn evaluate(
     })
 }
 
-/// The exact method that fits, or the Monte Carlo fallback.
-fn exact_auto(
+/// Estimated elementary operations a second of one core does, the calibration of
+/// [`MAX_EXACT_WORK`]: under a deadline an exact evaluator runs only when its work fits half of
+/// the time left at this rate.
+pub const WORK_PER_SECOND: f64 = MAX_EXACT_WORK / 10.0;
+
+/// The figures of [`Method::Exact`], with the samples the Monte Carlo fallback drew when it was
+/// used (`Some`), stopping at `deadline`.
+pub(crate) type AutoEvaluation = (Vec<f64>, Option<[f64; 2]>, Evaluator, Option<u64>);
+
+/// The exact method that fits (in the time left before `deadline`, if any), or the Monte Carlo
+/// fallback, which stops drawing at `deadline`.
+pub(crate) fn exact_auto(
     model: &TrapModel,
     graph: &Graph,
     paths: &[Vec<VertexId>],
     fs: &[Arc<Forbid>],
     k: usize,
-) -> Result<(Vec<f64>, Option<[f64; 2]>, Evaluator)> {
+    deadline: Option<std::time::Instant>,
+) -> Result<AutoEvaluation> {
+    let fallback = || -> Result<AutoEvaluation> {
+        let est =
+            monte_carlo::estimate_until(model, fs, FALLBACK_SAMPLES, FALLBACK_SEED, deadline)?;
+        let ci = est.wilson(k);
+        Ok((
+            est.distribution(),
+            Some(ci),
+            Evaluator::MonteCarlo,
+            Some(est.samples),
+        ))
+    };
+    let fits = |work: f64| {
+        deadline.is_none_or(|d| {
+            let left = d.saturating_duration_since(std::time::Instant::now());
+            work <= left.as_secs_f64() / 2.0 * WORK_PER_SECOND
+        })
+    };
     // Robots on identical paths become one weighted class.
     let mut distinct: Vec<Arc<Forbid>> = Vec::new();
     let mut weights: Vec<usize> = Vec::new();
@@ -237,15 +268,19 @@ fn exact_auto(
                 _ => None,
             })
             .collect();
-        if n <= MAX_EXACT_PATHS && lattice::lattice_size(&sets, &weights).is_some() {
-            return Ok((subset(distinct, weights)?, None, Evaluator::Lattice));
+        let size = lattice::lattice_size(&sets, &weights);
+        if n <= MAX_EXACT_PATHS && size.is_some_and(|l| fits(l as f64 * m as f64)) {
+            return Ok((subset(distinct, weights)?, None, Evaluator::Lattice, None));
         }
-        let est = monte_carlo::estimate(model, fs, FALLBACK_SAMPLES, FALLBACK_SEED)?;
-        let ci = est.wilson(k);
-        return Ok((est.distribution(), Some(ci), Evaluator::MonteCarlo));
+        return fallback();
     }
-    if m <= SUBSET_ALWAYS {
-        return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
+    if m <= SUBSET_ALWAYS && fits(m as f64 * 2f64.powi(m as i32) * 4.0) {
+        return Ok((
+            subset(distinct, weights)?,
+            None,
+            Evaluator::SubsetTransform,
+            None,
+        ));
     }
     let subset_work = if m <= MAX_EXACT_PATHS {
         m as f64 * 2f64.powi(m as i32) * 4.0
@@ -269,16 +304,20 @@ fn exact_auto(
         s.width < 40 && 2f64.powi(s.width as i32) * (n + 1) as f64 <= MAX_WINDOW_ENTRIES
     });
     let window_work = sweep.as_ref().map_or(f64::INFINITY, |s| s.cost);
-    if subset_work.min(window_work) <= MAX_EXACT_WORK {
+    let work = subset_work.min(window_work);
+    if work <= MAX_EXACT_WORK && fits(work) {
         if subset_work <= window_work {
-            return Ok((subset(distinct, weights)?, None, Evaluator::SubsetTransform));
+            return Ok((
+                subset(distinct, weights)?,
+                None,
+                Evaluator::SubsetTransform,
+                None,
+            ));
         }
         let sweep = sweep.expect("finite work has a sweep");
         let d = window::distribution(model, &classes, &weights, &sweep)
             .expect("a planned sweep evaluates");
-        return Ok((d, None, Evaluator::WindowSweep));
+        return Ok((d, None, Evaluator::WindowSweep, None));
     }
-    let est = monte_carlo::estimate(model, fs, FALLBACK_SAMPLES, FALLBACK_SEED)?;
-    let ci = est.wilson(k);
-    Ok((est.distribution(), Some(ci), Evaluator::MonteCarlo))
+    fallback()
 }

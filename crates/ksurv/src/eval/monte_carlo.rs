@@ -29,7 +29,12 @@ const DENSE_PATHS: usize = 4096;
 enum Masks {
     Dense { words: usize, data: Vec<u64> },
     Sparse(Vec<Vec<u32>>),
+    /// Lists of path ids stored flat: mask `i` is `ids[start[i]..start[i + 1]]`.
+    Flat { start: Vec<usize>, ids: Vec<u32> },
 }
+
+/// Most bytes the bitsets of [`Masks::Dense`] may take when lists of path ids would take less.
+const DENSE_BYTES: usize = 64 << 20;
 
 impl Masks {
     fn new(paths: usize) -> Masks {
@@ -42,7 +47,8 @@ impl Masks {
             Masks::Sparse(Vec::new())
         }
     }
-    /// Appends an empty mask and returns its index.
+    /// Appends an empty mask and returns its index (bitsets and lists; flat masks are built
+    /// whole).
     fn push(&mut self) -> usize {
         match self {
             Masks::Dense { words, data } => {
@@ -53,12 +59,15 @@ impl Masks {
                 lists.push(Vec::new());
                 lists.len() - 1
             }
+            // Invariant: flat masks are built whole by `fixed_masks`, never grown.
+            Masks::Flat { .. } => unreachable!(),
         }
     }
     fn set(&mut self, i: usize, bit: usize) {
         match self {
             Masks::Dense { words, data } => data[i * *words + bit / 64] |= 1u64 << (bit % 64),
             Masks::Sparse(lists) => lists[i].push(bit as u32),
+            Masks::Flat { .. } => unreachable!(),
         }
     }
     /// Marks the paths of mask `i` in the blocked set `acc`.
@@ -73,8 +82,54 @@ impl Masks {
                     acc[p as usize / 64] |= 1u64 << (p % 64);
                 }
             }
+            Masks::Flat { start, ids } => {
+                for &p in &ids[start[i]..start[i + 1]] {
+                    acc[p as usize / 64] |= 1u64 << (p % 64);
+                }
+            }
         }
     }
+}
+
+/// The masks of the traps `fs` meet (mask `slot[t]` for trap `t`, numbered in order of first
+/// meeting): bitsets when they are few or small, flat lists of path ids otherwise (the memory
+/// of the forbidden sets, where bitsets of thousands of paths for millions of traps would take
+/// gigabytes). Both block the same paths.
+fn fixed_masks(fs: &[&[u32]], slot: &[u32], hit: usize) -> Masks {
+    let entries: usize = fs.iter().map(|f| f.len()).sum();
+    let words = fs.len().div_ceil(64).max(1);
+    let dense = hit.saturating_mul(words).saturating_mul(8);
+    if fs.len() <= DENSE_PATHS && (dense <= DENSE_BYTES || dense <= 4 * (entries * 4 + hit * 8)) {
+        let mut masks = Masks::new(fs.len());
+        for _ in 0..hit {
+            masks.push();
+        }
+        for (i, ids) in fs.iter().enumerate() {
+            for &t in *ids {
+                masks.set(slot[t as usize] as usize, i);
+            }
+        }
+        return masks;
+    }
+    let mut start = vec![0usize; hit + 1];
+    for ids in fs {
+        for &t in *ids {
+            start[slot[t as usize] as usize + 1] += 1;
+        }
+    }
+    for i in 0..hit {
+        start[i + 1] += start[i];
+    }
+    let mut next = start.clone();
+    let mut flat = vec![0u32; entries];
+    for (i, ids) in fs.iter().enumerate() {
+        for &t in *ids {
+            let m = slot[t as usize] as usize;
+            flat[next[m]] = i as u32;
+            next[m] += 1;
+        }
+    }
+    Masks::Flat { start, ids: flat }
 }
 
 /// Survivor counts over the samples.
@@ -360,17 +415,25 @@ fn run<S: TryFrom<usize> + Copy + Send>(
 fn build(bound: &Bound<'_>) -> Sampler {
     match bound {
         Bound::Fixed(f, fs) => {
-            let mut masks = Masks::new(fs.len());
-            let mut sig: std::collections::BTreeMap<u32, usize> = Default::default();
-            for (i, ids) in fs.iter().enumerate() {
+            // Each trap met gets a mask, numbered in order of first meeting; the traps are
+            // sampled in id order.
+            let mut slot = vec![u32::MAX; f.p.len()];
+            let mut hit = 0usize;
+            for ids in fs.iter() {
                 for &t in *ids {
-                    let m = *sig.entry(t).or_insert_with(|| masks.push());
-                    masks.set(m, i);
+                    if slot[t as usize] == u32::MAX {
+                        slot[t as usize] = hit as u32;
+                        hit += 1;
+                    }
                 }
             }
+            let masks = fixed_masks(fs, &slot, hit);
             let uniform = f.uniform_p();
             Sampler::Fixed {
-                traps: sig.into_iter().map(|(t, m)| (f.p[t as usize], m)).collect(),
+                traps: (0..f.p.len())
+                    .filter(|&t| slot[t] != u32::MAX)
+                    .map(|t| (f.p[t], slot[t] as usize))
+                    .collect(),
                 masks,
                 uniform,
             }

@@ -2,10 +2,13 @@
 //! server's `/api/eval`): the method, and Monte Carlo under a time limit with the samples
 //! drawn so far recorded in the report's `method` block.
 
-use super::{evaluate, forbids, inclusion_exclusion, monte_carlo, Evaluation, Evaluator, Method};
+use super::{
+    evaluate, exact_auto, forbids, inclusion_exclusion, monte_carlo, Evaluation, Evaluator,
+    Method, FALLBACK_SAMPLES, FALLBACK_SEED,
+};
 use crate::graph::VertexId;
 use crate::problem::Problem;
-use crate::report::{MethodReport, MonteCarloMethod, Report};
+use crate::report::{EvalMethod, MethodReport, MonteCarloMethod, Report};
 use crate::{Error, Result};
 use std::time::{Duration, Instant};
 
@@ -14,15 +17,19 @@ use std::time::{Duration, Instant};
 pub struct EvalRequest {
     /// The method; Monte Carlo carries its samples and seed.
     pub method: Method,
-    /// Monte Carlo only: stop drawing samples after this long and report those drawn.
+    /// Stop after this long (counted from the call) and report what was reached: Monte Carlo
+    /// reports the samples drawn; the default method runs an exact evaluator only when its
+    /// estimated time fits, and otherwise its Monte Carlo fallback until the limit.
+    /// Inclusion–exclusion refuses a time limit.
     pub time_limit: Option<Duration>,
     /// Monte Carlo without a time limit: fail ([`Error::Limit`]) rather than draw samples past
     /// this instant (a server's bound on a request). The report is unchanged when it finishes.
     pub give_up: Option<Instant>,
 }
 
-/// The report of `paths` on `problem` for `k`. Under a time limit, Monte Carlo's report has a
-/// `method` block with the samples drawn, those asked for, and whether it stopped early.
+/// The report of `paths` on `problem` for `k`. Under a time limit the report has a `method`
+/// block: for Monte Carlo (asked for, or the default method's fallback) the samples drawn,
+/// those asked for, and whether it stopped early; for an exact evaluation `name: "exact"`.
 ///
 /// Errors: as [`evaluate`]; inclusion–exclusion is refused past its term limit before
 /// anything is computed.
@@ -45,6 +52,7 @@ pub fn evaluate_report(
         inclusion_exclusion::check(paths.len())?;
     }
     let (g, traps) = (&problem.map.graph, &problem.traps);
+    let start = Instant::now();
     match (req.method, req.time_limit) {
         (Method::MonteCarlo { samples, seed }, None) if req.give_up.is_some() => {
             let fs = forbids(traps, g, paths);
@@ -64,8 +72,8 @@ pub fn evaluate_report(
             Ok(Report::new(problem, k, paths, &ev))
         }
         (Method::MonteCarlo { samples, seed }, Some(t)) => {
+            let deadline = start + t;
             let fs = forbids(traps, g, paths);
-            let deadline = Instant::now() + t;
             let est = monte_carlo::estimate_until(traps, &fs, samples, seed, Some(deadline))?;
             let ev = Evaluation {
                 survival: fs.iter().map(|f| traps.survival(f)).collect(),
@@ -84,7 +92,40 @@ pub fn evaluate_report(
             }));
             Ok(report)
         }
-        (method, _) => {
+        (Method::Exact, Some(t)) => {
+            let fs = forbids(traps, g, paths);
+            let (distribution, confidence_interval, evaluator, drawn) =
+                exact_auto(traps, g, paths, &fs, k, Some(start + t))?;
+            let ev = Evaluation {
+                survival: fs.iter().map(|f| traps.survival(f)).collect(),
+                confidence_interval,
+                distribution,
+                evaluator,
+            };
+            let mut report = Report::new(problem, k, paths, &ev);
+            report.method = Some(match drawn {
+                Some(drawn) => MethodReport::MonteCarlo(MonteCarloMethod {
+                    name: "monte-carlo".into(),
+                    samples: drawn,
+                    samples_requested: FALLBACK_SAMPLES,
+                    seed: FALLBACK_SEED,
+                    stopped_early: drawn < FALLBACK_SAMPLES,
+                    time_limit: t.as_secs_f64(),
+                }),
+                None => MethodReport::Evaluation(EvalMethod {
+                    name: "exact".into(),
+                    stopped_early: false,
+                    time_limit: t.as_secs_f64(),
+                }),
+            });
+            Ok(report)
+        }
+        (Method::InclusionExclusion, Some(_)) => Err(Error::input(
+            "<request>",
+            "time_limit",
+            "applies to the exact and Monte Carlo methods, not inclusion-exclusion (which is refused past its term limit instead)",
+        )),
+        (method, None) => {
             let ev = evaluate(traps, g, paths, k, method)?;
             Ok(Report::new(problem, k, paths, &ev))
         }

@@ -19,6 +19,7 @@
 
 use super::beam::{union_beam, BEAM_WIDTH};
 use super::generate::{generate_with, Generator};
+use crate::progress::Deadline;
 use super::heuristic::HeuristicOptions;
 use super::improve::Candidate;
 use super::paths::PathFinder;
@@ -95,9 +96,12 @@ pub(super) fn restarts(
                 team.opts.candidates << round.min(4),
                 generate,
                 &mut rng,
-                Some(deadline),
+                &Deadline::at(Some(deadline)),
             );
             for p in paths {
+                if Instant::now() >= deadline {
+                    break;
+                }
                 if !pool[pi].iter().any(|c| c.path == p) {
                     let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
                     pool[pi].push(Candidate { path: p, forbid });

@@ -9,6 +9,7 @@
 
 use super::paths::PathFinder;
 use crate::graph::{Graph, VertexId};
+use crate::progress::Deadline;
 use rand::Rng;
 use std::collections::HashSet;
 
@@ -77,11 +78,20 @@ pub fn generate_until<R: Rng>(
     rng: &mut R,
     deadline: Option<std::time::Instant>,
 ) -> Vec<Vec<VertexId>> {
-    generate_with(&mut PathFinder::new(g), s, t, w, gen, rng, deadline)
+    generate_with(
+        &mut PathFinder::new(g),
+        s,
+        t,
+        w,
+        gen,
+        rng,
+        &Deadline::at(deadline),
+    )
 }
 
 /// [`generate_until`] with a caller's [`PathFinder`] on the graph, which keeps the goal's
-/// distances for the caller's later searches to the same goal.
+/// distances for the caller's later searches to the same goal, stopping at `stop` (its instant,
+/// or a cancel from its progress sink) with the paths found so far (at least one).
 pub fn generate_with<R: Rng>(
     finder: &mut PathFinder<'_>,
     s: VertexId,
@@ -89,16 +99,17 @@ pub fn generate_with<R: Rng>(
     w: usize,
     gen: Generator,
     rng: &mut R,
-    deadline: Option<std::time::Instant>,
+    stop: &Deadline<'_>,
 ) -> Vec<Vec<VertexId>> {
     let g = finder.graph();
-    let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
+    let deadline = stop.instant();
+    let expired = || stop.reached();
     let w = w.max(1);
     if s == t {
         return vec![vec![s]];
     }
     match gen {
-        Generator::Penalty { factor } => penalty(finder, s, t, w, factor, deadline),
+        Generator::Penalty { factor } => penalty(finder, s, t, w, factor, stop),
         Generator::RandomTree => {
             // Stop after many duplicates in a row (tiny graphs have few s-g tree paths).
             let mut out = Distinct::default();
@@ -120,7 +131,7 @@ pub fn generate_with<R: Rng>(
             }
             out.paths
         }
-        Generator::KShortest => yen_until(finder, s, t, w, deadline),
+        Generator::KShortest => yen_until(finder, s, t, w, stop),
     }
 }
 
@@ -130,9 +141,10 @@ fn penalty(
     t: VertexId,
     w: usize,
     factor: f64,
-    deadline: Option<std::time::Instant>,
+    stop: &Deadline<'_>,
 ) -> Vec<Vec<VertexId>> {
     let g = finder.graph();
+    let deadline = stop.instant();
     let mut weights = g.arc_lengths().to_vec();
     let mut out = Distinct::default();
     let budget = BIG_GRAPH_WORK * g.num_vertices() as f64;
@@ -142,6 +154,9 @@ fn penalty(
     {
         // The first path is always found; later searches stop at the deadline.
         let due = if out.paths.is_empty() { None } else { deadline };
+        if !out.paths.is_empty() && stop.reached() {
+            break;
+        }
         let Ok(Some(p)) = finder.find(&weights, s, t, due) else {
             break;
         };
@@ -221,7 +236,7 @@ pub fn loop_erased_walk_until<R: Rng>(
 ///
 /// Complexity: `O(w · L · Dijkstra)` for paths of `L` vertices.
 pub fn yen(g: &Graph, s: VertexId, t: VertexId, w: usize) -> Vec<Vec<VertexId>> {
-    yen_until(&mut PathFinder::new(g), s, t, w, None)
+    yen_until(&mut PathFinder::new(g), s, t, w, &Deadline::never())
 }
 
 fn yen_until(
@@ -229,9 +244,10 @@ fn yen_until(
     s: VertexId,
     t: VertexId,
     w: usize,
-    deadline: Option<std::time::Instant>,
+    stop: &Deadline<'_>,
 ) -> Vec<Vec<VertexId>> {
-    let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
+    let deadline = stop.instant();
+    let expired = || stop.reached();
     let g = finder.graph();
     let base = g.arc_lengths();
     let Ok(Some(first)) = finder.find(base, s, t, None) else {

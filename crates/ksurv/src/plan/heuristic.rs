@@ -19,7 +19,7 @@ use super::team::Team;
 use crate::eval::{evaluate, Evaluation, Method};
 use crate::graph::VertexId;
 use crate::problem::{Problem, Robot};
-use crate::progress::{Progress, Silent, Stage, Update};
+use crate::progress::{Deadline, Progress, Silent, Stage, Update};
 use crate::report::Phase;
 use crate::traps::ForbidScratch;
 use crate::{Error, Result};
@@ -209,8 +209,21 @@ pub fn prepare_with_progress(
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(pairs.len());
     let mut cancelled = false;
     let mut finders: Vec<PathFinder<'_>> = Vec::with_capacity(pairs.len());
+    let update = |done: usize| Update {
+        stage: Stage::Generation,
+        fraction: Some(done as f64 / pairs.len() as f64),
+        best: None,
+        bound: None,
+        robots: n,
+    };
     for (pi, r) in pairs.iter().enumerate() {
-        // A cancelled generation still gives every pair one candidate.
+        // The time limit and the sink's cancel are checked between paths and between forbidden
+        // sets (a variable-disc set on a big map takes milliseconds); a generation cut short
+        // still gives every pair one candidate.
+        let stop = Deadline::with_sink(deadline, progress, update(pi));
+        if cancelled {
+            stop.cancel();
+        }
         let want = if cancelled { 1 } else { opts.candidates };
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 + pi as u64);
@@ -222,7 +235,7 @@ pub fn prepare_with_progress(
             want,
             opts.generate,
             &mut rng,
-            deadline,
+            &stop,
         );
         finders.push(finder);
         if paths.is_empty() {
@@ -232,25 +245,19 @@ pub fn prepare_with_progress(
                 format!("goal {} is unreachable from start {}", r.goal, r.start),
             ));
         }
-        candidates.push(
-            paths
-                .into_iter()
-                .map(|p| {
-                    let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
-                    Candidate { path: p, forbid }
-                })
-                .collect(),
-        );
-        let update = Update {
-            stage: Stage::Generation,
-            fraction: Some((pi + 1) as f64 / pairs.len() as f64),
-            best: None,
-            bound: None,
-            robots: n,
-        };
-        cancelled |= !progress.update(&update);
+        let mut list = Vec::with_capacity(paths.len());
+        for p in paths {
+            if !list.is_empty() && stop.reached() {
+                break;
+            }
+            let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
+            list.push(Candidate { path: p, forbid });
+        }
+        candidates.push(list);
+        cancelled |= stop.cancelled() || !progress.update(&update(pi + 1));
     }
-    if opts.improve == Mode::Joint {
+    let expired = || cancelled || deadline.is_some_and(|d| Instant::now() >= d);
+    if opts.improve == Mode::Joint && !expired() {
         add_risk_aware(
             problem,
             &pairs,
@@ -260,7 +267,7 @@ pub fn prepare_with_progress(
             &mut scratch,
         );
     }
-    let safest = (opts.improve == Mode::Joint)
+    let safest = (opts.improve == Mode::Joint && !expired())
         .then(|| planner_table(g, &problem.traps).map(Arc::new))
         .flatten();
     if let Some(table) = &safest {
@@ -279,7 +286,7 @@ pub fn prepare_with_progress(
             pairs.len()
         )));
     }
-    let stopped_early = cancelled || deadline.is_some_and(|d| Instant::now() >= d);
+    let stopped_early = expired();
     Ok(Prepared {
         pairs,
         pair_of,

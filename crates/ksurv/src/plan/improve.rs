@@ -92,6 +92,9 @@ pub struct Improver<'a> {
     slots: Vec<Slot>,
     candidates: Vec<Vec<Candidate>>,
     trees: HashMap<VertexId, Arc<LocalTree>>,
+    /// Vertices settled in `trees`, and the most they ever held.
+    tree_vertices: usize,
+    tree_vertices_peak: usize,
     moves: HashMap<Vec<VertexId>, Arc<Vec<SubMove>>>,
     window: usize,
     scratch: ForbidScratch,
@@ -121,6 +124,11 @@ pub struct Improver<'a> {
     /// keyed by the two sets' addresses (the entries hold both, so the addresses stay theirs).
     deltas: HashMap<(usize, usize), Arc<CachedDelta>>,
 }
+
+/// Most vertices (16 bytes each) the cached shortening trees hold before the cache is emptied:
+/// 2^23, 128 MiB. A tree depends only on its source and bound, so a tree computed again is the
+/// same tree, and emptying the cache changes no plan.
+pub const MAX_TREE_VERTICES: usize = 1 << 23;
 
 /// Largest number of route classes for which the fast scorer is built (its tables have
 /// `2^classes` entries).
@@ -174,7 +182,16 @@ impl<'a> Improver<'a> {
         let mut scratch = ForbidScratch::default();
         let mut out = Vec::with_capacity(slots.len());
         for (i, (pair, weight, p)) in slots.into_iter().enumerate() {
-            let f = Arc::new(model.forbid(g, &p, &mut scratch));
+            // A candidate's or an earlier slot's set when the route is theirs (the same set:
+            // a variable-disc set on a big map takes a while).
+            let known = candidates
+                .get(pair)
+                .and_then(|cs| cs.iter().find(|c| c.path == p))
+                .map(|c| c.forbid.clone())
+                .or_else(|| {
+                    (out.iter().position(|s: &Slot| s.path == p)).map(|j| ev.forbid(j).clone())
+                });
+            let f = known.unwrap_or_else(|| Arc::new(model.forbid(g, &p, &mut scratch)));
             ev.set_path(i, f);
             let mut slot = Slot {
                 pair,
@@ -194,6 +211,8 @@ impl<'a> Improver<'a> {
             slots: out,
             candidates,
             trees: HashMap::new(),
+            tree_vertices: 0,
+            tree_vertices_peak: 0,
             moves: HashMap::new(),
             window: window.max(2),
             scratch,
@@ -224,6 +243,12 @@ impl<'a> Improver<'a> {
     /// Stops every further move at `deadline` (the best state so far is kept).
     pub fn set_deadline(&mut self, deadline: Option<std::time::Instant>) {
         self.deadline = deadline;
+    }
+
+    /// The most vertices the cached shortest-path trees of shortening held at once (the bulk
+    /// of the local search's memory; at most [`MAX_TREE_VERTICES`] plus one tree).
+    pub fn tree_vertices_peak(&self) -> usize {
+        self.tree_vertices_peak
     }
 
     /// Did the deadline stop the search?

@@ -350,6 +350,11 @@ pub(crate) struct LocalTree {
 }
 
 impl LocalTree {
+    /// Number of settled vertices (the tree's memory is proportional to it).
+    pub(crate) fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
     /// `(dist, parent)` of `v`, or `None` when `v` was not settled.
     pub(crate) fn get(&self, v: VertexId) -> Option<(f64, VertexId)> {
         self.nodes
@@ -368,6 +373,24 @@ impl LocalTree {
         }
         p.reverse();
         p
+    }
+}
+
+/// How far a [`BoundedSearch`] reaches.
+#[derive(Debug, Clone, Copy)]
+enum Bound {
+    /// Distances up to the limit, plus `1e-9`.
+    AtMost(f64),
+    /// Distances strictly below the bound.
+    Below(f64),
+}
+
+impl Bound {
+    fn admits(self, d: f64) -> bool {
+        match self {
+            Bound::AtMost(l) => d <= l + 1e-9,
+            Bound::Below(b) => d < b,
+        }
     }
 }
 
@@ -412,7 +435,19 @@ impl BoundedSearch {
         limit: f64,
         target: Option<VertexId>,
     ) -> LocalTree {
-        self.grow(g, source, limit, target, g.uniform_length())
+        self.grow(g, source, Bound::AtMost(limit), target, g.uniform_length())
+    }
+
+    /// The tree from `source` of the vertices *strictly* nearer than `bound` by edge length
+    /// (and the source itself), with the parents [`BoundedSearch::tree`] gives them: a vertex's
+    /// parent is settled before it, at a distance no greater, so the bound never changes the
+    /// part of the tree below it. Local search asks for the vertices a strictly shorter subpath
+    /// can reach; on a cluster of zero-length edges with `bound` 0 that is the source alone,
+    /// where an inclusive bound would settle the whole cluster.
+    pub(crate) fn tree_below(&mut self, g: &Graph, source: VertexId, bound: f64) -> LocalTree {
+        let mut t = self.grow(g, source, Bound::Below(bound), None, g.uniform_length());
+        t.limit = bound;
+        t
     }
 
     /// [`BoundedSearch::tree`], breadth first when every edge has length `uniform`, with the
@@ -421,10 +456,13 @@ impl BoundedSearch {
         &mut self,
         g: &Graph,
         source: VertexId,
-        limit: f64,
+        bound: Bound,
         target: Option<VertexId>,
         uniform: Option<f64>,
     ) -> LocalTree {
+        let limit = match bound {
+            Bound::AtMost(l) | Bound::Below(l) => l,
+        };
         let n = g.num_vertices();
         if self.dist.len() < n {
             self.dist.resize(n, f64::INFINITY);
@@ -436,9 +474,9 @@ impl BoundedSearch {
         self.parent[source as usize] = u32::MAX;
         match uniform {
             Some(len) => {
-                self.breadth_first(g, source, len, limit, target, &mut settled, &mut visited)
+                self.breadth_first(g, source, len, bound, target, &mut settled, &mut visited)
             }
-            None => self.by_heap(g, source, limit, target, &mut settled, &mut visited),
+            None => self.by_heap(g, source, bound, target, &mut settled, &mut visited),
         }
         for &u in &visited {
             self.dist[u as usize] = f64::INFINITY;
@@ -455,7 +493,7 @@ impl BoundedSearch {
         &mut self,
         g: &Graph,
         source: VertexId,
-        limit: f64,
+        bound: Bound,
         target: Option<VertexId>,
         settled: &mut Vec<(VertexId, f64, VertexId)>,
         visited: &mut Vec<VertexId>,
@@ -474,7 +512,7 @@ impl BoundedSearch {
             }
             for (w, len) in g.edges_of(u) {
                 let nd = d + len;
-                if nd <= limit + 1e-9 && nd < self.dist[w as usize] {
+                if bound.admits(nd) && nd < self.dist[w as usize] {
                     if self.dist[w as usize].is_infinite() {
                         visited.push(w);
                     }
@@ -498,7 +536,7 @@ impl BoundedSearch {
         g: &Graph,
         source: VertexId,
         len: f64,
-        limit: f64,
+        bound: Bound,
         target: Option<VertexId>,
         settled: &mut Vec<(VertexId, f64, VertexId)>,
         visited: &mut Vec<VertexId>,
@@ -524,7 +562,7 @@ impl BoundedSearch {
             next.clear();
             for &u in &level {
                 settled.push((u, d, self.parent[u as usize]));
-                if nd <= limit + 1e-9 {
+                if bound.admits(nd) {
                     for &w in g.neighbors(u) {
                         let dw = self.dist[w as usize];
                         if dw.is_infinite() {
@@ -873,7 +911,7 @@ mod tests {
                 };
                 let target = rng.random_bool(0.5).then(|| rng.random_range(0..n));
                 let a = bfs.tree(g, s, limit, target);
-                let b = heap.grow(g, s, limit, target, None);
+                let b = heap.grow(g, s, super::Bound::AtMost(limit), target, None);
                 assert_eq!(
                     a.nodes, b.nodes,
                     "seed {seed}, grid {rows:?}, source {s}, limit {limit}, target {target:?}"
@@ -882,6 +920,54 @@ mod tests {
             }
         }
         assert!(checked > 500, "{checked}");
+    }
+
+    /// `tree_below(b)` is the part of the inclusive tree strictly nearer than `b` (the source
+    /// always in it), with the same distances and parents, on graphs with zero-length edges,
+    /// coincident vertices and one edge length or many; checked against the unbounded tree.
+    #[test]
+    fn trees_below_a_bound_are_the_near_part_of_the_full_tree() {
+        use super::{BoundedSearch, Graph, VertexId};
+        use rand::{Rng, SeedableRng};
+        for seed in 0..300u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = rng.random_range(2..40u32);
+            let lengths: &[f64] = match seed % 3 {
+                0 => &[0.0],
+                1 => &[0.0, 1.0],
+                _ => &[0.0, 0.5, 1.0, 2.5],
+            };
+            let mut edges = Vec::new();
+            for v in 1..n {
+                let u = rng.random_range(0..v);
+                edges.push((u, v, lengths[rng.random_range(0..lengths.len())]));
+            }
+            for _ in 0..rng.random_range(0..2 * n) {
+                let (u, v) = (rng.random_range(0..n), rng.random_range(0..n));
+                if u != v {
+                    edges.push((u, v, lengths[rng.random_range(0..lengths.len())]));
+                }
+            }
+            let coords = (0..n).map(|i| [(i % 3) as f64, 0.0]).collect();
+            let g = Graph::from_edges(coords, &edges);
+            let mut search = BoundedSearch::default();
+            for _ in 0..10 {
+                let s = rng.random_range(0..n) as VertexId;
+                let bound = [0.0, 1e-9, 0.5, 1.0, 2.0, 3.5, 7.0][rng.random_range(0..7)];
+                let full = search.tree(&g, s, f64::INFINITY, None);
+                let below = search.tree_below(&g, s, bound);
+                let want: Vec<_> = full
+                    .nodes
+                    .iter()
+                    .filter(|x| x.0 == s || x.1 < bound)
+                    .copied()
+                    .collect();
+                assert_eq!(
+                    below.nodes, want,
+                    "seed {seed}, edges {edges:?}, source {s}, bound {bound}"
+                );
+            }
+        }
     }
 
     use super::Heap;

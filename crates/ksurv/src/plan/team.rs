@@ -259,24 +259,24 @@ fn extend(
     pair_of: &[usize],
     candidates: &[Vec<Candidate>],
 ) -> Vec<Vec<VertexId>> {
+    // Each pair's routes in the seed with their robots, in order of first use (one pass over
+    // the seed, whatever the team's size); the most used, the first of them on a tie.
+    let mut counts: Vec<Vec<(&Vec<VertexId>, usize)>> = vec![Vec::new(); candidates.len()];
+    let mut index: std::collections::HashMap<(usize, &[VertexId]), usize> = Default::default();
+    for (p, &q) in seed.iter().zip(pair_of) {
+        let i = *index.entry((q, p.as_slice())).or_insert_with(|| {
+            counts[q].push((p, 0));
+            counts[q].len() - 1
+        });
+        counts[q][i].1 += 1;
+    }
+    let route: Vec<Option<&Vec<VertexId>>> = counts
+        .iter()
+        .map(|c| c.iter().rev().max_by_key(|c| c.1).map(|c| c.0))
+        .collect();
     let mut out: Vec<Vec<VertexId>> = seed.to_vec();
     for &pi in &pair_of[seed.len()..] {
-        let mut counts: Vec<(&Vec<VertexId>, usize)> = Vec::new();
-        for (p, &q) in seed.iter().zip(pair_of) {
-            if q != pi {
-                continue;
-            }
-            match counts.iter_mut().find(|c| c.0 == p) {
-                Some(c) => c.1 += 1,
-                None => counts.push((p, 1)),
-            }
-        }
-        let route = counts
-            .iter()
-            .rev()
-            .max_by_key(|c| c.1)
-            .map_or_else(|| candidates[pi][0].path.clone(), |c| c.0.clone());
-        out.push(route);
+        out.push(route[pi].map_or_else(|| candidates[pi][0].path.clone(), Clone::clone));
     }
     out
 }

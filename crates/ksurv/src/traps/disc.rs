@@ -482,24 +482,21 @@ impl SpatialHash {
 
 /// For every vertex `c`, the smallest integer radius `j ≥ 0` with `dist(P, c) ≤ j + 1e-9`.
 ///
-/// Complexity: `O(|V| · |P|)`.
+/// Complexity: `O(|V| · log |P|)` for most layouts (a k-d tree of the path's vertices; the
+/// distances are those of a scan of every path vertex, bit for bit).
 pub fn min_radii(graph: &Graph, path: &[VertexId], scratch: &mut ForbidScratch) -> Vec<u32> {
-    let n = graph.num_vertices();
     let coords = graph.coords();
     let mut pts: Vec<VertexId> = path.to_vec();
     pts.sort_unstable();
     pts.dedup();
+    let tree = super::nearest::KdTree::new(pts.iter().map(|&u| coords[u as usize]).collect());
     scratch.dist2.clear();
-    scratch.dist2.resize(n, f64::INFINITY);
-    for &u in &pts {
-        let a = coords[u as usize];
-        for (d, b) in scratch.dist2.iter_mut().zip(coords) {
-            let e = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
-            if e < *d {
-                *d = e;
-            }
-        }
-    }
+    let mut hint = None;
+    scratch.dist2.extend(coords.iter().map(|&b| {
+        let (d2, at) = tree.nearest2_near(b, hint);
+        hint = Some(at);
+        d2
+    }));
     scratch
         .dist2
         .iter()

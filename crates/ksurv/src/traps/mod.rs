@@ -26,6 +26,7 @@ mod fixed;
 mod forbid;
 pub mod hazard;
 mod model;
+mod nearest;
 mod variable;
 mod variable_disc;
 

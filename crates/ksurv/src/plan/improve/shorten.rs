@@ -45,22 +45,34 @@ impl Improver<'_> {
         }
     }
 
-    /// Bounded Dijkstra tree from `v` covering distances up to `limit` ([`BoundedSearch`];
-    /// cached, and regrown when a larger limit is asked for).
+    /// Bounded Dijkstra tree from `v` of the vertices a subpath of length at most `limit` can
+    /// reach by a strictly shorter one: those nearer than `limit - 1e-9`, the moves' own test
+    /// ([`BoundedSearch::tree_below`]; cached, and regrown when a larger limit is asked for).
+    /// Cached trees hold at most [`MAX_TREE_VERTICES`](super::MAX_TREE_VERTICES) vertices in
+    /// all (plus the newest), past which the cache starts again.
     ///
-    /// [`BoundedSearch`]: crate::plan::paths::BoundedSearch
+    /// [`BoundedSearch::tree_below`]: crate::plan::paths::BoundedSearch
     pub(super) fn tree(&mut self, v: VertexId, limit: f64) -> Arc<LocalTree> {
-        if let Some(t) = self.trees.get(&v) {
+        let old = self.trees.get(&v).cloned();
+        if let Some(t) = &old {
             if t.limit >= limit {
                 return t.clone();
             }
         }
-        let limit = self
-            .trees
-            .get(&v)
-            .map_or(limit, |t| limit.max(t.limit * 2.0));
-        let t = Arc::new(self.search.tree(self.g, v, limit, None));
-        self.trees.insert(v, t.clone());
+        let limit = old.as_ref().map_or(limit, |t| limit.max(t.limit * 2.0));
+        let mut t = self.search.tree_below(self.g, v, limit - 1e-9);
+        t.limit = limit;
+        let t = Arc::new(t);
+        if let Some(o) = self.trees.insert(v, t.clone()) {
+            self.tree_vertices -= o.len();
+        }
+        if self.tree_vertices > 0 && self.tree_vertices + t.len() > super::MAX_TREE_VERTICES {
+            self.trees.clear();
+            self.trees.insert(v, t.clone());
+            self.tree_vertices = 0;
+        }
+        self.tree_vertices += t.len();
+        self.tree_vertices_peak = self.tree_vertices_peak.max(self.tree_vertices);
         t
     }
 
