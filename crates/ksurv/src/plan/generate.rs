@@ -152,13 +152,21 @@ fn penalty(
         && out.misses < 3 * w + 10
         && finder.settled().is_none_or(|s| s as f64 <= budget)
     {
-        // The first path is always found; later searches stop at the deadline.
-        let due = if out.paths.is_empty() { None } else { deadline };
+        // The first path is always found: when the deadline stops its search (on a big map),
+        // the first shortest path a breadth-first search finds instead.
         if !out.paths.is_empty() && stop.reached() {
             break;
         }
-        let Ok(Some(p)) = finder.find(&weights, s, t, due) else {
-            break;
+        let p = match finder.find(&weights, s, t, deadline) {
+            Ok(Some(p)) => p,
+            Err(_) if out.paths.is_empty() => {
+                let p = super::paths::first_found_path(g, s, t);
+                if p.first() != Some(&s) {
+                    break; // unreachable
+                }
+                p
+            }
+            _ => break,
         };
         for e in p.windows(2) {
             for (a, b) in [(e[0], e[1]), (e[1], e[0])] {

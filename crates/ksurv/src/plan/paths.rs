@@ -142,7 +142,20 @@ impl Tree {
 /// assert_eq!(t.path_to(2), Some(vec![0, 1, 2]));
 /// ```
 pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>) -> Tree {
+    dijkstra_until(g, w, source, target, None).expect("no deadline")
+}
+
+/// [`dijkstra`], giving up at `deadline` (the clock is read every 65 536 settled vertices, so
+/// the tree is [`dijkstra`]'s whenever it finishes).
+fn dijkstra_until(
+    g: &Graph,
+    w: &[f64],
+    source: VertexId,
+    target: Option<VertexId>,
+    deadline: Option<std::time::Instant>,
+) -> Result<Tree, Expired> {
     let n = g.num_vertices();
+    let mut settled = 0u64;
     let mut dist = vec![f64::INFINITY; n];
     let mut parent = vec![u32::MAX; n];
     let mut done = vec![false; n];
@@ -158,6 +171,11 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
         if Some(u) == target {
             break;
         }
+        settled += 1;
+        if settled.is_multiple_of(65_536) && deadline.is_some_and(|x| std::time::Instant::now() >= x)
+        {
+            return Err(Expired);
+        }
         for a in g.arc_range(u) {
             let v = g.arc_target(a);
             let nd = d + w[a];
@@ -172,11 +190,11 @@ pub fn dijkstra(g: &Graph, w: &[f64], source: VertexId, target: Option<VertexId>
             }
         }
     }
-    Tree {
+    Ok(Tree {
         source,
         dist,
         parent,
-    }
+    })
 }
 
 /// A reusable [`dijkstra`] to one target: its per-vertex arrays are allocated once and reset
@@ -808,8 +826,8 @@ impl<'g> PathFinder<'g> {
         }
     }
 
-    /// The shortest `s`–`t` path under `w`; see [`AStar::search`] (only A* looks at the
-    /// deadline).
+    /// The shortest `s`–`t` path under `w`; see [`AStar::search`] (A*, and on a new goal the
+    /// Dijkstra from it, look at the deadline).
     pub fn find(
         &mut self,
         w: &[f64],
@@ -822,10 +840,8 @@ impl<'g> PathFinder<'g> {
             return Ok(dijkstra(g, w, s, Some(t)).path_to(t));
         }
         if self.goal.as_ref().is_none_or(|(goal, _)| *goal != t) {
-            self.goal = Some((
-                t,
-                std::sync::Arc::new(dijkstra(g, g.arc_lengths(), t, None).dist),
-            ));
+            let tree = dijkstra_until(g, g.arc_lengths(), t, None, deadline)?;
+            self.goal = Some((t, std::sync::Arc::new(tree.dist)));
         }
         let to_goal = &self.goal.as_ref().expect("just set").1;
         let mut rho = f64::INFINITY;
