@@ -162,7 +162,20 @@ pub fn evaluate(
     k: usize,
     method: Method,
 ) -> Result<Evaluation> {
-    let fs = forbids(model, graph, paths);
+    evaluate_with_forbids(model, graph, paths, forbids(model, graph, paths), k, method)
+}
+
+/// [`evaluate`] with the paths' forbidden sets already computed (`fs[i]` must be
+/// `model.forbid(graph, &paths[i])`; a planner keeps its candidates' sets, which on big maps
+/// take longer to compute again than to evaluate).
+pub fn evaluate_with_forbids(
+    model: &TrapModel,
+    graph: &Graph,
+    paths: &[Vec<VertexId>],
+    fs: Vec<Arc<Forbid>>,
+    k: usize,
+    method: Method,
+) -> Result<Evaluation> {
     // Robots on one path share its forbidden set (`forbids`): compute its survival once. The
     // sets live in `fs` throughout, so their addresses identify them.
     let mut memo: std::collections::HashMap<*const Forbid, f64> = Default::default();

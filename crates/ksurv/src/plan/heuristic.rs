@@ -16,7 +16,7 @@ use super::pool::{add_risk_aware, add_safest};
 use super::safest::{planner_table, ArcTraps};
 use super::select::Selector;
 use super::team::Team;
-use crate::eval::{evaluate, Evaluation, Method};
+use crate::eval::{evaluate_with_forbids, Evaluation, Method};
 use crate::graph::VertexId;
 use crate::problem::{Problem, Robot};
 use crate::progress::{Deadline, Progress, Silent, Stage, Update};
@@ -374,7 +374,7 @@ pub fn plan_prepared_with_progress(
     let mut stopped = false;
     let mut size = LADDER_BASE;
     while size < n && opts.improve == Mode::Joint {
-        if size >= k && !stopped {
+        if size >= k && !stopped && !deadline.is_some_and(|d| Instant::now() >= d) {
             let run = team.run(&pair_of[..size], seed.as_deref())?;
             evaluations += run.evaluations;
             stopped |= run.stopped_early;
@@ -435,7 +435,22 @@ pub fn plan_prepared_with_progress(
         run.imp_ms += ms(t);
     }
     let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
-    let evaluation = evaluate(&problem.traps, g, &run.paths, k, Method::Exact)?;
+    // The final paths' sets: their candidates' where they are candidates, else computed (once
+    // per distinct path).
+    let mut known: std::collections::HashMap<&[VertexId], Arc<crate::traps::Forbid>> =
+        Default::default();
+    for (path, &pi) in run.paths.iter().zip(&pair_of) {
+        if !known.contains_key(path.as_slice()) {
+            let f = candidates[pi]
+                .iter()
+                .find(|c| c.path == *path)
+                .map(|c| c.forbid.clone())
+                .unwrap_or_else(|| Arc::new(problem.traps.forbid(g, path, &mut Default::default())));
+            known.insert(path.as_slice(), f);
+        }
+    }
+    let fs = run.paths.iter().map(|p| known[p.as_slice()].clone()).collect();
+    let evaluation = evaluate_with_forbids(&problem.traps, g, &run.paths, fs, k, Method::Exact)?;
     let phases = vec![
         Phase {
             name: "generation".into(),

@@ -193,13 +193,17 @@ impl<'a> Improver<'a> {
                 });
             let f = known.unwrap_or_else(|| Arc::new(model.forbid(g, &p, &mut scratch)));
             ev.set_path(i, f);
+            // Hits are a function of the route: an earlier slot's on the same route are copied.
+            let same = out.iter().position(|s: &Slot| s.path == p);
             let mut slot = Slot {
                 pair,
                 weight,
                 path: p,
-                hits: vec![0; num_traps],
+                hits: same.map_or_else(|| vec![0; num_traps], |j| out[j].hits.clone()),
             };
-            add_hits(model, &mut slot, 1);
+            if same.is_none() {
+                add_hits(model, &mut slot, 1);
+            }
             out.push(slot);
         }
         let value = ev.survive_k(k);
