@@ -73,7 +73,8 @@ struct Slot {
     /// Robots on this slot's route (weighted mode; 0 = a free slot, its path unused).
     weight: usize,
     path: Vec<VertexId>,
-    /// Fixed models: number of path vertices inside each trap.
+    /// Fixed models in delta mode: number of path vertices inside each trap (empty until
+    /// [`Improver::slot_hits`] first counts them).
     hits: Vec<u32>,
 }
 
@@ -193,18 +194,14 @@ impl<'a> Improver<'a> {
                 });
             let f = known.unwrap_or_else(|| Arc::new(model.forbid(g, &p, &mut scratch)));
             ev.set_path(i, f);
-            // Hits are a function of the route: an earlier slot's on the same route are copied.
-            let same = out.iter().position(|s: &Slot| s.path == p);
-            let mut slot = Slot {
+            // Hits are counted when a shortening move first needs them (`slot_hits`): on a big
+            // map they cost as much as a forbidden set, and a plan at its deadline needs none.
+            out.push(Slot {
                 pair,
                 weight,
                 path: p,
-                hits: same.map_or_else(|| vec![0; num_traps], |j| out[j].hits.clone()),
-            };
-            if same.is_none() {
-                add_hits(model, &mut slot, 1);
-            }
-            out.push(slot);
+                hits: Vec::new(),
+            });
         }
         let value = ev.survive_k(k);
         let mut imp = Improver {
@@ -458,6 +455,15 @@ impl<'a> Improver<'a> {
                 self.score_replace(unit, &f)
             }
         }
+    }
+
+    /// Slot `s`'s per-trap hit counts (delta mode), counted from its route on first use.
+    fn slot_hits(&mut self, s: usize) -> &mut Vec<u32> {
+        if self.slots[s].hits.is_empty() && !self.stamp.is_empty() {
+            self.slots[s].hits = vec![0; self.stamp.len()];
+            add_hits(self.model, &mut self.slots[s], 1);
+        }
+        &mut self.slots[s].hits
     }
 
     fn set_slot_path(&mut self, s: usize, path: Vec<VertexId>, forbid: Arc<Forbid>) {

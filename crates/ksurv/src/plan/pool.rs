@@ -108,6 +108,10 @@ pub(super) fn add_risk_aware(
                 return;
             }
             if let Ok(Some(p)) = finder.find(&w, r.start, r.goal, deadline) {
+                // A forbidden set can take a while on a big map: none past the deadline.
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    return;
+                }
                 if !candidates[pi].iter().any(|c| c.path == p) {
                     let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
                     candidates[pi].push(Candidate { path: p, forbid });
@@ -149,6 +153,9 @@ pub(super) fn add_safest(
             deadline,
         );
         for p in routes {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return;
+            }
             if !candidates[pi].iter().any(|c| c.path == p) {
                 let forbid = Arc::new(problem.traps.forbid(g, &p, scratch));
                 candidates[pi].push(Candidate { path: p, forbid });

@@ -142,6 +142,7 @@ impl Improver<'_> {
             self.epoch = 1;
         }
         self.touched.clear();
+        self.slot_hits(s);
         let hits = &mut self.slots[s].hits;
         let mut buf = Vec::new();
         for (verts, up) in [
