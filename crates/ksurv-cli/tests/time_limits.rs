@@ -9,7 +9,7 @@
 mod support;
 use serde_json::{json, Value};
 use std::path::Path;
-use support::{ok, ok_with_stderr, refused, root, temp_dir, write};
+use support::{ksurv, ok, ok_with_stderr, refused, root, temp_dir, write};
 
 /// An open `w` × `h` MovingAI map.
 fn open_map(dir: &Path, name: &str, w: usize, h: usize) -> String {
@@ -50,7 +50,9 @@ fn timed_plan(problem: &str, extra: &[&str], limit: f64, what: &str) -> Value {
     let l = limit.to_string();
     let mut args = vec!["plan", problem, "--time-limit", &l, "--out", &out];
     args.extend_from_slice(extra);
-    let (_, stderr) = ok_with_stderr(&args);
+    let run = ksurv(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{what}: {:?} {stderr}", run.status);
     assert!(!stderr.contains("error"), "{what}: {stderr}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     honest(&v, limit, what);
@@ -159,11 +161,11 @@ fn many_start_goal_pairs() {
     let dir = temp_dir("time-pairs");
     let file = problem(&dir, "pairs.json", p);
     let v = timed_plan(&file, &[], 0.5, "24 pairs");
+    let xy = |c: &Value| [c[0].as_f64().unwrap(), c[1].as_f64().unwrap()];
     for (i, r) in robots.iter().enumerate() {
-        let c = &v["paths"][i]["coords"];
-        let last = c.as_array().unwrap().len() - 1;
-        assert_eq!(c[0], r["start"], "robot {i}");
-        assert_eq!(c[last], r["goal"], "robot {i}");
+        let c = v["paths"][i]["coords"].as_array().unwrap();
+        assert_eq!(xy(&c[0]), xy(&r["start"]), "robot {i}");
+        assert_eq!(xy(&c[c.len() - 1]), xy(&r["goal"]), "robot {i}");
     }
 }
 
@@ -197,7 +199,7 @@ fn rows(dir: &Path, size: usize, count: usize, radius: f64) -> (String, String) 
 fn monte_carlo_and_the_default_eval_on_many_paths() {
     let dir = temp_dir("time-eval");
     let (p, paths) = rows(&dir, 256, 256, 10.0);
-    let mc = ok(&[
+    let (mc, _) = ok_with_stderr(&[
         "eval",
         &p,
         &paths,
@@ -215,7 +217,7 @@ fn monte_carlo_and_the_default_eval_on_many_paths() {
     assert_eq!(mc["exact"], json!(false));
     // The default method: no exact evaluator fits 256 rows 21 apart, so its Monte Carlo
     // fallback draws until the limit and says so.
-    let auto = ok(&["eval", &p, &paths, "--time-limit", "0.2"]);
+    let (auto, _) = ok_with_stderr(&["eval", &p, &paths, "--time-limit", "0.2"]);
     honest(&auto, 0.2, "default eval");
     assert_eq!(auto["evaluator"], json!("monte-carlo"));
     assert_eq!(auto["method"]["name"], json!("monte-carlo"));
