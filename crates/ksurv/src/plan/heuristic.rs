@@ -245,12 +245,18 @@ pub fn prepare_with_progress(
                 format!("goal {} is unreachable from start {}", r.goal, r.start),
             ));
         }
+        // A further set only when the last one's time still fits before the deadline (a set
+        // is not interrupted).
         let mut list = Vec::with_capacity(paths.len());
+        let mut last = std::time::Duration::ZERO;
         for p in paths {
-            if !list.is_empty() && stop.reached() {
+            let late = deadline.is_some_and(|d| Instant::now() + last >= d);
+            if !list.is_empty() && (late || stop.reached()) {
                 break;
             }
+            let t = Instant::now();
             let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
+            last = t.elapsed();
             list.push(Candidate { path: p, forbid });
         }
         candidates.push(list);
