@@ -59,6 +59,10 @@ pub struct HeuristicOptions {
 /// Default of [`HeuristicOptions::max_routes`].
 pub const DEFAULT_MAX_ROUTES: usize = 12;
 
+/// Trap-list entries a second of one core sweeps (a deliberately low estimate), for the time
+/// the risk-aware candidates' charge takes under a deadline.
+const RISK_WORK_PER_SECOND: f64 = 5e7;
+
 /// The team sizes whose plans seed larger teams: `5 · 2^j`.
 const LADDER_BASE: usize = 5;
 
@@ -263,7 +267,16 @@ pub fn prepare_with_progress(
         cancelled |= stop.cancelled() || !progress.update(&update(pi + 1));
     }
     let expired = || cancelled || deadline.is_some_and(|d| Instant::now() >= d);
-    if opts.improve == Mode::Joint && !expired() {
+    // The risk-aware candidates' trap charge sweeps every trap list, which on a big map with
+    // wide discs takes minutes: under a deadline, only when its estimate fits half the time left.
+    let charge_fits = || {
+        deadline.is_none_or(|d| {
+            let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
+            super::safest::risk_work(g, &problem.traps)
+                .is_none_or(|w| w <= left / 2.0 * RISK_WORK_PER_SECOND)
+        })
+    };
+    if opts.improve == Mode::Joint && !expired() && charge_fits() {
         add_risk_aware(
             problem,
             &pairs,
@@ -451,11 +464,17 @@ pub fn plan_prepared_with_progress(
                 .iter()
                 .find(|c| c.path == *path)
                 .map(|c| c.forbid.clone())
-                .unwrap_or_else(|| Arc::new(problem.traps.forbid(g, path, &mut Default::default())));
+                .unwrap_or_else(|| {
+                    Arc::new(problem.traps.forbid(g, path, &mut Default::default()))
+                });
             known.insert(path.as_slice(), f);
         }
     }
-    let fs = run.paths.iter().map(|p| known[p.as_slice()].clone()).collect();
+    let fs = run
+        .paths
+        .iter()
+        .map(|p| known[p.as_slice()].clone())
+        .collect();
     let evaluation = evaluate_with_forbids(&problem.traps, g, &run.paths, fs, k, Method::Exact)?;
     let phases = vec![
         Phase {
