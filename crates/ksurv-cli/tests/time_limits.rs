@@ -88,7 +88,10 @@ fn variable_discs_on_a_big_grid() {
 
 #[test]
 fn a_densified_osm_map() {
-    let p = root().join("docs/examples/monaco.json").display().to_string();
+    let p = root()
+        .join("docs/examples/monaco.json")
+        .display()
+        .to_string();
     timed_plan(&p, &["--spacing", "2"], 0.5, "monaco spacing 2");
 }
 
@@ -269,7 +272,13 @@ fn plans_report_their_loading() {
         .collect();
     assert_eq!(
         names,
-        ["load", "generation", "selection", "replacement", "improvement"]
+        [
+            "load",
+            "generation",
+            "selection",
+            "replacement",
+            "improvement"
+        ]
     );
     assert!(v["method"].get("stopped_early").is_none());
 }
@@ -286,11 +295,19 @@ fn full_size_cases() {
         .arg(env!("CARGO_BIN_EXE_ksurv"))
         .output()
         .expect("python3");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for line in String::from_utf8(out.stdout).unwrap().lines() {
         let mut f = line.split('\t');
         let (name, limit, cmd) = (f.next().unwrap(), f.next().unwrap(), f.next().unwrap());
-        let args: Vec<&str> = cmd.split(' ').skip(1).filter(|a| *a != "/dev/null").collect();
+        let args: Vec<&str> = cmd
+            .split(' ')
+            .skip(1)
+            .filter(|a| *a != "/dev/null")
+            .collect();
         let args: Vec<&str> = args.into_iter().filter(|a| *a != "--out").collect();
         let run = std::process::Command::new(env!("CARGO_BIN_EXE_ksurv"))
             .args(&args)

@@ -29,7 +29,11 @@ fn chain(n: u32, len: impl Fn(u32) -> f64) -> Problem {
 fn tree_peak(problem: &Problem) -> usize {
     let g = &problem.map.graph;
     let route: Vec<u32> = (0..g.num_vertices() as u32).collect();
-    let forbid = Arc::new(problem.traps.forbid(g, &route, &mut ForbidScratch::default()));
+    let forbid = Arc::new(
+        problem
+            .traps
+            .forbid(g, &route, &mut ForbidScratch::default()),
+    );
     let cands = vec![vec![Candidate {
         path: route.clone(),
         forbid,

@@ -27,10 +27,16 @@ const DENSE_PATHS: usize = 4096;
 /// for few paths, lists of path ids for many.
 #[derive(Debug, Clone)]
 enum Masks {
-    Dense { words: usize, data: Vec<u64> },
+    Dense {
+        words: usize,
+        data: Vec<u64>,
+    },
     Sparse(Vec<Vec<u32>>),
     /// Lists of path ids stored flat: mask `i` is `ids[start[i]..start[i + 1]]`.
-    Flat { start: Vec<usize>, ids: Vec<u32> },
+    Flat {
+        start: Vec<usize>,
+        ids: Vec<u32>,
+    },
 }
 
 /// Most bytes the bitsets of [`Masks::Dense`] may take when lists of path ids would take less.

@@ -3,8 +3,8 @@
 //! drawn so far recorded in the report's `method` block.
 
 use super::{
-    evaluate, exact_auto, forbids, inclusion_exclusion, monte_carlo, Evaluation, Evaluator,
-    Method, FALLBACK_SAMPLES, FALLBACK_SEED,
+    evaluate, exact_auto, forbids, inclusion_exclusion, monte_carlo, Evaluation, Evaluator, Method,
+    FALLBACK_SAMPLES, FALLBACK_SEED,
 };
 use crate::graph::VertexId;
 use crate::problem::Problem;

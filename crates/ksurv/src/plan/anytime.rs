@@ -19,7 +19,6 @@
 
 use super::beam::{union_beam, BEAM_WIDTH};
 use super::generate::{generate_with, Generator};
-use crate::progress::Deadline;
 use super::heuristic::HeuristicOptions;
 use super::improve::Candidate;
 use super::paths::PathFinder;
@@ -27,6 +26,7 @@ use super::safest::{safen, ArcTraps, SAFEN_LIGHT, SAFEN_WINDOWS};
 use super::slide::slide_steps;
 use super::team::{Team, TeamRun};
 use crate::graph::VertexId;
+use crate::progress::Deadline;
 use crate::traps::{Forbid, ForbidScratch};
 use crate::Result;
 use rand::SeedableRng;

@@ -172,7 +172,8 @@ fn dijkstra_until(
             break;
         }
         settled += 1;
-        if settled.is_multiple_of(65_536) && deadline.is_some_and(|x| std::time::Instant::now() >= x)
+        if settled.is_multiple_of(65_536)
+            && deadline.is_some_and(|x| std::time::Instant::now() >= x)
         {
             return Err(Expired);
         }

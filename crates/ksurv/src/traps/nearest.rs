@@ -78,7 +78,11 @@ fn query(pts: &[[f64; 2]], offset: usize, depth: usize, v: [f64; 2], best: &mut 
     }
     // Left of the split: coordinates ≤ m's on `axis`; right: ≥.
     let (lo, hi) = ((&pts[..mid], offset), (&pts[mid + 1..], offset + mid + 1));
-    let (near, far) = if v[axis] < m[axis] { (lo, hi) } else { (hi, lo) };
+    let (near, far) = if v[axis] < m[axis] {
+        (lo, hi)
+    } else {
+        (hi, lo)
+    };
     query(near.0, near.1, depth + 1, v, best);
     if (m[axis] - v[axis]).powi(2) <= best.0 {
         query(far.0, far.1, depth + 1, v, best);
@@ -100,7 +104,10 @@ mod tests {
             let scale = [1.0, 1e-3, 1e6][seed as usize % 3];
             let pts: Vec<[f64; 2]> = (0..n)
                 .map(|i| match seed % 4 {
-                    0 => [rng.random_range(0..20) as f64, rng.random_range(0..20) as f64],
+                    0 => [
+                        rng.random_range(0..20) as f64,
+                        rng.random_range(0..20) as f64,
+                    ],
                     1 => [i as f64 * scale, 0.5],
                     2 => [3.0, 3.0],
                     _ => [rng.random::<f64>() * scale, rng.random::<f64>() * scale],
@@ -120,7 +127,11 @@ mod tests {
                 assert_eq!(got.to_bits(), scan.to_bits(), "seed {seed}, v {v:?}");
                 let hint = rng.random_range(0..n);
                 let (near, at) = tree.nearest2_near(v, Some(hint));
-                assert_eq!(near.to_bits(), scan.to_bits(), "seed {seed}, v {v:?}, hint {hint}");
+                assert_eq!(
+                    near.to_bits(),
+                    scan.to_bits(),
+                    "seed {seed}, v {v:?}, hint {hint}"
+                );
                 assert_eq!(dist2(tree.pts[at], v).to_bits(), scan.to_bits());
             }
         }
