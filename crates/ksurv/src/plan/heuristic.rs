@@ -393,7 +393,7 @@ pub fn plan_prepared_with_progress(
     let mut stopped = false;
     let mut size = LADDER_BASE;
     while size < n && opts.improve == Mode::Joint {
-        if size >= k && !stopped && !deadline.is_some_and(|d| Instant::now() >= d) {
+        if size >= k && !stopped && deadline.is_none_or(|d| Instant::now() < d) {
             let run = team.run(&pair_of[..size], seed.as_deref())?;
             evaluations += run.evaluations;
             stopped |= run.stopped_early;
