@@ -285,9 +285,18 @@ fn every_eval_render_and_demo_flag_is_applied_or_refused() {
         &[base.as_slice(), &["--samples", "5"]].concat(),
         "--method monte-carlo only",
     );
+    check(
+        "--time-limit",
+        with(&["--time-limit", "1"])["method"]["time_limit"] == 1.0,
+        "default method's time limit",
+    );
     refused(
-        &[base.as_slice(), &["--time-limit", "1"]].concat(),
-        "monte-carlo",
+        &[
+            base.as_slice(),
+            &["--method", "inclusion-exclusion", "--time-limit", "1"],
+        ]
+        .concat(),
+        "inclusion-exclusion",
     );
     check("--k", with(&["-k", "3"])["k"] == 3, "k");
     let out = d.join("e.json");
