@@ -26,6 +26,7 @@ use super::safest::{safen, ArcTraps, SAFEN_LIGHT, SAFEN_WINDOWS};
 use super::slide::slide_steps;
 use super::team::{Team, TeamRun};
 use crate::graph::VertexId;
+use crate::progress::Deadline;
 use crate::traps::{Forbid, ForbidScratch};
 use crate::Result;
 use rand::SeedableRng;
@@ -95,9 +96,12 @@ pub(super) fn restarts(
                 team.opts.candidates << round.min(4),
                 generate,
                 &mut rng,
-                Some(deadline),
+                &Deadline::at(Some(deadline)),
             );
             for p in paths {
+                if Instant::now() >= deadline {
+                    break;
+                }
                 if !pool[pi].iter().any(|c| c.path == p) {
                     let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
                     pool[pi].push(Candidate { path: p, forbid });

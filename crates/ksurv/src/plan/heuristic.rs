@@ -16,10 +16,10 @@ use super::pool::{add_risk_aware, add_safest};
 use super::safest::{planner_table, ArcTraps};
 use super::select::Selector;
 use super::team::Team;
-use crate::eval::{evaluate, Evaluation, Method};
+use crate::eval::{evaluate_with_forbids, Evaluation, Method};
 use crate::graph::VertexId;
 use crate::problem::{Problem, Robot};
-use crate::progress::{Progress, Silent, Stage, Update};
+use crate::progress::{Deadline, Progress, Silent, Stage, Update};
 use crate::report::Phase;
 use crate::traps::ForbidScratch;
 use crate::{Error, Result};
@@ -58,6 +58,10 @@ pub struct HeuristicOptions {
 
 /// Default of [`HeuristicOptions::max_routes`].
 pub const DEFAULT_MAX_ROUTES: usize = 12;
+
+/// Trap-list entries a second of one core sweeps (a deliberately low estimate), for the time
+/// the risk-aware candidates' charge takes under a deadline.
+const RISK_WORK_PER_SECOND: f64 = 5e7;
 
 /// The team sizes whose plans seed larger teams: `5 · 2^j`.
 const LADDER_BASE: usize = 5;
@@ -209,8 +213,21 @@ pub fn prepare_with_progress(
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(pairs.len());
     let mut cancelled = false;
     let mut finders: Vec<PathFinder<'_>> = Vec::with_capacity(pairs.len());
+    let update = |done: usize| Update {
+        stage: Stage::Generation,
+        fraction: Some(done as f64 / pairs.len() as f64),
+        best: None,
+        bound: None,
+        robots: n,
+    };
     for (pi, r) in pairs.iter().enumerate() {
-        // A cancelled generation still gives every pair one candidate.
+        // The time limit and the sink's cancel are checked between paths and between forbidden
+        // sets (a variable-disc set on a big map takes milliseconds); a generation cut short
+        // still gives every pair one candidate.
+        let stop = Deadline::with_sink(deadline, progress, update(pi));
+        if cancelled {
+            stop.cancel();
+        }
         let want = if cancelled { 1 } else { opts.candidates };
         let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
         rng.set_stream(1 + pi as u64);
@@ -222,7 +239,7 @@ pub fn prepare_with_progress(
             want,
             opts.generate,
             &mut rng,
-            deadline,
+            &stop,
         );
         finders.push(finder);
         if paths.is_empty() {
@@ -232,25 +249,34 @@ pub fn prepare_with_progress(
                 format!("goal {} is unreachable from start {}", r.goal, r.start),
             ));
         }
-        candidates.push(
-            paths
-                .into_iter()
-                .map(|p| {
-                    let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
-                    Candidate { path: p, forbid }
-                })
-                .collect(),
-        );
-        let update = Update {
-            stage: Stage::Generation,
-            fraction: Some((pi + 1) as f64 / pairs.len() as f64),
-            best: None,
-            bound: None,
-            robots: n,
-        };
-        cancelled |= !progress.update(&update);
+        // A further set only when the last one's time still fits before the deadline (a set
+        // is not interrupted).
+        let mut list = Vec::with_capacity(paths.len());
+        let mut last = std::time::Duration::ZERO;
+        for p in paths {
+            let late = deadline.is_some_and(|d| Instant::now() + last >= d);
+            if !list.is_empty() && (late || stop.reached()) {
+                break;
+            }
+            let t = Instant::now();
+            let forbid = Arc::new(problem.traps.forbid(g, &p, &mut scratch));
+            last = t.elapsed();
+            list.push(Candidate { path: p, forbid });
+        }
+        candidates.push(list);
+        cancelled |= stop.cancelled() || !progress.update(&update(pi + 1));
     }
-    if opts.improve == Mode::Joint {
+    let expired = || cancelled || deadline.is_some_and(|d| Instant::now() >= d);
+    // The risk-aware candidates' trap charge sweeps every trap list, which on a big map with
+    // wide discs takes minutes: under a deadline, only when its estimate fits half the time left.
+    let charge_fits = || {
+        deadline.is_none_or(|d| {
+            let left = d.saturating_duration_since(Instant::now()).as_secs_f64();
+            super::safest::risk_work(g, &problem.traps)
+                .is_none_or(|w| w <= left / 2.0 * RISK_WORK_PER_SECOND)
+        })
+    };
+    if opts.improve == Mode::Joint && !expired() && charge_fits() {
         add_risk_aware(
             problem,
             &pairs,
@@ -260,7 +286,7 @@ pub fn prepare_with_progress(
             &mut scratch,
         );
     }
-    let safest = (opts.improve == Mode::Joint)
+    let safest = (opts.improve == Mode::Joint && !expired())
         .then(|| planner_table(g, &problem.traps).map(Arc::new))
         .flatten();
     if let Some(table) = &safest {
@@ -279,7 +305,7 @@ pub fn prepare_with_progress(
             pairs.len()
         )));
     }
-    let stopped_early = cancelled || deadline.is_some_and(|d| Instant::now() >= d);
+    let stopped_early = expired();
     Ok(Prepared {
         pairs,
         pair_of,
@@ -367,7 +393,7 @@ pub fn plan_prepared_with_progress(
     let mut stopped = false;
     let mut size = LADDER_BASE;
     while size < n && opts.improve == Mode::Joint {
-        if size >= k && !stopped {
+        if size >= k && !stopped && deadline.is_none_or(|d| Instant::now() < d) {
             let run = team.run(&pair_of[..size], seed.as_deref())?;
             evaluations += run.evaluations;
             stopped |= run.stopped_early;
@@ -428,7 +454,28 @@ pub fn plan_prepared_with_progress(
         run.imp_ms += ms(t);
     }
     let sel_ms = run.sel_ms + ladder_ms + matrices.map_or(0.0, |(_, t)| t);
-    let evaluation = evaluate(&problem.traps, g, &run.paths, k, Method::Exact)?;
+    // The final paths' sets: their candidates' where they are candidates, else computed (once
+    // per distinct path).
+    let mut known: std::collections::HashMap<&[VertexId], Arc<crate::traps::Forbid>> =
+        Default::default();
+    for (path, &pi) in run.paths.iter().zip(&pair_of) {
+        if !known.contains_key(path.as_slice()) {
+            let f = candidates[pi]
+                .iter()
+                .find(|c| c.path == *path)
+                .map(|c| c.forbid.clone())
+                .unwrap_or_else(|| {
+                    Arc::new(problem.traps.forbid(g, path, &mut Default::default()))
+                });
+            known.insert(path.as_slice(), f);
+        }
+    }
+    let fs = run
+        .paths
+        .iter()
+        .map(|p| known[p.as_slice()].clone())
+        .collect();
+    let evaluation = evaluate_with_forbids(&problem.traps, g, &run.paths, fs, k, Method::Exact)?;
     let phases = vec![
         Phase {
             name: "generation".into(),

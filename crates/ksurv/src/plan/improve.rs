@@ -73,7 +73,8 @@ struct Slot {
     /// Robots on this slot's route (weighted mode; 0 = a free slot, its path unused).
     weight: usize,
     path: Vec<VertexId>,
-    /// Fixed models: number of path vertices inside each trap.
+    /// Fixed models in delta mode: number of path vertices inside each trap (empty until
+    /// [`Improver::slot_hits`] first counts them).
     hits: Vec<u32>,
 }
 
@@ -92,6 +93,9 @@ pub struct Improver<'a> {
     slots: Vec<Slot>,
     candidates: Vec<Vec<Candidate>>,
     trees: HashMap<VertexId, Arc<LocalTree>>,
+    /// Vertices settled in `trees`, and the most they ever held.
+    tree_vertices: usize,
+    tree_vertices_peak: usize,
     moves: HashMap<Vec<VertexId>, Arc<Vec<SubMove>>>,
     window: usize,
     scratch: ForbidScratch,
@@ -121,6 +125,11 @@ pub struct Improver<'a> {
     /// keyed by the two sets' addresses (the entries hold both, so the addresses stay theirs).
     deltas: HashMap<(usize, usize), Arc<CachedDelta>>,
 }
+
+/// Most vertices (16 bytes each) the cached shortening trees hold before the cache is emptied:
+/// 2^23, 128 MiB. A tree depends only on its source and bound, so a tree computed again is the
+/// same tree, and emptying the cache changes no plan.
+pub const MAX_TREE_VERTICES: usize = 1 << 23;
 
 /// Largest number of route classes for which the fast scorer is built (its tables have
 /// `2^classes` entries).
@@ -174,16 +183,25 @@ impl<'a> Improver<'a> {
         let mut scratch = ForbidScratch::default();
         let mut out = Vec::with_capacity(slots.len());
         for (i, (pair, weight, p)) in slots.into_iter().enumerate() {
-            let f = Arc::new(model.forbid(g, &p, &mut scratch));
+            // A candidate's or an earlier slot's set when the route is theirs (the same set:
+            // a variable-disc set on a big map takes a while).
+            let known = candidates
+                .get(pair)
+                .and_then(|cs| cs.iter().find(|c| c.path == p))
+                .map(|c| c.forbid.clone())
+                .or_else(|| {
+                    (out.iter().position(|s: &Slot| s.path == p)).map(|j| ev.forbid(j).clone())
+                });
+            let f = known.unwrap_or_else(|| Arc::new(model.forbid(g, &p, &mut scratch)));
             ev.set_path(i, f);
-            let mut slot = Slot {
+            // Hits are counted when a shortening move first needs them (`slot_hits`): on a big
+            // map they cost as much as a forbidden set, and a plan at its deadline needs none.
+            out.push(Slot {
                 pair,
                 weight,
                 path: p,
-                hits: vec![0; num_traps],
-            };
-            add_hits(model, &mut slot, 1);
-            out.push(slot);
+                hits: Vec::new(),
+            });
         }
         let value = ev.survive_k(k);
         let mut imp = Improver {
@@ -194,6 +212,8 @@ impl<'a> Improver<'a> {
             slots: out,
             candidates,
             trees: HashMap::new(),
+            tree_vertices: 0,
+            tree_vertices_peak: 0,
             moves: HashMap::new(),
             window: window.max(2),
             scratch,
@@ -224,6 +244,12 @@ impl<'a> Improver<'a> {
     /// Stops every further move at `deadline` (the best state so far is kept).
     pub fn set_deadline(&mut self, deadline: Option<std::time::Instant>) {
         self.deadline = deadline;
+    }
+
+    /// The most vertices the cached shortest-path trees of shortening held at once (the bulk
+    /// of the local search's memory; at most [`MAX_TREE_VERTICES`] plus one tree).
+    pub fn tree_vertices_peak(&self) -> usize {
+        self.tree_vertices_peak
     }
 
     /// Did the deadline stop the search?
@@ -429,6 +455,15 @@ impl<'a> Improver<'a> {
                 self.score_replace(unit, &f)
             }
         }
+    }
+
+    /// Slot `s`'s per-trap hit counts (delta mode), counted from its route on first use.
+    fn slot_hits(&mut self, s: usize) -> &mut Vec<u32> {
+        if self.slots[s].hits.is_empty() && !self.stamp.is_empty() {
+            self.slots[s].hits = vec![0; self.stamp.len()];
+            add_hits(self.model, &mut self.slots[s], 1);
+        }
+        &mut self.slots[s].hits
     }
 
     fn set_slot_path(&mut self, s: usize, path: Vec<VertexId>, forbid: Arc<Forbid>) {
