@@ -50,8 +50,16 @@ fn huge_time_limits_and_sample_counts_are_refused() {
         &["--samples", "1000000000"],
     );
     refused(
-        &["eval", &p, &demo_k2(), "--time-limit", "1"],
-        &["--time-limit", "monte-carlo"],
+        &[
+            "eval",
+            &p,
+            &demo_k2(),
+            "--method",
+            "inclusion-exclusion",
+            "--time-limit",
+            "1",
+        ],
+        &["--time-limit", "inclusion-exclusion"],
     );
 }
 
