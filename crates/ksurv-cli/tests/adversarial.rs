@@ -21,12 +21,29 @@ fn data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data")
 }
 
-/// A fresh, empty temporary directory for one test.
-fn temp_dir(tag: &str) -> PathBuf {
+/// A temporary directory that is removed, with everything in it, when it is dropped: at the
+/// end of the test, and also when the test panics (unwinding drops it).
+struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A fresh, empty temporary directory for one test, removed when the returned guard drops.
+fn temp_dir(tag: &str) -> TempDir {
     let d = std::env::temp_dir().join(format!("ksurv-adv-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("temp dir");
-    d
+    TempDir(d)
 }
 
 fn write(dir: &Path, name: &str, bytes: impl AsRef<[u8]>) -> String {
@@ -45,10 +62,9 @@ struct Run {
 /// Runs `ksurv args` with stdout and stderr going to files (so a large output cannot block on a
 /// full pipe) and kills it after [`DEADLINE`].
 fn ksurv(args: &[&str]) -> Run {
-    let dir = std::env::temp_dir().join(format!("ksurv-adv-out-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
     static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let id = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = temp_dir(&format!("out-{id}"));
     let (out_p, err_p) = (dir.join(format!("{id}.out")), dir.join(format!("{id}.err")));
     let mut child = Command::new(env!("CARGO_BIN_EXE_ksurv"))
         .args(args)
@@ -74,8 +90,7 @@ fn ksurv(args: &[&str]) -> Run {
         stdout: String::from_utf8_lossy(&std::fs::read(&out_p).unwrap()).into_owned(),
         stderr: String::from_utf8_lossy(&std::fs::read(&err_p).unwrap()).into_owned(),
     };
-    let _ = std::fs::remove_file(out_p);
-    let _ = std::fs::remove_file(err_p);
+    drop(dir);
     assert_ne!(
         run.code,
         Some(101),

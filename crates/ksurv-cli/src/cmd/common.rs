@@ -16,6 +16,20 @@ pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// Writes `report` as pretty JSON with a trailing newline (the bytes of `Report::to_json`) to
+/// `out` (through [`output::write_with`]), or to stdout when `out` is `None`, serialized
+/// straight into the file: a report of a million robots is never held as text.
+pub fn write_json(out: Option<&Path>, report: &ksurv::report::Report) -> anyhow::Result<()> {
+    let mut fill = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
+        serde_json::to_writer_pretty(&mut *w, report).map_err(std::io::Error::from)?;
+        w.write_all(b"\n")
+    };
+    match out {
+        Some(p) => output::write_with(p, &mut fill).context("writing output"),
+        None => output::stdout_with(&mut fill),
+    }
+}
+
 /// `--time-limit SECONDS` as a duration, checked by [`ksurv::plan::time_limit`].
 pub fn time_limit(t: Option<f64>) -> anyhow::Result<Option<Duration>> {
     Ok(

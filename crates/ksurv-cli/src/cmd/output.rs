@@ -208,18 +208,38 @@ fn temp_name(path: &Path) -> PathBuf {
 /// Writes `bytes` to `path` through a temporary file in its folder, renamed over it (keeping
 /// an existing file's permissions). A device or pipe (`/dev/stdout`) is written in place.
 pub fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_with(path, &mut |w| w.write_all(bytes))
+}
+
+/// [`write()`] of what `fill` writes, streamed through a buffer: the output is never held in
+/// memory whole (a plan of a million robots runs to gigabytes).
+pub fn write_with(
+    path: &Path,
+    fill: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
     let target = target(path);
     let io = |e| -> anyhow::Error { Error::io(path.display(), e).into() };
+    let buffered =
+        |f: std::fs::File, fill: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+            fill(&mut w)?;
+            w.into_inner().map_err(std::io::IntoInnerError::into_error)
+        };
     let old = std::fs::metadata(&target).ok();
     if old.as_ref().is_some_and(|m| !m.is_file() && !m.is_dir()) {
-        return std::fs::write(&target, bytes).map_err(io);
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&target)
+            .map_err(io)?;
+        return buffered(f, fill).map(drop).map_err(io);
     }
     sweep(&folder(&target));
     let temp = temp_name(&target);
     register(&temp, true);
     let result = (|| {
-        let mut f = std::fs::File::create(&temp)?;
-        f.write_all(bytes)?;
+        let f = buffered(std::fs::File::create(&temp)?, fill)?;
         f.sync_all()?;
         if let Some(m) = &old {
             f.set_permissions(m.permissions())?;
@@ -232,6 +252,19 @@ pub fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     }
     register(&temp, false);
     result.map_err(io)
+}
+
+/// Streams what `fill` writes to stdout through a buffer; a closed pipe drops the rest
+/// silently, as [`stdout`] does.
+pub fn stdout_with(
+    fill: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let out = std::io::stdout().lock();
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, out);
+    match fill(&mut w).and_then(|_| w.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r.map_err(|e| Error::io("<stdout>", e))?),
+    }
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use super::draw::{add, clamp, intersect, len, mul, n2, num, sub, View, D};
 use super::{INK, MAX_LANES, PALETTE};
 use ksurv::graph::{Graph, VertexId};
 use ksurv::problem::Problem;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::fmt::Write;
 
 /// The drawn paths: classes of robots on identical paths and the lanes of shared edges.
@@ -79,13 +79,17 @@ impl<'p> Routes<'p> {
     }
 
     /// The white casing under all paths, then each drawn path in its robot's colour.
+    ///
+    /// Each path is streamed through its lanes ([`LaneLine`]) into a [`Pen`], which drops what
+    /// a round-joined stroke draws already, so that a long walk costs the picture's segments,
+    /// not its steps.
     pub(super) fn draw(&self, out: &mut String, graph: &Graph, view: &View) {
         let (path_w, stride) = (self.width, self.stride);
-        let mut routes = String::new();
-        let mut casing = D::default();
+        let mut drawn: Vec<(usize, String)> = Vec::new();
         for &i in &self.drawn {
             let p = &self.paths[i];
-            let mut segs = Vec::new();
+            let mut line = LaneLine::new(2.5 * stride + path_w);
+            let mut pen = Pen::default();
             for w in p.windows(2) {
                 let (a, b) = (view.px(graph.coord(w[0])), view.px(graph.coord(w[1])));
                 if w[0] == w[1] || len(sub(a, b)) < 1e-9 {
@@ -98,50 +102,43 @@ impl<'p> Routes<'p> {
                 let o = (slot as f64 - (m as f64 - 1.0) / 2.0) * stride;
                 let dir = sub(view.px(graph.coord(hi)), view.px(graph.coord(lo)));
                 let nrm = mul([-dir[1], dir[0]], 1.0 / len(dir).max(1e-12));
-                segs.push((a, b, mul(nrm, o)));
+                line.segment((a, b, mul(nrm, o)), &mut |q| pen.to(q));
             }
-            let mut d = D::default();
-            if segs.is_empty() {
+            line.finish(&mut |q| pen.to(q));
+            let mut d = pen.d;
+            if d.0.is_empty() {
                 if let Some(&v) = p.first() {
                     let c = view.px(graph.coord(v));
                     d.cmd('M', c);
                     d.0.push_str("h0.01");
                 }
-            } else {
-                let pts = lane_polyline(&segs, 2.5 * stride + path_w);
-                d.cmd('M', pts[0]);
-                d.0.push('L');
-                for (j, &q) in pts[1..].iter().enumerate() {
-                    if j == 0 {
-                        num(&mut d.0, q[0]);
-                        d.0.push(' ');
-                        num(&mut d.0, q[1]);
-                    } else {
-                        d.pt(q);
-                    }
-                }
             }
-            if d.0.is_empty() {
-                continue;
+            if !d.0.is_empty() {
+                drawn.push((i, d.0));
             }
-            casing.0.push_str(&d.0);
+        }
+        if drawn.is_empty() {
+            return;
+        }
+        let _ = write!(
+            out,
+            r#"<path id="casing" fill="none" stroke="white" stroke-opacity="0.9" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round" d=""#,
+            n2(path_w + 2.0),
+        );
+        for (_, d) in &drawn {
+            out.push_str(d);
+        }
+        out.push_str("\"/>\n<g id=\"paths\">\n");
+        for (i, d) in drawn {
             let _ = writeln!(
-                routes,
+                out,
                 r#"<path id="path-{i}" class="route" fill="none" stroke="{}" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round" d="{}"/>"#,
                 PALETTE[i % PALETTE.len()],
                 n2(path_w),
-                d.0
+                d
             );
         }
-        if !routes.is_empty() {
-            let _ = writeln!(
-                out,
-                r#"<path id="casing" fill="none" stroke="white" stroke-opacity="0.9" stroke-width="{}" stroke-linejoin="round" stroke-linecap="round" d="{}"/>"#,
-                n2(path_w + 2.0),
-                casing.0
-            );
-            let _ = writeln!(out, "<g id=\"paths\">\n{routes}</g>");
-        }
+        out.push_str("</g>\n");
     }
 
     /// The `×c` labels of identical paths, beside each class's middle vertex.
@@ -214,38 +211,121 @@ pub(super) fn draw_markers(out: &mut String, problem: &Problem, view: &View, mar
     out.push_str("</g>\n");
 }
 
+/// A segment of a path in pixels, from, to, and its lane offset.
+type Seg = ([f64; 2], [f64; 2], [f64; 2]);
+
 /// The polyline of one path through pixel points, each segment shifted by its lane offset;
 /// consecutive shifted segments meet at their miter point (or both ends when it would be far).
-pub(super) fn lane_polyline(segs: &[([f64; 2], [f64; 2], [f64; 2])], limit: f64) -> Vec<[f64; 2]> {
+#[cfg(test)]
+pub(super) fn lane_polyline(segs: &[Seg], limit: f64) -> Vec<[f64; 2]> {
     let mut pts = Vec::with_capacity(segs.len() + 1);
-    for (j, &(a, b, off)) in segs.iter().enumerate() {
+    let mut line = LaneLine::new(limit);
+    for &s in segs {
+        line.segment(s, &mut |q| pts.push(q));
+    }
+    line.finish(&mut |q| pts.push(q));
+    pts
+}
+
+/// [`lane_polyline`] one segment at a time: the points are handed on as they are known, and
+/// only the previous segment is kept.
+pub(super) struct LaneLine {
+    limit: f64,
+    prev: Option<Seg>,
+}
+
+impl LaneLine {
+    pub(super) fn new(limit: f64) -> LaneLine {
+        LaneLine { limit, prev: None }
+    }
+
+    /// Adds the next segment, handing on the points it fixes.
+    pub(super) fn segment(&mut self, seg: Seg, emit: &mut dyn FnMut([f64; 2])) {
+        let (a, b, off) = seg;
         let (a2, b2) = (add(a, off), add(b, off));
-        if j == 0 {
-            pts.push(a2);
-            continue;
-        }
-        let (pa, pb, poff) = segs[j - 1];
-        let (pa2, pb2) = (add(pa, poff), add(pb, poff));
-        if len(sub(pb2, a2)) < 1e-6 {
-            pts.push(a2);
-        } else {
-            match intersect(pa2, pb2, a2, b2) {
-                Some(x) if len(sub(x, a)) <= limit => pts.push(x),
-                _ => {
-                    pts.push(pb2);
-                    pts.push(a2);
+        match self.prev {
+            None => emit(a2),
+            Some((pa, pb, poff)) => {
+                let (pa2, pb2) = (add(pa, poff), add(pb, poff));
+                if len(sub(pb2, a2)) < 1e-6 {
+                    emit(a2);
+                } else {
+                    match intersect(pa2, pb2, a2, b2) {
+                        Some(x) if len(sub(x, a)) <= self.limit => emit(x),
+                        _ => {
+                            emit(pb2);
+                            emit(a2);
+                        }
+                    }
                 }
             }
         }
-        if j == segs.len() - 1 {
-            pts.push(b2);
+        self.prev = Some(seg);
+    }
+
+    /// Hands on the end of the last segment.
+    pub(super) fn finish(&mut self, emit: &mut dyn FnMut([f64; 2])) {
+        if let Some((_, b, off)) = self.prev.take() {
+            emit(add(b, off));
         }
     }
-    if segs.len() == 1 {
-        let (_, b, off) = segs[0];
-        pts.push(add(b, off));
+}
+
+/// A point in hundredths of a pixel, the precision the SVG is written with.
+type Key = (i32, i32);
+
+fn key(p: [f64; 2]) -> Key {
+    let q = |x: f64| (x * 100.0).round().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
+    (q(p[0]), q(p[1]))
+}
+
+/// Writes a polyline into path data, leaving out what a stroke with round joins and caps has
+/// drawn already. Such a stroke is the union of the stroked segments (each a capsule), so a
+/// point equal to the last one (at the SVG's precision, a hundredth of a pixel) and a segment
+/// already drawn, in either direction (a walk that goes back and forth), add nothing: they are
+/// skipped, and the next new segment starts a new subpath (`M`). The picture is the same; its
+/// size is that of the distinct segments drawn.
+#[derive(Default)]
+pub(super) struct Pen {
+    pub(super) d: D,
+    last: Option<([f64; 2], Key)>,
+    /// Is the pen down at `last` (has the current subpath been started)?
+    down: bool,
+    /// Points written since the last `M` (the first `L` is written without a space).
+    run: usize,
+    drawn: HashSet<(Key, Key)>,
+}
+
+impl Pen {
+    pub(super) fn to(&mut self, q: [f64; 2]) {
+        let k = key(q);
+        let Some((p, pk)) = self.last else {
+            self.last = Some((q, k));
+            return;
+        };
+        if pk == k {
+            return;
+        }
+        self.last = Some((q, k));
+        if !self.drawn.insert((pk.min(k), pk.max(k))) {
+            self.down = false;
+            return;
+        }
+        if !self.down {
+            self.d.cmd('M', p);
+            self.d.0.push('L');
+            self.down = true;
+            self.run = 0;
+        }
+        if self.run == 0 {
+            num(&mut self.d.0, q[0]);
+            self.d.0.push(' ');
+            num(&mut self.d.0, q[1]);
+        } else {
+            self.d.pt(q);
+        }
+        self.run += 1;
     }
-    pts
 }
 
 /// A cross, with the robot's number, halfway along each path whose robot is lost in the

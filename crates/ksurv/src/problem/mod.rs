@@ -11,11 +11,13 @@ pub mod builder;
 pub use crate::maps::files;
 mod hazards;
 pub mod json;
+pub mod paths;
 pub(crate) mod strict;
 
 pub use builder::ProblemBuilder;
 pub use files::{Disk, Files, NoFiles, Opened, Within};
 pub use hazards::parse_profile;
+pub use paths::MAX_PATH_VERTICES;
 pub use strict::{parse_json, read_json};
 
 use crate::eval::{self, Evaluation, Method};

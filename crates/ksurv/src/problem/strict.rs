@@ -42,7 +42,7 @@ pub fn parse_json(bytes: &[u8]) -> serde_json::Result<Value> {
 }
 
 /// A JSON value whose objects have distinct keys.
-struct Unique(Value);
+pub(super) struct Unique(pub(super) Value);
 
 impl<'de> serde::Deserialize<'de> for Unique {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
@@ -110,7 +110,7 @@ impl<'de> serde::de::Visitor<'de> for UniqueVisitor {
     }
 }
 
-fn json_reason(e: &serde_json::Error) -> String {
+pub(super) fn json_reason(e: &serde_json::Error) -> String {
     let s = e.to_string();
     match s.rfind(" at line ") {
         Some(i) => s[..i].to_string(),

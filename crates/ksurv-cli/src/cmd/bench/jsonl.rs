@@ -413,30 +413,50 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
     })
 }
 
-/// Reads every line of `file`; an empty file has no units.
-pub fn read(file: &Path) -> Result<Vec<(usize, Line)>> {
-    let bytes = ksurv::maps::read_limited(file, ksurv::problem::MAX_JSON_BYTES)?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        Error::input(
-            file.display(),
-            "",
-            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-        )
-    })?;
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if l.trim().is_empty() {
-                Err(Error::input(
-                    file.display(),
-                    format!("line {}", i + 1),
-                    "empty line",
-                ))
-            } else {
-                decode(file, i + 1, l).map(|x| (i + 1, x))
-            }
-        })
-        .collect()
+/// Reads `file` line by line and hands each decoded line (with its 1-based number) to `each`;
+/// an empty file has no units. The file may be of any size (a shard of the largest `--reps`
+/// is over a gigabyte): only one line is held at a time, and each line may be at most
+/// [`ksurv::problem::MAX_JSON_BYTES`] long.
+pub fn read(file: &Path, mut each: impl FnMut(usize, Line) -> Result<()>) -> Result<()> {
+    use std::io::{BufRead, Read};
+    let label = file.display().to_string();
+    let limit = ksurv::problem::MAX_JSON_BYTES;
+    let mut reader = std::io::BufReader::with_capacity(1 << 16, ksurv::maps::open_input(file)?);
+    let mut bytes = Vec::new();
+    for number in 1.. {
+        bytes.clear();
+        let read = (&mut reader)
+            .take(limit + 1)
+            .read_until(b'\n', &mut bytes)
+            .map_err(|e| Error::io(&label, e))?;
+        if read == 0 {
+            break;
+        }
+        if bytes.last() == Some(&b'\n') {
+            bytes.pop();
+        } else if bytes.len() as u64 > limit {
+            return Err(Error::input(
+                &label,
+                format!("line {number}"),
+                format!("too large: more than {limit} bytes (ksurv::problem::MAX_JSON_BYTES)"),
+            ));
+        }
+        if bytes.last() == Some(&b'\r') {
+            bytes.pop();
+        }
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            Error::input(
+                &label,
+                format!("line {number}"),
+                format!("not UTF-8 text (byte {})", e.valid_up_to()),
+            )
+        })?;
+        if text.trim().is_empty() {
+            return Err(Error::input(&label, format!("line {number}"), "empty line"));
+        }
+        each(number, decode(file, number, text)?)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -47,36 +47,52 @@ fn ranges(xs: &[usize]) -> String {
     parts.join(", ")
 }
 
-/// Checks every path of every trial against the environment of its unit's repetition (built
-/// once per repetition, `units` sorted by index so that a repetition's units are adjacent),
+/// Checks the paths of each unit as it is read against the environment of its repetition,
 /// exactly as `eval` checks a paths file: the robot's start and goal, and an edge at every step.
-fn check_paths(
-    setup: &experiment::Setup,
-    units: &[experiment::Unit],
-    seen: &BTreeMap<usize, (String, usize)>,
-) -> anyhow::Result<()> {
-    let mut env: Option<(usize, ksurv::problem::Problem)> = None;
-    for u in units {
-        if env.as_ref().map(|e| e.0) != Some(u.rep) {
-            let seed = setup.seed.wrapping_add(u.rep as u64);
-            env = Some((u.rep, ksurv::paper::environment(seed, experiment::N, 1)));
-        }
-        let problem = &env.as_ref().expect("set above").1;
-        for (j, t) in u.trials.iter().enumerate() {
+/// The environments of the last few repetitions are kept (a shard's lines come nearly in unit
+/// order, so a repetition's units are close together).
+#[derive(Default)]
+struct Checker {
+    envs: std::collections::VecDeque<(usize, ksurv::problem::Problem)>,
+}
+
+/// How many repetitions' environments [`Checker`] keeps.
+const KEPT_ENVIRONMENTS: usize = 8;
+
+impl Checker {
+    fn check(
+        &mut self,
+        setup: &experiment::Setup,
+        unit: &experiment::Unit,
+        file: &str,
+        line: usize,
+    ) -> ksurv::Result<()> {
+        let at = match self.envs.iter().position(|e| e.0 == unit.rep) {
+            Some(at) => at,
+            None => {
+                if self.envs.len() == KEPT_ENVIRONMENTS {
+                    self.envs.pop_front();
+                }
+                let seed = setup.seed.wrapping_add(unit.rep as u64);
+                let env = ksurv::paper::environment(seed, experiment::N, 1);
+                self.envs.push_back((unit.rep, env));
+                self.envs.len() - 1
+            }
+        };
+        let problem = &self.envs[at].1;
+        for (j, t) in unit.trials.iter().enumerate() {
             for (i, path) in t.paths.iter().enumerate() {
                 if let Err(e) = problem.check_path(i, path) {
-                    let (file, line) = &seen[&u.index];
                     return Err(Error::input(
                         file,
                         format!("line {line}: trials[{j}].paths[{i}]"),
-                        format!("{e} (unit {}, repetition {})", u.index, u.rep),
-                    )
-                    .into());
+                        format!("{e} (unit {}, repetition {})", unit.index, unit.rep),
+                    ));
                 }
             }
         }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Runs `ksurv bench merge`.
@@ -85,12 +101,13 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
     let mut seen: BTreeMap<usize, (String, usize)> = BTreeMap::new();
     let mut splits: BTreeSet<usize> = BTreeSet::new();
     let mut units = Vec::new();
+    let mut checker = Checker::default();
     for file in &a.files {
         crate::cmd::output::input("shard file", file);
     }
     for file in &a.files {
         let name = file.display().to_string();
-        for (line, l) in jsonl::read(file)? {
+        jsonl::read(file, |line, mut l| -> ksurv::Result<()> {
             let at = |field: &str| format!("line {line}: {field}");
             match &first {
                 None => first = Some((name.clone(), line, l.sweep.clone())),
@@ -129,8 +146,17 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
             }
             seen.insert(l.unit.index, (name.clone(), line));
             splits.insert(l.shard.1);
+            checker.check(&l.sweep.setup, &l.unit, &name, line)?;
+            // Only repetition 0 is drawn (Figure 5); the tables need no paths, so the others
+            // are dropped once checked and memory stays that of one line.
+            if l.unit.rep != 0 {
+                for t in &mut l.unit.trials {
+                    t.paths = Vec::new();
+                }
+            }
             units.push(l.unit);
-        }
+            Ok(())
+        })?;
     }
     let Some((_, _, sweep)) = first else {
         return Err(Error::input(
@@ -163,7 +189,6 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
         .into());
     }
     units.sort_by_key(|u| u.index);
-    check_paths(&sweep.setup, &units, &seen)?;
     let busy: f64 = units.iter().map(|u| u.ms).sum::<f64>() / 1e3;
     note!(
         "ksurv bench merge: {count} units from {} files",
