@@ -19,6 +19,7 @@ pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
 /// Writes `report` as pretty JSON with a trailing newline (the bytes of `Report::to_json`) to
 /// `out` (through [`output::write_with`]), or to stdout when `out` is `None`, serialized
 /// straight into the file: a report of a million robots is never held as text.
+#[allow(dead_code)]
 pub fn write_json(out: Option<&Path>, report: &ksurv::report::Report) -> anyhow::Result<()> {
     let mut fill = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
         serde_json::to_writer_pretty(&mut *w, report).map_err(std::io::Error::from)?;
@@ -113,4 +114,24 @@ pub fn out_flag(out: &Option<PathBuf>) -> Vec<(&'static str, &Path)> {
 /// Path helper for optional outputs.
 pub fn opt_path(p: &Option<PathBuf>) -> Option<&Path> {
     p.as_deref()
+}
+
+#[cfg(test)]
+mod tests {
+    /// The streamed report is byte for byte `Report::to_json`.
+    #[test]
+    fn a_streamed_report_is_its_json() {
+        let p = ksurv::paper::environment(3, 2, 1);
+        let paths: Vec<Vec<u32>> = p.robots.iter().map(|r| vec![r.start]).collect();
+        let eval = p.evaluate(&paths, ksurv::eval::Method::Exact).unwrap();
+        let report = ksurv::report::Report::new(&p, 1, &paths, &eval);
+        let dir = std::env::temp_dir().join(format!("ksurv-common-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("report.json");
+        let r = super::write_json(Some(&file), &report);
+        let bytes = std::fs::read(&file);
+        let _ = std::fs::remove_dir_all(&dir);
+        r.unwrap();
+        assert_eq!(bytes.unwrap(), report.to_json().into_bytes());
+    }
 }

@@ -146,6 +146,7 @@ impl Files for Disk {
 ///     e.to_string(),
 ///     "request: map.movingai: `../x.map` is outside the folder this problem may read"
 /// );
+/// std::fs::remove_dir_all(&dir).unwrap();
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Within {

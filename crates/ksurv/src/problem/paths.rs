@@ -57,10 +57,14 @@ impl Problem {
         let opened = crate::maps::open_path(path)?;
         let label = opened.label.clone();
         let budget = Rc::new(Budget::default());
-        let reader = Counted {
-            inner: std::io::BufReader::with_capacity(1 << 16, opened.reader),
-            budget: budget.clone(),
-        };
+        // Counted below the buffer: the budget is checked a buffer (64 KiB) at a time.
+        let reader = std::io::BufReader::with_capacity(
+            1 << 16,
+            Counted {
+                inner: opened.reader,
+                budget: budget.clone(),
+            },
+        );
         let mut de = serde_json::Deserializer::from_reader(reader);
         let walk = Walk::new(self, &label, Some(&budget));
         let result = (&walk).deserialize(&mut de).and_then(|()| de.end());

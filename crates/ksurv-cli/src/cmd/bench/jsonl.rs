@@ -417,10 +417,18 @@ pub fn decode(file: &Path, line: usize, text: &str) -> Result<Line> {
 /// an empty file has no units. The file may be of any size (a shard of the largest `--reps`
 /// is over a gigabyte): only one line is held at a time, and each line may be at most
 /// [`ksurv::problem::MAX_JSON_BYTES`] long.
-pub fn read(file: &Path, mut each: impl FnMut(usize, Line) -> Result<()>) -> Result<()> {
+pub fn read(file: &Path, each: impl FnMut(usize, Line) -> Result<()>) -> Result<()> {
+    read_lines(file, ksurv::problem::MAX_JSON_BYTES, each)
+}
+
+/// [`read`] with lines of at most `limit` bytes.
+fn read_lines(
+    file: &Path,
+    limit: u64,
+    mut each: impl FnMut(usize, Line) -> Result<()>,
+) -> Result<()> {
     use std::io::{BufRead, Read};
     let label = file.display().to_string();
-    let limit = ksurv::problem::MAX_JSON_BYTES;
     let mut reader = std::io::BufReader::with_capacity(1 << 16, ksurv::maps::open_input(file)?);
     let mut bytes = Vec::new();
     for number in 1.. {
@@ -438,7 +446,7 @@ pub fn read(file: &Path, mut each: impl FnMut(usize, Line) -> Result<()>) -> Res
             return Err(Error::input(
                 &label,
                 format!("line {number}"),
-                format!("too large: more than {limit} bytes (ksurv::problem::MAX_JSON_BYTES)"),
+                format!("too large: more than {limit} bytes (problem::MAX_JSON_BYTES)"),
             ));
         }
         if bytes.last() == Some(&b'\r') {
@@ -497,5 +505,45 @@ mod tests {
             let e = decode(Path::new("t.jsonl"), 2, &extra).unwrap_err();
             assert_eq!(e.to_string(), "t.jsonl: line 2: unknown field `x`");
         }
+    }
+
+    /// A file of any size reads back, one line at a time; only a line over the limit is
+    /// refused, naming it.
+    #[test]
+    fn files_are_read_a_line_at_a_time() {
+        let setup = Setup {
+            reps: 1,
+            seed: 2,
+            candidates: 3,
+        };
+        let units = experiment::run_units(&setup, &|u| u == 2, &|_, _| {}, &|_| Ok(())).unwrap();
+        let sweep = Sweep {
+            ksurv: "x".into(),
+            setup,
+        };
+        let line = encode(&sweep, (0, 1), &units[0]);
+        let size = line.len() as u64;
+        let dir = std::env::temp_dir().join(format!("ksurv-jsonl-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("s.jsonl");
+        std::fs::write(&file, format!("{line}\r\n{line}\n")).unwrap();
+        // The file is twice the limit; each line fits (a CR before the newline is dropped).
+        let mut back = Vec::new();
+        let r = read_lines(&file, size + 1, |n, l| {
+            back.push((n, l.unit));
+            Ok(())
+        });
+        let e = read_lines(&file, size - 1, |_, _| Ok(())).unwrap_err();
+        let _ = std::fs::remove_dir_all(&dir);
+        r.unwrap();
+        assert_eq!(back, vec![(1, units[0].clone()), (2, units[0].clone())]);
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: line 1: too large: more than {} bytes (problem::MAX_JSON_BYTES)",
+                file.display(),
+                size - 1
+            )
+        );
     }
 }

@@ -41,6 +41,7 @@ use std::path::{Path, PathBuf};
 /// assert_eq!(map.graph.num_edges(), 3);
 /// assert_eq!(map.graph.coord(0), [-0.75, 2.75]); // top-left cell centre, y up
 /// assert_eq!(map.graph.edge_length(0, 1), Some(0.5));
+/// std::fs::remove_dir_all(&dir).unwrap();
 /// ```
 pub fn load_ros(path: &Path, neighborhood: u8) -> Result<Map> {
     check_neighborhood(neighborhood, &path.display().to_string())?;
