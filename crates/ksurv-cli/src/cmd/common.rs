@@ -121,9 +121,14 @@ mod tests {
     /// The streamed report is byte for byte `Report::to_json`.
     #[test]
     fn a_streamed_report_is_its_json() {
-        let p = ksurv::paper::environment(3, 2, 1);
-        let paths: Vec<Vec<u32>> = p.robots.iter().map(|r| vec![r.start]).collect();
-        let eval = p.evaluate(&paths, ksurv::eval::Method::Exact).unwrap();
+        let p = ksurv::paper::environment(1, 1, 1);
+        let paths = vec![vec![p.robots[0].start, p.robots[0].goal]];
+        let eval = ksurv::eval::Evaluation {
+            distribution: vec![0.25, 0.75],
+            survival: vec![0.75],
+            confidence_interval: None,
+            evaluator: ksurv::eval::Evaluator::SubsetTransform,
+        };
         let report = ksurv::report::Report::new(&p, 1, &paths, &eval);
         let dir = std::env::temp_dir().join(format!("ksurv-common-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -339,13 +339,17 @@ pub(super) fn draw_lost(
     marker_r: f64,
 ) {
     out.push_str("<g id=\"lost\">\n");
+    // Lost robots met so far on each route (linear in the team, not quadratic).
+    let mut lost_on: HashMap<&[VertexId], usize> = HashMap::new();
     for (i, p) in paths.iter().enumerate() {
         if alive.get(i).copied().unwrap_or(true) || p.is_empty() {
             continue;
         }
         let c = view.px(graph.coord(p[p.len() / 2]));
         // Robots on one route are set apart along a row.
-        let before = (0..i).filter(|&j| paths[j] == *p && !alive[j]).count() as f64;
+        let seen = lost_on.entry(p.as_slice()).or_insert(0);
+        let before = *seen as f64;
+        *seen += 1;
         let (x, y) = (c[0] + before * 2.8 * marker_r, c[1]);
         let s = marker_r * 0.8;
         let colour = PALETTE[i % PALETTE.len()];

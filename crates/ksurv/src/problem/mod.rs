@@ -30,9 +30,11 @@ use crate::traps::hazard::{Hazard, Profile};
 use crate::traps::{self, FixedTraps, TrapModel, VariableDisc, VariableTraps};
 use crate::{Error, Result};
 
-/// Largest accepted JSON file (problem, paths or plan), in bytes: 64 MiB. Parsed, a file of
-/// small numbers takes up to about 32 times its size (a `serde_json::Value` of 32 bytes per
-/// two-byte `0,`, and a list's spare capacity), so this keeps a hostile file near 2 GB.
+/// Largest accepted JSON file parsed whole (a problem file, a line of `bench --jsonl`), in
+/// bytes: 64 MiB. Parsed, a file of small numbers takes up to about 32 times its size (a
+/// `serde_json::Value` of 32 bytes per two-byte `0,`, and a list's spare capacity), so this
+/// keeps a hostile file near 2 GB. Paths and plan files are streamed and may be larger
+/// ([`paths`]).
 pub const MAX_JSON_BYTES: u64 = 1 << 26;
 /// Most robots a problem may have.
 pub const MAX_ROBOTS: usize = 1_000_000;

@@ -172,7 +172,7 @@ impl<'a> Walk<'a> {
                 self.file,
                 "",
                 format!(
-                    "too large: more than {} bytes ({MAX_JSON_BYTES}, and {BYTES_PER_VERTEX} a path vertex and {BYTES_PER_PATH} a path read so far)",
+                    "too large: more than {} bytes ({MAX_JSON_BYTES} plus {BYTES_PER_VERTEX} a path vertex and {BYTES_PER_PATH} a path read so far)",
                     budget.allowed()
                 ),
             );
