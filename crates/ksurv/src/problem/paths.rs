@@ -11,8 +11,9 @@
 //! larger than [`MAX_JSON_BYTES`] by a fixed allowance per path vertex and per path read so far
 //! ([`BYTES_PER_VERTEX`], [`BYTES_PER_PATH`]: more than any plan ksurv writes), so that any plan
 //! ksurv writes reads back, while a file that streams on without adding paths is still stopped
-//! (`too large`). The same walk parses an in-memory `Value` ([`Problem::parse_paths`]), so both
-//! give the same paths and the same errors.
+//! (`too large`). A regular file of at most [`SLICE_BYTES`] is read whole and walked from memory
+//! (the faster parser); a larger one, or a pipe, streams through a 64 KiB buffer. The same walk
+//! parses an in-memory `Value` ([`Problem::parse_paths`]), so all give the same paths and errors.
 
 use super::strict::{json_reason, Unique};
 use super::{Problem, MAX_JSON_BYTES};
@@ -29,6 +30,10 @@ use std::rc::Rc;
 /// Most path vertices a paths or plan file may hold, over all its paths: 2²⁷ (512 MiB of
 /// vertex ids).
 pub const MAX_PATH_VERTICES: u64 = 1 << 27;
+/// Largest paths or plan file read whole into memory before it is parsed (the in-memory parser
+/// is several times faster than the streaming one): 256 MiB. Larger files stream. The byte
+/// budget is checked on such a file once it is parsed.
+pub const SLICE_BYTES: u64 = 1 << 28;
 /// Bytes a paths or plan file may hold for each path vertex read, beyond [`MAX_JSON_BYTES`].
 pub const BYTES_PER_VERTEX: u64 = 256;
 /// Bytes a paths or plan file may hold for each path read, beyond [`MAX_JSON_BYTES`].
@@ -53,22 +58,37 @@ const PLAN_KEYS: [&str; 13] = [
 
 impl Problem {
     /// Reads a paths file (or a plan file) and validates each path against its robot.
+    ///
+    /// A regular file of at most [`SLICE_BYTES`] is read whole and parsed from memory (the
+    /// faster parser); anything else streams through a buffer. Both walk the JSON the same way.
     pub fn read_paths(&self, path: &Path) -> Result<Vec<Vec<VertexId>>> {
         let opened = crate::maps::open_path(path)?;
         let label = opened.label.clone();
         let budget = Rc::new(Budget::default());
-        // Counted below the buffer: the budget is checked a buffer (64 KiB) at a time.
-        let reader = std::io::BufReader::with_capacity(
-            1 << 16,
-            Counted {
-                inner: opened.reader,
-                budget: budget.clone(),
-            },
-        );
-        let mut de = serde_json::Deserializer::from_reader(reader);
         let walk = Walk::new(self, &label, Some(&budget));
-        let result = (&walk).deserialize(&mut de).and_then(|()| de.end());
+        let result = if opened.len.is_some_and(|n| n <= SLICE_BYTES) {
+            let bytes = crate::maps::read_opened(opened, SLICE_BYTES)?;
+            let mut de = serde_json::Deserializer::from_slice(&bytes);
+            let r = (&walk).deserialize(&mut de).and_then(|()| de.end());
+            budget.read.set(bytes.len() as u64);
+            r
+        } else {
+            // Counted below the buffer: the budget is checked a buffer (64 KiB) at a time.
+            let reader = std::io::BufReader::with_capacity(
+                1 << 16,
+                Counted {
+                    inner: opened.reader,
+                    budget: budget.clone(),
+                },
+            );
+            let mut de = serde_json::Deserializer::from_reader(reader);
+            (&walk).deserialize(&mut de).and_then(|()| de.end())
+        };
         match result {
+            Ok(()) if budget.read.get() > budget.allowed() => {
+                budget.over.set(true);
+                Err(walk.too_large(&budget))
+            }
             Ok(()) => walk.finish(),
             Err(e) => Err(walk.error(e, &budget)),
         }
@@ -168,14 +188,7 @@ impl<'a> Walk<'a> {
             return e;
         }
         if budget.over.get() {
-            return Error::input(
-                self.file,
-                "",
-                format!(
-                    "too large: more than {} bytes ({MAX_JSON_BYTES} plus {BYTES_PER_VERTEX} a path vertex and {BYTES_PER_PATH} a path read so far)",
-                    budget.allowed()
-                ),
-            );
+            return self.too_large(budget);
         }
         if e.line() == 0 {
             return Error::input(self.file, "top level", json_reason(&e));
@@ -184,6 +197,18 @@ impl<'a> Walk<'a> {
             self.file,
             format!("line {} column {}", e.line(), e.column()),
             json_reason(&e),
+        )
+    }
+
+    /// The error of a file past its byte budget.
+    fn too_large(&self, budget: &Budget) -> Error {
+        Error::input(
+            self.file,
+            "",
+            format!(
+                "too large: more than {} bytes ({MAX_JSON_BYTES} plus {BYTES_PER_VERTEX} a path vertex and {BYTES_PER_PATH} a path read so far)",
+                budget.allowed()
+            ),
         )
     }
 

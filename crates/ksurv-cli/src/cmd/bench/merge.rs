@@ -128,8 +128,7 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
                             &name,
                             at(&format!("sweep.{field}")),
                             format!("{here} here but {there} in {f0} line {l0}: shards of different sweeps cannot be merged"),
-                        )
-                        .into());
+                        ));
                     }
                 }
             }
@@ -141,8 +140,7 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
                         "unit {} is also in {f0} line {l0} (a shard given twice?)",
                         l.unit.index
                     ),
-                )
-                .into());
+                ));
             }
             seen.insert(l.unit.index, (name.clone(), line));
             splits.insert(l.shard.1);
