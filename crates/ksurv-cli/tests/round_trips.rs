@@ -101,6 +101,33 @@ fn a_plan_reads_back_into_eval_and_render() {
     assert_eq!(svg.matches("class=\"route\"").count(), 5);
 }
 
+/// A plan piped into `eval` (`/dev/stdin`) streams through the reader's buffer; a file of the
+/// same plan is read whole. Both give the same report.
+#[test]
+fn a_piped_plan_streams_to_the_same_report() {
+    use std::io::Write;
+    let plan = std::fs::read(root().join("docs/demo-k1.json")).unwrap();
+    let from_file = ok(&["eval", "docs/demo-problem.json", "docs/demo-k1.json"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ksurv"))
+        .args(["eval", "docs/demo-problem.json", "/dev/stdin"])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || stdin.write_all(&plan));
+    let piped = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
+    assert!(
+        piped.status.success(),
+        "{}",
+        String::from_utf8_lossy(&piped.stderr)
+    );
+    assert_eq!(piped.stdout, from_file.stdout);
+}
+
 /// The 10 000-robot plan of the demo is about 72 MB, over the 64 MiB JSON limit of problem
 /// files: `eval` reads it back (only its vertex ids are kept).
 #[test]

@@ -66,7 +66,8 @@ impl Problem {
         let label = opened.label.clone();
         let budget = Rc::new(Budget::default());
         let walk = Walk::new(self, &label, Some(&budget));
-        let result = if opened.len.is_some_and(|n| n <= SLICE_BYTES) {
+        // A pipe or a device reports a length of 0: it streams.
+        let result = if opened.len.is_some_and(|n| n > 0 && n <= SLICE_BYTES) {
             let bytes = crate::maps::read_opened(opened, SLICE_BYTES)?;
             let mut de = serde_json::Deserializer::from_slice(&bytes);
             let r = (&walk).deserialize(&mut de).and_then(|()| de.end());
