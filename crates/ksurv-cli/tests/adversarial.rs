@@ -4,7 +4,7 @@
 //! every format, headers that lie about their size, out-of-range numbers in every numeric
 //! field, vertex ids out of range, empty maps, degenerate problems (a start equal to its goal)
 //! and requests over the documented limits (10 000 robots, n = 25 with the exact evaluator).
-//! The SPEC's contract for invalid input is checked on each one: exit status 2, nothing on
+//! The documented contract for invalid input is checked on each one: exit status 2, nothing on
 //! stdout, and exactly one stderr line, beginning `error:` and naming the offending file (or
 //! `<flags>`). Every run has a deadline, so a hang fails the test instead of blocking it, and a
 //! panic (exit status 101) fails it with the panic message.
@@ -100,7 +100,7 @@ fn ksurv(args: &[&str]) -> Run {
     run
 }
 
-/// Checks the SPEC's invalid-input behaviour: exit 2, empty stdout, exactly one stderr line
+/// Checks the documented invalid-input behaviour: exit 2, empty stdout, exactly one stderr line
 /// starting with `error:` that contains `names` (the file or `<flags>`) and every needle.
 fn expect_error(case: &str, args: &[&str], names: &str, needles: &[&str]) -> String {
     let r = ksurv(args);

@@ -1,5 +1,5 @@
 //! `ksurv bench paper` end to end: every output file is written, the CSV has one row per method
-//! per k with the SPEC's columns, and the `Survive_k` columns do not depend on the thread count.
+//! per k with the documented columns, and the `Survive_k` columns do not depend on the thread count.
 //!
 //! The runs use one repetition and the hidden `--candidates 12` (instead of w = 100) so that the
 //! test stays well under a minute in a debug build; the code paths are those of the full run. The

@@ -1,5 +1,5 @@
 //! End-to-end tests of the built `ksurv` binary: `ksurv eval` on the test vectors in
-//! `data/vectors`, the SPEC's error behaviour (exit 2, one `error:` line naming the file), and reproducible
+//! `data/vectors`, the documented error behaviour (exit 2, one `error:` line naming the file), and reproducible
 //! Monte Carlo output.
 
 use serde_json::{json, Value};
@@ -133,7 +133,7 @@ fn good_paths() -> Value {
     json!({"paths": [[[0, 0], [1, 0], [2, 0], [2, 1], [2, 2]], [[0, 0], [0, 1], [0, 2], [1, 2], [2, 2]]]})
 }
 
-/// Runs `args` and checks the SPEC's invalid-input behaviour: exit status 2, nothing on stdout,
+/// Runs `args` and checks the documented invalid-input behaviour: exit status 2, nothing on stdout,
 /// exactly one stderr line, starting with `error:`, containing every string of `needles`.
 fn expect_input_error(case: &str, args: &[&str], needles: &[&str]) {
     let out = ksurv(args, &[]);

@@ -131,7 +131,8 @@ fn dev_zero_and_pipes_are_refused_quickly() {
         &["plan", "/dev/zero"],
         &["/dev/zero", "too large: more than"],
     );
-    refused(&["eval", &p, "/dev/zero"], &["/dev/zero", "too large"]);
+    // Paths files are parsed as they arrive: the first NUL byte is not JSON.
+    refused(&["eval", &p, "/dev/zero"], &["/dev/zero", "expected value"]);
     refused(
         &[
             "plan",

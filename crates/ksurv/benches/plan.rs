@@ -1,4 +1,4 @@
-//! One plan per method row of the paper's experiment (SPEC section 5): the environment of seed 1,
+//! One plan per method row of the paper's experiment (docs/FORMATS.md): the environment of seed 1,
 //! n = 5, w = 100, T = 3, k = 1, for each of the 12 rows of [`ksurv::experiment::rows`] (the
 //! paper's 11 with its one-path local search, and ksurv's default). Each iteration is a full
 //! [`plan`] call, generation included, as one row of `ksurv bench paper` measures it.

@@ -1,4 +1,4 @@
-//! The baseline check on the paper's environment (SPEC section 5, n = 5): the default plan against
+//! The baseline check on the paper's environment (n = 5): the default plan against
 //! two baselines, the first n of Yen's k shortest paths and the penalty method's first n paths,
 //! both without improvement. Prints the ratios per seed and k.
 //!

@@ -1,4 +1,4 @@
-//! Plans on the paper's environment (SPEC section 5) with every method row and prints
+//! Plans on the paper's environment (docs/FORMATS.md) with every method row and prints
 //! `Survive_k` and milliseconds, e.g. to compare `--improve joint` and `paper`.
 //!
 //! `cargo run --release -p ksurv --example paper_plans -- [SEEDS] [MODE]` (MODE: joint|paper|both).

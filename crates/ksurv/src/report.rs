@@ -1,6 +1,6 @@
-//! The plan / evaluation output object of SPEC section 3.
+//! The plan / evaluation output object of docs/FORMATS.md.
 //!
-//! Field order follows the SPEC. Every number in it is derived from the paths, except the
+//! Field order follows docs/FORMATS.md. Every number in it is derived from the paths, except the
 //! phases' `ms`, which are wall-clock timings and the only part that differs between runs.
 
 use crate::eval::Evaluation;

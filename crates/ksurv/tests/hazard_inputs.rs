@@ -1,4 +1,4 @@
-//! Hazard inputs (SPEC section 6): every notation of the same hazards gives the same numbers,
+//! Hazard inputs (docs/FORMATS.md): every notation of the same hazards gives the same numbers,
 //! a step of peak 1 is the classic disc bit for bit, zones are avoided, and every bad field
 //! gets one error naming the file and the field.
 

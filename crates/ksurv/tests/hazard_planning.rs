@@ -1,4 +1,4 @@
-//! Planning under soft hazards (SPEC section 6): the complete search proves the exhaustive
+//! Planning under soft hazards (docs/FORMATS.md): the complete search proves the exhaustive
 //! optimum on tiny grids; the heuristic planner comes near it there, and never below the simple
 //! baselines (Yen's k shortest paths, the penalty method, all robots on the safest route) on
 //! hazard fields of 32 × 32 and 40 × 40 grids.

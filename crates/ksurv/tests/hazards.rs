@@ -1,4 +1,4 @@
-//! A brute-force reference for hazards (SPEC section 6), mixed with fixed and variable traps.
+//! A brute-force reference for hazards (docs/FORMATS.md), mixed with fixed and variable traps.
 //!
 //! The reference is naive on purpose: it enumerates every combination of trap outcomes and
 //! every presence pattern of the hazards, and for each, every fate of every robot (a present

@@ -3,7 +3,7 @@
 //! The reference is deliberately naive: it enumerates **every** trap realisation (for fixed traps
 //! every subset of traps in effect, for variable traps every combination of one outcome per trap,
 //! "none" included; the `disc` model is one fixed trap per vertex and `variable-disc` is expanded
-//! into its explicit shapes per the SPEC), multiplies the outcome probabilities, and counts the
+//! into its explicit shapes as docs/FORMATS.md defines), multiplies the outcome probabilities, and counts the
 //! paths whose vertex set misses the blocked vertices. Everything it needs (vertex ids, coordinates,
 //! adjacency, trap sets) is derived from the random generator here, not from the library; the
 //! library only sees the generated JSON, through `Problem::from_json`.
@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 
 /// Agreement required of the exact methods.
 const TOL: f64 = 1e-9;
-/// The SPEC's disc-membership tolerance.
+/// The documented disc-membership tolerance.
 const DISC_TOL: f64 = 1e-9;
 /// Monte Carlo samples per instance.
 const MC_SAMPLES: u64 = 20_000;

@@ -8,19 +8,10 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// Writes `text` to `out` (through [`output::write`]), or to stdout when `out` is `None`.
-pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
-    match out {
-        Some(p) => output::write(p, text.as_bytes()).context("writing output"),
-        None => output::stdout(text),
-    }
-}
-
 /// Writes `report` as pretty JSON with a trailing newline (the bytes of `Report::to_json`) to
 /// `out` (through [`output::write_with`]), or to stdout when `out` is `None`, serialized
 /// straight into the file: a report of a million robots is never held as text.
-#[allow(dead_code)]
-pub fn write_json(out: Option<&Path>, report: &ksurv::report::Report) -> anyhow::Result<()> {
+pub fn write_json(out: Option<&Path>, report: &impl serde::Serialize) -> anyhow::Result<()> {
     let mut fill = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
         serde_json::to_writer_pretty(&mut *w, report).map_err(std::io::Error::from)?;
         w.write_all(b"\n")

@@ -56,7 +56,8 @@ pub struct DefendArgs {
     #[arg(long)]
     pub attacker_time_limit: Option<f64>,
     /// Node limit of the complete search that certifies the attacker's plans [default: 200000,
-    /// and certification only on maps of at most 400 vertices or under --time-limit].
+    /// certification runs on maps of at most 400 vertices, or when --node-limit or --time-limit
+    /// is given].
     #[arg(long)]
     pub node_limit: Option<u64>,
     /// Sites re-planned against per greedy step.
@@ -160,7 +161,7 @@ pub fn run(a: DefendArgs) -> anyhow::Result<ExitCode> {
         text.push('\n');
         output::write(p, text.as_bytes())?;
     }
-    common::write_output(common::opt_path(&a.out), &out.report.to_json())?;
+    common::write_json(common::opt_path(&a.out), &out.report)?;
     if a.pictures.svg.is_some() || a.pictures.png.is_some() {
         let svg = picture(&problem, &out, &defence.hazard, a.pictures.traps_seed);
         if let Some(p) = &a.pictures.svg {

@@ -2,7 +2,7 @@
 //! (seed 1) for k = 1 and k = 2 and writes `demo-problem.json` and `demo-k{1,2}.{json,svg,png}`.
 
 use super::output::{self, say};
-use super::{pictures, plan};
+use super::{common, pictures, plan};
 use clap::Args;
 use ksurv::plan::heuristic::HeuristicOptions;
 use ksurv::Error;
@@ -50,7 +50,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<ExitCode> {
         let report = plan::plan_report(&problem, k, &opts, &ksurv::progress::Silent)?;
         let stem = a.out.join(format!("demo-k{k}"));
         let json = stem.with_extension("json");
-        output::write(&json, report.to_json().as_bytes())?;
+        common::write_json(Some(&json), &report)?;
         let pics = pictures::PictureArgs {
             svg: Some(stem.with_extension("svg")),
             png: Some(stem.with_extension("png")),

@@ -21,7 +21,8 @@ const DEFAULT_SAMPLES: u64 = 100_000;
 /// Evaluation methods.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum EvalMethod {
-    /// Exact (signatures, zeta/Möbius or DP).
+    /// Exact: the subset transform, the window sweep or the lattice, whichever fits; Monte Carlo
+    /// (flagged `exact: false`) past their limits.
     Exact,
     /// The paper's inclusion–exclusion formula (refuses past 2^24 terms).
     InclusionExclusion,
@@ -143,6 +144,6 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    common::write_output(common::opt_path(&a.out), &report.to_json())?;
+    common::write_json(common::opt_path(&a.out), &report)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -256,7 +256,6 @@ pub fn write_with(
 
 /// Streams what `fill` writes to stdout through a buffer; a closed pipe drops the rest
 /// silently, as [`stdout`] does.
-#[allow(dead_code)]
 pub fn stdout_with(
     fill: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
 ) -> anyhow::Result<()> {

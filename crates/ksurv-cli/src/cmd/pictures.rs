@@ -1,5 +1,5 @@
 //! Writing a plan's pictures and GeoJSON (`--svg`, `--png`, `--geojson`), shared by `plan`,
-//! `render` and `demo`.
+//! `render`, `demo` and `defend`.
 
 use super::output::write;
 use clap::Args;

@@ -54,7 +54,7 @@ pub struct ProblemFlags {
     /// refused for explicit trap lists.
     #[arg(long)]
     pub p: Option<f64>,
-    /// Lethality profile of the disc model's hazards instead of its radius (SPEC section 6):
+    /// Lethality profile of the disc model's hazards instead of its radius (docs/FORMATS.md):
     /// `step:R[:PEAK]`, `linear:R[:PEAK]`, `exponential:S:R[:PEAK]`, `table:D,..:V,..[:PEAK]`,
     /// e.g. `linear:4`, `exponential:1.5:6`, `step:2:0.6`. With --risk: each cell's profile.
     /// Refused for other models.
@@ -495,7 +495,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
             },
         );
     }
-    common::write_output(common::opt_path(&a.out), &report.to_json())?;
+    common::write_json(common::opt_path(&a.out), &report)?;
     let paths: Vec<Vec<u32>> = report.paths.iter().map(|p| p.vertices.clone()).collect();
     super::pictures::write_all(&a.pictures, &problem, Some(&paths), Some(&report))?;
     Ok(ExitCode::SUCCESS)

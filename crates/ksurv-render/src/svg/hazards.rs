@@ -1,4 +1,4 @@
-//! Soft hazards on the map (SPEC section 6): on grids a heat layer (each cell shaded by the
+//! Soft hazards on the map (docs/FORMATS.md): on grids a heat layer (each cell shaded by the
 //! chance that a robot standing there is lost, `1 − ∏_h (1 − p_h ℓ_h(d))`), elsewhere a radial
 //! fade per hazard (its profile's fall with distance, opacity by `p`), each with a legend in
 //! the map's top-right corner. Hazards that are fixed traps (steps of peak 1, GeoJSON zones)

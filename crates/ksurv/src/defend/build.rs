@@ -76,7 +76,7 @@ pub fn site_notation(map: &Map, v: VertexId) -> Value {
 }
 
 /// The `at` of a placed hazard in the defended problem's JSON: the cell `[x, y]` on cell
-/// grids, else the vertex id (which every map accepts, SPEC section 6), so that the centre is
+/// grids, else the vertex id (which every map accepts), so that the centre is
 /// exactly the vertex's coordinates on every map.
 pub fn hazard_at(map: &Map, v: VertexId) -> Value {
     match &map.kind {

@@ -1,4 +1,4 @@
-//! The reverse problem: place defences (hazards, SPEC section 6) that minimise the best
+//! The reverse problem: place defences (hazards) that minimise the best
 //! `Survive_k` a team can reach.
 //!
 //! A problem file may carry a `"defence"` block: a budget `B`, candidate sites and one kind of
@@ -69,7 +69,7 @@ pub enum Sites {
 }
 
 /// The hazard the defender places at each chosen site: present with probability `p`, with a
-/// lethality profile (SPEC section 6).
+/// lethality profile (docs/FORMATS.md).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DefenceHazard {
     /// Presence probability, in `[0, 1]`.

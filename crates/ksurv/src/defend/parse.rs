@@ -27,7 +27,7 @@ pub fn take_defence(problem: &mut Value) -> Option<Value> {
 }
 
 /// Parses a `defence` block, `{"budget": B, "sites": "all" | [V, ...], "hazard": {"p": P,
-/// "lethality": {...}}}`, with vertices in `map`'s notation (SPEC section 3: cells on grids,
+/// "lethality": {...}}}`, with vertices in `map`'s notation (docs/FORMATS.md: cells on grids,
 /// ids on explicit graphs, world metres on ROS maps, `[lon, lat]` on OSM maps).
 ///
 /// Errors ([`Error::Input`] of `file`, field `defence...`): unknown or missing fields, a budget

@@ -13,8 +13,8 @@
 //!
 //! `F_S(u) = F_0(u) · ∏_{s ∈ S} (1 − p + p ∏_c (1 − ℓ_{s,c})^{u_c})`,
 //!
-//! with `ℓ_{s,c}` the lethality of a hazard at site `s` at route `c`'s closest approach (SPEC
-//! section 6) and `F_0` the problem's own traps ([`Model::all_survive`] of the routes' forbidden
+//! with `ℓ_{s,c}` the lethality of a hazard at site `s` at route `c`'s closest approach
+//! (docs/FORMATS.md) and `F_0` the problem's own traps ([`Model::all_survive`] of the routes' forbidden
 //! sets). The coefficient of a point is `∏_c C(w_c, u_c) · c(|u|)`. When every hazard and trap
 //! is hard (the problem has no soft hazard and the placed one is a `step` of peak 1) the robots
 //! of a route share their fate and the lattice shrinks to the `2^m` sets of routes, with the

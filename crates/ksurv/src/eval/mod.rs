@@ -10,8 +10,9 @@
 //!   reach few of them.
 //! * [`monte_carlo`]: seeded sampling of trap realisations, with a Wilson interval.
 //!
-//! [`Method::Exact`] picks the cheaper of the subset transform and the window sweep, and falls
-//! back to Monte Carlo (flagged `exact = false`, with its interval) when neither fits the limits.
+//! [`Method::Exact`] uses the lattice for composite models (lists of models, soft hazards), else
+//! the cheaper of the subset transform and the window sweep, and falls back to Monte Carlo
+//! (flagged `exact = false`, with its interval) when none fits the limits.
 
 mod classes;
 pub mod exact;

@@ -1,5 +1,5 @@
-//! One code path from given paths to their report, for every front-end (`ksurv eval`, the
-//! server's `/api/eval`): the method, and Monte Carlo under a time limit with the samples
+//! One code path from given paths to their report, for `ksurv eval`, `ksurv render`
+//! and the server's `/api/eval`: the method, and Monte Carlo under a time limit with the samples
 //! drawn so far recorded in the report's `method` block.
 
 use super::{

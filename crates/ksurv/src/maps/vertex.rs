@@ -1,4 +1,4 @@
-//! Naming vertices: a map's own notation (JSON values of the problem files, SPEC section 3),
+//! Naming vertices: a map's own notation (JSON values of the problem files),
 //! the typed [`VertexRef`] of code, and the joint snapping of a robot's start and goal.
 
 use super::{grid, haversine_m, nearest_vertex, Map, MapKind};
@@ -55,7 +55,7 @@ impl std::fmt::Display for VertexRef {
 }
 
 impl Map {
-    /// Resolves a vertex written in the map's own notation (see SPEC section 3).
+    /// Resolves a vertex written in the map's own notation (see docs/FORMATS.md).
     ///
     /// An integer is a vertex id on every map. `[x, y]` is a cell on grids (it must be free),
     /// world metres on ROS maps (nearest free cell), `[lon, lat]` on OSM maps (nearest vertex).

@@ -11,8 +11,7 @@
 //! `width` labels. With no width limit this is exact (label-setting on a monotone objective with
 //! exact dominance); with a small width it is a beam. On the paper's environment at width 4,
 //! followed by [`safen`](super::safest::safen) and [`slide_steps`](super::slide::slide_steps),
-//! it found seed 4's safest route (489 trap cells against the default plan's 490), which only a
-//! one-second search had found before.
+//! it finds seed 4's safest route (489 trap cells against 490 for the route without it).
 //!
 //! The same search with no width limit, as an A* search with an admissible estimate, gives
 //! [`union_lower_bound`]: stopped early, it still proves a lower bound on every route's union,

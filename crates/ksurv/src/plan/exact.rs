@@ -78,7 +78,7 @@
 //! [`MAX_VARIABLE_DISC_MEMBERSHIPS`]).
 //!
 //! **Soft hazards and lists of models.** The parts of a list are independent, so their units
-//! sit side by side. A soft hazard (SPEC section 6) is a group of nested rings, one per distinct
+//! sit side by side. A soft hazard (docs/FORMATS.md) is a group of nested rings, one per distinct
 //! lethality `ℓ_j` among the vertices it reaches, weighted `c_j − c_{j+1}` with
 //! `c_j = −ln(1 − p ℓ_j)`: the rings a path meets weigh exactly its `−ln Pr` for that hazard,
 //! so the per-path bounds hold as for fixed traps. Both reductions above need lethality that

@@ -36,7 +36,7 @@ pub enum Generator {
 }
 
 impl Generator {
-    /// The SPEC name.
+    /// The name used in outputs and CLI flags.
     pub fn name(&self) -> &'static str {
         match self {
             Generator::RandomTree => "random-tree",

@@ -7,7 +7,7 @@
 //!
 //! This module holds the options, the preparation (generation of each pair's candidate pool,
 //! with the additions of `pool`) and the planner's entry points; one team's selection and
-//! local search are in `team`, and the restarts of a time limit in `anytime`.
+//! local search are in `team`, and the polish and the restarts of a time limit in `anytime`; the gathering moves in `gather`.
 
 use super::generate::{generate_with, Generator};
 use super::improve::{Candidate, Mode, DEFAULT_WINDOW};
@@ -28,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// Options of the heuristic planner (SPEC section 4 flags).
+/// Options of the heuristic planner (the flags of `ksurv plan`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeuristicOptions {
     /// Candidate generator (`--generate`, `--penalty-factor`).
@@ -103,8 +103,8 @@ pub(super) fn ms(t: Instant) -> f64 {
 
 /// Plans paths for `problem` maximising `Survive_k` with the paper's heuristic (Algorithm 1).
 ///
-/// Returns the paths, their exact evaluation and the phases. Errors when `n` exceeds the exact
-/// evaluator's limit.
+/// Returns the paths, their exact evaluation and the phases. Errors with `improve: Paper` past
+/// 24 robots, or past 24 distinct (start, goal) pairs.
 ///
 /// ```
 /// use ksurv::plan::heuristic::{plan, HeuristicOptions};

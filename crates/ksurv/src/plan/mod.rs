@@ -2,7 +2,7 @@
 //!
 //! * [`generate`], [`select`], [`improve`]: the three phases of the heuristic (V.B);
 //!   [`heuristic`] runs them in order (with private helpers: `pool`, the candidate pool's
-//!   additions; `team`, one team's selection and local search; `anytime`, the restarts).
+//!   additions; `team`, one team's selection and local search; `anytime`, the polish and the restarts).
 //! * [`exact`]: the complete algorithm of section V.A, generalised.
 //! * [`plan_report`]: either planner, from options to a plan and its report (`run.rs`), the one
 //!   path every front-end takes.

@@ -1,5 +1,5 @@
 //! The planner options' names: [`Display`](std::fmt::Display) and [`FromStr`] for
-//! [`Generator`], [`Selector`] and [`Mode`] (the SPEC's names, as in outputs and CLI flags),
+//! [`Generator`], [`Selector`] and [`Mode`] (the documented names, as in outputs and CLI flags),
 //! and, with the `clap` feature, clap's `ValueEnum` so that a command line
 //! takes the library's enums as they are.
 
@@ -106,7 +106,7 @@ impl Named for Selector {
 }
 
 impl Mode {
-    /// The SPEC name: `joint` or `paper`.
+    /// The name used in outputs and CLI flags: `joint` or `paper`.
     ///
     /// ```
     /// assert_eq!(ksurv::plan::improve::Mode::Joint.name(), "joint");

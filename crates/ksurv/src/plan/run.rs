@@ -1,5 +1,5 @@
 //! One code path from a problem and options to a plan and its report, for every front-end (the
-//! CLI's `plan` and `demo`, the Python package): the heuristic, or the complete search seeded
+//! CLI's `plan` and `demo`, the Python package, the server's `/api/plan`, the defence's attacker): the heuristic, or the complete search seeded
 //! with it, with the time split between the two and the typed `method` and `phases` blocks.
 
 use super::exact::{self, ExactOptions};

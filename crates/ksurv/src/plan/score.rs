@@ -2,8 +2,8 @@
 //!
 //! The planner's moves change one route class (one distinct route and every robot on it) or
 //! move robots between routes. Re-running the whole evaluation for each of the thousands of
-//! moves it scores is what made planning cost grow as `2^n`; this module scores a move from
-//! what the move leaves unchanged.
+//! moves it scores would cost `2^n` per move; this module scores a move from what the move
+//! leaves unchanged.
 //!
 //! # Method
 //! Let the `m` classes carry multiplicities `μ_c`, and let `f(S) = Pr(every class of S

@@ -32,7 +32,7 @@ pub enum Selector {
 }
 
 impl Selector {
-    /// The SPEC name.
+    /// The name used in outputs and CLI flags.
     pub fn name(&self) -> &'static str {
         match self {
             Selector::Random => "random",

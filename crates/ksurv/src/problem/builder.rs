@@ -175,7 +175,7 @@ impl ProblemBuilder {
     }
 
     /// The trap model: a hazard of presence `p` and profile `lethality` about every vertex
-    /// (SPEC section 6; the `disc` model with a `lethality`).
+    /// (docs/FORMATS.md; the `disc` model with a `lethality`).
     pub fn hazard_field(mut self, p: f64, lethality: Profile) -> Self {
         self.traps = Some(TrapChoice::HazardField { p, lethality });
         self

@@ -1,4 +1,4 @@
-//! The hazard models of a problem file (SPEC section 6), parsed strictly.
+//! The hazard models of a problem file (docs/FORMATS.md), parsed strictly.
 //!
 //! Kept apart from `json.rs` because hazards come in four notations (a field over every vertex,
 //! an explicit list, a grey risk image, a GeoJSON layer) that all end as one

@@ -1,4 +1,4 @@
-//! The problem and paths files (SPEC section 3), parsed strictly.
+//! The problem and paths files (docs/FORMATS.md), parsed strictly.
 //!
 //! The JSON is walked by hand rather than derived, so that every error names its field
 //! (`traps.traps[3].p`) and unknown fields are rejected everywhere. Vertices are written in the

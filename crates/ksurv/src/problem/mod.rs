@@ -97,8 +97,8 @@ pub enum TrapSpec {
     Fixed(Vec<(Vec<VertexId>, f64)>),
     /// Explicit variable traps, each a list of `(vertices, p)` shapes.
     Variable(Vec<Vec<(Vec<VertexId>, f64)>>),
-    /// Every vertex the centre of a hazard of presence `p` and one lethality profile (SPEC
-    /// section 6; a `step` profile of peak 1 is exactly [`TrapSpec::Disc`]).
+    /// Every vertex the centre of a hazard of presence `p` and one lethality profile
+    /// (docs/FORMATS.md; a `step` profile of peak 1 is exactly [`TrapSpec::Disc`]).
     HazardDisc {
         /// Presence of each hazard.
         p: f64,

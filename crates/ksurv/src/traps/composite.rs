@@ -1,4 +1,4 @@
-//! Several independent trap models at once, and soft hazards (SPEC sections 3 and 6).
+//! Several independent trap models at once, and soft hazards (docs/FORMATS.md).
 //!
 //! A problem's `traps` may be a list of models, whose traps and hazards are all independent, and
 //! it may hold hazards whose lethality falls with distance. Both are bound to one [`Composite`]:

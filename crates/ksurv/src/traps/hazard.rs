@@ -1,4 +1,4 @@
-//! Hazards whose lethality falls with distance (SPEC section 6; the paper's conclusion names
+//! Hazards whose lethality falls with distance (docs/FORMATS.md; the paper's conclusion names
 //! them as the next model).
 //!
 //! A hazard has a centre, a presence probability `p` and a lethality profile `ℓ(d)`. A present

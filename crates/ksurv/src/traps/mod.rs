@@ -1,4 +1,4 @@
-//! Trap models `M` (paper section I.A, SPEC sections 1 and 6) and forbidden sets (paper
+//! Trap models `M` (paper section I.A; docs/FORMATS.md) and forbidden sets (paper
 //! section III).
 //!
 //! A model is turned, once per map, into an index from vertices to the traps (or trap shapes)
@@ -43,7 +43,7 @@ use crate::{Error, Result};
 use forbid::union_of_rows;
 use rand::Rng;
 
-/// Distance tolerance of disc membership, in map units (SPEC section 1).
+/// Distance tolerance of disc membership, in map units (docs/FORMATS.md).
 pub const DISC_TOLERANCE: f64 = 1e-9;
 
 /// The source named in the errors of [`FixedTraps::new`] and [`VariableTraps::new`].

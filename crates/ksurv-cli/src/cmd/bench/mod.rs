@@ -1,4 +1,4 @@
-//! `ksurv bench paper`: the paper's experiment (section VI, SPEC section 5) in one command, and
+//! `ksurv bench paper`: the paper's experiment (section VI) in one command, and
 //! `ksurv bench merge`: the same outputs from the JSON Lines of a split run.
 //!
 //! Runs [`ksurv::experiment`] (12 method rows × k = 1..4 × the repetitions, in parallel with
@@ -39,7 +39,7 @@ pub struct BenchArgs {
 /// Which benchmark.
 #[derive(Subcommand, Debug)]
 pub enum Which {
-    /// The paper's section VI: Table I and Figure 6, plus ksurv's default planner.
+    /// The paper's section VI: Table I, Figure 6 and Figure 5, plus ksurv's default planner.
     Paper(PaperArgs),
     /// Writes the outputs of `bench paper --out` from the `--jsonl` files of its shards.
     Merge(merge::MergeArgs),

@@ -1,4 +1,4 @@
-//! The soft hazards' factors of the lattice evaluation (SPEC section 6): each path's hazards as
+//! The soft hazards' factors of the lattice evaluation (docs/FORMATS.md): each path's hazards as
 //! if it were alone, kept with its set, then a correction for the hazards several paths reach.
 
 use super::{scale, with_scratch, Factors};

@@ -1,5 +1,5 @@
 //! Exact survivor distribution under a composite model: lists of models and soft hazards
-//! (SPEC sections 3 and 6).
+//! (docs/FORMATS.md).
 //!
 //! # Method
 //! Robots on one path (a *class* of `w` robots) are exchangeable, so `Pr(all robots of a set
