@@ -82,8 +82,11 @@ def grid_problem_json(occ, start, goal, robots, k, radius, p, neighborhood=4):
 
 
 def without_timings(report):
-    """A plan report without its wall-clock fields (the phases' `ms`)."""
+    """A plan report without its wall-clock fields: the phases' `ms`, and the `load` phase that
+    `ksurv plan` adds for its own reading of the files."""
     report = json.loads(report) if isinstance(report, str) else report
+    if report.get("phases"):
+        report["phases"] = [p for p in report["phases"] if p.get("name") != "load"]
     for phase in report.get("phases") or []:
         phase.pop("ms", None)
     return report

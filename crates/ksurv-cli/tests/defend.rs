@@ -4,7 +4,7 @@
 mod support;
 
 use serde_json::{json, Value};
-use support::{ksurv, ok, refused, temp_dir, write};
+use support::{ksurv, ok, refused, temp_dir, untimed, write};
 
 /// A small grid problem with a defence block.
 fn grid_problem(defence: Value) -> Value {
@@ -22,15 +22,6 @@ fn step_hazard() -> Value {
 }
 
 /// The report without wall-clock timings.
-fn untimed(mut v: Value) -> Value {
-    if let Some(phases) = v.get_mut("phases").and_then(Value::as_array_mut) {
-        for p in phases {
-            p.as_object_mut().unwrap().remove("ms");
-        }
-    }
-    v
-}
-
 #[test]
 fn the_attacker_is_ksurv_plan_on_the_defended_problem() {
     let dir = temp_dir("defend-plan");

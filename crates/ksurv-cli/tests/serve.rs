@@ -10,19 +10,7 @@ use std::io::Write;
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
 use support::http::{demo_problem, post, request, serve};
-use support::{ok as cli, root};
-
-/// A plan's JSON without its timings.
-fn untimed(mut v: Value) -> Value {
-    if let Some(phases) = v.get_mut("phases").and_then(Value::as_array_mut) {
-        for p in phases {
-            if let Some(o) = p.as_object_mut() {
-                o.remove("ms");
-            }
-        }
-    }
-    v
-}
+use support::{ok as cli, root, untimed};
 
 #[test]
 fn plan_and_eval_equal_the_cli() {

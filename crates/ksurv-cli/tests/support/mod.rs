@@ -7,6 +7,21 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
+/// A plan report without its timings: the phases' `ms`, and the `load` phase that `ksurv plan`
+/// adds for its own reading of the files (the library's reports, as the server and the
+/// defence's attacker give them, have none).
+pub fn untimed(mut v: Value) -> Value {
+    if let Some(phases) = v.get_mut("phases").and_then(Value::as_array_mut) {
+        phases.retain(|p| p["name"] != "load");
+        for p in phases {
+            if let Some(o) = p.as_object_mut() {
+                o.remove("ms");
+            }
+        }
+    }
+    v
+}
+
 /// The workspace root.
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
