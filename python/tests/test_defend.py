@@ -61,7 +61,15 @@ def test_the_json_of_ksurv_defend(cli, tmp_path, flags, options):
     assert code == 0, err
     d = ksurv.Problem.from_file(path).defend(**options)
     assert without_ms(d.to_json()) == without_ms(out)
-    assert d.plan.svg() == svg.read_text()  # the picture of `ksurv defend --svg`
+    # `ksurv defend --svg` draws the undefended plan beside the attacker's; the attacker's plan
+    # alone draws as `ksurv render` draws it on the defended problem.
+    assert svg.read_text().startswith("<svg")
+    plan_file = tmp_path / "attacker.json"
+    plan_file.write_text(d.plan.to_json())
+    alone = tmp_path / "attacker.svg"
+    code, _, err = cli("render", out_problem, plan_file, "--svg", alone)
+    assert code == 0, err
+    assert d.plan.svg() == alone.read_text()
     assert d.to_dict() == json.loads(d.to_json())
     # The defended problem is the one `--out-problem` writes, and the attacker's plan is
     # `ksurv plan` on it, bit for bit.
