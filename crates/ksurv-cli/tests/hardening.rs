@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-use support::{ksurv, one_error, refused, root, temp_dir, write};
+use support::{ksurv, one_error, refused, root, temp_dir, write, LimitedRun};
 
 fn demo_problem() -> String {
     root().join("docs/demo-problem.json").display().to_string()
@@ -428,90 +428,9 @@ fn grids_past_the_cell_limit_are_refused_at_the_header() {
 /// The address-space limit (`RLIMIT_AS`) the worst cases run under: 3 GiB.
 const WORST_CASE_AS: u64 = 3 << 30;
 
-/// A run of the binary under [`WORST_CASE_AS`]: its output and its peak resident set.
-struct LimitedRun {
-    out: Output,
-    peak_rss: u64,
-}
-
-/// Runs `ksurv args` in `dir` with its address space limited to [`WORST_CASE_AS`], its output
-/// going to files in `dir` (no pipe to drain), and reaps it with `wait4` for its peak RSS.
-#[allow(clippy::zombie_processes)] // reaped by `wait4`, not by `Child::wait`
-fn ksurv_limited(dir: &Path, args: &[&str]) -> LimitedRun {
-    use std::os::unix::process::{CommandExt, ExitStatusExt};
-    let (so, se) = (dir.join("stdout.txt"), dir.join("stderr.txt"));
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ksurv"));
-    cmd.args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(std::fs::File::create(&so).expect("stdout file"))
-        .stderr(std::fs::File::create(&se).expect("stderr file"));
-    // SAFETY: the closure runs in the forked child before `exec`; it only calls `setrlimit`,
-    // which is async-signal-safe, and allocates nothing (an OS error is a plain code).
-    unsafe {
-        cmd.pre_exec(|| {
-            let limit = libc::rlimit {
-                rlim_cur: WORST_CASE_AS as libc::rlim_t,
-                rlim_max: WORST_CASE_AS as libc::rlim_t,
-            };
-            if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
-                return Err(std::io::Error::last_os_error());
-            }
-            Ok(())
-        });
-    }
-    let child = cmd.spawn().expect("spawn ksurv");
-    let pid = child.id() as libc::pid_t;
-    let mut status = 0;
-    // SAFETY: a zeroed `rusage` is a valid value of this plain C struct.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    loop {
-        // SAFETY: waits for our own child (not reaped by `Child`, which is never waited on),
-        // writing only into the two locals.
-        let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-        if r == pid {
-            break;
-        }
-        let e = std::io::Error::last_os_error();
-        assert_eq!(e.kind(), std::io::ErrorKind::Interrupted, "wait4: {e}");
-    }
-    LimitedRun {
-        out: Output {
-            status: std::process::ExitStatus::from_raw(status),
-            stdout: std::fs::read(&so).expect("stdout"),
-            stderr: std::fs::read(&se).expect("stderr"),
-        },
-        peak_rss: usage.ru_maxrss as u64 * 1024,
-    }
-}
-
-/// Runs a worst case under the address-space limit: it must exit 0 (`refused` empty) or be
-/// refused with one `error:` line holding every needle, never panic or abort; prints its
-/// peak RSS and time (`--nocapture`).
+/// A worst case in `dir` under [`WORST_CASE_AS`] ([`support::worst_case`]).
 fn worst_case(dir: &Path, what: &str, args: &[&str], refused: &[&str]) -> LimitedRun {
-    let t = Instant::now();
-    let run = ksurv_limited(dir, args);
-    let stderr = String::from_utf8_lossy(&run.out.stderr).into_owned();
-    eprintln!(
-        "{what}: exit {:?}, peak RSS {:.2} GB, {:.1} s",
-        run.out.status.code(),
-        run.peak_rss as f64 / 1e9,
-        t.elapsed().as_secs_f64()
-    );
-    assert!(
-        matches!(run.out.status.code(), Some(0 | 2)),
-        "{what}: ksurv {args:?} ended with {:?}: {stderr}",
-        run.out.status
-    );
-    if refused.is_empty() {
-        assert!(
-            run.out.status.success(),
-            "{what}: ksurv {args:?} failed: {stderr}"
-        );
-    } else {
-        one_error(&run.out, args, refused);
-    }
-    run
+    support::worst_case(dir, dir, WORST_CASE_AS, what, args, refused)
 }
 
 /// A problem file in `dir` on `map` (a JSON object), with no traps and one robot standing on

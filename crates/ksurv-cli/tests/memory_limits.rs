@@ -6,9 +6,10 @@
 //! build and are ignored: `cargo test --release -p ksurv-cli --test memory_limits --
 //! --include-ignored --nocapture`.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::Instant;
+use std::process::Output;
 
 /// The address-space limit: 3 GB.
 const AS_LIMIT: u64 = 3_000_000_000;
@@ -42,78 +43,11 @@ impl Drop for TempDir {
     }
 }
 
-/// Runs `ksurv args` in the workspace root under [`AS_LIMIT`], output to files in `dir`;
-/// returns the output and the peak RSS in bytes.
-#[allow(clippy::zombie_processes)] // reaped by `wait4`, not by `Child::wait`
-fn limited(dir: &TempDir, args: &[&str]) -> (Output, u64) {
-    use std::os::unix::process::{CommandExt, ExitStatusExt};
-    let (so, se) = (dir.0.join("stdout.txt"), dir.0.join("stderr.txt"));
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ksurv"));
-    cmd.args(args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(std::fs::File::create(&so).unwrap())
-        .stderr(std::fs::File::create(&se).unwrap());
-    // SAFETY: the closure runs in the forked child before `exec`; it only calls `setrlimit`,
-    // which is async-signal-safe, and allocates nothing.
-    unsafe {
-        cmd.pre_exec(|| {
-            let limit = libc::rlimit {
-                rlim_cur: AS_LIMIT as libc::rlim_t,
-                rlim_max: AS_LIMIT as libc::rlim_t,
-            };
-            if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
-                return Err(std::io::Error::last_os_error());
-            }
-            Ok(())
-        });
-    }
-    let child = cmd.spawn().expect("spawn ksurv");
-    let pid = child.id() as libc::pid_t;
-    let mut status = 0;
-    // SAFETY: a zeroed `rusage` is a valid value of this plain C struct.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    loop {
-        // SAFETY: waits for our own child (never waited on by `Child`), writing two locals.
-        let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-        if r == pid {
-            break;
-        }
-        let e = std::io::Error::last_os_error();
-        assert_eq!(e.kind(), std::io::ErrorKind::Interrupted, "wait4: {e}");
-    }
-    let out = Output {
-        status: std::process::ExitStatus::from_raw(status),
-        stdout: std::fs::read(&so).unwrap(),
-        stderr: std::fs::read(&se).unwrap(),
-    };
-    (out, usage.ru_maxrss as u64 * 1024)
-}
-
-/// Runs a case under the limit: exit 0 when `refused` is empty, else exit 2 with one `error:`
+/// Runs a case in the workspace root under [`AS_LIMIT`], its output in `dir`
+/// ([`support::worst_case`]): exit 0 when `refused` is empty, else exit 2 with one `error:`
 /// line holding every needle of `refused`; never a signal. Prints the peak RSS and time.
 fn case(dir: &TempDir, what: &str, args: &[&str], refused: &[&str]) -> Output {
-    let t = Instant::now();
-    let (out, peak) = limited(dir, args);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    eprintln!(
-        "{what}: exit {:?}, peak RSS {:.2} GB, {:.1} s",
-        out.status.code(),
-        peak as f64 / 1e9,
-        t.elapsed().as_secs_f64()
-    );
-    if refused.is_empty() {
-        assert_eq!(out.status.code(), Some(0), "{what}: {args:?}: {stderr}");
-    } else {
-        assert_eq!(out.status.code(), Some(2), "{what}: {args:?}: {stderr}");
-        let lines: Vec<&str> = stderr.lines().collect();
-        assert_eq!(lines.len(), 1, "{what}: {stderr}");
-        assert!(lines[0].starts_with("error: "), "{what}: {stderr}");
-        for n in refused {
-            assert!(lines[0].contains(n), "{what}: `{n}` not in {stderr}");
-        }
-    }
-    out
+    support::worst_case(&root(), &dir.0, AS_LIMIT, what, args, refused).out
 }
 
 /// The demo plan's paths by robot, with robot 0's path starting by `steps` steps back and

@@ -133,3 +133,97 @@ pub fn coords(plan: &Value, i: usize) -> Vec<[f64; 2]> {
 pub fn survivability(plan: &Value) -> f64 {
     plan["survivability"].as_f64().unwrap()
 }
+
+/// A run of the binary under an address-space limit: its output and its peak resident set.
+pub struct LimitedRun {
+    pub out: Output,
+    pub peak_rss: u64,
+}
+
+/// Runs `ksurv args` in `cwd` with its address space limited to `limit` bytes (`RLIMIT_AS`),
+/// its output going to files in `out_dir` (no pipe to drain), and reaps it with `wait4` for its
+/// peak RSS.
+#[allow(clippy::zombie_processes)] // reaped by `wait4`, not by `Child::wait`
+pub fn ksurv_limited(cwd: &Path, out_dir: &Path, limit: u64, args: &[&str]) -> LimitedRun {
+    use std::os::unix::process::{CommandExt, ExitStatusExt};
+    let (so, se) = (out_dir.join("stdout.txt"), out_dir.join("stderr.txt"));
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ksurv"));
+    cmd.args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&so).expect("stdout file"))
+        .stderr(std::fs::File::create(&se).expect("stderr file"));
+    // SAFETY: the closure runs in the forked child before `exec`; it only calls `setrlimit`,
+    // which is async-signal-safe, and allocates nothing (an OS error is a plain code).
+    unsafe {
+        cmd.pre_exec(move || {
+            let limit = libc::rlimit {
+                rlim_cur: limit as libc::rlim_t,
+                rlim_max: limit as libc::rlim_t,
+            };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let child = cmd.spawn().expect("spawn ksurv");
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: a zeroed `rusage` is a valid value of this plain C struct.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    loop {
+        // SAFETY: waits for our own child (not reaped by `Child`, which is never waited on),
+        // writing only into the two locals.
+        let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+        if r == pid {
+            break;
+        }
+        let e = std::io::Error::last_os_error();
+        assert_eq!(e.kind(), std::io::ErrorKind::Interrupted, "wait4: {e}");
+    }
+    LimitedRun {
+        out: Output {
+            status: std::process::ExitStatus::from_raw(status),
+            stdout: std::fs::read(&so).expect("stdout"),
+            stderr: std::fs::read(&se).expect("stderr"),
+        },
+        peak_rss: usage.ru_maxrss as u64 * 1024,
+    }
+}
+
+/// Runs a worst case under the address-space limit: it must exit 0 (`refused` empty) or be
+/// refused with one `error:` line holding every needle, never panic or abort; prints its
+/// peak RSS and time (`--nocapture`).
+pub fn worst_case(
+    cwd: &Path,
+    out_dir: &Path,
+    limit: u64,
+    what: &str,
+    args: &[&str],
+    refused: &[&str],
+) -> LimitedRun {
+    let t = std::time::Instant::now();
+    let run = ksurv_limited(cwd, out_dir, limit, args);
+    let stderr = String::from_utf8_lossy(&run.out.stderr).into_owned();
+    eprintln!(
+        "{what}: exit {:?}, peak RSS {:.2} GB, {:.1} s",
+        run.out.status.code(),
+        run.peak_rss as f64 / 1e9,
+        t.elapsed().as_secs_f64()
+    );
+    assert!(
+        matches!(run.out.status.code(), Some(0 | 2)),
+        "{what}: ksurv {args:?} ended with {:?}: {stderr}",
+        run.out.status
+    );
+    if refused.is_empty() {
+        assert!(
+            run.out.status.success(),
+            "{what}: ksurv {args:?} failed: {stderr}"
+        );
+    } else {
+        one_error(&run.out, args, refused);
+    }
+    run
+}
