@@ -7,12 +7,11 @@
 //! JSON limit) read back by `eval`, and a shard file of 94 MB (over 64 MiB, each line under it)
 //! merged.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod support;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use support::{ksurv, root};
 
 /// A temporary folder, removed when dropped (also when a test panics).
 struct TempDir(PathBuf);
@@ -33,15 +32,6 @@ impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
-}
-
-fn ksurv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ksurv"))
-        .args(args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .output()
-        .expect("run ksurv")
 }
 
 /// Runs `ksurv args`, which must succeed.
